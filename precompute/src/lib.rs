@@ -16,9 +16,12 @@
 //! - [`npy`]: NumPy `.npy` files for the training data.
 //! - [`train`]: the per-material correction MLP, its training (Adam) and training curve.
 //! - [`net`]: quantization and the `.dwn` network file the runtime loads.
+//! - [`baselines`]: the geometric-warp baselines, modal warping (eq. 4) and rotation-strain
+//!   warping (eq. 5), for `deepwarp compare` and the evaluation.
 //! - [`region`], [`load`]: the CLI's region selectors and load specifications.
 
 pub mod asset;
+pub mod baselines;
 pub mod features;
 pub mod fem;
 pub mod load;
