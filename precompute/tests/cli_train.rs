@@ -249,4 +249,30 @@ fn tiny_pipeline_beats_linear_on_a_held_out_direction() {
     let rt8 = e["deepwarp_runtime_i8"].as_f64().unwrap();
     assert!(rt < 0.5 * lin, "runtime deepwarp {rt} vs linear {lin}");
     assert!(rt8 < 1.1 * rt + 0.01, "i8 {rt8} vs f32 {rt}");
+    // The geometric-warp baselines (paper eqs. 4, 5), full and r-mode, and the evaluation's
+    // names for the quantized runtime results are reported, with finite errors and times.
+    for key in [
+        "modal_warping",
+        "rotation_strain",
+        "modal_warping_modal",
+        "rotation_strain_modal",
+        "deepwarp_i16",
+        "deepwarp_i8",
+    ] {
+        for table in ["relative_error", "max_node_error", "ms"] {
+            let x = v[table][key].as_f64();
+            assert!(
+                x.is_some_and(f64::is_finite),
+                "{table}.{key}: {:?}",
+                v[table][key]
+            );
+        }
+    }
+    assert!(
+        v["ms"]["rotation_strain_setup"]
+            .as_f64()
+            .is_some_and(f64::is_finite)
+    );
+    assert_eq!(e["deepwarp_i8"], e["deepwarp_runtime_i8"]);
+    assert_eq!(e["deepwarp_i16"], e["deepwarp_runtime_i16"]);
 }

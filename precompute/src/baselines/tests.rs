@@ -23,7 +23,10 @@ fn sample(mesh: &TetMesh, f: impl Fn(Vector3<f64>) -> Vector3<f64>) -> Vec<f64> 
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 fn at_x0(mesh: &TetMesh) -> Vec<bool> {
@@ -99,7 +102,11 @@ fn rotation_strain_of_a_rigid_rotation_field_is_the_rotated_shape() {
         let want = sample(&mesh, |x| r * x - x);
         let mut out = vec![f64::NAN; u_lin.len()];
         rsw.apply(&u_lin, &mut out);
-        assert!(max_diff(&out, &want) < 1e-10, "{w}: {}", max_diff(&out, &want));
+        assert!(
+            max_diff(&out, &want) < 1e-10,
+            "{w}: {}",
+            max_diff(&out, &want)
+        );
     }
     // A line of anchors along the rotation axis (y = z = 0) is just as consistent.
     let axis_line: Vec<bool> = mesh
@@ -161,7 +168,10 @@ fn rotation_strain_gradient_splits_rotation_and_strain() {
     let got = rotation_strain_gradient(&(cross_matrix(&w) + s));
     let want = Rotation3::new(w).into_inner() * (Matrix3::identity() + s) - Matrix3::identity();
     assert!((got - want).norm() < 1e-14, "{got} vs {want}");
-    assert_eq!(rotation_strain_gradient(&Matrix3::zeros()), Matrix3::zeros());
+    assert_eq!(
+        rotation_strain_gradient(&Matrix3::zeros()),
+        Matrix3::zeros()
+    );
 }
 
 /// On a curved field (no exact fit exists) the positions minimise

@@ -8,18 +8,28 @@
 //!   correction u = ũ + δu(features(ũ)) on every free node. This is the **host** evaluation of
 //!   the method (f64 features, the `.dwn` file's guarded forward); the runtime's own
 //!   correction path is compared against it in its tests.
+//! - `modal_warping`, `rotation_strain`: the geometric-warp baselines of paper eqs. 4 and 5
+//!   ([`deepwarp_precompute::baselines`]) applied to the full linear ũ (not to the warped
+//!   one: they are the alternatives to stiffness warping plus the network).
 //! - with `--modes R`: `linear_modal` (ũ = Φ Λ⁻¹ Φᵀ f) and `deepwarp_modal` (the same warping
-//!   fixed point and correction in the r-mode subspace), and `deepwarp_runtime`,
+//!   fixed point and correction in the r-mode subspace), `modal_warping_modal` and
+//!   `rotation_strain_modal` (the baselines applied to the r-mode ũ), and `deepwarp_runtime`,
 //!   `deepwarp_runtime_i16`, `deepwarp_runtime_i8`: the no_std runtime itself (an r-mode asset
-//!   with warping and the network) stepped to its static equilibrium.
+//!   with warping and the network) stepped to its static equilibrium; `deepwarp_i16` and
+//!   `deepwarp_i8` are the same two runtime results under the evaluation's names.
 //!
 //! Errors: relative nodal L2 error ‖u − u_truth‖ / ‖u_truth‖ over all nodes, and the worst
 //! node's error over the bounding-box diagonal.
+//!
+//! Times (`ms`): each method's own work after the linear solve it starts from — the
+//! baselines' entries are one evaluation; `rotation_strain_setup` is the one-off assembly and
+//! factorization of its Laplacian (shared by the full and modal variants).
 
 use super::common::{ModelArgs, check_output, emit_json};
 use anyhow::{Result, bail};
 use clap::Args;
 use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::baselines::{RotationStrain, modal_warping};
 use deepwarp_precompute::features::{FieldShape, StaticNodeData};
 use deepwarp_precompute::fem::{Model, SparseCholesky};
 use deepwarp_precompute::load::{self, Load};
@@ -205,6 +215,32 @@ fn runtime_static(
     Ok((out.iter().map(|&x| f64::from(x)).collect(), steps))
 }
 
+/// Modal warping and rotation-strain warping of `u_lin`, timed into `ms` as
+/// `modal_warping{suffix}` and `rotation_strain{suffix}`.
+fn baselines(
+    data: &StaticNodeData,
+    rsw: &mut RotationStrain,
+    u_lin: &[f64],
+    suffix: &str,
+    ms: &mut Map<String, Value>,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut u_mw = vec![0.0; u_lin.len()];
+    let t = Instant::now();
+    modal_warping(data, u_lin, &mut u_mw);
+    ms.insert(
+        format!("modal_warping{suffix}"),
+        json!(t.elapsed().as_secs_f64() * 1e3),
+    );
+    let mut u_rsw = vec![0.0; u_lin.len()];
+    let t = Instant::now();
+    rsw.apply(u_lin, &mut u_rsw);
+    ms.insert(
+        format!("rotation_strain{suffix}"),
+        json!(t.elapsed().as_secs_f64() * 1e3),
+    );
+    (u_mw, u_rsw)
+}
+
 fn errors(u: &[f64], truth: &[f64], diagonal: f64) -> (f64, f64) {
     let (mut num, mut den, mut worst) = (0.0f64, 0.0f64, 0.0f64);
     for (a, b) in u.chunks_exact(3).zip(truth.chunks_exact(3)) {
@@ -273,7 +309,17 @@ pub fn run(a: CompareArgs) -> Result<()> {
     }
     let u_lin = linear_response(&lin_model, &mut full, &f);
     ms.insert("linear".into(), json!(t.elapsed().as_secs_f64() * 1e3));
+
+    let t = Instant::now();
+    let mut rsw = RotationStrain::new(&lin_model, &data.anchored)?;
+    ms.insert(
+        "rotation_strain_setup".into(),
+        json!(t.elapsed().as_secs_f64() * 1e3),
+    );
+    let (u_mw, u_rsw) = baselines(&data, &mut rsw, &u_lin, "", &mut ms);
     results.push(("linear", u_lin));
+    results.push(("modal_warping", u_mw));
+    results.push(("rotation_strain", u_rsw));
 
     let t = Instant::now();
     let (u_w, it_full) = warped_equilibrium(&lin_model, &data, &mut full, &f);
@@ -302,8 +348,11 @@ pub fn run(a: CompareArgs) -> Result<()> {
             "deepwarp_modal".into(),
             json!(t.elapsed().as_secs_f64() * 1e3),
         );
+        let (u_mmw, u_mrsw) = baselines(&data, &mut rsw, &u_m, "_modal", &mut ms);
         results.push(("linear_modal", u_m));
         results.push(("deepwarp_modal", u_mdw));
+        results.push(("modal_warping_modal", u_mmw));
+        results.push(("rotation_strain_modal", u_mrsw));
         fixed_point["deepwarp_modal"] = json!(it_m);
 
         // The runtime itself (f32, i16, i8 weights): an r-mode asset with warping and the
@@ -318,10 +367,15 @@ pub fn run(a: CompareArgs) -> Result<()> {
             adjacency: Some((adj.0.as_slice(), adj.1.as_slice())),
         };
         let outputs: Vec<usize> = (0..lin_model.mesh().node_count()).collect();
-        for (name, kind) in [
-            ("deepwarp_runtime", WeightKind::F32),
-            ("deepwarp_runtime_i16", WeightKind::I16),
-            ("deepwarp_runtime_i8", WeightKind::I8),
+        // With the evaluation's names for the quantized results (issue 5) as aliases.
+        for (name, kind, alias) in [
+            ("deepwarp_runtime", WeightKind::F32, None),
+            (
+                "deepwarp_runtime_i16",
+                WeightKind::I16,
+                Some("deepwarp_i16"),
+            ),
+            ("deepwarp_runtime_i8", WeightKind::I8, Some("deepwarp_i8")),
         ] {
             if net.kind() != WeightKind::F32 && net.kind() != kind {
                 continue;
@@ -329,8 +383,13 @@ pub fn run(a: CompareArgs) -> Result<()> {
             let t = Instant::now();
             let (u, steps) =
                 runtime_static(&full, &outputs, &data, &net, kind, &f, a.model.body.poisson)?;
-            ms.insert(name.into(), json!(t.elapsed().as_secs_f64() * 1e3));
+            let elapsed = json!(t.elapsed().as_secs_f64() * 1e3);
             fixed_point[name] = json!(steps);
+            if let Some(alias) = alias {
+                ms.insert(alias.into(), elapsed.clone());
+                results.push((alias, u.clone()));
+            }
+            ms.insert(name.into(), elapsed);
             results.push((name, u));
         }
     }
