@@ -19,6 +19,7 @@
 //! - [`region`], [`load`]: the CLI's region selectors and load specifications.
 
 pub mod asset;
+pub mod baselines;
 pub mod features;
 pub mod fem;
 pub mod load;
@@ -27,7 +28,9 @@ pub mod mesh;
 pub mod modal;
 pub mod net;
 pub mod npy;
+pub mod plot;
 pub mod region;
+pub mod scene;
 pub mod solver;
 pub mod train;
 pub mod traindata;

@@ -13,7 +13,7 @@ use deepwarp_precompute::features::StaticNodeData;
 use deepwarp_precompute::material::MaterialKind;
 use deepwarp_precompute::mesh::quality;
 use deepwarp_precompute::modal::{self, ModalOptions};
-use deepwarp_precompute::net::{LayerWeights, NetFile, WeightKind, quantize_row};
+use deepwarp_precompute::net::{self, NetFile, WeightKind};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -49,41 +49,14 @@ impl Quantize {
     }
 }
 
-/// `file` with its weights stored as `kind` (per-output-channel quantization of the f32
-/// weights; a quantized file is only accepted as is).
-pub(super) fn requantize(mut file: NetFile, kind: WeightKind) -> Result<NetFile> {
-    if file.kind() == kind {
-        return Ok(file);
-    }
-    if file.kind() != WeightKind::F32 {
-        bail!(
-            "--quantize {kind}: the network file holds {} weights; quantize from the f32 file",
-            file.kind()
-        );
-    }
-    for layer in &mut file.layers {
-        let (n_in, n_out) = (layer.inputs, layer.outputs);
-        let mut q = Vec::with_capacity(n_in * n_out);
-        let mut scales = Vec::with_capacity(n_out);
-        for o in 0..n_out {
-            let row: Vec<f64> = (0..n_in).map(|j| layer.weights.value(n_in, o, j)).collect();
-            let (qr, s) = quantize_row(&row, kind.qmax());
-            q.extend(qr);
-            scales.push(s);
-        }
-        // |q| ≤ qmax, which fits the narrow type.
-        layer.weights = match kind {
-            WeightKind::I16 => LayerWeights::I16 {
-                q: q.iter().map(|&v| v as i16).collect(),
-                scales,
-            },
-            _ => LayerWeights::I8 {
-                q: q.iter().map(|&v| v as i8).collect(),
-                scales,
-            },
-        };
-    }
-    Ok(file)
+/// `file` with its weights stored as `kind` (see [`deepwarp_precompute::net::requantize`]).
+pub(super) fn requantize(file: NetFile, kind: WeightKind) -> Result<NetFile> {
+    let from = file.kind();
+    net::requantize(file, kind).map_err(|_| {
+        anyhow::anyhow!(
+            "--quantize {kind}: the network file holds {from} weights; quantize from the f32 file"
+        )
+    })
 }
 
 #[derive(Debug, Args)]

@@ -6,6 +6,7 @@ mod build;
 mod common;
 mod compare;
 mod demo;
+mod eval;
 mod mesh;
 mod modes;
 mod play;
@@ -43,6 +44,8 @@ enum Command {
     TrainData(Box<train_data::TrainDataArgs>),
     /// One quasi-static case, every method (truth, linear, DeepWarp, modal) side by side.
     Compare(Box<compare::CompareArgs>),
+    /// A scene's trajectory with every method (truth, linear, modal, baselines, DeepWarp): error against run time.
+    Eval(Box<eval::EvalArgs>),
     /// Train the per-material correction network on a train-data folder; write .dwn files.
     Train(Box<train::TrainArgs>),
     /// Mesh a cantilever, solve it linear and Neo-Hookean under a large tip load, write .vtu.
@@ -62,5 +65,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::TrainData(a) => train_data::run(*a),
         Command::Train(a) => train::run(*a),
         Command::Compare(a) => compare::run(*a),
+        Command::Eval(a) => eval::run(*a),
     }
 }

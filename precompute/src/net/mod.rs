@@ -33,6 +33,47 @@ pub fn material_tag(kind: MaterialKind) -> Option<MaterialTag> {
     }
 }
 
+/// `file` with its weights stored as `kind`: per-output-channel quantization of the f32
+/// weights ([`quantize_row`]). A file already of `kind` is returned as is.
+///
+/// # Errors
+/// [`NetFileError::Shape`] for a quantized file asked for another kind: quantized weights
+/// cannot be requantized faithfully.
+pub fn requantize(mut file: NetFile, kind: WeightKind) -> Result<NetFile, NetFileError> {
+    if file.kind() == kind {
+        return Ok(file);
+    }
+    if file.kind() != WeightKind::F32 {
+        return Err(NetFileError::Shape(format!(
+            "{} weights cannot be requantized to {kind}",
+            file.kind()
+        )));
+    }
+    for layer in &mut file.layers {
+        let (n_in, n_out) = (layer.inputs, layer.outputs);
+        let mut q = Vec::with_capacity(n_in * n_out);
+        let mut scales = Vec::with_capacity(n_out);
+        for o in 0..n_out {
+            let row: Vec<f64> = (0..n_in).map(|j| layer.weights.value(n_in, o, j)).collect();
+            let (qr, s) = quantize_row(&row, kind.qmax());
+            q.extend(qr);
+            scales.push(s);
+        }
+        // |q| ≤ qmax, which fits the narrow type.
+        layer.weights = match kind {
+            WeightKind::I16 => LayerWeights::I16 {
+                q: q.iter().map(|&v| v as i16).collect(),
+                scales,
+            },
+            _ => LayerWeights::I8 {
+                q: q.iter().map(|&v| v as i8).collect(),
+                scales,
+            },
+        };
+    }
+    Ok(file)
+}
+
 /// One layer's weights as stored: row-major `outputs × inputs`.
 #[derive(Clone, Debug, PartialEq)]
 pub enum LayerWeights {

@@ -1,0 +1,890 @@
+//! `deepwarp eval --scene FILE [--json OUT] [--report DIR]`: one scene's trajectory with every
+//! method, all in one run (issue 5; DESIGN.md step 12 and "Numbers the project reports about
+//! itself").
+//!
+//! Methods (each stepped with the scene's dt, steps, Rayleigh damping and loads):
+//! - `truth`: full nonlinear Newmark (β = ¼, γ = ½), Newton + Wolfe per step;
+//! - `linear`: full linear Newmark, the effective matrix factorized once;
+//! - per r in `modes`, on the no_std runtime itself: `linear_modal` (the modal step, no
+//!   warping), `modal_warping` and `rotation_strain` (the paper's eq. 4 and eq. 5 baselines
+//!   applied on the host to that same modal ũ), `warped_linear` (the runtime with stiffness
+//!   warping, no network) and `deepwarp` with f32, i16 and i8 weights (warping + the
+//!   network correction);
+//! - `modal_warping` and `rotation_strain` also on the full linear ũ (modes = null).
+//!
+//! Errors over the whole trajectory and the output nodes: `relative_error` =
+//! ‖U − U_truth‖ / ‖U_truth‖ stacking every step; `max_node_error` = the worst node at any
+//! step over the bounding-box diagonal; `probe_error` = the same relative error of the probe's
+//! mean displacement over time. Times: `ms_per_step` is the median wall time of one step of
+//! that method (for a runtime method: the runtime's `step`; for a baseline: the step plus the
+//! warp, including expanding ũ on every node), `speedup_vs_truth` the truth's median over it.
+
+use super::common::{BodyArgs, check_output, emit_json, write_atomic};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::baselines::{RotationStrain, modal_warping};
+use deepwarp_precompute::features::StaticNodeData;
+use deepwarp_precompute::fem::Model;
+use deepwarp_precompute::material::MaterialKind;
+use deepwarp_precompute::mesh::{quality, vtu};
+use deepwarp_precompute::modal::{self, ModalOptions};
+use deepwarp_precompute::net::{self, NetFile, WeightKind};
+use deepwarp_precompute::plot::{Chart, Mark, Scale, Series};
+use deepwarp_precompute::scene::{LoadKind, Scene, SceneOutput};
+use deepwarp_precompute::solver::{self, DynamicOptions, Integrator, LinearNewmark, NewtonOptions};
+use deepwarp_runtime::{Load as RuntimeLoad, Scene as Runtime};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The scene file (TOML; see `deepwarp_precompute::scene` for the schema).
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// Write the result as one JSON object.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write report.md, error_vs_time.svg and trajectory.svg into this folder (created).
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Also write .vtu frames (every method's displacement as a point field) every K steps
+    /// into the report folder's `frames/`.
+    #[arg(long)]
+    pub frames: Option<usize>,
+    /// Evaluate only the first N steps of the scene (a quick look; the report says so).
+    #[arg(long)]
+    pub steps: Option<usize>,
+}
+
+/// One method's trajectory scored against the truth as it runs.
+struct Score<'t> {
+    truth: &'t [Vec<f64>],
+    probe: &'t [usize],
+    num: f64,
+    worst: f64,
+    probe_num: f64,
+    non_finite: usize,
+    probe_path: Vec<[f64; 3]>,
+    times: Vec<f64>,
+    frames: Vec<Vec<f64>>,
+    frame_every: Option<usize>,
+}
+
+impl<'t> Score<'t> {
+    fn new(truth: &'t [Vec<f64>], probe: &'t [usize], frame_every: Option<usize>) -> Self {
+        Self {
+            truth,
+            probe,
+            num: 0.0,
+            worst: 0.0,
+            probe_num: 0.0,
+            non_finite: 0,
+            probe_path: Vec::with_capacity(truth.len()),
+            times: Vec::with_capacity(truth.len()),
+            frames: Vec::new(),
+            frame_every,
+        }
+    }
+
+    /// Step n's output-node displacements (3 per output node) and its wall time.
+    fn record(&mut self, n: usize, u: &[f64], seconds: f64) {
+        let t = &self.truth[n];
+        for (a, b) in u.chunks_exact(3).zip(t.chunks_exact(3)) {
+            if !a.iter().all(|x| x.is_finite()) {
+                self.non_finite += 1;
+                continue;
+            }
+            let e2: f64 = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum();
+            self.num += e2;
+            self.worst = self.worst.max(e2.sqrt());
+        }
+        let p = mean_of(u, self.probe);
+        let pt = mean_of(t, self.probe);
+        self.probe_num += (0..3).map(|k| (p[k] - pt[k]).powi(2)).sum::<f64>();
+        self.probe_path.push(p);
+        self.times.push(seconds);
+        if self.frame_every.is_some_and(|k| (n + 1) % k == 0) {
+            self.frames.push(u.to_vec());
+        }
+    }
+}
+
+fn mean_of(u: &[f64], nodes: &[usize]) -> [f64; 3] {
+    let mut m = [0.0; 3];
+    for &i in nodes {
+        for k in 0..3 {
+            m[k] += u[3 * i + k];
+        }
+    }
+    m.map(|x| x / nodes.len().max(1) as f64)
+}
+
+fn median_ms(times: &[f64]) -> f64 {
+    let mut t: Vec<f64> = times.iter().map(|s| s * 1e3).collect();
+    t.sort_by(f64::total_cmp);
+    match t.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => t[n / 2],
+        n => 0.5 * (t[n / 2 - 1] + t[n / 2]),
+    }
+}
+
+/// A finished method.
+struct MethodResult {
+    name: String,
+    modes: Option<usize>,
+    quant: Option<&'static str>,
+    relative_error: f64,
+    max_node_error: f64,
+    probe_error: f64,
+    ms_per_step: f64,
+    non_finite: usize,
+    probe_path: Vec<[f64; 3]>,
+    frames: Vec<Vec<f64>>,
+}
+
+/// What every method shares: the scene, the models, the outputs and the per-step loads.
+struct Setup {
+    scene: Scene,
+    steps: usize,
+    lin: Model,
+    truth_model: Model,
+    data: StaticNodeData,
+    outputs: Vec<usize>,
+    probe: Vec<usize>,
+    diagonal: f64,
+    /// Full nodal force vector (3N) at the end of each step.
+    forces: Vec<Vec<f64>>,
+    /// The uniform (gravity) part of the load at the end of each step.
+    gravity: Vec<[f64; 3]>,
+    /// Whether any load is a `nodes` load (the runtime then takes per-node forces).
+    has_node_loads: bool,
+}
+
+impl Setup {
+    fn gather(&self, full: &[f64], out: &mut [f64]) {
+        for (o, &i) in out.chunks_exact_mut(3).zip(&self.outputs) {
+            o.copy_from_slice(&full[3 * i..3 * i + 3]);
+        }
+    }
+
+    fn result(
+        &self,
+        name: &str,
+        modes: Option<usize>,
+        quant: Option<&'static str>,
+        s: Score<'_>,
+    ) -> MethodResult {
+        let den: f64 = s.truth.iter().flatten().map(|x| x * x).sum();
+        let pden: f64 = s
+            .truth
+            .iter()
+            .map(|t| mean_of(t, &self.probe).iter().map(|x| x * x).sum::<f64>())
+            .sum();
+        let rel = |n: f64, d: f64| if d > 0.0 { (n / d).sqrt() } else { n.sqrt() };
+        MethodResult {
+            name: name.into(),
+            modes,
+            quant,
+            relative_error: rel(s.num, den),
+            max_node_error: s.worst / self.diagonal,
+            probe_error: rel(s.probe_num, pden),
+            ms_per_step: median_ms(&s.times),
+            non_finite: s.non_finite,
+            probe_path: s.probe_path,
+            frames: s.frames,
+        }
+    }
+}
+
+fn setup(a: &EvalArgs) -> Result<Setup> {
+    let scene = Scene::read(&a.scene)?;
+    let steps = match a.steps {
+        Some(0) => bail!("--steps must be at least 1"),
+        Some(n) => n.min(scene.steps),
+        None => scene.steps,
+    };
+    if scene.material == MaterialKind::Linear && scene.net.is_some() {
+        bail!(
+            "{}: material = \"linear\" with a net: the network corrects toward a nonlinear law",
+            scene.path.display()
+        );
+    }
+    let body = BodyArgs {
+        mesh: scene.mesh.clone(),
+        young: scene.young,
+        poisson: scene.poisson,
+        density: scene.density,
+        fix: scene.fix.clone(),
+        fix_file: scene.fix_file.clone(),
+    };
+    let lin = body
+        .build_with(MaterialKind::Linear, true)
+        .with_context(|| format!("{}", scene.path.display()))?;
+    let truth_model = body.build_with(scene.material, true)?;
+    let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs())?;
+    let outputs: Vec<usize> = match scene.output {
+        SceneOutput::All => (0..lin.mesh().node_count()).collect(),
+        SceneOutput::Surface => quality::boundary_nodes(lin.mesh()),
+    };
+    let nodes = lin.mesh().nodes();
+    let probe: Vec<usize> = outputs
+        .iter()
+        .enumerate()
+        .filter(|&(_, &i)| scene.probe.contains(nodes[i]))
+        .map(|(k, _)| k)
+        .collect();
+    if probe.is_empty() {
+        bail!(
+            "{}: probe '{}' matches no output node",
+            scene.path.display(),
+            scene.probe_text
+        );
+    }
+    let [lo, hi] = lin.mesh().bbox();
+    let diagonal = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    let has_node_loads = scene.loads.iter().any(|l| l.kind == LoadKind::Nodes);
+    let mut forces = Vec::with_capacity(steps);
+    let mut gravity = Vec::with_capacity(steps);
+    for n in 0..steps {
+        let t = (n + 1) as f64 * scene.dt;
+        let mut f = vec![0.0; lin.dof_count()];
+        let mut g = [0.0; 3];
+        for l in &scene.loads {
+            l.at(t)
+                .add_to(nodes, lin.lumped_mass(), 1.0, &mut f)
+                .with_context(|| format!("{}", scene.path.display()))?;
+            if l.kind == LoadKind::Gravity {
+                let v = l.vector_at(t);
+                for k in 0..3 {
+                    g[k] += v[k];
+                }
+            }
+        }
+        forces.push(f);
+        gravity.push(g);
+    }
+    Ok(Setup {
+        scene,
+        steps,
+        lin,
+        truth_model,
+        data,
+        outputs,
+        probe,
+        diagonal,
+        forces,
+        gravity,
+        has_node_loads,
+    })
+}
+
+fn progress(len: usize, msg: &str) -> ProgressBar {
+    let p = ProgressBar::new(len as u64).with_style(
+        ProgressStyle::with_template("{msg:28} [{bar:30}] {pos}/{len} steps, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    p.set_message(msg.to_string());
+    p
+}
+
+/// The truth: full nonlinear Newmark. Returns the output-node trajectory, step times,
+/// whether every step converged and the Newton iterations.
+fn run_truth(s: &Setup) -> (Vec<Vec<f64>>, Vec<f64>, bool, usize) {
+    let dt = s.scene.dt;
+    let opts = DynamicOptions {
+        dt,
+        steps: s.steps,
+        integrator: Integrator::Newmark,
+        rayleigh: s.scene.rayleigh,
+        newton: NewtonOptions::default(),
+    };
+    let bar = progress(s.steps, "truth (nonlinear Newmark)");
+    let mut traj = Vec::with_capacity(s.steps);
+    let mut times = Vec::with_capacity(s.steps);
+    let mut last = Instant::now();
+    let load = |t: f64, f: &mut [f64]| {
+        let n = ((t / dt).round() as usize).clamp(1, s.steps) - 1;
+        f.copy_from_slice(&s.forces[n]);
+    };
+    let result = solver::simulate(&s.truth_model, &load, &opts, &mut |_, _, u| {
+        times.push(last.elapsed().as_secs_f64());
+        let mut out = vec![0.0; 3 * s.outputs.len()];
+        s.gather(u, &mut out);
+        traj.push(out);
+        bar.inc(1);
+        last = Instant::now();
+    });
+    bar.finish_and_clear();
+    (traj, times, result.converged, result.newton_iterations)
+}
+
+/// Full linear Newmark, scored; `linear` plus the two baselines on its ũ.
+fn run_linear(s: &Setup, truth: &[Vec<f64>], frames: Option<usize>) -> Result<Vec<MethodResult>> {
+    let [alpha, beta] = s.scene.rayleigh;
+    let mut nm = LinearNewmark::new(&s.lin, alpha, beta, s.scene.dt)
+        .map_err(|e| anyhow::anyhow!("linear Newmark: {e}"))?;
+    let mut rs = RotationStrain::new(&s.lin, &s.data.anchored)?;
+    let mut lin = Score::new(truth, &s.probe, frames);
+    let mut mw = Score::new(truth, &s.probe, frames);
+    let mut rsw = Score::new(truth, &s.probe, frames);
+    let n = s.lin.dof_count();
+    let (mut free, mut full, mut warped, mut out) = (
+        vec![0.0; s.lin.free_dof_count()],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; 3 * s.outputs.len()],
+    );
+    let bar = progress(truth.len(), "linear (full Newmark)");
+    for (k, f) in s.forces.iter().take(truth.len()).enumerate() {
+        s.lin.restrict(f, &mut free);
+        let t0 = Instant::now();
+        nm.step(&free);
+        s.lin.extend(nm.displacement(), &mut full);
+        let step = t0.elapsed().as_secs_f64();
+        s.gather(&full, &mut out);
+        lin.record(k, &out, step);
+        let t0 = Instant::now();
+        modal_warping(&s.data, &full, &mut warped);
+        let w = t0.elapsed().as_secs_f64();
+        s.gather(&warped, &mut out);
+        mw.record(k, &out, step + w);
+        let t0 = Instant::now();
+        rs.apply(&full, &mut warped);
+        let w = t0.elapsed().as_secs_f64();
+        s.gather(&warped, &mut out);
+        rsw.record(k, &out, step + w);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(vec![
+        s.result("linear", None, None, lin),
+        s.result("modal_warping", None, None, mw),
+        s.result("rotation_strain", None, None, rsw),
+    ])
+}
+
+/// An r-mode runtime scene and its storage.
+struct Loaded {
+    bytes: Vec<u8>,
+    reals: Vec<f32>,
+    indices: Vec<u32>,
+    i16s: Vec<i16>,
+    i8s: Vec<i8>,
+}
+
+impl Loaded {
+    fn new(bytes: Vec<u8>) -> Result<Self> {
+        let need = deepwarp_runtime::required_storage(&bytes)
+            .map_err(|e| anyhow::anyhow!("asset: {e}"))?;
+        Ok(Self {
+            bytes,
+            reals: vec![0.0; need.reals],
+            indices: vec![0; need.indices],
+            i16s: vec![0; need.i16s],
+            i8s: vec![0; need.i8s],
+        })
+    }
+
+    fn scene(&mut self) -> Result<Runtime<'_>> {
+        Runtime::load_with_net(
+            &self.bytes,
+            &mut self.reals,
+            &mut self.indices,
+            &mut self.i16s,
+            &mut self.i8s,
+        )
+        .map_err(|e| anyhow::anyhow!("runtime asset: {e}"))
+    }
+}
+
+/// Per-step runtime loads for one scene's stored nodes: the uniform part and, with node loads,
+/// the per-stored-node forces of the node loads alone.
+fn runtime_loads(
+    s: &Setup,
+    rt: &Runtime<'_>,
+    steps: usize,
+) -> Result<Vec<([f32; 3], Option<Vec<f32>>)>> {
+    let ids = rt.node_ids();
+    let stored: std::collections::HashSet<usize> = ids.iter().map(|&i| i as usize).collect();
+    let masses = s.lin.lumped_mass();
+    let mut out = Vec::with_capacity(steps);
+    for n in 0..steps {
+        let g = s.gravity[n];
+        let forces = if s.has_node_loads {
+            // The node loads: the full force minus the gravity part.
+            let f = &s.forces[n];
+            let nodal = |i: usize, k: usize| f[3 * i + k] - masses[i] * g[k];
+            for i in 0..masses.len() {
+                let moved = (0..3).any(|k| nodal(i, k).abs() > 0.0);
+                let anchored = s.data.anchored[i];
+                if moved && !anchored && !stored.contains(&i) {
+                    bail!(
+                        "a nodes load acts on node {i}, which this asset does not store (use output = \"all\")"
+                    );
+                }
+            }
+            let mut v = vec![0.0f32; 3 * ids.len()];
+            for (slot, &i) in v.chunks_exact_mut(3).zip(ids) {
+                for k in 0..3 {
+                    slot[k] = nodal(i as usize, k) as f32;
+                }
+            }
+            Some(v)
+        } else {
+            None
+        };
+        out.push((g.map(|x| x as f32), forces));
+    }
+    Ok(out)
+}
+
+/// Which variant of the runtime to step.
+#[derive(Clone, Copy)]
+enum Variant {
+    /// Modal step, no warping; ũ scored as is and through both baselines.
+    Linear,
+    /// Stiffness warping, no network.
+    Warped,
+    /// Warping and the network with this weight kind.
+    DeepWarp(WeightKind),
+}
+
+fn quant_name(k: WeightKind) -> &'static str {
+    match k {
+        WeightKind::F32 => "f32",
+        WeightKind::I16 => "i16",
+        WeightKind::I8 => "i8",
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_modal(
+    s: &Setup,
+    truth: &[Vec<f64>],
+    full: &FullModalData<'_>,
+    rows: &[f64],
+    r: usize,
+    variant: Variant,
+    net_file: Option<&NetFile>,
+    frames: Option<usize>,
+) -> Result<Vec<MethodResult>> {
+    let [alpha, beta] = s.scene.rayleigh;
+    let damping = Damping::Rayleigh { alpha, beta };
+    let warping = !matches!(variant, Variant::Linear);
+    let mut asset = full.asset_for(&s.outputs, damping, warping)?;
+    if let (Variant::DeepWarp(kind), Some(file)) = (variant, net_file) {
+        let file = net::requantize(file.clone(), kind)?;
+        asset = asset.with_net(&s.data, s.scene.poisson, file.to_bytes()?)?;
+    }
+    let mut loaded = Loaded::new(asset.to_bytes()?)?;
+    let mut rt = loaded.scene()?;
+    let loads = runtime_loads(s, &rt, truth.len())?;
+    let label = match variant {
+        Variant::Linear => format!("linear_modal r={r} (+ baselines)"),
+        Variant::Warped => format!("warped_linear r={r}"),
+        Variant::DeepWarp(k) => format!("deepwarp {} r={r}", quant_name(k)),
+    };
+    let bar = progress(truth.len(), &label);
+    let n = s.lin.dof_count();
+    let mut out32 = vec![0.0f32; 3 * rt.output_node_count()];
+    let mut out = vec![0.0; out32.len()];
+    let mut main = Score::new(truth, &s.probe, frames);
+    let mut mw = Score::new(truth, &s.probe, frames);
+    let mut rsw = Score::new(truth, &s.probe, frames);
+    let mut rs = match variant {
+        Variant::Linear => Some(RotationStrain::new(&s.lin, &s.data.anchored)?),
+        _ => None,
+    };
+    let (mut u_all, mut warped) = (vec![0.0; n], vec![0.0; n]);
+    for (k, (g, f)) in loads.iter().enumerate() {
+        let load = match f {
+            Some(f) => RuntimeLoad::uniform(*g).with_forces(f),
+            None => RuntimeLoad::uniform(*g),
+        };
+        let t0 = Instant::now();
+        match variant {
+            Variant::Linear => rt.step_linear(s.scene.dt as f32, load, &mut out32),
+            _ => rt.step(s.scene.dt as f32, load, &mut out32),
+        }
+        .map_err(|e| anyhow::anyhow!("runtime step {k}: {e}"))?;
+        let step = t0.elapsed().as_secs_f64();
+        for (o, &v) in out.iter_mut().zip(&out32) {
+            *o = f64::from(v);
+        }
+        main.record(k, &out, step);
+        if let Some(rs) = rs.as_mut() {
+            // ũ on every node from the runtime's modal coordinates (what a host-side warp needs:
+            // the gradient stencil reaches interior neighbours).
+            let t0 = Instant::now();
+            let q = rt.q();
+            for (d, u) in u_all.iter_mut().enumerate() {
+                let row = &rows[d * r..(d + 1) * r];
+                *u = row.iter().zip(q).map(|(a, &b)| a * f64::from(b)).sum();
+            }
+            let expand = t0.elapsed().as_secs_f64();
+            let t0 = Instant::now();
+            modal_warping(&s.data, &u_all, &mut warped);
+            let w = t0.elapsed().as_secs_f64();
+            s.gather(&warped, &mut out);
+            mw.record(k, &out, step + expand + w);
+            let t0 = Instant::now();
+            rs.apply(&u_all, &mut warped);
+            let w = t0.elapsed().as_secs_f64();
+            s.gather(&warped, &mut out);
+            rsw.record(k, &out, step + expand + w);
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(match variant {
+        Variant::Linear => vec![
+            s.result("linear_modal", Some(r), None, main),
+            s.result("modal_warping", Some(r), None, mw),
+            s.result("rotation_strain", Some(r), None, rsw),
+        ],
+        Variant::Warped => vec![s.result("warped_linear", Some(r), None, main)],
+        Variant::DeepWarp(kind) => {
+            vec![s.result("deepwarp", Some(r), Some(quant_name(kind)), main)]
+        }
+    })
+}
+
+/// Φ rows (all N nodes, `(3 i + a) r + j`) cut to the first r of `r_max` modes.
+fn truncate_rows(rows: &[f64], r_max: usize, r: usize) -> Vec<f64> {
+    rows.chunks_exact(r_max)
+        .flat_map(|row| row[..r].iter().copied())
+        .collect()
+}
+
+pub fn run(a: EvalArgs) -> Result<()> {
+    let started = Instant::now();
+    if let Some(p) = &a.json {
+        check_output(p)?;
+    }
+    if let Some(d) = &a.report {
+        check_output(&d.join("report.md")).or_else(|_| {
+            // The report folder itself may be new; its parent must exist.
+            check_output(d)
+        })?;
+    }
+    if a.frames == Some(0) {
+        bail!("--frames must be at least 1");
+    }
+    if a.frames.is_some() && a.report.is_none() {
+        bail!("--frames needs --report DIR (frames go to DIR/frames)");
+    }
+    let s = setup(&a)?;
+    let net_file = match &s.scene.net {
+        Some(p) => Some(NetFile::read(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?),
+        None => None,
+    };
+    let kinds: Vec<WeightKind> = s
+        .scene
+        .quant
+        .iter()
+        .map(|q| match q.as_str() {
+            "i16" => WeightKind::I16,
+            "i8" => WeightKind::I8,
+            _ => WeightKind::F32,
+        })
+        .filter(|k| {
+            net_file
+                .as_ref()
+                .is_some_and(|f| f.kind() == WeightKind::F32 || f.kind() == *k)
+        })
+        .collect();
+
+    let (truth, truth_times, converged, newton) = run_truth(&s);
+    let done = truth.len();
+    let mut methods = Vec::new();
+    let truth_score = {
+        let mut sc = Score::new(&truth, &s.probe, a.frames);
+        for (k, (u, t)) in truth.iter().zip(&truth_times).enumerate() {
+            sc.record(k, u, *t);
+        }
+        s.result("truth", None, None, sc)
+    };
+    let truth_ms = truth_score.ms_per_step;
+    methods.push(truth_score);
+    if done > 0 {
+        methods.extend(run_linear(&s, &truth, a.frames)?);
+        if let Some(&r_max) = s.scene.modes.last() {
+            let t = Instant::now();
+            let bar = ProgressBar::new_spinner();
+            bar.set_message(format!("{r_max} linear modes"));
+            let modes = modal::compute(&s.lin, r_max, &ModalOptions::default())?;
+            bar.finish_and_clear();
+            let modal_seconds = t.elapsed().as_secs_f64();
+            let rows_max = full_mode_rows(&s.lin, &modes);
+            let adj = mesh_adjacency(&s.lin);
+            for &r in &s.scene.modes {
+                let rows = truncate_rows(&rows_max, r_max, r);
+                let full = FullModalData {
+                    mode_rows: &rows,
+                    eigenvalues: &modes.eigenvalues[..r],
+                    masses: s.lin.lumped_mass(),
+                    rest_positions: s.lin.mesh().nodes(),
+                    adjacency: Some((adj.0.as_slice(), adj.1.as_slice())),
+                };
+                let mut variants = vec![Variant::Linear, Variant::Warped];
+                variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
+                for v in variants {
+                    methods.extend(run_modal(
+                        &s,
+                        &truth,
+                        &full,
+                        &rows,
+                        r,
+                        v,
+                        net_file.as_ref(),
+                        a.frames,
+                    )?);
+                }
+            }
+            let _ = modal_seconds;
+        }
+    }
+
+    let entries: Vec<Value> = methods
+        .iter()
+        .map(|m| {
+            json!({
+                "name": m.name,
+                "modes": m.modes,
+                "quant": m.quant,
+                "relative_error": m.relative_error,
+                "max_node_error": m.max_node_error,
+                "probe_error": m.probe_error,
+                "ms_per_step": m.ms_per_step,
+                "speedup_vs_truth": truth_ms / m.ms_per_step,
+                "non_finite": m.non_finite,
+            })
+        })
+        .collect();
+    let out = json!({
+        "scene": s.scene.path,
+        "name": s.scene.name,
+        "material": s.scene.material.name(),
+        "steps": s.steps,
+        "steps_done": done,
+        "dt": s.scene.dt,
+        "nodes": s.lin.mesh().node_count(),
+        "tets": s.lin.mesh().tet_count(),
+        "output_nodes": s.outputs.len(),
+        "truth_converged": converged && done == s.steps,
+        "truth_newton_iterations": newton,
+        "methods": entries,
+        "wall_seconds": started.elapsed().as_secs_f64(),
+    });
+    if let Some(dir) = &a.report {
+        write_report(dir, &s, &methods, &out, a.frames)?;
+    }
+    emit_json(a.json.as_deref(), &out)?;
+    if !(converged && done == s.steps) {
+        bail!(
+            "the nonlinear truth stopped after {done} of {} steps; errors cover those steps",
+            s.steps
+        );
+    }
+    Ok(())
+}
+
+fn fmt_r(m: &MethodResult) -> String {
+    m.modes.map_or_else(|| "full".into(), |r| r.to_string())
+}
+
+fn label(m: &MethodResult) -> String {
+    let mut l = m.name.clone();
+    if let Some(r) = m.modes {
+        let _ = write!(l, " r={r}");
+    }
+    if let Some(q) = m.quant {
+        let _ = write!(l, " {q}");
+    }
+    l
+}
+
+fn write_report(
+    dir: &Path,
+    s: &Setup,
+    methods: &[MethodResult],
+    out: &Value,
+    frames: Option<usize>,
+) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    let truth_ms = methods[0].ms_per_step;
+    let mut md = String::new();
+    let _ = writeln!(md, "# {}\n", s.scene.name);
+    if let Some(d) = &s.scene.description {
+        let _ = writeln!(md, "{d}\n");
+    }
+    let _ = writeln!(
+        md,
+        "Scene `{}`: {} ({} nodes, {} tets, {} output nodes), {}, k = {}, ν = {}, ρ = {}, \
+         Rayleigh {:?}, dt = {}, {} steps{}. Generated by `deepwarp eval --scene {} --report {}`.\n",
+        s.scene.path.display(),
+        s.scene.mesh.display(),
+        s.lin.mesh().node_count(),
+        s.lin.mesh().tet_count(),
+        s.outputs.len(),
+        s.scene.material.name(),
+        s.scene.young,
+        s.scene.poisson,
+        s.scene.density,
+        s.scene.rayleigh,
+        s.scene.dt,
+        s.steps,
+        if s.steps < s.scene.steps {
+            format!(" (of the scene's {}, --steps)", s.scene.steps)
+        } else {
+            String::new()
+        },
+        s.scene.path.display(),
+        dir.display()
+    );
+    if out["truth_converged"] != json!(true) {
+        let _ = writeln!(
+            md,
+            "**The truth did not converge on every step**: errors cover the {} steps it completed.\n",
+            out["steps_done"]
+        );
+    }
+    let _ = writeln!(
+        md,
+        "| method | r | weights | relative error | max node error / diagonal | probe error | ms per step | speed-up vs truth |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    for m in methods {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.0}× |",
+            m.name,
+            fmt_r(m),
+            m.quant.unwrap_or("–"),
+            m.relative_error,
+            m.max_node_error,
+            m.probe_error,
+            m.ms_per_step,
+            truth_ms / m.ms_per_step
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nErrors over the whole trajectory and all output nodes against `truth` (full nonlinear \
+         Newmark); ms per step are medians over the run's steps on this machine, all measured in \
+         the same run.\n\n![error against run time](error_vs_time.svg)\n\n![probe trajectory](trajectory.svg)"
+    );
+    write_atomic(&dir.join("report.md"), md.as_bytes())?;
+
+    let pareto = Chart {
+        title: format!("{}: error against run time", s.scene.name),
+        x_label: "ms per step (median)".into(),
+        y_label: "relative trajectory error".into(),
+        x_scale: Scale::Log,
+        y_scale: Scale::Log,
+        series: methods
+            .iter()
+            .filter(|m| m.name != "truth")
+            .map(|m| Series {
+                label: label(m),
+                points: vec![(m.ms_per_step, m.relative_error)],
+                mark: Mark::Points,
+            })
+            .collect(),
+    };
+    write_atomic(&dir.join("error_vs_time.svg"), pareto.to_svg().as_bytes())?;
+
+    // The probe's displacement along the truth's dominant direction, against time.
+    let truth_path = &methods[0].probe_path;
+    let axis = (0..3)
+        .max_by(|&a, &b| {
+            let range = |k: usize| {
+                let v = truth_path.iter().map(|p| p[k]);
+                v.clone().fold(f64::NEG_INFINITY, f64::max) - v.fold(f64::INFINITY, f64::min)
+            };
+            range(a).total_cmp(&range(b))
+        })
+        .unwrap_or(1);
+    let r_max = s.scene.modes.last().copied();
+    let shown = |m: &MethodResult| {
+        m.name == "truth"
+            || (m.modes.is_none() && m.name == "linear")
+            || (m.modes == r_max
+                && m.modes.is_some()
+                && matches!(m.quant, None | Some("f32"))
+                && m.name != "warped_linear")
+    };
+    let traj = Chart {
+        title: format!(
+            "{}: probe displacement ({})",
+            s.scene.name, s.scene.probe_text
+        ),
+        x_label: "time (s)".into(),
+        y_label: format!("mean probe displacement, {}", ["x", "y", "z"][axis]),
+        x_scale: Scale::Linear,
+        y_scale: Scale::Linear,
+        series: methods
+            .iter()
+            .filter(|m| shown(m))
+            .map(|m| Series {
+                label: label(m),
+                points: m
+                    .probe_path
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| ((k + 1) as f64 * s.scene.dt, p[axis]))
+                    .collect(),
+                mark: if m.name == "truth" {
+                    Mark::ThickLine
+                } else if m.name == "deepwarp" {
+                    Mark::Line
+                } else {
+                    Mark::Dashed
+                },
+            })
+            .collect(),
+    };
+    write_atomic(&dir.join("trajectory.svg"), traj.to_svg().as_bytes())?;
+
+    if let Some(k) = frames {
+        let fdir = dir.join("frames");
+        std::fs::create_dir_all(&fdir)?;
+        let n = s.lin.mesh().node_count();
+        let count = methods[0].frames.len();
+        for f in 0..count {
+            let names: Vec<String> = methods
+                .iter()
+                .map(label)
+                .map(|l| l.replace(' ', "_"))
+                .collect();
+            let fields: Vec<Vec<[f64; 3]>> = methods
+                .iter()
+                .map(|m| {
+                    let mut v = vec![[0.0; 3]; n];
+                    if let Some(u) = m.frames.get(f) {
+                        for (c, &i) in u.chunks_exact(3).zip(&s.outputs) {
+                            v[i] = [c[0], c[1], c[2]];
+                        }
+                    }
+                    v
+                })
+                .collect();
+            let refs: Vec<(&str, &[[f64; 3]])> = names
+                .iter()
+                .zip(&fields)
+                .map(|(a, b)| (a.as_str(), b.as_slice()))
+                .collect();
+            vtu::write_fields(
+                &fdir.join(format!("step_{:05}.vtu", (f + 1) * k)),
+                s.lin.mesh(),
+                &refs,
+            )?;
+        }
+    }
+    Ok(())
+}
