@@ -848,7 +848,7 @@ fn load_correction<'a>(
     let radius = scalars[3];
     let net = crate::net::Net::load(network, reals, i16s, i8s).map_err(asset::error_from_net)?;
     // ρ B bounds |δu|; with |ũ| ≤ f32::MAX / 2 the sum ũ + δu then stays finite.
-    if !(radius > 0.0 && radius * net.output_bound() <= Real::MAX * 0.25) {
+    if !(radius > 0.0 && radius * net.correction_bound() <= Real::MAX * 0.25) {
         return Err(LoadError::BadNetwork);
     }
     let st = crate::correction::NetStatic {

@@ -12,11 +12,18 @@ use deepwarp_runtime::net::{Net, required_storage};
 
 fn data(n: usize, phase: f32) -> Dataset {
     let features: Vec<[f32; 7]> = (0..n)
-        .map(|i| std::array::from_fn(|k| ((i * 7 + k) as f32 * 0.37 + phase).sin()))
+        .map(|i| {
+            let mut f: [f32; 7] =
+                std::array::from_fn(|k| ((i * 7 + k) as f32 * 0.37 + phase).sin());
+            // Feature 0 is |ũ|: positive.
+            f[0] = 0.55 + 0.45 * f[0];
+            f
+        })
         .collect();
+    // Proportional to |ũ|, as a warp's correction is.
     let targets = features
         .iter()
-        .map(|f| [f[0] * f[1], (f[2] - f[3]).tanh(), 0.1 * f[6]])
+        .map(|f| [f[0] * f[1], f[0] * (f[2] - f[3]).tanh(), 0.1 * f[0] * f[6]])
         .collect();
     Dataset { features, targets }
 }

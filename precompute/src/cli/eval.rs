@@ -307,7 +307,13 @@ fn run_truth(s: &Setup) -> (Vec<Vec<f64>>, Vec<f64>, bool, usize) {
     let mut traj = Vec::with_capacity(s.steps);
     let mut times = Vec::with_capacity(s.steps);
     let mut last = Instant::now();
+    // Every method starts at rest with no load at t = 0 (the runtime's and the linear
+    // baseline's Newmark start, a_0 = 0); the load acts from the first step's end on.
     let load = |t: f64, f: &mut [f64]| {
+        if t < 0.5 * dt {
+            f.fill(0.0);
+            return;
+        }
         let n = ((t / dt).round() as usize).clamp(1, s.steps) - 1;
         f.copy_from_slice(&s.forces[n]);
     };

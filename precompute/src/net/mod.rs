@@ -524,7 +524,9 @@ impl NetFile {
         if norm > b {
             d.iter_mut().for_each(|v| *v *= b / norm);
         }
-        Some(d)
+        // The output is relative to |ũ| (feature 0), clamped to its training range.
+        let scale = f64::from(features[0].max(n.feature_min[0]).min(n.feature_max[0])).max(1e-12);
+        Some(d.map(|v| v * scale))
     }
 }
 

@@ -113,7 +113,7 @@ fn bytes_round_trip_for_every_kind() {
 fn runtime_f32_forward_matches_host_to_1e_5() {
     let mlp = trained();
     let bytes = bytes_of(WeightKind::F32);
-    let b = mlp.norm.output_bound;
+    let b = mlp.norm.output_bound * mlp.norm.feature_max[0];
     let worst = with_runtime(&bytes, |net| {
         let mut worst: f64 = 0.0;
         for f in inputs(5000, 1, 1.5) {
@@ -135,7 +135,7 @@ fn runtime_f32_forward_matches_host_to_1e_5() {
 #[test]
 fn quantized_forward_error_is_bounded() {
     let mlp = trained();
-    let b = mlp.norm.output_bound;
+    let b = mlp.norm.output_bound * mlp.norm.feature_max[0];
     let set = inputs(5000, 2, 1.0);
     for (kind, bound) in [(WeightKind::I16, 5e-5), (WeightKind::I8, 1e-2)] {
         let file = NetFile::from_mlp(mlp, kind, MaterialTag::NeoHookean).unwrap();
@@ -165,7 +165,7 @@ fn guard_bounds_output_far_beyond_the_training_range() {
     for kind in [WeightKind::F32, WeightKind::I16, WeightKind::I8] {
         let bytes = bytes_of(kind);
         with_runtime(&bytes, |net| {
-            let bound = net.output_bound();
+            let bound = net.correction_bound();
             let (lo, hi) = net.feature_range();
             assert!(
                 lo.iter()
@@ -282,8 +282,11 @@ fn bad_headers_and_values_are_rejected_even_with_a_valid_crc() {
     b[0] = b'X';
     assert_eq!(load_err(&b), NetError::BadMagic);
     let mut b = bytes.clone();
-    b[4] = 1;
-    assert_eq!(load_err(&b), NetError::UnsupportedVersion(1));
+    // Version 0 (absolute outputs) is refused, not misread as relative.
+    b[4] = 0;
+    assert_eq!(load_err(&b), NetError::UnsupportedVersion(0));
+    b[4] = 2;
+    assert_eq!(load_err(&b), NetError::UnsupportedVersion(2));
     let mut b = bytes.clone();
     b[6] = 1;
     assert_eq!(load_err(&b), NetError::BadHeader);

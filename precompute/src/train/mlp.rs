@@ -54,6 +54,11 @@ impl Dense {
     }
 }
 
+/// `clamp(u, lo, hi)`, at least a tiny positive value.
+fn scale_of(u: f32, lo: f64, hi: f64) -> f64 {
+    f64::from(u).max(lo).min(hi).max(1e-12)
+}
+
 /// Input and output normalisation and the guard's ranges, stored with the weights.
 ///
 /// Inputs are z-scored, `x = (clamp(f, f_min, f_max) − μ_in) / σ_in`; outputs are
@@ -99,8 +104,17 @@ impl Normalisation {
     pub fn fit(features: &[[f32; FEATURES]], targets: &[[f32; TARGETS]]) -> Self {
         assert!(!features.is_empty() && !targets.is_empty());
         let (input_mean, input_std, feature_min, feature_max) = column_stats(features);
-        let (output_mean, output_std, _, _) = column_stats(targets);
-        let max_norm = targets
+        // The network learns the correction relative to |ũ| (see `output_scale`).
+        let relative: Vec<[f32; TARGETS]> = features
+            .iter()
+            .zip(targets)
+            .map(|(f, t)| {
+                let s = scale_of(f[0], feature_min[0], feature_max[0]);
+                t.map(|v| (f64::from(v) / s) as f32)
+            })
+            .collect();
+        let (output_mean, output_std, _, _) = column_stats(&relative);
+        let max_norm = relative
             .iter()
             .map(|t| t.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>().sqrt())
             .fold(0.0, f64::max);
@@ -116,6 +130,13 @@ impl Normalisation {
         }
     }
 
+    /// The output scale of a sample: its |ũ| feature clamped to the training range (and
+    /// kept positive). The network predicts δu / scale, so the correction vanishes with ũ and
+    /// its error is relative to the displacement rather than absolute.
+    pub fn output_scale(&self, f: &[f32; FEATURES]) -> f64 {
+        scale_of(f[0], self.feature_min[0], self.feature_max[0])
+    }
+
     /// Clamps raw features to the training range and normalises them.
     pub fn normalise_input(&self, f: &[f32; FEATURES], x: &mut [f64]) {
         for k in 0..FEATURES {
@@ -127,14 +148,15 @@ impl Normalisation {
     }
 
     /// Normalises a target (no clamp: targets are what training fits).
-    pub fn normalise_target(&self, t: &[f32; TARGETS], y: &mut [f64]) {
+    pub fn normalise_target(&self, f: &[f32; FEATURES], t: &[f32; TARGETS], y: &mut [f64]) {
+        let s = self.output_scale(f);
         for c in 0..TARGETS {
-            y[c] = (f64::from(t[c]) - self.output_mean[c]) / self.output_std[c];
+            y[c] = (f64::from(t[c]) / s - self.output_mean[c]) / self.output_std[c];
         }
     }
 
     /// Maps a network output back to δu and saturates it at the bound.
-    pub fn denormalise_output(&self, y: &[f64]) -> [f64; TARGETS] {
+    pub fn denormalise_output(&self, f: &[f32; FEATURES], y: &[f64]) -> [f64; TARGETS] {
         let mut d = [0.0; TARGETS];
         for c in 0..TARGETS {
             d[c] = self.output_mean[c] + self.output_std[c] * y[c];
@@ -144,7 +166,8 @@ impl Normalisation {
             let k = self.output_bound / norm;
             d.iter_mut().for_each(|v| *v *= k);
         }
-        d
+        let scale = self.output_scale(f);
+        d.map(|v| v * scale)
     }
 }
 
@@ -287,7 +310,10 @@ impl Mlp {
         }
         let mut x = [0.0; FEATURES];
         self.norm.normalise_input(features, &mut x);
-        Some(self.norm.denormalise_output(&self.forward_normalised(&x)))
+        Some(
+            self.norm
+                .denormalise_output(features, &self.forward_normalised(&x)),
+        )
     }
 
     /// Forward and backward over one batch of normalised inputs `x` (`n × 7`) and targets `t`

@@ -364,7 +364,7 @@ fn gather(data: &Dataset, norm: &Normalisation, idx: &[usize], x: &mut Vec<f64>,
     {
         // Training samples are inside the training range, so the clamp is the identity.
         norm.normalise_input(&data.features[i], xr);
-        norm.normalise_target(&data.targets[i], tr);
+        norm.normalise_target(&data.features[i], &data.targets[i], tr);
     }
 }
 

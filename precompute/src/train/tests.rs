@@ -3,20 +3,26 @@ use rand_chacha::ChaCha8Rng;
 
 use super::*;
 
-/// A smooth 7 → 3 function of inputs in [−1, 1]⁷, the synthetic target of the fit tests.
+/// A smooth 7 → 3 function of inputs in [0.1, 1] × [−1, 1]⁶ (feature 0 is |ũ|, a norm), the
+/// synthetic target of the fit tests.
 pub(crate) fn synthetic(f: &[f32; FEATURES]) -> [f32; TARGETS] {
+    // Proportional to |ũ| = x[0], as a warp's correction is.
     let x = f.map(f64::from);
     [
-        (x[0].sin() + 0.5 * x[1] * x[2]) as f32,
-        ((x[3] - x[4]).tanh() + 0.2 * x[5] * x[5]) as f32,
-        (x[6].cos() * x[0] - 0.3 * x[2]) as f32,
+        (x[0] * (x[0].sin() + 0.5 * x[1] * x[2])) as f32,
+        (x[0] * ((x[3] - x[4]).tanh() + 0.2 * x[5] * x[5])) as f32,
+        (x[0] * (x[6].cos() * x[0] - 0.3 * x[2])) as f32,
     ]
 }
 
 pub(crate) fn synthetic_set(n: usize, seed: u64) -> Dataset {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let features: Vec<[f32; FEATURES]> = (0..n)
-        .map(|_| std::array::from_fn(|_| rng.random_range(-1.0f32..1.0)))
+        .map(|_| {
+            let mut f: [f32; FEATURES] = std::array::from_fn(|_| rng.random_range(-1.0f32..1.0));
+            f[0] = rng.random_range(0.1f32..1.0);
+            f
+        })
         .collect();
     let targets = features.iter().map(synthetic).collect();
     Dataset { features, targets }
@@ -237,12 +243,17 @@ fn normalisation_handles_constant_features_and_the_guard_bounds_output() {
     let norm = Normalisation::fit(&set.features, &set.targets);
     assert_eq!(norm.input_std[3], 1.0);
     assert!((norm.input_mean[3] - 0.3).abs() < 1e-7);
+    // B bounds the relative output δu / |ũ|.
     let max_t = set
         .targets
         .iter()
-        .map(|t| t.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>().sqrt())
+        .zip(&set.features)
+        .map(|(t, f)| {
+            let n = t.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>().sqrt();
+            n / f64::from(f[0])
+        })
         .fold(0.0, f64::max);
-    assert!((norm.output_bound - 1.5 * max_t).abs() < 1e-12);
+    assert!((norm.output_bound - 1.5 * max_t).abs() < 1e-6 * max_t);
     let (mlp, _) = train(
         &set,
         &synthetic_set(20, 2),
@@ -258,7 +269,7 @@ fn normalisation_handles_constant_features_and_the_guard_bounds_output() {
         let p = mlp.predict(&f).unwrap();
         let n = p.iter().map(|v| v * v).sum::<f64>().sqrt();
         assert!(p.iter().all(|v| v.is_finite()));
-        assert!(n <= mlp.norm.output_bound * (1.0 + 1e-12));
+        assert!(n <= mlp.norm.output_bound * mlp.norm.feature_max[0] * (1.0 + 1e-12));
     }
     // Far beyond the range the clamp makes every input equivalent to the range's corner.
     assert_eq!(mlp.predict(&[1e6; 7]), mlp.predict(&[1e9; 7]));

@@ -21,13 +21,23 @@
 //! # The guard beyond the training range
 //! A network is only trustworthy where it was trained. Every input feature is clamped to the
 //! range `[f_min, f_max]` seen in training before normalisation, so the hidden layers never see
-//! an extrapolated input; and the output is saturated to `|δu| ≤ B`, B stored in the file (the
-//! host writes 1.5 × the largest |δu| in the training targets). Both are cheap (7 clamps, one
-//! norm) and together make the correction bounded for any finite input. A NaN or infinite input
+//! an extrapolated input; the network's output y (the correction *relative to |ũ|*, see below)
+//! is saturated to `|y| ≤ B`, B stored in the file (the host writes 1.5 × the largest
+//! |δu| / |ũ| in the training targets); and δu = s · y with s = |ũ| (feature 0) clamped to its
+//! training range, so |δu| ≤ B · f_max\[0\] ([`Net::correction_bound`]). All are cheap (7 clamps,
+//! one norm, one multiply) and together make the correction bounded for any finite input.
+//!
+//! # Why the output is relative to |ũ| (format version 1)
+//! A network that predicts δu itself carries an absolute error (its bias) that does not vanish
+//! as the load does: on the training beam at 1 % of the training load, DeepWarp's error was
+//! 0.80 of the displacement — 120× linear's. The correction of a physical warp vanishes with
+//! the displacement (δu = O(|ũ|²) for small ũ), so the network learns δu / |ũ| and the runtime
+//! multiplies back: the error is then relative to the motion (0.035 at that load). Version 0
+//! files (absolute outputs) are rejected rather than misread. A NaN or infinite input
 //! returns [`ForwardError::NonFiniteInput`] and a **zero** correction (the linear result
 //! stands) — never NaN.
 //!
-//! # Layout (`.dwn`, format version 0, all little-endian)
+//! # Layout (`.dwn`, format version 1, all little-endian)
 //!
 //! | bytes | field |
 //! |---|---|
@@ -67,7 +77,7 @@ use format::{Bytes, parse};
 pub const NET_MAGIC: [u8; 4] = *b"DWN\0";
 
 /// The network format version this runtime reads.
-pub const NET_FORMAT_VERSION: u16 = 0;
+pub const NET_FORMAT_VERSION: u16 = 1;
 
 /// Input features per node (paper §3.3): |w|, ∠(ũ, w), aligned ũ, ν, geodesic, potential,
 /// digression — in the order the host's feature module defines.
@@ -438,9 +448,14 @@ impl<'a> Net<'a> {
         (&self.feature_min, &self.feature_max)
     }
 
-    /// The bound B on |δu| (the saturation of the guard).
+    /// The bound B on |δu| / s, s the clamped |ũ| feature (the saturation of the guard).
     pub fn output_bound(&self) -> f32 {
         self.output_bound
+    }
+
+    /// The largest |δu| the network can output: B times the largest |ũ| of its training range.
+    pub fn correction_bound(&self) -> f32 {
+        self.output_bound * self.feature_max[0].max(1e-12)
     }
 
     /// Evaluates δu for one node's features into `out`, with the guard applied (features
@@ -491,7 +506,12 @@ impl<'a> Net<'a> {
                 y.iter_mut().for_each(|v| *v *= k);
             }
         }
-        *out = y;
+        // The network predicts δu relative to |ũ| (feature 0), clamped to its training range.
+        let scale = input[0]
+            .max(self.feature_min[0])
+            .min(self.feature_max[0])
+            .max(1e-12);
+        *out = y.map(|v| v * scale);
         Ok(())
     }
 }

@@ -1,0 +1,244 @@
+//! `deepwarp eval` as a user runs it: a tiny scene produces every method with the contract
+//! fields; with a linear material the truth is linear and `linear` matches it to round-off; with
+//! a network the DeepWarp f32/i16/i8 entries appear; bad scenes fail cleanly.
+
+mod common;
+
+use common::*;
+
+use std::path::Path;
+
+fn tiny_mesh(t: &Tmp) -> String {
+    let mesh = t.s("b.msh");
+    assert_ok(&deepwarp(&[
+        "mesh", "beam", "--size", "6,1,1", "--cells", "12,2,2", "-o", &mesh,
+    ]));
+    mesh
+}
+
+fn scene(t: &Tmp, mesh: &str, material: &str, net: Option<&str>, extra: &str) -> String {
+    let net_line = net.map_or_else(String::new, |n| format!("net = \"{n}\"\n"));
+    let text = format!(
+        "mesh = \"{mesh}\"\nmaterial = \"{material}\"\nyoung = 1.0e5\npoisson = 0.3\n\
+         fix = [\"x<=0.001\"]\nrayleigh = [0.1, 0.001]\ndt = 0.5\nsteps = 6\n\
+         probe = \"x>=5.999\"\nmodes = [4, 8]\n{net_line}{extra}\
+         [[load]]\nkind = \"gravity\"\nvector = [0.0, -0.3, 0.0]\ntime = \"step-off\"\nuntil = 1.5\n"
+    );
+    let p = t.s("scene.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn method<'a>(v: &'a serde_json::Value, name: &str, modes: Option<u64>) -> &'a serde_json::Value {
+    v["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| {
+            m["name"] == name
+                && m["modes"].as_u64() == modes
+                && m["quant"] != "i16"
+                && m["quant"] != "i8"
+        })
+        .unwrap_or_else(|| panic!("no method {name} {modes:?}"))
+}
+
+#[test]
+fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
+    let t = Tmp::new();
+    let mesh = tiny_mesh(&t);
+    let s = scene(&t, &mesh, "linear", None, "");
+    let (json, report) = (t.path("e.json"), t.path("report"));
+    assert_ok(&deepwarp(&[
+        "eval",
+        "--scene",
+        &s,
+        "--json",
+        json.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--frames",
+        "3",
+    ]));
+    let v = common::json(&json);
+    assert_eq!(v["truth_converged"], true);
+    let names: Vec<(String, Option<u64>)> = v["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| (m["name"].as_str().unwrap().to_string(), m["modes"].as_u64()))
+        .collect();
+    for (n, r) in [
+        ("truth", None),
+        ("linear", None),
+        ("modal_warping", None),
+        ("rotation_strain", None),
+        ("linear_modal", Some(4)),
+        ("modal_warping", Some(4)),
+        ("rotation_strain", Some(4)),
+        ("warped_linear", Some(4)),
+        ("linear_modal", Some(8)),
+    ] {
+        assert!(names.contains(&(n.to_string(), r)), "missing {n} {r:?}");
+    }
+    for m in v["methods"].as_array().unwrap() {
+        for key in [
+            "relative_error",
+            "max_node_error",
+            "probe_error",
+            "ms_per_step",
+            "speedup_vs_truth",
+        ] {
+            let x = m[key].as_f64().unwrap_or(f64::NAN);
+            assert!(
+                x.is_finite() && x >= 0.0,
+                "{}: {key} = {}",
+                m["name"],
+                m[key]
+            );
+        }
+        assert!(m.get("quant").is_some() && m.get("modes").is_some());
+    }
+    // The truth is linear Newmark solved by Newton: `linear` is the same trajectory.
+    let lin = method(&v, "linear", None)["relative_error"]
+        .as_f64()
+        .unwrap();
+    assert!(lin < 1e-8, "linear vs a linear truth: {lin:e}");
+    assert_eq!(method(&v, "truth", None)["relative_error"], 0.0);
+    // Fewer modes cannot be closer to the full linear truth than more modes, by much.
+    let r4 = method(&v, "linear_modal", Some(4))["relative_error"]
+        .as_f64()
+        .unwrap();
+    let r8 = method(&v, "linear_modal", Some(8))["relative_error"]
+        .as_f64()
+        .unwrap();
+    assert!(r8 <= r4 * 1.01 && r4 > 0.0, "r=4 {r4}, r=8 {r8}");
+    for f in [
+        "report.md",
+        "error_vs_time.svg",
+        "trajectory.svg",
+        "frames/step_00003.vtu",
+        "frames/step_00006.vtu",
+    ] {
+        assert!(report.join(f).is_file(), "missing {f}");
+    }
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(md.contains("| linear_modal | 4 |"));
+    let svg = std::fs::read_to_string(report.join("error_vs_time.svg")).unwrap();
+    assert!(svg.contains("linear_modal r=8"));
+}
+
+fn tiny_net(t: &Tmp, mesh: &str) -> String {
+    let data = t.s("data");
+    assert_ok(&deepwarp(&[
+        "train-data",
+        "--mesh",
+        mesh,
+        "--material",
+        "neo-hookean",
+        "--young",
+        "1e5",
+        "--poisson",
+        "0.3",
+        "--fix",
+        "x<=0.001",
+        "--poses",
+        "8",
+        "--seed",
+        "5",
+        "-o",
+        &data,
+    ]));
+    let net = t.s("nh.dwn");
+    assert_ok(&deepwarp(&[
+        "train",
+        "--data",
+        &data,
+        "--material",
+        "neo-hookean",
+        "--epochs",
+        "3",
+        "-o",
+        &net,
+    ]));
+    net
+}
+
+#[test]
+fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
+    let t = Tmp::new();
+    let mesh = tiny_mesh(&t);
+    let net = tiny_net(&t, &mesh);
+    let s = scene(&t, &mesh, "neo-hookean", Some(&net), "");
+    let json = t.path("e.json");
+    assert_ok(&deepwarp(&[
+        "eval",
+        "--scene",
+        &s,
+        "--json",
+        json.to_str().unwrap(),
+    ]));
+    let v = common::json(&json);
+    for r in [4u64, 8] {
+        for q in ["f32", "i16", "i8"] {
+            let m = v["methods"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|m| m["name"] == "deepwarp" && m["modes"] == r && m["quant"] == q)
+                .unwrap_or_else(|| panic!("no deepwarp r={r} {q}"));
+            let e = m["relative_error"].as_f64().unwrap();
+            assert!(e.is_finite() && e > 0.0, "deepwarp r={r} {q}: {e}");
+            assert_eq!(m["non_finite"], 0);
+        }
+    }
+    // A nonlinear truth: the linear trajectory is no longer exact.
+    assert!(
+        method(&v, "linear", None)["relative_error"]
+            .as_f64()
+            .unwrap()
+            > 1e-6
+    );
+}
+
+#[test]
+fn bad_scenes_fail_cleanly_without_output() {
+    let t = Tmp::new();
+    let mesh = tiny_mesh(&t);
+    let (json, report) = (t.path("e.json"), t.path("report"));
+    let run = |scene: &str| {
+        deepwarp(&[
+            "eval",
+            "--scene",
+            scene,
+            "--json",
+            json.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ])
+    };
+    let good = scene(&t, &mesh, "linear", None, "");
+    let text = std::fs::read_to_string(&good).unwrap();
+    for (edit, needle) in [
+        (text.replace("dt = 0.5", "dt = 0"), "dt"),
+        (text.replace("x>=5.999", "x>=99"), "probe"),
+        (text.replace("modes = [4, 8]", "modes = [0]"), "modes"),
+        (text.replace(&mesh, "/nonexistent/m.msh"), "m.msh"),
+        (
+            text.replace("material = \"linear\"", "material = \"jelly\""),
+            "material",
+        ),
+        (format!("{text}colour = 3\n"), "colour"),
+    ] {
+        let p = t.path("bad.toml");
+        std::fs::write(&p, edit).unwrap();
+        assert_fails(&run(p.to_str().unwrap()), needle, &[&json, &report]);
+    }
+    assert_fails(
+        &run(t.path("missing.toml").to_str().unwrap()),
+        "missing.toml",
+        &[&json, &report],
+    );
+    let out = deepwarp(&["eval", "--scene", &good, "--frames", "2"]);
+    assert_fails(&out, "--report", &[Path::new(&report)]);
+}
