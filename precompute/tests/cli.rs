@@ -86,6 +86,152 @@ fn mesh_info_reads_the_paper_beam_node_file() {
     assert_eq!(v["tets"], 2629);
 }
 
+/// `mesh info` of a mesh the new generators wrote, as JSON.
+fn generated_info(t: &Tmp, args: &[&str], file: &str) -> serde_json::Value {
+    let mesh = t.s(file);
+    let mut a = vec!["mesh"];
+    a.extend_from_slice(args);
+    a.extend_from_slice(&["-o", &mesh]);
+    assert_ok(&deepwarp(&a));
+    let info = t.s("info.json");
+    assert_ok(&deepwarp(&["mesh", "info", &mesh, "--json", &info]));
+    json(Path::new(&info))
+}
+
+#[test]
+fn mesh_prism_cylinder_and_profiled_beam_are_read_back_by_info() {
+    let t = Tmp::new();
+    let close = |v: &serde_json::Value, want: f64| (v.as_f64().unwrap() - want).abs() < 1e-9;
+    // Pentagon, 2 rings (1 + 5·3 = 16 section points, 5·4 = 20 triangles), 4 layers.
+    let v = generated_info(
+        &t,
+        &[
+            "prism", "--sides", "5", "--radius", "0.6", "--layers", "4", "--rings", "2",
+        ],
+        "p.vtu",
+    );
+    assert_eq!(v["nodes"], 5 * 16);
+    assert_eq!(v["tets"], 3 * 4 * 20);
+    let pentagon = 2.5 * 0.36 * 72f64.to_radians().sin();
+    assert!(close(&v["volume"], 6.0 * pentagon));
+    assert!(close(&v["bbox"][1][2], 0.5 + 0.6));
+    // Cylinder, 2 rings (1 + 6·3 = 19 points, 24 triangles, a 12-gon), 3 layers, a bulge.
+    let v = generated_info(
+        &t,
+        &[
+            "cylinder",
+            "--radius",
+            "0.5",
+            "--length",
+            "3",
+            "--layers",
+            "3",
+            "--rings",
+            "2",
+            "--center",
+            "0,-1",
+            "--profile",
+            "bigger-middle",
+        ],
+        "c.msh",
+    );
+    assert_eq!(v["nodes"], 4 * 19);
+    assert_eq!(v["tets"], 3 * 3 * 24);
+    assert!(close(&v["bbox"][0][0], 0.0) && close(&v["bbox"][1][0], 3.0));
+    // The top of the section, at station x = 1 (t = 1/3, half way up the bump): scale
+    // 1 + 0.3 · ½(1 + cos(π/2)) = 1.15 about the axis z = −1.
+    assert!(close(&v["bbox"][1][2], -1.0 + 0.5 * 1.15));
+    // A box beam moved by --origin and tapered to 0.6 at its left end (x = 1).
+    let v = generated_info(
+        &t,
+        &[
+            "beam",
+            "--size",
+            "2,1,1",
+            "--cells",
+            "4,2,2",
+            "--origin",
+            "1,-0.5,-0.5",
+            "--profile",
+            "smaller-left",
+        ],
+        "b.mesh",
+    );
+    assert_eq!(v["tets"], 6 * 16);
+    assert!(close(&v["bbox"][0][0], 1.0) && close(&v["bbox"][1][1], 0.5));
+    // Layers of the frustum from scale 0.6 to 1: A h (s₀² + s₀s₁ + s₁²)/3 per cell layer.
+    let s = [0.6, 0.7, 0.8, 0.9, 1.0];
+    let vol: f64 = s
+        .windows(2)
+        .map(|w| 0.5 * (w[0] * w[0] + w[0] * w[1] + w[1] * w[1]) / 3.0)
+        .sum();
+    assert!(close(&v["volume"], vol));
+}
+
+#[test]
+fn bad_mesh_generator_flags_fail_cleanly() {
+    let t = Tmp::new();
+    let out = t.path("m.msh");
+    let o = out.to_str().unwrap();
+    let prism = |sides: &str, radius: &str, extra: &[&str]| {
+        let mut a = vec!["mesh", "prism", "--sides", sides, "--radius", radius];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["-o", o]);
+        deepwarp(&a)
+    };
+    assert_ok(&prism("5", "0.6", &["--layers", "2", "--rings", "1"]));
+    std::fs::remove_file(&out).unwrap();
+    assert_fails(&prism("2", "0.6", &[]), "3 to 64 sides", &[&out]);
+    assert_fails(&prism("5", "-1", &[]), "radius must be positive", &[&out]);
+    assert_fails(
+        &prism("5", "0.6", &["--layers", "0"]),
+        "at least 1",
+        &[&out],
+    );
+    assert_fails(
+        &prism("5", "0.6", &["--profile", "wobbly"]),
+        "invalid profile 'wobbly'",
+        &[&out],
+    );
+    assert_fails(
+        &prism("5", "0.6", &["--profile", "left:0"]),
+        "invalid profile",
+        &[&out],
+    );
+    assert_fails(
+        &prism("5", "0.6", &["--center", "1"]),
+        "--center '1'",
+        &[&out],
+    );
+    assert_fails(
+        &prism("5", "0.6", &["--rings", "100000"]),
+        "more than",
+        &[&out],
+    );
+    let beam = |extra: &[&str]| {
+        let mut a = vec!["mesh", "beam", "--size", "6,1,1", "--cells", "6,1,1"];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["-o", o]);
+        deepwarp(&a)
+    };
+    assert_fails(&beam(&["--origin", "0,0"]), "--origin '0,0'", &[&out]);
+    assert_fails(
+        &beam(&["--profile", "middle:-2"]),
+        "invalid profile",
+        &[&out],
+    );
+    let missing = t.path("no/such/dir/m.msh");
+    let a = [
+        "mesh",
+        "cylinder",
+        "--radius",
+        "0.5",
+        "-o",
+        missing.to_str().unwrap(),
+    ];
+    assert_fails(&deepwarp(&a), "does not exist", &[&missing]);
+}
+
 #[test]
 fn static_solve_reports_the_contract_fields() {
     let t = Tmp::new();

@@ -5,12 +5,14 @@
 //! degenerate, and every tet is positively oriented (negatively oriented ones are reoriented
 //! by swapping two vertices), so det(Dm) > 0 everywhere downstream.
 //!
-//! Submodules: [`generate`] (structured boxes, T- and L-shaped beams), [`quality`] (dihedral
+//! Submodules: [`generate`] (structured boxes, T- and L-shaped beams), [`extrude`] (prisms
+//! along x with polygon or circle sections, cross-section profiles), [`quality`] (dihedral
 //! angles, boundary surface, edges), and one file per format — [`tetgen`] (`.node`/`.ele`),
 //! [`msh`] (Gmsh 4.1 ASCII), [`medit`] (`.mesh`), [`vtu`] (VTK XML, for ParaView). [`read()`] and
 //! [`write()`] pick the format from the file extension. Readers report every problem as
 //! `file:line: message`; writers never leave a partial file behind.
 
+pub mod extrude;
 pub mod generate;
 pub mod medit;
 pub mod msh;

@@ -165,6 +165,56 @@ pub fn edges(mesh: &TetMesh) -> Vec<[usize; 2]> {
     e
 }
 
+/// Test helpers shared by the generators' tests.
+#[cfg(test)]
+pub(crate) mod checks {
+    use super::super::{TetMesh, cross, dot, sub};
+    use super::{boundary_faces, edges, face_census};
+
+    /// Conformity and closure checks: every face of the census is boundary or a properly
+    /// shared interior face; 4T = B + 2I; the boundary is a closed surface of sphere topology
+    /// (V − E + F = 2) with the exact area; its outward orientation gives the exact volume by
+    /// the divergence theorem, V = ⅓ ∮ x·n dA; and the mesh is a ball (V − E + F − T = 1).
+    pub(crate) fn check_conforming(m: &TetMesh, volume: f64, area: f64) {
+        let c = face_census(m);
+        assert_eq!(c.mismatched, 0);
+        assert_eq!(c.nonmanifold, 0);
+        assert_eq!(4 * m.tet_count(), c.boundary + 2 * c.interior);
+        assert!(((m.volume() - volume) / volume).abs() < 1e-12);
+        let faces = boundary_faces(m);
+        let mut a = 0.0;
+        let mut v = 0.0;
+        let mut surface_edges = Vec::new();
+        for f in &faces {
+            let x = f.map(|i| m.nodes()[i]);
+            let n = cross(sub(x[1], x[0]), sub(x[2], x[0]));
+            a += 0.5 * dot(n, n).sqrt();
+            v += dot(x[0], n) / 6.0;
+            for (p, q) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
+                surface_edges.push([p.min(q), p.max(q)]);
+            }
+        }
+        assert!(((a - area) / area).abs() < 1e-12, "area {a} vs {area}");
+        assert!(
+            ((v - volume) / volume).abs() < 1e-12,
+            "div volume {v} vs {volume}"
+        );
+        surface_edges.sort_unstable();
+        let total = surface_edges.len();
+        surface_edges.dedup();
+        // Each surface edge is shared by exactly two boundary triangles: closed surface.
+        assert_eq!(total, 2 * surface_edges.len());
+        let mut surface_nodes: Vec<usize> = faces.iter().flatten().copied().collect();
+        surface_nodes.sort_unstable();
+        surface_nodes.dedup();
+        let euler = surface_nodes.len() as i64 - surface_edges.len() as i64 + faces.len() as i64;
+        assert_eq!(euler, 2);
+        let ball = m.node_count() as i64 - edges(m).len() as i64 + (c.boundary + c.interior) as i64
+            - m.tet_count() as i64;
+        assert_eq!(ball, 1);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::generate::beam;
