@@ -60,7 +60,8 @@ pub struct ExtrudeArgs {
     /// Layers of prisms along x.
     #[arg(long, default_value_t = 27)]
     layers: usize,
-    /// Concentric rings of the section triangulation (SIDES·RINGS² triangles per layer).
+    /// Concentric rings of the section triangulation: SIDES·RINGS² triangles per layer for a
+    /// prism, 6·RINGS² for a cylinder.
     #[arg(long, default_value_t = 3)]
     rings: usize,
     /// Axis position "Y,Z".

@@ -184,6 +184,9 @@ pub struct Prism {
     pub profile: Profile,
 }
 
+/// Nodes and tets before validation.
+type RawMesh = (Vec<[f64; 3]>, Vec<[usize; 4]>);
+
 /// Most tets [`prism`] builds (as many as the box generators' cell limit allows).
 pub const MAX_TETS: usize = 6 * super::generate::MAX_CELLS;
 
@@ -327,7 +330,7 @@ impl Prism {
     }
 
     /// The raw nodes and tets, every tet positively oriented by construction.
-    fn build(&self) -> Result<(Vec<[f64; 3]>, Vec<[usize; 4]>), MeshError> {
+    fn build(&self) -> Result<RawMesh, MeshError> {
         self.check()?;
         let (points, triangles) = self.section_mesh();
         for t in &triangles {
@@ -335,7 +338,7 @@ impl Prism {
             let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
             // The ring construction never inverts a triangle; guard it anyway, since an
             // inverted one would be silently reoriented by TetMesh::new into an overlap.
-            if !(area2 > 0.0) {
+            if area2.is_nan() || area2 <= 0.0 {
                 return Err(MeshError::Invalid {
                     message: format!("section triangle {t:?} is not counter-clockwise"),
                 });
@@ -377,7 +380,7 @@ impl Prism {
                     // A strong taper on a coarse mesh could flatten or invert a tet, which
                     // TetMesh::new would reject or silently reorient into an overlap.
                     let v = signed_volume(t.map(|n| nodes[n]));
-                    if !(v > 0.0) {
+                    if v.is_nan() || v <= 0.0 {
                         return Err(MeshError::Invalid {
                             message: format!(
                                 "the profile inverts or flattens tet {} (volume {v:e}); use \
@@ -426,7 +429,7 @@ pub fn apply_profile(
     }
     let [lo, hi] = mesh.bbox();
     let len = hi[0] - lo[0];
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return Err(MeshError::Invalid {
             message: "a profile needs a mesh with an extent along x".to_string(),
         });
@@ -451,7 +454,7 @@ pub fn map_nodes(mesh: &TetMesh, f: impl Fn([f64; 3]) -> [f64; 3]) -> Result<Tet
     let nodes: Vec<[f64; 3]> = mesh.nodes().iter().map(|&p| f(p)).collect();
     for (t, tet) in mesh.tets().iter().enumerate() {
         let v = signed_volume(tet.map(|i| nodes[i]));
-        if !(v > 0.0) {
+        if v.is_nan() || v <= 0.0 {
             return Err(MeshError::Invalid {
                 message: format!("the map turns tet {t} inside out or flat (volume {v:e})"),
             });
