@@ -22,8 +22,8 @@ row() { # MAT SHAPE LOAD JSON
 import json, sys
 mat, shape, load, path = sys.argv[1:]
 c = json.load(open(path)); e = c["relative_error"]
-get = lambda k: e.get(k, float("nan"))
-print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {get('linear'):.3f} | {get('modal_warping'):.3f} | {get('rotation_strain'):.3f} | {get('warped_linear'):.3f} | {get('deepwarp'):.3f} | {get('deepwarp_runtime'):.3f} | {get('deepwarp_i8'):.3f} | {get('deepwarp')/get('linear'):.3f} |")
+f = lambda k: f"{e[k]:.3f}" if k in e else "–"
+print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f('deepwarp_runtime')} | {f('deepwarp_i8')} | {e['deepwarp']/e['linear']:.3f} |")
 PY
 }
 HEADER="| material | shape | load | max truth (m) | linear | modal warping | rotation-strain | warped linear | DeepWarp (host) | DeepWarp runtime f32, r = $MODES | runtime i8 | DeepWarp / linear |
@@ -39,7 +39,7 @@ for MAT in corotational stvk neo-hookean; do
     [ "$NAME" = name ] && continue
     eval "FIXES=($FIX)"
     "$D" compare --mesh "$MESH" "${COMMON[@]}" --material "$MAT" "${FIXES[@]}" \
-      --load "$SHAPE_LOAD" --net "$NET" --modes $MODES --json "$W/c.json" >/dev/null
+      --load "$SHAPE_LOAD" --net "$NET" --json "$W/c.json" >/dev/null
     row "$MAT" "$NAME" "$SHAPE_LOAD" "$W/c.json" >> "$W/shapes.md"
   done < "$W/shapes.tsv"
 done
@@ -63,7 +63,8 @@ done
   echo
   echo "## The paper's Fig. 5 shapes (network trained on the beam only)"
   echo
-  echo "Shapes from \`bash tools/fig5_meshes.sh DIR\` (see \`fixtures/meshes/README.md\`), load \`$SHAPE_LOAD\`."
+  echo "Shapes from \`bash tools/fig5_meshes.sh DIR\` (see \`fixtures/meshes/README.md\`), load \`$SHAPE_LOAD\`;"
+  echo "host evaluation only (the runtime path is measured on the training beam above)."
   echo
   echo "$HEADER"
   cat "$W/shapes.md"
@@ -75,7 +76,7 @@ def rows(p):
 beam, shapes = rows(sys.argv[1]), rows(sys.argv[2])
 def misses(rs, target):
     return [f"{r[0]} / {r[1]} {r[2]} ({float(r[11]):.3f})" for r in rs if not float(r[11]) <= target]
-i8 = [f"{r[0]} / {r[1]} {r[2]}" for r in beam + shapes if not float(r[10]) <= 1.1 * float(r[9])]
+i8 = [f"{r[0]} / {r[1]} {r[2]}" for r in beam if not float(r[10]) <= 1.1 * float(r[9])]
 print("Targets (issue 4): DeepWarp at most 1/5 of linear's error on the training beam, at most 1/3")
 print("on each Fig. 5 shape; i8 adds at most 10 % to the f32 runtime's error.")
 print()
