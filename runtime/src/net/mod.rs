@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! x_0 = (clamp(f, f_min, f_max) − μ_in) / σ_in           (7 features, normalised)
-//! x_l = tanh(W_l x_{l−1} + b_l),   l = 1 … L−1              (hidden layers)
+//! x_l = tanh(W_l x_{l−1} + b_l),   l = 1 … L−1              (hidden layers, [`tanh`])
 //! z   = W_L x_{L−1} + b_L                                   (linear output)
 //! δu  = sat(μ_out + σ_out ⊙ z),  sat(y) = y · min(1, B / |y|)
 //! ```
@@ -54,9 +54,11 @@
 //! widths ≤ 64 the largest is below 1e20), so after a successful load the forward pass has no
 //! failure mode other than a non-finite input.
 
+mod activation;
 mod error;
 mod format;
 
+pub use activation::{Tanh, tanh};
 pub use error::{ForwardError, NetError, NetSection};
 pub use format::{NET_PREAMBLE_LEN, NetHeader, NetStorage, net_preamble};
 
@@ -242,6 +244,7 @@ pub struct Net<'a> {
     output_std: [f32; OUTPUTS],
     output_bound: f32,
     layer: [Layer<'a>; MAX_LAYERS],
+    tanh: Tanh,
 }
 
 fn take<'a, T>(buf: &mut &'a mut [T], n: usize) -> Result<&'a mut [T], NetError> {
@@ -311,6 +314,7 @@ impl<'a> Net<'a> {
             output_std: [0.0; OUTPUTS],
             output_bound: 0.0,
             layer: [EMPTY_LAYER; MAX_LAYERS],
+            tanh: Tanh::Fast,
         };
         let (a, rest) = norm.split_at(INPUTS);
         net.input_mean.copy_from_slice(a);
@@ -443,10 +447,20 @@ impl<'a> Net<'a> {
         self.output_bound
     }
 
+    /// The hidden layers' tanh ([`Tanh::Fast`] after load).
+    pub fn tanh_kind(&self) -> Tanh {
+        self.tanh
+    }
+
+    /// Chooses the hidden layers' tanh; [`Tanh::Libm`] exists to measure [`tanh`] against.
+    pub fn set_tanh(&mut self, tanh: Tanh) {
+        self.tanh = tanh;
+    }
+
     /// Evaluates δu for one node's features into `out`, with the guard applied (features
     /// clamped to the training range, |δu| saturated at [`Self::output_bound`]).
     ///
-    /// Costs Σ n_in n_out multiply-adds, one `tanhf` per hidden unit and one `sqrtf`; uses
+    /// Costs Σ n_in n_out multiply-adds, one [`tanh`] per hidden unit and one `sqrtf`; uses
     /// 512 bytes of stack; allocates nothing.
     ///
     /// # Errors
@@ -472,8 +486,10 @@ impl<'a> Net<'a> {
         for (l, layer) in self.layer.iter().take(self.layers).enumerate() {
             layer.apply(&cur[..], &mut next[..]);
             if l < last {
-                for v in next.iter_mut().take(layer.n_out) {
-                    *v = libm::tanhf(*v);
+                let hidden = next.iter_mut().take(layer.n_out);
+                match self.tanh {
+                    Tanh::Fast => hidden.for_each(|v| *v = tanh(*v)),
+                    Tanh::Libm => hidden.for_each(|v| *v = libm::tanhf(*v)),
                 }
             }
             core::mem::swap(&mut cur, &mut next);
