@@ -14,8 +14,11 @@
 //! p and d depend on the load direction e only (directional fields: potential
 //! `p = ((x̄ − c)·e − min) / (max − min)` over the stored nodes, digression
 //! `d = ∠(x̄ − x̄_a, e)`, eq. 9). They are recomputed, O(N_s), only when e changes, and cached
-//! in caller storage (2 per output node). Circular fields are not supported at run time: the
-//! runtime's loads are a uniform field plus per-node forces, whose direction is used.
+//! in caller storage (2 per output node). With the `circular` feature, a load with a circular
+//! field ([`crate::Circular`], axis â through the point c_a) uses the circular features
+//! instead, as the host's `FieldShape::Circular`: `p = |r_⊥| / max |r_⊥|` with
+//! `r_⊥ = r − â (â · r)`, `r = x̄ − c̄_a` (unit-sphere coordinates, c̄_a = (c_a − centre) / ρ),
+//! and d = −1; recomputed, O(N_s), only when the axis or its point changes.
 //!
 //! The min/max of the potential runs over the **stored** nodes, the host's over all mesh
 //! nodes. A linear function's extremes over a point set lie at vertices of its convex hull,
@@ -41,6 +44,9 @@ const PARALLEL: Real = 1e-6;
 /// The static data of the network section, borrowed from the scene's storage.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct NetStatic<'a> {
+    /// Unit-sphere centre (mesh coordinates).
+    #[cfg_attr(not(feature = "circular"), allow(dead_code))]
+    pub center: [Real; 3],
     /// Unit-sphere radius ρ (mesh units), > 0.
     pub radius: Real,
     /// Anchors' centroid, unit-sphere coordinates.
@@ -75,14 +81,7 @@ fn three(s: &[Real], i: usize) -> [Real; 3] {
 
 /// `e / |e|`, or `None` for a zero or non-finite vector.
 pub(crate) fn unit_direction(e: [Real; 3]) -> Option<[Real; 3]> {
-    // Scale first so that |e| cannot overflow for large forces.
-    let m = e.iter().fold(0.0 as Real, |m, x| m.max(x.abs()));
-    if !(m > 0.0 && m.is_finite()) {
-        return None;
-    }
-    let s = e.map(|x| x / m);
-    let n = norm(s);
-    Some(s.map(|x| x / n))
+    crate::kernels::unit(e)
 }
 
 /// Fills `pd` (p, d per output node) for the unit direction `e`; `e = 0` gives the host's
@@ -123,6 +122,41 @@ pub(crate) fn potential_digression(
         };
         slot[0] = p;
         slot[1] = d;
+    }
+}
+
+/// Fills `pd` (p, d per output node) for a circular field about the unit axis `axis` through
+/// `point` (mesh coordinates): p the distance to the axis over the largest one among the stored
+/// nodes (0 if every node is on the axis), d = −1 (the host's `FieldShape::Circular`).
+#[cfg(feature = "circular")]
+pub(crate) fn circular_potential(
+    st: &NetStatic<'_>,
+    output_nodes: &[u32],
+    axis: [Real; 3],
+    point: [Real; 3],
+    pd: &mut [Real],
+) {
+    let c = core::array::from_fn::<Real, 3, _>(|a| (point[a] - st.center[a]) / st.radius);
+    let dist = |k: usize| {
+        let x = three(st.rest_unit, k);
+        let r = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
+        let along = dot(r, axis);
+        norm([
+            r[0] - axis[0] * along,
+            r[1] - axis[1] * along,
+            r[2] - axis[2] * along,
+        ])
+    };
+    let mut hi: Real = 0.0;
+    for k in 0..st.geodesic.len() {
+        hi = hi.max(dist(k));
+    }
+    // A point far outside the body can overflow the distances: then p = 0 (and the load's
+    // forces overflow too, which the step refuses before it gets here).
+    let ok = hi > 0.0 && hi.is_finite();
+    for (slot, &k) in pd.chunks_exact_mut(2).zip(output_nodes) {
+        slot[0] = if ok { dist(k as usize) / hi } else { 0.0 };
+        slot[1] = -1.0;
     }
 }
 

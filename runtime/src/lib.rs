@@ -70,12 +70,15 @@ pub mod scene;
     feature = "warping",
     feature = "net-f32",
     feature = "net-i16",
-    feature = "net-i8"
+    feature = "net-i8",
+    feature = "circular"
 ))]
 mod warping;
 
 pub use asset::{LoadError, StorageRequirement, inspect, metadata, required_storage};
 pub use crc::crc32;
+#[cfg(feature = "circular")]
+pub use scene::Circular;
 pub use scene::{Load, Scene, StepError};
 
 /// The runtime's one real type. The host computes in `f64` and narrows to `f32` only at asset

@@ -28,7 +28,7 @@ use crate::kernels::{axpy3, node_displacement};
 use crate::newmark::{self, ModeState};
 
 /// The load applied at the end of a step: a uniform acceleration field, per-node forces on
-/// the stored nodes, or both (they add).
+/// the stored nodes, with the `circular` feature a circular field, or any sum of them.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Load<'l> {
     /// Uniform acceleration g (direction × magnitude, mesh units / s²), applied as f_i = m_i g
@@ -36,6 +36,91 @@ pub struct Load<'l> {
     pub acceleration: [Real; 3],
     /// Forces on the stored nodes, 3 per stored node in stored-node order, or `None`.
     pub forces: Option<&'l [Real]>,
+    /// A circular (torque-like) field about an axis, or `None`.
+    #[cfg(feature = "circular")]
+    pub circular: Option<Circular>,
+}
+
+/// A circular body-force field about an axis — the host's circular training fields
+/// (`precompute::traindata::fields`, `FieldShape::Circular`): stored node i, at rest position
+/// x̄_i, gets
+///
+/// ```text
+/// f_i = m_i s (â × r_i) / |r_i|,   r_i = (x̄_i − c) − â (â · (x̄_i − c)),
+/// ```
+///
+/// a body acceleration of constant magnitude s tangent to the circles about the axis (unit â
+/// through the point c), zero on the axis. "On the axis" is |r_i| ≤ 1e-6 |x̄_i − c| (the host,
+/// in f64, uses 1e-12 (1 + |x̄_i|)): f32 round-off leaves |r_i| ≈ 1e-7 |x̄_i − c| for a node
+/// exactly on it, which must not get a full-size force in a random direction. As for per-node
+/// forces, only stored nodes are loaded, which is exact when the asset stores every node.
+///
+/// Built only by [`Circular::new`], so a value always has a unit axis and finite numbers.
+#[cfg(feature = "circular")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circular {
+    axis: [Real; 3],
+    point: [Real; 3],
+    magnitude: Real,
+}
+
+#[cfg(feature = "circular")]
+impl Circular {
+    /// The field about the axis `axis` (any nonzero length) through `point` (mesh
+    /// coordinates) with acceleration `magnitude` (mesh units / s²; negative turns the other
+    /// way).
+    ///
+    /// # Errors
+    /// [`StepError::NonFiniteLoad`] if an input is not finite, [`StepError::ZeroAxis`] if the
+    /// axis has zero length.
+    pub fn new(axis: [Real; 3], point: [Real; 3], magnitude: Real) -> Result<Self, StepError> {
+        if !axis.iter().chain(&point).all(|x| x.is_finite()) || !magnitude.is_finite() {
+            return Err(StepError::NonFiniteLoad);
+        }
+        let axis = crate::kernels::unit(axis).ok_or(StepError::ZeroAxis)?;
+        Ok(Self {
+            axis,
+            point,
+            magnitude,
+        })
+    }
+
+    /// The unit axis â.
+    pub fn axis(&self) -> [Real; 3] {
+        self.axis
+    }
+
+    /// The point c the axis passes through (mesh coordinates).
+    pub fn point(&self) -> [Real; 3] {
+        self.point
+    }
+
+    /// The magnitude s.
+    pub fn magnitude(&self) -> Real {
+        self.magnitude
+    }
+
+    /// f_i of a node of mass `m` at rest position `x` (see the type's doc).
+    #[inline]
+    pub(crate) fn force(&self, x: &[Real], m: Real) -> [Real; 3] {
+        let (a, c) = (self.axis, self.point);
+        let r = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
+        let along = a[0] * r[0] + a[1] * r[1] + a[2] * r[2];
+        let rp = [r[0] - a[0] * along, r[1] - a[1] * along, r[2] - a[2] * along];
+        let n2 = rp[0] * rp[0] + rp[1] * rp[1] + rp[2] * rp[2];
+        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        // A point so far away that |r|² overflows: a NaN force, which the step refuses
+        // (StepError::Overflow) rather than silently loading nothing.
+        if !(r2 < Real::INFINITY) {
+            return [Real::NAN; 3];
+        }
+        if n2 <= 1e-12 * r2 {
+            return [0.0; 3];
+        }
+        let k = m * self.magnitude / libm::sqrtf(n2);
+        let t = crate::warping::cross(a, rp);
+        [k * t[0], k * t[1], k * t[2]]
+    }
 }
 
 impl<'l> Load<'l> {
@@ -43,6 +128,8 @@ impl<'l> Load<'l> {
     pub const NONE: Load<'static> = Load {
         acceleration: [0.0; 3],
         forces: None,
+        #[cfg(feature = "circular")]
+        circular: None,
     };
 
     /// A uniform acceleration g.
@@ -50,6 +137,28 @@ impl<'l> Load<'l> {
         Self {
             acceleration,
             forces: None,
+            #[cfg(feature = "circular")]
+            circular: None,
+        }
+    }
+
+    /// A circular field about `axis` through `point` with magnitude `magnitude` (see
+    /// [`Circular`]).
+    ///
+    /// # Errors
+    /// As [`Circular::new`].
+    #[cfg(feature = "circular")]
+    pub fn circular(axis: [Real; 3], point: [Real; 3], magnitude: Real) -> Result<Self, StepError> {
+        Ok(Self::NONE.with_circular(Circular::new(axis, point, magnitude)?))
+    }
+
+    /// This load plus a circular field.
+    #[cfg(feature = "circular")]
+    pub const fn with_circular(self, circular: Circular) -> Self {
+        Self {
+            acceleration: self.acceleration,
+            forces: self.forces,
+            circular: Some(circular),
         }
     }
 
@@ -75,6 +184,8 @@ impl<'l> Load<'l> {
         Self {
             acceleration: [0.0; 3],
             forces: Some(forces),
+            #[cfg(feature = "circular")]
+            circular: None,
         }
     }
 
@@ -83,6 +194,21 @@ impl<'l> Load<'l> {
         Self {
             acceleration: self.acceleration,
             forces: Some(forces),
+            #[cfg(feature = "circular")]
+            circular: self.circular,
+        }
+    }
+
+    /// The circular field, if any (always `None` without the `circular` feature).
+    #[inline]
+    fn circular_field(&self) -> Option<&CircularField> {
+        #[cfg(feature = "circular")]
+        {
+            self.circular.as_ref()
+        }
+        #[cfg(not(feature = "circular"))]
+        {
+            None
         }
     }
 }
@@ -97,6 +223,8 @@ pub enum StepError {
     NonFiniteLoad,
     /// [`Load::directional`] got a zero-length direction.
     ZeroDirection,
+    /// A circular field's axis has zero length.
+    ZeroAxis,
     /// The per-node force slice is not 3 × stored nodes long.
     ForceLength,
     /// The output buffer is not 3 × output nodes long.
@@ -113,6 +241,7 @@ impl fmt::Display for StepError {
             StepError::BadTimeStep => "time step must be finite and positive",
             StepError::NonFiniteLoad => "load is not finite",
             StepError::ZeroDirection => "uniform field direction has zero length",
+            StepError::ZeroAxis => "circular field axis has zero length",
             StepError::ForceLength => "force buffer length is not 3 x stored nodes",
             StepError::OutputLength => "output buffer length is not 3 x output nodes",
             StepError::StateLength => "state length is not the mode count",
@@ -172,10 +301,59 @@ pub struct Scene<'a> {
 struct Correction<'a> {
     net: crate::net::Net<'a>,
     st: crate::correction::NetStatic<'a>,
-    /// Cached (p, d) per output node for `dir`.
+    /// Cached (p, d) per output node for `field`.
     pd: &'a mut [Real],
-    /// The unit load direction `pd` was computed for (0 before any load).
-    dir: [Real; 3],
+    /// The field `pd` was computed for (direction 0 before any load).
+    field: FieldKey,
+}
+
+/// What the cached p, d depend on.
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FieldKey {
+    /// A directional field's unit direction.
+    Directional([Real; 3]),
+    /// A circular field's unit axis and point.
+    #[cfg(feature = "circular")]
+    Circular([Real; 3], [Real; 3]),
+}
+
+/// The circular field type, or without the `circular` feature an uninhabited stand-in, so
+/// that the force loops read the same either way.
+#[cfg(feature = "circular")]
+type CircularField = Circular;
+
+#[cfg(not(feature = "circular"))]
+#[derive(Clone, Copy, Debug)]
+enum CircularField {}
+
+#[cfg(not(feature = "circular"))]
+impl CircularField {
+    fn force(&self, _: &[Real], _: Real) -> [Real; 3] {
+        match *self {}
+    }
+}
+
+/// Stored node i's per-node force: its entry of `forces` plus the circular field's f_i.
+#[inline]
+fn node_force(
+    forces: Option<&[Real]>,
+    circular: Option<&CircularField>,
+    i: usize,
+    rest: &[Real],
+    mass: Real,
+) -> [Real; 3] {
+    let f = match forces.and_then(|f| f.get(3 * i..3 * i + 3)) {
+        Some(s) => [s[0], s[1], s[2]],
+        None => [0.0; 3],
+    };
+    match circular {
+        Some(c) => {
+            let t = c.force(rest, mass);
+            [f[0] + t[0], f[1] + t[1], f[2] + t[2]]
+        }
+        None => f,
+    }
 }
 
 /// Splits the first `n` elements off `buf`.
@@ -373,8 +551,8 @@ impl<'a> Scene<'a> {
         self.displacement.fill(0.0);
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
         if let Some(c) = &mut self.correction {
-            c.dir = [0.0; 3];
-            crate::correction::potential_digression(&c.st, self.output_nodes, c.dir, c.pd);
+            c.field = FieldKey::Directional([0.0; 3]);
+            crate::correction::potential_digression(&c.st, self.output_nodes, [0.0; 3], c.pd);
         }
     }
 
@@ -438,7 +616,7 @@ impl<'a> Scene<'a> {
             return Err(StepError::OutputLength);
         }
 
-        self.project(g, load.forces);
+        self.project(&load);
         if !self.force.iter().all(|x| x.is_finite()) {
             return Err(StepError::Overflow);
         }
@@ -484,23 +662,48 @@ impl<'a> Scene<'a> {
         let Some(st) = self.stencil else {
             return;
         };
-        let g = load.acceleration;
-        let total = match load.forces {
-            None => g,
-            Some(f) => {
-                let mut t = [0.0; 3];
-                for (fi, &m) in f.chunks_exact(3).zip(self.masses) {
-                    for a in 0..3 {
-                        t[a] += fi[a] + m * g[a];
+        #[cfg(feature = "circular")]
+        let circular = load.circular.filter(|cf| cf.magnitude() != 0.0);
+        #[cfg(not(feature = "circular"))]
+        let circular: Option<CircularField> = None;
+        match circular {
+            #[cfg(feature = "circular")]
+            Some(cf) => {
+                let key = FieldKey::Circular(cf.axis(), cf.point());
+                if key != c.field {
+                    c.field = key;
+                    crate::correction::circular_potential(
+                        &c.st,
+                        self.output_nodes,
+                        cf.axis(),
+                        cf.point(),
+                        c.pd,
+                    );
+                }
+            }
+            #[cfg(not(feature = "circular"))]
+            Some(cf) => match cf {},
+            None => {
+                let g = load.acceleration;
+                let total = match load.forces {
+                    None => g,
+                    Some(f) => {
+                        let mut t = [0.0; 3];
+                        for (fi, &m) in f.chunks_exact(3).zip(self.masses) {
+                            for a in 0..3 {
+                                t[a] += fi[a] + m * g[a];
+                            }
+                        }
+                        t
+                    }
+                };
+                if let Some(e) = unit_direction(total) {
+                    let key = FieldKey::Directional(e);
+                    if key != c.field {
+                        c.field = key;
+                        potential_digression(&c.st, self.output_nodes, e, c.pd);
                     }
                 }
-                t
-            }
-        };
-        if let Some(e) = unit_direction(total) {
-            if e != c.dir {
-                c.dir = e;
-                potential_digression(&c.st, self.output_nodes, e, c.pd);
             }
         }
         for ((o, &k), pd) in out
@@ -541,7 +744,8 @@ impl<'a> Scene<'a> {
     }
 
     /// `self.force = Φᵀ f` for the load (see the module docs for the warping form).
-    fn project(&mut self, g: [Real; 3], forces: Option<&[Real]>) {
+    fn project(&mut self, load: &Load<'_>) {
+        let (g, forces, circular) = (load.acceleration, load.forces, load.circular_field());
         let r = self.modes;
         let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
         let (p1, p2) = rest.split_at(r.min(rest.len()));
@@ -550,20 +754,32 @@ impl<'a> Scene<'a> {
         }
         #[cfg(feature = "warping")]
         if self.warping {
-            self.project_warped(g, forces);
+            self.project_warped(g, forces, circular);
             return;
         }
-        if let Some(f) = forces {
-            for (rows, fi) in self.mode_rows.chunks_exact(3 * r).zip(f.chunks_exact(3)) {
-                let (x0, rest) = rows.split_at(r);
-                let (x1, x2) = rest.split_at(r);
-                axpy3(self.force, x0, x1, x2, [fi[0], fi[1], fi[2]]);
-            }
+        if forces.is_none() && circular.is_none() {
+            return;
+        }
+        let nodes = self
+            .mode_rows
+            .chunks_exact(3 * r)
+            .zip(self.masses)
+            .zip(self.rest_positions.chunks_exact(3));
+        for (i, ((rows, &m), x)) in nodes.enumerate() {
+            let fi = node_force(forces, circular, i, x, m);
+            let (x0, rest) = rows.split_at(r);
+            let (x1, x2) = rest.split_at(r);
+            axpy3(self.force, x0, x1, x2, fi);
         }
     }
 
     #[cfg(feature = "warping")]
-    fn project_warped(&mut self, g: [Real; 3], forces: Option<&[Real]>) {
+    fn project_warped(
+        &mut self,
+        g: [Real; 3],
+        forces: Option<&[Real]>,
+        circular: Option<&CircularField>,
+    ) {
         use crate::warping::{axial_vector, rodrigues, unrotate_delta};
         let Some(st) = self.stencil else {
             return;
@@ -571,11 +787,15 @@ impl<'a> Scene<'a> {
         let r = self.modes;
         let rows = self.mode_rows.chunks_exact(3 * r);
         let starts = st.offsets.iter().zip(st.offsets.iter().skip(1));
-        for (i, ((rows, &m), (&lo, &hi))) in rows.zip(self.masses.iter()).zip(starts).enumerate() {
-            let fi = match forces.and_then(|f| f.get(3 * i..3 * i + 3)) {
-                Some(s) => [s[0], s[1], s[2]],
-                None => [0.0; 3],
-            };
+        let rests = self.rest_positions.chunks_exact(3);
+        let per_node = forces.is_some() || circular.is_some();
+        for (i, (((rows, &m), (&lo, &hi)), x)) in rows
+            .zip(self.masses.iter())
+            .zip(starts)
+            .zip(rests)
+            .enumerate()
+        {
+            let fi = node_force(forces, circular, i, x, m);
             let (lo, hi) = (lo as usize, hi as usize);
             let mut total = fi;
             if hi > lo {
@@ -586,7 +806,7 @@ impl<'a> Scene<'a> {
                 let d = unrotate_delta(w, rodrigues(w), body);
                 total = [fi[0] + d[0], fi[1] + d[1], fi[2] + d[2]];
             }
-            if forces.is_some() || total != [0.0; 3] {
+            if per_node || total != [0.0; 3] {
                 let (x0, rest) = rows.split_at(r);
                 let (x1, x2) = rest.split_at(r);
                 axpy3(self.force, x0, x1, x2, total);
@@ -699,6 +919,19 @@ impl<'a> Scene<'a> {
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     pub fn net(&self) -> Option<&crate::net::Net<'a>> {
         self.correction.as_ref().map(|c| &c.net)
+    }
+
+    /// Chooses the correction network's hidden-layer tanh (see [`crate::net::Tanh`]; the fast
+    /// one after load). Returns whether the scene has a network.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn set_net_tanh(&mut self, tanh: crate::net::Tanh) -> bool {
+        match &mut self.correction {
+            Some(c) => {
+                c.net.set_tanh(tanh);
+                true
+            }
+            None => false,
+        }
     }
 
     /// The seven network inputs `[|ũ|, |w|, ∠(ũ, w), g, p, d, ν]` of output node `output`
@@ -852,6 +1085,7 @@ fn load_correction<'a>(
         return Err(LoadError::BadNetwork);
     }
     let st = crate::correction::NetStatic {
+        center: [scalars[0], scalars[1], scalars[2]],
         radius,
         centroid: [scalars[4], scalars[5], scalars[6]],
         poisson: scalars[7],
@@ -863,7 +1097,7 @@ fn load_correction<'a>(
         net,
         st,
         pd,
-        dir: [0.0; 3],
+        field: FieldKey::Directional([0.0; 3]),
     })
 }
 

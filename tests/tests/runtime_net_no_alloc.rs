@@ -62,7 +62,8 @@ fn net_load_and_forward_allocate_nothing() {
 mod correction_support;
 
 /// Loading a scene with an embedded network and stepping it with the correction on —
-/// including load-direction changes, which recompute p and d — allocates nothing.
+/// including load-direction changes and circular fields whose axis changes, which recompute
+/// p and d — allocates nothing.
 #[test]
 fn corrected_steps_allocate_nothing() {
     let f = correction_support::fixture();
@@ -71,6 +72,8 @@ fn corrected_steps_allocate_nothing() {
         let mut s = correction_support::storage(&bytes);
         let mut out = vec![0.0f32; 3 * f.plain.output_nodes.len()];
         let forces = vec![0.01f32; 3 * f.plain.node_ids.len()];
+        let axes = [[1.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.2, 1.0]];
+        let point = f.data.anchor_centroid_mesh().map(|x| x as f32);
         let n = allocations_in(|| {
             let mut scene = deepwarp_runtime::Scene::load_with_net(
                 &bytes,
@@ -84,6 +87,9 @@ fn corrected_steps_allocate_nothing() {
                 let g = [(k % 7) as f32, -9.81, 0.5];
                 let load = if k % 3 == 0 {
                     deepwarp_runtime::Load::uniform(g).with_forces(&forces)
+                } else if k % 3 == 1 {
+                    let c = deepwarp_runtime::Circular::new(axes[(k / 3) % 3], point, 5.0).unwrap();
+                    deepwarp_runtime::Load::uniform(g).with_circular(c)
                 } else {
                     deepwarp_runtime::Load::uniform(g)
                 };

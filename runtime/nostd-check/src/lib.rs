@@ -1,7 +1,7 @@
 //! Link-time proof that `deepwarp-runtime` is `no_std` without `alloc`.
 //!
 //! Built alone with `cargo build -p deepwarp-nostd-check --profile nostd` (and once more with
-//! `--features warping,net-f32,net-i16,net-i8`). If the runtime (or anything it depends on) pulls in `std`, this fails
+//! `--features warping,net-f32,net-i16,net-i8,circular`). If the runtime (or anything it depends on) pulls in `std`, this fails
 //! with a duplicate `panic_impl` lang item; if it needs `alloc`, it fails for want of a global
 //! allocator. The exported functions call the real load and step so that they, and everything
 //! they reach, are compiled and linked into the static library.
@@ -78,4 +78,34 @@ pub extern "C" fn deepwarp_check_net_forward(bytes: &[u8; 4096], input: &[Real; 
         Ok(()) => out.iter().sum(),
         Err(_) => Real::NAN,
     }
+}
+
+/// Loads an asset into fixed-size storage and runs `steps` steps of a circular field about
+/// `axis` through the origin, returning the first output component (or NaN on any error).
+#[cfg(feature = "circular")]
+#[unsafe(no_mangle)]
+pub extern "C" fn deepwarp_check_circular_step(
+    bytes: &[u8; 1024],
+    axis: &[Real; 3],
+    steps: u32,
+    dt: Real,
+) -> Real {
+    let mut reals = [0.0 as Real; 256];
+    let mut indices = [0u32; 64];
+    let mut out = [0.0 as Real; 24];
+    let Ok(mut scene) = Scene::load(bytes, &mut reals, &mut indices) else {
+        return Real::NAN;
+    };
+    let Ok(load) = Load::circular(*axis, [0.0; 3], 2.0) else {
+        return Real::NAN;
+    };
+    let Some(out) = out.get_mut(..3 * scene.output_node_count()) else {
+        return Real::NAN;
+    };
+    for _ in 0..steps {
+        if scene.step(dt, load, out).is_err() {
+            return Real::NAN;
+        }
+    }
+    out.first().copied().unwrap_or(Real::NAN)
 }
