@@ -68,7 +68,13 @@ fn dataset(n: usize, phase: f32) -> Dataset {
         .collect();
     let targets = features
         .iter()
-        .map(|f| [0.3 * f[0] * f[1], 0.02 * (f[2] - f[3]).tanh(), 0.01 * f[4] * f[5]])
+        .map(|f| {
+            [
+                0.3 * f[0] * f[1],
+                0.02 * (f[2] - f[3]).tanh(),
+                0.01 * f[4] * f[5],
+            ]
+        })
         .collect();
     Dataset { features, targets }
 }

@@ -15,7 +15,7 @@
 //! `p = ((x̄ − c)·e − min) / (max − min)` over the stored nodes, digression
 //! `d = ∠(x̄ − x̄_a, e)`, eq. 9). They are recomputed, O(N_s), only when e changes, and cached
 //! in caller storage (2 per output node). With the `circular` feature, a load with a circular
-//! field ([`crate::Circular`], axis â through the point c_a) uses the circular features
+//! field (`Circular`, axis â through the point c_a) uses the circular features
 //! instead, as the host's `FieldShape::Circular`: `p = |r_⊥| / max |r_⊥|` with
 //! `r_⊥ = r − â (â · r)`, `r = x̄ − c̄_a` (unit-sphere coordinates, c̄_a = (c_a − centre) / ρ),
 //! and d = −1; recomputed, O(N_s), only when the axis or its point changes.

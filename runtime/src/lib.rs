@@ -50,6 +50,13 @@
 //! - `net-f32`, `net-i16`, `net-i8` (off by default): the per-node correction network
 //!   ([`net`], paper §3.3) with f32, i16 or i8 weights. Any one of them compiles the module; a
 //!   `.dwn` file of a kind whose feature is off is rejected ([`net::NetError::FeatureDisabled`]).
+//!   The hidden layers use a branch-free f32 tanh ([`net::tanh`], max abs error 1.6e-7);
+//!   `libm::tanhf` stays selectable ([`net::Tanh::Libm`]) for comparison.
+//! - `circular` (off by default): circular (torque-like) load fields about an axis
+//!   (`Circular`, `Load::circular`), as the host's circular training fields. Costs one cross
+//!   product, one sqrt and one divide per stored node per step plus the O(N_s r) projection;
+//!   with a network, the circular features (p = distance to the axis, d = −1) are recomputed,
+//!   O(N_s), only when the axis changes.
 //!
 //! ## MSRV
 //! Rust 1.85 (edition 2024).

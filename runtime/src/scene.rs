@@ -8,9 +8,11 @@
 //!    projection `Σ_a g_a Φᵀ M e_a`; per-node forces f_i on the stored nodes add
 //!    `Σ_i Φ_iᵀ f_i`, O(N_s r). With warping, each stencil node's total force `f_i + m_i g` is
 //!    un-rotated by R_iᵀ (R_i from the previous step's ũ), entering as the correction
-//!    `Φ_iᵀ (R_iᵀ − I)(f_i + m_i g)` on top of the unwarped sum, O(N_s r). Nodes that are not
-//!    stored (interior nodes of a surface-only asset) and stored nodes without a stencil row
-//!    carry their share of g unrotated, which is exact when every node is stored.
+//!    `Φ_iᵀ (R_iᵀ − I)(f_i + m_i g)` on top of the unwarped sum, O(N_s r). A circular field
+//!    (feature `circular`, `Circular`) adds its f_i to each stored node's per-node force.
+//!    Nodes that are not stored (interior nodes of a surface-only asset) and stored nodes
+//!    without a stencil row carry their share of g unrotated, which is exact when every node
+//!    is stored.
 //! 3. **Modes**: one closed-form Newmark step per mode (closed form in `newmark.rs`, computed in f64), O(r). The new
 //!    state is computed and checked (finite, and small enough that `Φ q` cannot overflow)
 //!    before it is committed, so a step either fully happens or leaves the state untouched.
@@ -106,12 +108,16 @@ impl Circular {
         let (a, c) = (self.axis, self.point);
         let r = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
         let along = a[0] * r[0] + a[1] * r[1] + a[2] * r[2];
-        let rp = [r[0] - a[0] * along, r[1] - a[1] * along, r[2] - a[2] * along];
+        let rp = [
+            r[0] - a[0] * along,
+            r[1] - a[1] * along,
+            r[2] - a[2] * along,
+        ];
         let n2 = rp[0] * rp[0] + rp[1] * rp[1] + rp[2] * rp[2];
         let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
         // A point so far away that |r|² overflows: a NaN force, which the step refuses
         // (StepError::Overflow) rather than silently loading nothing.
-        if !(r2 < Real::INFINITY) {
+        if !r2.is_finite() {
             return [Real::NAN; 3];
         }
         if n2 <= 1e-12 * r2 {
@@ -561,7 +567,8 @@ impl<'a> Scene<'a> {
     /// ũ, or with a network in the asset the corrected u = ũ + δu (see `crate::correction`;
     /// [`Scene::step_linear`] skips the correction). The network's load direction is the
     /// uniform field's, or with per-node forces that of the total force `Σ f_i + g Σ m_i`
-    /// over the stored nodes; a zero load keeps the previous direction.
+    /// over the stored nodes; a zero load keeps the previous direction. A load with a circular
+    /// field of nonzero magnitude (feature `circular`) uses the circular features instead.
     ///
     /// The correction adds O(N_o) network evaluations, and O(N_s) when the load direction
     /// changes.

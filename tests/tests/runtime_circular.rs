@@ -143,7 +143,7 @@ fn circular_features_and_correction_match_the_host() {
             let umax = hu.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
             assert!(umax > 1e-4, "the beam must deform: {umax}");
             let ut = scene.linear_displacements();
-            let (mut worst_f, mut worst_u, mut p_max, mut dmax) = (0.0f64, 0.0, 0.0, 0.0f64);
+            let (mut worst_f, mut worst_u, mut p_max, mut dmax) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
             for (o, (hf, hu)) in hf.iter().zip(&hu).enumerate() {
                 let rf = scene.correction_features(o).expect("finite features");
                 let skip_angle = hf[0] < 1e-4 || hf[1] < 1e-4;
@@ -168,9 +168,19 @@ fn circular_features_and_correction_match_the_host() {
                 "{} {shape:?}: feature err {worst_f:.2e}, |u| err {worst_u:.2e}, max|u| {umax:.2e}, max|δu| {dmax:.2e}",
                 net.kind()
             );
-            assert!((p_max - 1.0).abs() < 1e-12, "p is scaled to [0, 1]: {p_max}");
-            assert!(dmax > 100.0 * worst_u, "the correction must be visible: {dmax}");
-            assert!(worst_f < 1e-6, "{}: features differ by {worst_f}", net.kind());
+            assert!(
+                (p_max - 1.0).abs() < 1e-12,
+                "p is scaled to [0, 1]: {p_max}"
+            );
+            assert!(
+                dmax > 100.0 * worst_u,
+                "the correction must be visible: {dmax}"
+            );
+            assert!(
+                worst_f < 1e-6,
+                "{}: features differ by {worst_f}",
+                net.kind()
+            );
             assert!(
                 worst_u < 1e-6 * umax,
                 "{}: corrected u differs by {worst_u} (max |u| {umax})",
