@@ -524,8 +524,8 @@ impl NetFile {
         if norm > b {
             d.iter_mut().for_each(|v| *v *= b / norm);
         }
-        // The output is relative to |ũ| (feature 0), clamped to its training range.
-        let scale = f64::from(features[0].max(n.feature_min[0]).min(n.feature_max[0])).max(1e-12);
+        // The output is relative to |ũ| (feature 0, at most its training maximum): zero at rest.
+        let scale = f64::from(features[0].min(n.feature_max[0]).max(0.0));
         Some(d.map(|v| v * scale))
     }
 }

@@ -54,9 +54,15 @@ impl Dense {
     }
 }
 
-/// `clamp(u, lo, hi)`, at least a tiny positive value.
-fn scale_of(u: f32, lo: f64, hi: f64) -> f64 {
-    f64::from(u).max(lo).min(hi).max(1e-12)
+/// The output scale for |ũ| = `u`: `u` capped at the training maximum `hi`, never negative.
+fn scale_of(u: f32, hi: f64) -> f64 {
+    f64::from(u).min(hi).max(0.0)
+}
+
+/// The divisor that turns a training target into the relative target (floored so that a
+/// degenerate sample with |ũ| = 0 stays finite).
+fn divisor_of(u: f32, hi: f64) -> f64 {
+    scale_of(u, hi).max(1e-12)
 }
 
 /// Input and output normalisation and the guard's ranges, stored with the weights.
@@ -109,7 +115,7 @@ impl Normalisation {
             .iter()
             .zip(targets)
             .map(|(f, t)| {
-                let s = scale_of(f[0], feature_min[0], feature_max[0]);
+                let s = divisor_of(f[0], feature_max[0]);
                 t.map(|v| (f64::from(v) / s) as f32)
             })
             .collect();
@@ -130,11 +136,11 @@ impl Normalisation {
         }
     }
 
-    /// The output scale of a sample: its |ũ| feature clamped to the training range (and
-    /// kept positive). The network predicts δu / scale, so the correction vanishes with ũ and
-    /// its error is relative to the displacement rather than absolute.
+    /// The output scale of a sample: its |ũ| feature capped at the training maximum, ≥ 0.
+    /// The network predicts δu / scale, so the correction vanishes with ũ (exactly zero at
+    /// rest) and its error is relative to the displacement rather than absolute.
     pub fn output_scale(&self, f: &[f32; FEATURES]) -> f64 {
-        scale_of(f[0], self.feature_min[0], self.feature_max[0])
+        scale_of(f[0], self.feature_max[0])
     }
 
     /// Clamps raw features to the training range and normalises them.
@@ -149,7 +155,7 @@ impl Normalisation {
 
     /// Normalises a target (no clamp: targets are what training fits).
     pub fn normalise_target(&self, f: &[f32; FEATURES], t: &[f32; TARGETS], y: &mut [f64]) {
-        let s = self.output_scale(f);
+        let s = divisor_of(f[0], self.feature_max[0]);
         for c in 0..TARGETS {
             y[c] = (f64::from(t[c]) / s - self.output_mean[c]) / self.output_std[c];
         }

@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! x_0 = (clamp(f, f_min, f_max) − μ_in) / σ_in           (7 features, normalised)
-//! x_l = tanh(W_l x_{l−1} + b_l),   l = 1 … L−1              (hidden layers)
+//! x_l = tanh(W_l x_{l−1} + b_l),   l = 1 … L−1              (hidden layers, [`tanh`])
 //! z   = W_L x_{L−1} + b_L                                   (linear output)
 //! δu  = sat(μ_out + σ_out ⊙ z),  sat(y) = y · min(1, B / |y|)
 //! ```
@@ -23,8 +23,8 @@
 //! range `[f_min, f_max]` seen in training before normalisation, so the hidden layers never see
 //! an extrapolated input; the network's output y (the correction *relative to |ũ|*, see below)
 //! is saturated to `|y| ≤ B`, B stored in the file (the host writes 1.5 × the largest
-//! |δu| / |ũ| in the training targets); and δu = s · y with s = |ũ| (feature 0) clamped to its
-//! training range, so |δu| ≤ B · f_max\[0\] ([`Net::correction_bound`]). All are cheap (7 clamps,
+//! |δu| / |ũ| in the training targets); and δu = s · y with s = |ũ| (feature 0) capped at its
+//! training maximum (so s = 0 at rest), so |δu| ≤ B · f_max\[0\] ([`Net::correction_bound`]). All are cheap (7 clamps,
 //! one norm, one multiply) and together make the correction bounded for any finite input.
 //!
 //! # Why the output is relative to |ũ| (format version 1)
@@ -64,9 +64,11 @@
 //! widths ≤ 64 the largest is below 1e20), so after a successful load the forward pass has no
 //! failure mode other than a non-finite input.
 
+mod activation;
 mod error;
 mod format;
 
+pub use activation::{Tanh, tanh};
 pub use error::{ForwardError, NetError, NetSection};
 pub use format::{NET_PREAMBLE_LEN, NetHeader, NetStorage, net_preamble};
 
@@ -252,6 +254,7 @@ pub struct Net<'a> {
     output_std: [f32; OUTPUTS],
     output_bound: f32,
     layer: [Layer<'a>; MAX_LAYERS],
+    tanh: Tanh,
 }
 
 fn take<'a, T>(buf: &mut &'a mut [T], n: usize) -> Result<&'a mut [T], NetError> {
@@ -321,6 +324,7 @@ impl<'a> Net<'a> {
             output_std: [0.0; OUTPUTS],
             output_bound: 0.0,
             layer: [EMPTY_LAYER; MAX_LAYERS],
+            tanh: Tanh::Fast,
         };
         let (a, rest) = norm.split_at(INPUTS);
         net.input_mean.copy_from_slice(a);
@@ -458,10 +462,20 @@ impl<'a> Net<'a> {
         self.output_bound * self.feature_max[0].max(1e-12)
     }
 
+    /// The hidden layers' tanh ([`Tanh::Fast`] after load).
+    pub fn tanh_kind(&self) -> Tanh {
+        self.tanh
+    }
+
+    /// Chooses the hidden layers' tanh; [`Tanh::Libm`] exists to measure [`tanh`] against.
+    pub fn set_tanh(&mut self, tanh: Tanh) {
+        self.tanh = tanh;
+    }
+
     /// Evaluates δu for one node's features into `out`, with the guard applied (features
     /// clamped to the training range, |δu| saturated at [`Self::output_bound`]).
     ///
-    /// Costs Σ n_in n_out multiply-adds, one `tanhf` per hidden unit and one `sqrtf`; uses
+    /// Costs Σ n_in n_out multiply-adds, one [`tanh`] per hidden unit and one `sqrtf`; uses
     /// 512 bytes of stack; allocates nothing.
     ///
     /// # Errors
@@ -487,8 +501,10 @@ impl<'a> Net<'a> {
         for (l, layer) in self.layer.iter().take(self.layers).enumerate() {
             layer.apply(&cur[..], &mut next[..]);
             if l < last {
-                for v in next.iter_mut().take(layer.n_out) {
-                    *v = libm::tanhf(*v);
+                let hidden = next.iter_mut().take(layer.n_out);
+                match self.tanh {
+                    Tanh::Fast => hidden.for_each(|v| *v = tanh(*v)),
+                    Tanh::Libm => hidden.for_each(|v| *v = libm::tanhf(*v)),
                 }
             }
             core::mem::swap(&mut cur, &mut next);
@@ -506,11 +522,9 @@ impl<'a> Net<'a> {
                 y.iter_mut().for_each(|v| *v *= k);
             }
         }
-        // The network predicts δu relative to |ũ| (feature 0), clamped to its training range.
-        let scale = input[0]
-            .max(self.feature_min[0])
-            .min(self.feature_max[0])
-            .max(1e-12);
+        // The network predicts δu relative to |ũ| (feature 0, at most its training maximum), so
+        // the correction goes to zero with ũ — exactly zero at rest.
+        let scale = input[0].min(self.feature_max[0]).max(0.0);
         *out = y.map(|v| v * scale);
         Ok(())
     }
