@@ -16,6 +16,7 @@
 //! - [`npy`]: NumPy `.npy` files for the training data.
 //! - [`train`]: the per-material correction MLP, its training (Adam) and training curve.
 //! - [`net`]: quantization and the `.dwn` network file the runtime loads.
+//! - [`stability`]: the checks behind `deepwarp stress` (energy drift, growth, the guard).
 //! - [`region`], [`load`]: the CLI's region selectors and load specifications.
 
 pub mod asset;
@@ -29,5 +30,6 @@ pub mod net;
 pub mod npy;
 pub mod region;
 pub mod solver;
+pub mod stability;
 pub mod train;
 pub mod traindata;

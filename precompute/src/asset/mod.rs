@@ -9,7 +9,10 @@
 //!   nodes; [`ModalAsset::to_bytes`] validates it as strictly as the runtime will and encodes it.
 //! - [`select`] builds a [`ModalAsset`] from full-mesh data and a list of output nodes (adding
 //!   the stencil neighbours they need) and computes the least-squares gradient stencil.
+//! - [`ModalAsset::from_bytes`] (`decode.rs`) reads an asset back, for host tools that derive
+//!   variants of one.
 
+mod decode;
 pub mod full;
 pub mod select;
 

@@ -10,6 +10,7 @@ mod mesh;
 mod modes;
 mod play;
 mod solve;
+mod stress;
 mod train;
 mod train_data;
 
@@ -45,6 +46,8 @@ enum Command {
     Compare(Box<compare::CompareArgs>),
     /// Train the per-material correction network on a train-data folder; write .dwn files.
     Train(Box<train::TrainArgs>),
+    /// Run the runtime on stiff and extreme cases (k up to 1e9, ν 0.49, dt 1 and 1e-5, huge and zero loads, 1e6 steps); with --host the nonlinear solver too.
+    Stress(Box<stress::StressArgs>),
     /// Mesh a cantilever, solve it linear and Neo-Hookean under a large tip load, write .vtu.
     Demo(demo::DemoArgs),
 }
@@ -62,5 +65,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::TrainData(a) => train_data::run(*a),
         Command::Train(a) => train::run(*a),
         Command::Compare(a) => compare::run(*a),
+        Command::Stress(a) => stress::run(*a),
     }
 }
