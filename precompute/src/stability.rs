@@ -277,7 +277,11 @@ impl Monitor {
     /// Records a refused step: the case fails, and the run should stop.
     pub fn step_failed(&mut self, message: impl Into<String>) {
         if self.step_error.is_none() {
-            self.step_error = Some(format!("step {} refused: {}", self.steps + 1, message.into()));
+            self.step_error = Some(format!(
+                "step {} refused: {}",
+                self.steps + 1,
+                message.into()
+            ));
         }
     }
 
@@ -400,13 +404,13 @@ impl Monitor {
         if self.nan_count > 0 {
             failures.push(format!("{} non-finite values", self.nan_count));
         }
-        if !(drift <= tol) {
+        if drift.is_nan() || drift > tol {
             failures.push(format!(
                 "energy drift {drift:.3e} above {tol:.0e} ({} measure)",
                 self.measure.name()
             ));
         }
-        if self.check_growth && !(late <= 1.0 + tol) {
+        if self.check_growth && (late.is_nan() || late > 1.0 + tol) {
             failures.push(format!(
                 "energy still growing: last-quarter maximum {late:.6} x the earlier maximum"
             ));
@@ -512,7 +516,10 @@ mod tests {
     #[test]
     fn an_exact_newmark_run_passes_both_measures() {
         let f = [1.0, -3.0];
-        for measure in [EnergyMeasure::Equilibrium(f.to_vec()), EnergyMeasure::Balance] {
+        for measure in [
+            EnergyMeasure::Equilibrium(f.to_vec()),
+            EnergyMeasure::Balance,
+        ] {
             for c in [[0.0f32, 0.0], [0.3, 2.0]] {
                 let r = run(c, f, 20_000, measure.clone(), |_, _| {});
                 assert!(r.passed(), "{measure:?} c {c:?}: {:?}", r.failures);
@@ -549,7 +556,10 @@ mod tests {
     #[test]
     fn injected_energy_growth_fails_both_measures() {
         // 0.1 % more velocity each step: an amplification factor a correct step never has.
-        for measure in [EnergyMeasure::Equilibrium(vec![1.0, 0.0]), EnergyMeasure::Balance] {
+        for measure in [
+            EnergyMeasure::Equilibrium(vec![1.0, 0.0]),
+            EnergyMeasure::Balance,
+        ] {
             let r = run([0.0, 0.0], [1.0, 0.0], 2000, measure.clone(), |_, s| {
                 s[0].1 *= 1.001;
             });
@@ -561,7 +571,13 @@ mod tests {
 
     #[test]
     fn zero_load_from_rest_must_stay_at_rest() {
-        let r = run([0.0, 0.0], [0.0, 0.0], 10, EnergyMeasure::Equilibrium(vec![0.0; 2]), |_, _| {});
+        let r = run(
+            [0.0, 0.0],
+            [0.0, 0.0],
+            10,
+            EnergyMeasure::Equilibrium(vec![0.0; 2]),
+            |_, _| {},
+        );
         assert!(r.passed());
         assert_eq!((r.energy_drift, r.max_u), (Some(0.0), 0.0));
         let r = run(
@@ -593,7 +609,10 @@ mod tests {
             Tolerances::default(),
         );
         m.record_state(&z, &z, &z);
-        m.record_output(&[2.0, 0.0, 0.0, 1.4, 0.0, 0.0], Some(&[2.0, 0.0, 0.0, 1.0, 0.0, 0.0]));
+        m.record_output(
+            &[2.0, 0.0, 0.0, 1.4, 0.0, 0.0],
+            Some(&[2.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
+        );
         let r = m.finish();
         assert!(r.passed(), "{:?}", r.failures);
         assert!((r.max_correction_ratio.unwrap() - 0.2).abs() < 1e-6);

@@ -136,7 +136,11 @@ impl ModalAsset {
         ];
         let masses = c.reals(n)?;
         let rest_positions = c.triples(n)?;
-        let weights = if has_stencil { c.triples(e)? } else { Vec::new() };
+        let weights = if has_stencil {
+            c.triples(e)?
+        } else {
+            Vec::new()
+        };
         let node_ids = c.indices(n)?;
         let output_nodes = c.indices(n_out)?;
         let stencil = if has_stencil {

@@ -15,7 +15,10 @@
 //! **Loads.** Uniform gravity along −y. The reference magnitude g_ref makes the static
 //! linear response's largest |ũ| over the output nodes equal to the network's training
 //! maximum of |ũ| (feature 0 × the unit-sphere radius ρ); without a network, 10 % of the
-//! body's bounding-box diagonal. "10×" and "1000×" cases multiply g_ref.
+//! body's bounding-box diagonal. "10×" and "1000×" cases multiply g_ref; with a network the
+//! "10×" case is rerun with a larger load (up to 6 runs) until the run's own max |ũ| is at
+//! least 10× the training maximum, since warping rotates the force and ũ is then not linear
+//! in the load.
 //!
 //! A case that fails writes the JSON report all the same, then the command exits non-zero
 //! with one line naming the first failed case. Bad input (asset, flags) writes nothing.
@@ -23,7 +26,9 @@
 use super::common::{BodyArgs, check_output, emit_json};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use deepwarp_precompute::asset::{Damping, FullModalData, ModalAsset, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::asset::{
+    Damping, FullModalData, ModalAsset, full_mode_rows, mesh_adjacency,
+};
 use deepwarp_precompute::features::StaticNodeData;
 use deepwarp_precompute::load::{self, Load as HostLoad};
 use deepwarp_precompute::material::MaterialKind;
@@ -151,6 +156,9 @@ struct CaseSpec {
     start: Start,
     undamped: bool,
     long: bool,
+    /// With a network: raise the load until the run's max |ũ| is at least this multiple of
+    /// the training maximum (warping rotates the force, so ũ is not linear in the load).
+    target_multiple: Option<f64>,
 }
 
 /// The decoded asset and the numbers every case needs.
@@ -334,7 +342,10 @@ impl Base {
             .map(|&o| self.asset.node_ids[o])
             .collect();
         if outputs.iter().any(|&i| i >= model.mesh().node_count()) {
-            bail!("the asset's node ids do not fit its mesh {}", body.mesh.display());
+            bail!(
+                "the asset's node ids do not fit its mesh {}",
+                body.mesh.display()
+            );
         }
         let damping = match self.prov.rayleigh {
             Some([alpha, beta]) => Damping::Rayleigh { alpha, beta },
@@ -382,6 +393,17 @@ fn run_case(base: &Base, spec: &CaseSpec, sample_every: usize) -> Result<Value> 
             out["skip_reason"] = json!(reason);
             out["passed"] = Value::Null;
             out["steps"] = json!(0);
+            out["steps_planned"] = json!(spec.steps);
+            for k in [
+                "max_u",
+                "nan_count",
+                "energy_drift",
+                "max_correction_ratio",
+                "max_correction",
+            ] {
+                out[k] = Value::Null;
+            }
+            out["wall_seconds"] = json!(started.elapsed().as_secs_f64());
             return Ok(out);
         }
     };
@@ -417,7 +439,10 @@ fn run_case(base: &Base, spec: &CaseSpec, sample_every: usize) -> Result<Value> 
         EnergyMeasure::Equilibrium(f.clone())
     };
     // The least-damped mode's energy e-folds in 1/c: ten of those and the transient is gone.
-    let c_min = scene.damping().iter().fold(f64::INFINITY, |m, &c| m.min(f64::from(c)));
+    let c_min = scene
+        .damping()
+        .iter()
+        .fold(f64::INFINITY, |m, &c| m.min(f64::from(c)));
     let settles = c_min > 0.0 && spec.steps as f64 * spec.dt >= 10.0 / c_min;
     let mut mon = Monitor::new(
         scene.eigenvalues(),
@@ -491,7 +516,16 @@ fn run_case(base: &Base, spec: &CaseSpec, sample_every: usize) -> Result<Value> 
     put("max_correction", opt(report.max_correction));
     put("correction_bound", opt(base.guard_bound));
     put("guard_violations", json!(report.guard_violations));
-    put("corrected_every", json!(if !net { 0 } else if spec.long { sample_every } else { 1 }));
+    put(
+        "corrected_every",
+        json!(if !net {
+            0
+        } else if spec.long {
+            sample_every
+        } else {
+            1
+        }),
+    );
     put("failures", json!(report.failures));
     put("passed", json!(report.passed()));
     put("skipped", json!(false));
@@ -509,6 +543,7 @@ fn cases(base: &Base, steps: usize, case_steps: usize) -> Vec<CaseSpec> {
         start,
         undamped,
         long,
+        target_multiple: None,
     };
     let beyond = if base.training_max_u.is_some() {
         "training range"
@@ -517,19 +552,118 @@ fn cases(base: &Base, steps: usize, case_steps: usize) -> Vec<CaseSpec> {
     };
     let frame = 1.0 / 30.0;
     vec![
-        c("reference", Variant::Asset, frame, 1.0, Start::Rest, false, false),
-        c("stiff k=1e7", Variant::Stiffness(1e7), frame, 1.0, Start::Rest, false, false),
-        c("stiff k=1e9", Variant::Stiffness(1e9), frame, 1.0, Start::Rest, false, false),
-        c("stiff k=1e9 undamped", Variant::Stiffness(1e9), frame, 1.0, Start::Rest, true, false),
-        c("poisson 0.49", Variant::Poisson(0.49), frame, 1.0, Start::Rest, false, false),
+        c(
+            "reference",
+            Variant::Asset,
+            frame,
+            1.0,
+            Start::Rest,
+            false,
+            false,
+        ),
+        c(
+            "stiff k=1e7",
+            Variant::Stiffness(1e7),
+            frame,
+            1.0,
+            Start::Rest,
+            false,
+            false,
+        ),
+        c(
+            "stiff k=1e9",
+            Variant::Stiffness(1e9),
+            frame,
+            1.0,
+            Start::Rest,
+            false,
+            false,
+        ),
+        c(
+            "stiff k=1e9 undamped",
+            Variant::Stiffness(1e9),
+            frame,
+            1.0,
+            Start::Rest,
+            true,
+            false,
+        ),
+        c(
+            "poisson 0.49",
+            Variant::Poisson(0.49),
+            frame,
+            1.0,
+            Start::Rest,
+            false,
+            false,
+        ),
         c("dt=1", Variant::Asset, 1.0, 1.0, Start::Rest, false, false),
-        c("dt=1e-5", Variant::Asset, 1e-5, 1.0, Start::Rest, false, false),
-        c(&format!("load 10x {beyond}"), Variant::Asset, frame, 10.0, Start::Rest, false, false),
-        c(&format!("load 1000x {beyond}"), Variant::Asset, frame, 1000.0, Start::Rest, false, false),
-        c("zero load", Variant::Asset, frame, 0.0, Start::Rest, false, false),
-        c("free vibration undamped", Variant::Asset, frame, 0.0, Start::StaticPose(1.0), true, false),
-        c("long undamped free vibration", Variant::Asset, frame, 0.0, Start::StaticPose(1.0), true, true),
-        c("long damped loaded", Variant::Asset, frame, 1.0, Start::Rest, false, true),
+        c(
+            "dt=1e-5",
+            Variant::Asset,
+            1e-5,
+            1.0,
+            Start::Rest,
+            false,
+            false,
+        ),
+        CaseSpec {
+            target_multiple: Some(10.0),
+            ..c(
+                &format!("load 10x {beyond}"),
+                Variant::Asset,
+                frame,
+                10.0,
+                Start::Rest,
+                false,
+                false,
+            )
+        },
+        c(
+            &format!("load 1000x {beyond}"),
+            Variant::Asset,
+            frame,
+            1000.0,
+            Start::Rest,
+            false,
+            false,
+        ),
+        c(
+            "zero load",
+            Variant::Asset,
+            frame,
+            0.0,
+            Start::Rest,
+            false,
+            false,
+        ),
+        c(
+            "free vibration undamped",
+            Variant::Asset,
+            frame,
+            0.0,
+            Start::StaticPose(1.0),
+            true,
+            false,
+        ),
+        c(
+            "long undamped free vibration",
+            Variant::Asset,
+            frame,
+            0.0,
+            Start::StaticPose(1.0),
+            true,
+            true,
+        ),
+        c(
+            "long damped loaded",
+            Variant::Asset,
+            frame,
+            1.0,
+            Start::Rest,
+            false,
+            true,
+        ),
     ]
 }
 
@@ -549,14 +683,26 @@ enum HostKind {
 
 fn host_section(base: &Base, steps: usize, max_nodes: usize) -> Result<Value> {
     let (Some(body), Some(material)) = (&base.prov.body, base.prov.material) else {
-        return Ok(json!({"skipped": true, "skip_reason": "the asset's metadata names no mesh or material"}));
+        return Ok(
+            json!({"skipped": true, "skip_reason": "the asset's metadata names no mesh or material"}),
+        );
     };
     if !body.mesh.is_file() {
-        return Ok(json!({"skipped": true, "skip_reason": format!("the asset's mesh {} is not available", body.mesh.display())}));
+        return Ok(
+            json!({"skipped": true, "skip_reason": format!("the asset's mesh {} is not available", body.mesh.display())}),
+        );
     }
     let mesh = deepwarp_precompute::mesh::read(&body.mesh)?;
     let (mesh_note, fix) = if mesh.node_count() <= max_nodes {
-        (format!("the asset's mesh {} ({} nodes, {} tets)", body.mesh.display(), mesh.node_count(), mesh.tet_count()), None)
+        (
+            format!(
+                "the asset's mesh {} ({} nodes, {} tets)",
+                body.mesh.display(),
+                mesh.node_count(),
+                mesh.tet_count()
+            ),
+            None,
+        )
     } else {
         let small = generate::beam([6.0, 1.0, 1.0], [12, 2, 2]);
         let note = format!(
@@ -569,19 +715,118 @@ fn host_section(base: &Base, steps: usize, max_nodes: usize) -> Result<Value> {
     let rayleigh = base.prov.rayleigh.unwrap_or([0.0, 0.0]);
     let frame = 1.0 / 30.0;
     let list = [
-        HostCase { name: "static reference", k: None, poisson: None, load: 1.0, kind: HostKind::Static { load_steps: 1 } },
-        HostCase { name: "static k=1e9", k: Some(1e9), poisson: None, load: 1.0, kind: HostKind::Static { load_steps: 1 } },
-        HostCase { name: "static poisson 0.49", k: None, poisson: Some(0.49), load: 1.0, kind: HostKind::Static { load_steps: 1 } },
-        HostCase { name: "static load 10x, 1 load step", k: None, poisson: None, load: 10.0, kind: HostKind::Static { load_steps: 1 } },
-        HostCase { name: "static load 10x, 10 load steps", k: None, poisson: None, load: 10.0, kind: HostKind::Static { load_steps: 10 } },
-        HostCase { name: "static zero load", k: None, poisson: None, load: 0.0, kind: HostKind::Static { load_steps: 1 } },
-        HostCase { name: "newmark dt=1", k: None, poisson: None, load: 1.0, kind: HostKind::Dynamic { dt: 1.0, integrator: Integrator::Newmark } },
-        HostCase { name: "newmark dt=1e-5", k: None, poisson: None, load: 1.0, kind: HostKind::Dynamic { dt: 1e-5, integrator: Integrator::Newmark } },
-        HostCase { name: "backward euler dt=1", k: None, poisson: None, load: 1.0, kind: HostKind::Dynamic { dt: 1.0, integrator: Integrator::BackwardEuler } },
-        HostCase { name: "backward euler dt=1e-5", k: None, poisson: None, load: 1.0, kind: HostKind::Dynamic { dt: 1e-5, integrator: Integrator::BackwardEuler } },
-        HostCase { name: "newmark k=1e9 dt=1/30", k: Some(1e9), poisson: None, load: 1.0, kind: HostKind::Dynamic { dt: frame, integrator: Integrator::Newmark } },
-        HostCase { name: "newmark poisson 0.49 dt=1/30", k: None, poisson: Some(0.49), load: 1.0, kind: HostKind::Dynamic { dt: frame, integrator: Integrator::Newmark } },
-        HostCase { name: "newmark load 10x dt=1/30", k: None, poisson: None, load: 10.0, kind: HostKind::Dynamic { dt: frame, integrator: Integrator::Newmark } },
+        HostCase {
+            name: "static reference",
+            k: None,
+            poisson: None,
+            load: 1.0,
+            kind: HostKind::Static { load_steps: 1 },
+        },
+        HostCase {
+            name: "static k=1e9",
+            k: Some(1e9),
+            poisson: None,
+            load: 1.0,
+            kind: HostKind::Static { load_steps: 1 },
+        },
+        HostCase {
+            name: "static poisson 0.49",
+            k: None,
+            poisson: Some(0.49),
+            load: 1.0,
+            kind: HostKind::Static { load_steps: 1 },
+        },
+        HostCase {
+            name: "static load 10x, 1 load step",
+            k: None,
+            poisson: None,
+            load: 10.0,
+            kind: HostKind::Static { load_steps: 1 },
+        },
+        HostCase {
+            name: "static load 10x, 10 load steps",
+            k: None,
+            poisson: None,
+            load: 10.0,
+            kind: HostKind::Static { load_steps: 10 },
+        },
+        HostCase {
+            name: "static zero load",
+            k: None,
+            poisson: None,
+            load: 0.0,
+            kind: HostKind::Static { load_steps: 1 },
+        },
+        HostCase {
+            name: "newmark dt=1",
+            k: None,
+            poisson: None,
+            load: 1.0,
+            kind: HostKind::Dynamic {
+                dt: 1.0,
+                integrator: Integrator::Newmark,
+            },
+        },
+        HostCase {
+            name: "newmark dt=1e-5",
+            k: None,
+            poisson: None,
+            load: 1.0,
+            kind: HostKind::Dynamic {
+                dt: 1e-5,
+                integrator: Integrator::Newmark,
+            },
+        },
+        HostCase {
+            name: "backward euler dt=1",
+            k: None,
+            poisson: None,
+            load: 1.0,
+            kind: HostKind::Dynamic {
+                dt: 1.0,
+                integrator: Integrator::BackwardEuler,
+            },
+        },
+        HostCase {
+            name: "backward euler dt=1e-5",
+            k: None,
+            poisson: None,
+            load: 1.0,
+            kind: HostKind::Dynamic {
+                dt: 1e-5,
+                integrator: Integrator::BackwardEuler,
+            },
+        },
+        HostCase {
+            name: "newmark k=1e9 dt=1/30",
+            k: Some(1e9),
+            poisson: None,
+            load: 1.0,
+            kind: HostKind::Dynamic {
+                dt: frame,
+                integrator: Integrator::Newmark,
+            },
+        },
+        HostCase {
+            name: "newmark poisson 0.49 dt=1/30",
+            k: None,
+            poisson: Some(0.49),
+            load: 1.0,
+            kind: HostKind::Dynamic {
+                dt: frame,
+                integrator: Integrator::Newmark,
+            },
+        },
+        HostCase {
+            name: "newmark load 10x dt=1/30",
+            k: None,
+            poisson: None,
+            load: 10.0,
+            kind: HostKind::Dynamic {
+                dt: frame,
+                integrator: Integrator::Newmark,
+            },
+        },
     ];
     let mut rows = Vec::new();
     for c in &list {
@@ -602,7 +847,11 @@ fn host_section(base: &Base, steps: usize, max_nodes: usize) -> Result<Value> {
             }
         };
         let g = c.load * base.g_ref;
-        let f_ext = load::assemble(&[HostLoad::Gravity([0.0, -g, 0.0])], model.mesh().nodes(), model.lumped_mass())?;
+        let f_ext = load::assemble(
+            &[HostLoad::Gravity([0.0, -g, 0.0])],
+            model.mesh().nodes(),
+            model.lumped_mass(),
+        )?;
         let mut row = json!({
             "name": c.name,
             "material": material.name(),
@@ -610,7 +859,10 @@ fn host_section(base: &Base, steps: usize, max_nodes: usize) -> Result<Value> {
             "poisson": b.poisson,
             "load": g,
         });
-        let newton = |load_steps| NewtonOptions { load_steps, ..NewtonOptions::default() };
+        let newton = |load_steps| NewtonOptions {
+            load_steps,
+            ..NewtonOptions::default()
+        };
         match c.kind {
             HostKind::Static { load_steps } => {
                 let r = solver::solve_static(&model, &f_ext, &newton(load_steps), None);
@@ -625,7 +877,13 @@ fn host_section(base: &Base, steps: usize, max_nodes: usize) -> Result<Value> {
                 row["max_u"] = json!(super::common::max_displacement(&r.u));
             }
             HostKind::Dynamic { dt, integrator } => {
-                let opts = DynamicOptions { dt, steps, integrator, rayleigh, newton: newton(1) };
+                let opts = DynamicOptions {
+                    dt,
+                    steps,
+                    integrator,
+                    rayleigh,
+                    newton: newton(1),
+                };
                 let constant = |_t: f64, f: &mut [f64]| f.copy_from_slice(&f_ext);
                 let mut max_u = 0.0f64;
                 let mut nan = 0usize;
@@ -634,13 +892,17 @@ fn host_section(base: &Base, steps: usize, max_nodes: usize) -> Result<Value> {
                     max_u = max_u.max(super::common::max_displacement(u));
                 };
                 let r = solver::simulate(&model, &constant, &opts, &mut on_step);
-                row["kind"] = json!(match integrator { Integrator::Newmark => "newmark", Integrator::BackwardEuler => "backward-euler" });
+                row["kind"] = json!(match integrator {
+                    Integrator::Newmark => "newmark",
+                    Integrator::BackwardEuler => "backward-euler",
+                });
                 row["dt"] = json!(dt);
                 row["steps"] = json!(steps);
                 row["steps_done"] = json!(r.steps_done);
                 row["converged"] = json!(r.converged);
                 row["newton_iterations"] = json!(r.newton_iterations);
-                row["iterations_per_step"] = json!(r.newton_iterations as f64 / r.steps_done.max(1) as f64);
+                row["iterations_per_step"] =
+                    json!(r.newton_iterations as f64 / r.steps_done.max(1) as f64);
                 row["converged_at_roundoff"] = json!(r.converged_at_roundoff);
                 row["definiteness_fixes"] = json!(r.definiteness_fixes);
                 row["failure"] = json!(r.failure.map(|f| format!("{f:?}")));
@@ -651,7 +913,9 @@ fn host_section(base: &Base, steps: usize, max_nodes: usize) -> Result<Value> {
         row["wall_seconds"] = json!(started.elapsed().as_secs_f64());
         rows.push(row);
     }
-    Ok(json!({"skipped": false, "mesh": mesh_note, "material": material.name(), "rayleigh": rayleigh, "cases": rows}))
+    Ok(
+        json!({"skipped": false, "mesh": mesh_note, "material": material.name(), "rayleigh": rayleigh, "cases": rows}),
+    )
 }
 
 pub fn run(a: StressArgs) -> Result<()> {
@@ -671,8 +935,24 @@ pub fn run(a: StressArgs) -> Result<()> {
     let base = Base::new(&bytes).with_context(|| format!("{}", a.asset.display()))?;
     let started = Instant::now();
     let mut results = Vec::new();
-    for spec in cases(&base, steps, case_steps) {
-        results.push(run_case(&base, &spec, a.sample_every)?);
+    for mut spec in cases(&base, steps, case_steps) {
+        let mut r = run_case(&base, &spec, a.sample_every)?;
+        if let (Some(target), Some(_)) = (spec.target_multiple, base.training_max_u) {
+            let mut runs = 1;
+            while runs < 6 && r["passed"] == json!(true) {
+                let Some(m) = r["training_multiple"].as_f64() else {
+                    break;
+                };
+                if m >= target || m <= 0.0 {
+                    break;
+                }
+                spec.load *= 1.25 * target / m;
+                r = run_case(&base, &spec, a.sample_every)?;
+                runs += 1;
+            }
+            r["load_calibration_runs"] = json!(runs);
+        }
+        results.push(r);
     }
     let host = if a.host {
         host_section(&base, host_steps, a.host_max_nodes)?
@@ -682,10 +962,18 @@ pub fn run(a: StressArgs) -> Result<()> {
     let failed = results
         .iter()
         .find(|c| c["passed"] == json!(false))
-        .map(|c| (c["name"].as_str().unwrap_or("?").to_string(), c["failures"][0].as_str().unwrap_or("").to_string()));
+        .map(|c| {
+            (
+                c["name"].as_str().unwrap_or("?").to_string(),
+                c["failures"][0].as_str().unwrap_or("").to_string(),
+            )
+        });
     let host_nan = host["cases"]
         .as_array()
-        .and_then(|rows| rows.iter().find(|r| r["nan_count"].as_u64().unwrap_or(0) > 0))
+        .and_then(|rows| {
+            rows.iter()
+                .find(|r| r["nan_count"].as_u64().unwrap_or(0) > 0)
+        })
         .map(|r| r["name"].as_str().unwrap_or("?").to_string());
     let report = json!({
         "asset": a.asset.display().to_string(),
