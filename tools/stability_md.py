@@ -6,6 +6,7 @@ Everything numeric below comes from the reports; the prose only defines the colu
 """
 import datetime
 import json
+import os
 import sys
 
 steps, lin_path, nh_path = sys.argv[1:]
@@ -49,7 +50,8 @@ def runtime_table(rep):
 def host_table(host):
     if not host or host.get("skipped"):
         return "Host section skipped: " + (host or {}).get("skip_reason", "not run")
-    out = [f"Mesh: {host['mesh']}; material {host['material']}; Rayleigh {host['rayleigh']}.", ""]
+    mesh = host["mesh"].replace(os.getcwd() + "/", "")
+    out = [f"Mesh: {mesh}; material {host['material']}; Rayleigh {host['rayleigh']}.", ""]
     out.append("| case | k | ν | dt (s) | load (m/s²) | converged | Newton iterations | per step | max \\|u\\| (m) | definiteness fixes | at round-off | failure | wall (s) |")
     out.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for c in host["cases"]:
