@@ -18,6 +18,8 @@
 //! - [`net`]: quantization and the `.dwn` network file the runtime loads.
 //! - [`baselines`]: the geometric-warp baselines, modal warping (eq. 4) and rotation-strain
 //!   warping (eq. 5), for `deepwarp compare` and the evaluation.
+//! - [`scene`], [`plot`]: scene files for `deepwarp eval` and the SVG charts of its reports.
+//! - [`stability`]: the checks behind `deepwarp stress` (energy drift, growth, the guard).
 //! - [`region`], [`load`]: the CLI's region selectors and load specifications.
 
 pub mod asset;
@@ -34,5 +36,6 @@ pub mod plot;
 pub mod region;
 pub mod scene;
 pub mod solver;
+pub mod stability;
 pub mod train;
 pub mod traindata;
