@@ -72,7 +72,7 @@ def asset_line(rep, label):
             f"k = {g(rep['young'])}", f"ν = {g(rep['poisson'])}", f"Rayleigh {rep['rayleigh']}",
             f"reference load g_ref = {rep['reference_load']:.4g} m/s² along −y ({rep['reference_load_definition']})"]
     if rep["training_max_u"] is not None:
-        bits.append(f"training max |ũ| = {rep['training_max_u']:.3g} m, guard bound ρB = {rep['correction_bound']:.3g} m")
+        bits.append(f"training max |ũ| = {rep['training_max_u']:.3g} m, guard bound ρ B u_max = {rep['correction_bound']:.3g} m")
     return f"**{label}**: " + ", ".join(bits) + f". Whole run {rep['wall_seconds']:.0f} s; verdict: {'passed' if rep['passed'] else '**failed**'}."
 
 
@@ -126,7 +126,7 @@ step refused, creates energy or keeps growing; it writes the JSON report either 
   loaded from rest is still gaining energy on its way to equilibrium, which is not growth).
 - **max |δu|/|ũ|**: per corrected frame max_i |δu_i| / max_i |ũ_i| over the output nodes, the
   largest over the run, and in brackets that of the last frame; **max |δu|** is checked against
-  the guard's bound ρB (a failure if exceeded).
+  the guard's bound ρ B u_max, u_max the training max of the |ũ| feature (a failure if exceeded).
 
 ## Runtime
 

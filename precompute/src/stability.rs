@@ -39,7 +39,7 @@
 //! settles, which is not growth), see [`Monitor::new`].
 //!
 //! **Correction.** With a network, each output frame's correction δu = u − ũ is compared
-//! with the guard's bound ρB (unit-sphere radius × the network's output bound): the guard
+//! with the guard's bound ρ B u_max (unit-sphere radius × the network's output bound × its training max |ũ|, see `Net::correction_bound`): the guard
 //! must hold for any load. The reported ratio is `max_i |δu_i| / max_i |ũ_i|` per frame, the
 //! largest over the run (frames with ũ = 0 are left out of the ratio).
 
@@ -417,7 +417,7 @@ impl Monitor {
         }
         if self.guard_violations > 0 {
             failures.push(format!(
-                "guard: {} corrections above rho*B = {:.3e} (largest {:.3e})",
+                "guard: {} corrections above the guard bound {:.3e} (largest {:.3e})",
                 self.guard_violations,
                 self.guard_bound.unwrap_or(0.0),
                 self.worst_guard

@@ -165,7 +165,7 @@ struct CaseSpec {
 struct Base {
     asset: ModalAsset,
     prov: Provenance,
-    /// ρB with a network.
+    /// ρ · `Net::correction_bound` (= ρ B u_max) with a network.
     guard_bound: Option<f64>,
     /// Training maximum of |ũ| (mesh units) with a network.
     training_max_u: Option<f64>,
@@ -250,7 +250,7 @@ impl Base {
             (Some(net), Some(sec)) => {
                 let rho = sec.sphere_radius;
                 (
-                    Some(rho * f64::from(net.output_bound())),
+                    Some(rho * f64::from(net.correction_bound())),
                     Some(rho * f64::from(net.feature_range().1[0])),
                 )
             }
