@@ -70,9 +70,10 @@ fn dataset(n: usize, phase: f32) -> Dataset {
         .iter()
         .map(|f| {
             [
+                // Proportional to |ũ| = f[0] (the net learns δu / |ũ|).
                 0.3 * f[0] * f[1],
-                0.02 * (f[2] - f[3]).tanh(),
-                0.01 * f[4] * f[5],
+                0.2 * f[0] * (f[2] - f[3]).tanh(),
+                0.1 * f[0] * f[4] * f[5],
             ]
         })
         .collect();

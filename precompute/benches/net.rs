@@ -15,14 +15,20 @@ use std::time::Duration;
 /// A deterministic smooth data set (no RNG needed for a benchmark).
 fn data(n: usize, phase: f32) -> Dataset {
     let features: Vec<[f32; 7]> = (0..n)
-        .map(|i| std::array::from_fn(|k| ((i * 7 + k) as f32 * 0.618 + phase).sin()))
+        .map(|i| {
+            let mut f: [f32; 7] =
+                std::array::from_fn(|k| ((i * 7 + k) as f32 * 0.618 + phase).sin());
+            f[0] = 0.55 + 0.45 * f[0]; // |ũ| is positive
+            f
+        })
         .collect();
+    // Proportional to |ũ| = f[0], as a warp's correction is (the net learns δu / |ũ|).
     let targets = features
         .iter()
         .map(|f| {
             [
-                f[0].sin() + 0.5 * f[1] * f[2],
-                (f[3] - f[4]).tanh() + 0.2 * f[5] * f[5],
+                f[0] * (f[0].sin() + 0.5 * f[1] * f[2]),
+                f[0] * ((f[3] - f[4]).tanh() + 0.2 * f[5] * f[5]),
                 f[6].cos() * f[0],
             ]
         })
