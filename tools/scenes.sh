@@ -18,7 +18,10 @@ for S in "${SCENES[@]}"; do
     continue
   fi
   echo "== $N" >&2
-  "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" > /dev/null
+  mkdir -p "docs/scenes/$N"
+  EXTRA=()
+  case "$N" in cylinder-*) EXTRA=(--calibrate-damping) ;; esac
+  "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" "${EXTRA[@]}" > /dev/null
 done
 python3 - <<'PY'
 import glob, json, os

@@ -58,6 +58,11 @@ pub struct EvalArgs {
     /// Evaluate only the first N steps of the scene (a quick look; the report says so).
     #[arg(long)]
     pub steps: Option<usize>,
+    /// Also fit one factor on the scene's Rayleigh coefficients so that DeepWarp's (f32, largest
+    /// r) probe decay matches the truth's, and report that run as `deepwarp_damping_matched`
+    /// (issue 5: linear damping dissipates differently from the nonlinear reference).
+    #[arg(long)]
+    pub calibrate_damping: bool,
 }
 
 /// One method's trajectory scored against the truth as it runs.
@@ -145,6 +150,8 @@ struct MethodResult {
     non_finite: usize,
     probe_path: Vec<[f64; 3]>,
     frames: Vec<Vec<f64>>,
+    /// The factor on the scene's Rayleigh coefficients this run used (1 unless calibrated).
+    damping_scale: f64,
 }
 
 /// What every method shares: the scene, the models, the outputs and the per-step loads.
@@ -197,6 +204,7 @@ impl Setup {
             non_finite: s.non_finite,
             probe_path: s.probe_path,
             frames: s.frames,
+            damping_scale: 1.0,
         }
     }
 }
@@ -478,9 +486,13 @@ fn run_modal(
     variant: Variant,
     net_file: Option<&NetFile>,
     frames: Option<usize>,
+    damping_scale: f64,
 ) -> Result<Vec<MethodResult>> {
     let [alpha, beta] = s.scene.rayleigh;
-    let damping = Damping::Rayleigh { alpha, beta };
+    let damping = Damping::Rayleigh {
+        alpha: alpha * damping_scale,
+        beta: beta * damping_scale,
+    };
     let warping = !matches!(variant, Variant::Linear);
     let mut asset = full.asset_for(&s.outputs, damping, warping)?;
     if let (Variant::DeepWarp(kind), Some(file)) = (variant, net_file) {
@@ -649,12 +661,22 @@ pub fn run(a: EvalArgs) -> Result<()> {
                         v,
                         net_file.as_ref(),
                         a.frames,
+                        1.0,
                     )?);
+                }
+                if a.calibrate_damping && r == r_max {
+                    if let Some(m) =
+                        calibrate_damping(&s, &truth, &full, &rows, r, net_file.as_ref())?
+                    {
+                        methods.push(m);
+                    }
                 }
             }
             let _ = modal_seconds;
         }
     }
+    let (axis, start) = (dominant_axis(&methods[0].probe_path), decay_start(&s));
+    let decrement = |m: &MethodResult| log_decrement(&m.probe_path, axis, start);
 
     let entries: Vec<Value> = methods
         .iter()
@@ -669,6 +691,8 @@ pub fn run(a: EvalArgs) -> Result<()> {
                 "ms_per_step": m.ms_per_step,
                 "speedup_vs_truth": truth_ms / m.ms_per_step,
                 "non_finite": m.non_finite,
+                "probe_log_decrement": decrement(m),
+                "damping_scale": m.damping_scale,
             })
         })
         .collect();
@@ -698,6 +722,131 @@ pub fn run(a: EvalArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The axis along which the truth's probe moves most.
+fn dominant_axis(path: &[[f64; 3]]) -> usize {
+    (0..3)
+        .max_by(|&a, &b| {
+            let range = |k: usize| {
+                let v = path.iter().map(|p| p[k]);
+                v.clone().fold(f64::NEG_INFINITY, f64::max) - v.fold(f64::INFINITY, f64::min)
+            };
+            range(a).total_cmp(&range(b))
+        })
+        .unwrap_or(1)
+}
+
+/// The first step after the last change of a load's shape (a release or the end of a ramp):
+/// from there on the probe's motion decays freely about its final rest.
+fn decay_start(s: &Setup) -> usize {
+    use deepwarp_precompute::scene::TimeShape;
+    let t = s
+        .scene
+        .loads
+        .iter()
+        .filter(|l| matches!(l.time, TimeShape::StepOff | TimeShape::Ramp))
+        .filter_map(|l| l.until)
+        .fold(0.0, f64::max);
+    (t / s.scene.dt).ceil() as usize
+}
+
+/// Logarithmic decrement per cycle of the probe's motion along `axis` from step `start` on:
+/// turning points found with a hysteresis of 5 % of the motion's range (so higher-mode ripple
+/// is not counted), swings a_k between successive turning points, and δ = −2 ln(a_last /
+/// a_first) / (swings − 1) (two swings per cycle). `None` with fewer than three swings.
+fn log_decrement(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64> {
+    let p: Vec<f64> = path.iter().skip(start).map(|v| v[axis]).collect();
+    let (lo, hi) = p
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let tol = 0.05 * (hi - lo);
+    if !(tol > 0.0) {
+        return None;
+    }
+    let mut turns = Vec::new();
+    let (mut dir, mut cand) = (0i8, *p.first()?);
+    for &x in &p[1..] {
+        match dir {
+            0 if x - cand > tol => (dir, cand) = (1, x),
+            0 if cand - x > tol => (dir, cand) = (-1, x),
+            0 => {}
+            1 if x >= cand => cand = x,
+            1 if cand - x > tol => {
+                turns.push(cand);
+                (dir, cand) = (-1, x);
+            }
+            -1 if x <= cand => cand = x,
+            -1 if x - cand > tol => {
+                turns.push(cand);
+                (dir, cand) = (1, x);
+            }
+            _ => {}
+        }
+    }
+    let swings: Vec<f64> = turns.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    let (first, last) = (*swings.first()?, *swings.last()?);
+    (swings.len() >= 3 && first > 0.0 && last > 0.0)
+        .then(|| -2.0 * (last / first).ln() / (swings.len() - 1) as f64)
+}
+
+/// Fits one factor c on the Rayleigh coefficients so that DeepWarp's (f32, r modes) probe
+/// decrement matches the truth's (bisection on log c over [1/8, 8], 16 runs), and returns
+/// that run as `deepwarp_damping_matched`. `None` when either decrement cannot be measured.
+fn calibrate_damping(
+    s: &Setup,
+    truth: &[Vec<f64>],
+    full: &FullModalData<'_>,
+    rows: &[f64],
+    r: usize,
+    net: Option<&NetFile>,
+) -> Result<Option<MethodResult>> {
+    let Some(net) = net else { return Ok(None) };
+    let paths: Vec<[f64; 3]> = truth.iter().map(|u| mean_of(u, &s.probe)).collect();
+    let (axis, start) = (dominant_axis(&paths), decay_start(s));
+    let Some(target) = log_decrement(&paths, axis, start) else {
+        return Ok(None);
+    };
+    let run = |c: f64| -> Result<(MethodResult, Option<f64>)> {
+        let mut m = run_modal(
+            s,
+            truth,
+            full,
+            rows,
+            r,
+            Variant::DeepWarp(WeightKind::F32),
+            Some(net),
+            None,
+            c,
+        )?
+        .pop()
+        .ok_or_else(|| anyhow::anyhow!("no DeepWarp run"))?;
+        m.damping_scale = c;
+        let d = log_decrement(&m.probe_path, axis, start);
+        Ok((m, d))
+    };
+    let (mut lo, mut hi) = ((1.0f64 / 8.0).ln(), 8.0f64.ln());
+    let mut best: Option<(f64, MethodResult)> = None;
+    for _ in 0..16 {
+        let mid = 0.5 * (lo + hi);
+        let (m, d) = run(mid.exp())?;
+        let Some(d) = d else { break };
+        let gap = (d - target).abs();
+        if best.as_ref().is_none_or(|(g, _)| gap < *g) {
+            best = Some((gap, m));
+        }
+        if d < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(best.map(|(_, mut m)| {
+        m.name = "deepwarp_damping_matched".into();
+        m
+    }))
 }
 
 fn fmt_r(m: &MethodResult) -> String {
@@ -778,6 +927,41 @@ fn write_report(
             m.ms_per_step,
             truth_ms / m.ms_per_step
         );
+    }
+    let (axis, start) = (dominant_axis(&methods[0].probe_path), decay_start(s));
+    if let Some(d0) = log_decrement(&methods[0].probe_path, axis, start) {
+        let _ = write!(
+            md,
+            "\nDissipation: the probe's logarithmic decrement per cycle (along {}, from step {start} on) is {d0:.4} for the truth",
+            ["x", "y", "z"][axis]
+        );
+        let r_max = s.scene.modes.last().copied();
+        for m in methods.iter().filter(|m| {
+            (m.name == "linear" && m.modes.is_none())
+                || (m.modes == r_max
+                    && matches!(
+                        m.name.as_str(),
+                        "linear_modal" | "deepwarp" | "deepwarp_damping_matched"
+                    )
+                    && matches!(m.quant, None | Some("f32")))
+        }) {
+            if let Some(d) = log_decrement(&m.probe_path, axis, start) {
+                let _ = write!(
+                    md,
+                    "; {} {d:.4} ({:+.1} %)",
+                    label(m),
+                    100.0 * (d / d0 - 1.0)
+                );
+                if m.damping_scale != 1.0 {
+                    let _ = write!(
+                        md,
+                        " with the Rayleigh coefficients × {:.3}",
+                        m.damping_scale
+                    );
+                }
+            }
+        }
+        let _ = writeln!(md, ".");
     }
     let _ = writeln!(
         md,
@@ -893,4 +1077,32 @@ fn write_report(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_decrement_of_a_damped_oscillation() {
+        // x(t) = 1 + e^{−ζωt} cos(ω_d t): δ = 2π ζ / √(1 − ζ²) per cycle.
+        let (zeta, omega, dt) = (0.03f64, 2.0f64, 0.01);
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        let path: Vec<[f64; 3]> = (0..4000)
+            .map(|k| {
+                let t = k as f64 * dt;
+                [0.0, 1.0 + (-zeta * omega * t).exp() * (wd * t).cos(), 0.0]
+            })
+            .collect();
+        assert_eq!(dominant_axis(&path), 1);
+        let d = log_decrement(&path, 1, 0).unwrap();
+        let exact = 2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt();
+        assert!((d / exact - 1.0).abs() < 0.02, "{d} vs {exact}");
+        // Undamped: zero; too short to swing three times: none.
+        let flat: Vec<[f64; 3]> = (0..4000)
+            .map(|k| [0.0, (wd * k as f64 * dt).cos(), 0.0])
+            .collect();
+        assert!(log_decrement(&flat, 1, 0).unwrap().abs() < 1e-3);
+        assert_eq!(log_decrement(&path[..150], 1, 0), None);
+    }
 }
