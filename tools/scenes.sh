@@ -9,8 +9,12 @@ cd "$(dirname "$0")/.."
 cargo build --release -q
 D=target/release/deepwarp
 SCENES=("$@")
-[ ${#SCENES[@]} -eq 0 ] && SCENES=(fixtures/scenes/*.toml)
+[ ${#SCENES[@]} -eq 0 ] && SCENES=(fixtures/scenes/cylinder-dt50.toml $(ls fixtures/scenes/*.toml | grep -v cylinder-dt50))
 mkdir -p docs/scenes
+# Damping: one factor on the Rayleigh coefficients is fitted on the trajectory scene
+# cylinder-dt50 (--calibrate-damping) and then checked, unchanged, on every other scene
+# (--damping-scale), so the other scenes measure it on data it was not fitted to.
+SCALE=""
 for S in "${SCENES[@]}"; do
   N=$(basename "$S" .toml)
   if grep -q "shared/meshes" "$S" && [ ! -d ../shared/meshes/paper ]; then
@@ -20,12 +24,20 @@ for S in "${SCENES[@]}"; do
   echo "== $N" >&2
   mkdir -p "docs/scenes/$N"
   EXTRA=()
-  case "$N" in cylinder-*) EXTRA=(--calibrate-damping) ;; esac
+  if [ "$N" = cylinder-dt50 ]; then
+    EXTRA=(--calibrate-damping)
+  elif [ -n "$SCALE" ]; then
+    EXTRA=(--damping-scale "$SCALE")
+  fi
   "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" "${EXTRA[@]}" > /dev/null
+  if [ "$N" = cylinder-dt50 ]; then
+    SCALE=$(python3 -c "import json; m=[m for m in json.load(open('docs/scenes/$N/eval.json'))['methods'] if m['name']=='deepwarp_damping_matched']; print(m[0]['damping_scale'] if m else '')")
+    echo "damping factor fitted on $N: ${SCALE:-none}" >&2
+  fi
 done
 python3 - <<'PY'
 import glob, json, os
-rows, checks = [], []
+rows, checks, scaled_rows = [], [], []
 for path in sorted(glob.glob("docs/scenes/*/eval.json")):
     e = json.load(open(path))
     name = e["name"]
@@ -42,6 +54,22 @@ for path in sorted(glob.glob("docs/scenes/*/eval.json")):
         ok1 = dw["relative_error"] <= 0.5 * best
         ok2 = dw["relative_error"] <= 0.2 * lm["relative_error"]
         checks.append(f"- {name}, r = {r}: DeepWarp / best geometric warp = {dw['relative_error']/best:.2f} (target ≤ 0.5: {'met' if ok1 else 'missed'}); DeepWarp / linear modal = {dw['relative_error']/lm['relative_error']:.2f} (target ≤ 0.2: {'met' if ok2 else 'missed'}).")
+    dt = lambda x: "–" if x is None else f"{x:.3f}"
+    for m in e["methods"]:
+        if m["name"] == "deepwarp_damping_matched":
+            base = ms.get(("deepwarp", m["modes"], "f32"))
+            checks.append(f"- {name}, r = {m['modes']}: damping × {m['damping_scale']:.3f} fitted here (DeepWarp's probe decay matched to the truth's): DeepWarp error {base['relative_error']:.3f} → {m['relative_error']:.3f}; probe log decrement {dt(base['probe_log_decrement'])} → {dt(m['probe_log_decrement'])}, truth {dt(truth['probe_log_decrement'])}.")
+        if m["name"] == "deepwarp_damping_scaled":
+            r = m["modes"]
+            base = ms.get(("deepwarp", r, "f32"))
+            lm = ms.get(("linear_modal_damping_scaled", r, None))
+            mw = ms.get(("modal_warping_damping_scaled", r, None))
+            rsw = ms.get(("rotation_strain_damping_scaled", r, None))
+            best = min(mw["relative_error"], rsw["relative_error"])
+            ok1 = m["relative_error"] <= 0.5 * best
+            ok2 = m["relative_error"] <= 0.2 * lm["relative_error"]
+            scaled_rows.append(f"| {name} | {r} | {m['damping_scale']:.3f} | {lm['relative_error']:.3f} | {mw['relative_error']:.3f} | {rsw['relative_error']:.3f} | {base['relative_error']:.3f} → {m['relative_error']:.3f} | {dt(truth['probe_log_decrement'])} | {dt(base['probe_log_decrement'])} → {dt(m['probe_log_decrement'])} |")
+            checks.append(f"- {name}, r = {r}, with the damping factor fitted on cylinder-dt50 applied to every modal method: DeepWarp / best geometric warp = {m['relative_error']/best:.2f} ({'met' if ok1 else 'missed'}); DeepWarp / linear modal = {m['relative_error']/lm['relative_error']:.2f} ({'met' if ok2 else 'missed'}).")
     if "dragon" in name:
         dw = [m for m in e["methods"] if m["name"] == "deepwarp" and m["quant"] == "f32"]
         for m in dw:
@@ -50,6 +78,11 @@ table = [
     "| scene | r | truth ms/step | linear modal | modal warping | rotation-strain | DeepWarp f32 | DeepWarp i8 | DeepWarp ms/step | speed-up vs truth |",
     "|---|---|---|---|---|---|---|---|---|---|",
 ] + rows
+scaled = [
+    "| scene | r | damping factor | linear modal | modal warping | rotation-strain | DeepWarp f32 (scene damping → scaled) | truth log decrement | DeepWarp log decrement |",
+    "|---|---|---|---|---|---|---|---|---|",
+] + scaled_rows
+table += ["", "The same scenes with one factor on the Rayleigh coefficients of every modal method, fitted on `cylinder-dt50` so that DeepWarp's probe decay matches the truth's (`--calibrate-damping`) and applied unchanged here (`--damping-scale`): linear damping on the modes dissipates less than the nonlinear reference does.", ""] + scaled
 text = "\n".join(table) + "\n\nRelative trajectory error against the full nonlinear Newmark truth (all steps, all output nodes); times are medians per step in the same run. Per-scene reports, plots and every method: `docs/scenes/NAME/report.md`. Regenerate with `bash tools/scenes.sh`.\n\nTargets (issue 5):\n\n" + "\n".join(checks) + "\n"
 open("docs/scenes/README.md", "w").write("# Shipped scenes: error against run time\n\n" + text)
 readme = open("README.md").read()

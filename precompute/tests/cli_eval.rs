@@ -177,8 +177,28 @@ fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
         &s,
         "--json",
         json.to_str().unwrap(),
+        "--damping-scale",
+        "2",
     ]));
     let v = common::json(&json);
+    let scaled = v["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"] == "deepwarp_damping_scaled")
+        .expect("the damping-scaled DeepWarp run");
+    assert_eq!(scaled["damping_scale"], 2.0);
+    assert_eq!(scaled["modes"], 8);
+    let plain = v["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"] == "deepwarp" && m["modes"] == 8 && m["quant"] == "f32")
+        .unwrap();
+    assert_ne!(
+        scaled["relative_error"], plain["relative_error"],
+        "the factor changes the run"
+    );
     for r in [4u64, 8] {
         for q in ["f32", "i16", "i8"] {
             let m = v["methods"]
@@ -239,6 +259,16 @@ fn bad_scenes_fail_cleanly_without_output() {
         "missing.toml",
         &[&json, &report],
     );
+    let out = deepwarp(&[
+        "eval",
+        "--scene",
+        &good,
+        "--damping-scale",
+        "0",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_fails(&out, "--damping-scale", &[&json]);
     let out = deepwarp(&["eval", "--scene", &good, "--frames", "2"]);
     assert_fails(&out, "--report", &[Path::new(&report)]);
 }

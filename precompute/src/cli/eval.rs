@@ -63,6 +63,12 @@ pub struct EvalArgs {
     /// (issue 5: linear damping dissipates differently from the nonlinear reference).
     #[arg(long)]
     pub calibrate_damping: bool,
+    /// Also run the modal methods at the largest r — linear modal, both baselines and DeepWarp
+    /// f32 — with the scene's Rayleigh coefficients times this factor, reported as
+    /// `NAME_damping_scaled`: a factor fitted on another scene (`--calibrate-damping` there),
+    /// checked on this one.
+    #[arg(long)]
+    pub damping_scale: Option<f64>,
 }
 
 /// One method's trajectory scored against the truth as it runs.
@@ -590,6 +596,11 @@ pub fn run(a: EvalArgs) -> Result<()> {
             check_output(d)
         })?;
     }
+    if let Some(c) = a.damping_scale {
+        if !(c.is_finite() && c > 0.0) {
+            bail!("--damping-scale {c}: must be finite and > 0");
+        }
+    }
     if a.frames == Some(0) {
         bail!("--frames must be at least 1");
     }
@@ -663,6 +674,22 @@ pub fn run(a: EvalArgs) -> Result<()> {
                         a.frames,
                         1.0,
                     )?);
+                }
+                if let (Some(c), true) = (a.damping_scale, r == r_max) {
+                    // The same factor on every modal method, so the comparison stays fair.
+                    let mut variants = vec![Variant::Linear];
+                    if net_file.is_some() {
+                        variants.push(Variant::DeepWarp(WeightKind::F32));
+                    }
+                    for v in variants {
+                        let runs =
+                            run_modal(&s, &truth, &full, &rows, r, v, net_file.as_ref(), None, c)?;
+                        for mut m in runs {
+                            m.name = format!("{}_damping_scaled", m.name);
+                            m.damping_scale = c;
+                            methods.push(m);
+                        }
+                    }
                 }
                 if a.calibrate_damping && r == r_max {
                     if let Some(m) =
