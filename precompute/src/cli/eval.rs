@@ -422,13 +422,12 @@ impl Loaded {
     }
 }
 
+/// One step's runtime load: the uniform acceleration and, with node loads, per-stored-node forces.
+type RuntimeStepLoad = ([f32; 3], Option<Vec<f32>>);
+
 /// Per-step runtime loads for one scene's stored nodes: the uniform part and, with node loads,
 /// the per-stored-node forces of the node loads alone.
-fn runtime_loads(
-    s: &Setup,
-    rt: &Runtime<'_>,
-    steps: usize,
-) -> Result<Vec<([f32; 3], Option<Vec<f32>>)>> {
+fn runtime_loads(s: &Setup, rt: &Runtime<'_>, steps: usize) -> Result<Vec<RuntimeStepLoad>> {
     let ids = rt.node_ids();
     let stored: std::collections::HashSet<usize> = ids.iter().map(|&i| i as usize).collect();
     let masses = s.lin.lumped_mass();
@@ -450,8 +449,8 @@ fn runtime_loads(
             }
             let mut v = vec![0.0f32; 3 * ids.len()];
             for (slot, &i) in v.chunks_exact_mut(3).zip(ids) {
-                for k in 0..3 {
-                    slot[k] = nodal(i as usize, k) as f32;
+                for (k, x) in slot.iter_mut().enumerate() {
+                    *x = nodal(i as usize, k) as f32;
                 }
             }
             Some(v)
@@ -639,6 +638,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         s.result("truth", None, None, sc)
     };
     let truth_ms = truth_score.ms_per_step;
+    let mut modal_seconds = None;
     methods.push(truth_score);
     if done > 0 {
         methods.extend(run_linear(&s, &truth, a.frames)?);
@@ -648,7 +648,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
             bar.set_message(format!("{r_max} linear modes"));
             let modes = modal::compute(&s.lin, r_max, &ModalOptions::default())?;
             bar.finish_and_clear();
-            let modal_seconds = t.elapsed().as_secs_f64();
+            modal_seconds = Some(t.elapsed().as_secs_f64());
             let rows_max = full_mode_rows(&s.lin, &modes);
             let adj = mesh_adjacency(&s.lin);
             for &r in &s.scene.modes {
@@ -699,7 +699,6 @@ pub fn run(a: EvalArgs) -> Result<()> {
                     }
                 }
             }
-            let _ = modal_seconds;
         }
     }
     let (axis, start) = (dominant_axis(&methods[0].probe_path), decay_start(&s));
@@ -735,6 +734,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         "output_nodes": s.outputs.len(),
         "truth_converged": converged && done == s.steps,
         "truth_newton_iterations": newton,
+        "modal_seconds": modal_seconds,
         "methods": entries,
         "wall_seconds": started.elapsed().as_secs_f64(),
     });
@@ -790,7 +790,7 @@ fn log_decrement(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64> {
             (a.min(x), b.max(x))
         });
     let tol = 0.05 * (hi - lo);
-    if !(tol > 0.0) {
+    if tol.is_nan() || tol <= 0.0 {
         return None;
     }
     let mut turns = Vec::new();
