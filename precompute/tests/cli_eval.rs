@@ -8,14 +8,6 @@ use common::*;
 
 use std::path::Path;
 
-fn tiny_mesh(t: &Tmp) -> String {
-    let mesh = t.s("b.msh");
-    assert_ok(&deepwarp(&[
-        "mesh", "beam", "--size", "6,1,1", "--cells", "12,2,2", "-o", &mesh,
-    ]));
-    mesh
-}
-
 fn scene(t: &Tmp, mesh: &str, material: &str, net: Option<&str>, extra: &str) -> String {
     let net_line = net.map_or_else(String::new, |n| format!("net = \"{n}\"\n"));
     let text = format!(
@@ -46,7 +38,7 @@ fn method<'a>(v: &'a serde_json::Value, name: &str, modes: Option<u64>) -> &'a s
 #[test]
 fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
     let t = Tmp::new();
-    let mesh = tiny_mesh(&t);
+    let mesh = small_beam(&t);
     let s = scene(&t, &mesh, "linear", None, "");
     let (json, report) = (t.path("e.json"), t.path("report"));
     assert_ok(&deepwarp(&[
@@ -128,47 +120,11 @@ fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
     assert!(svg.contains("linear_modal r=8"));
 }
 
-fn tiny_net(t: &Tmp, mesh: &str) -> String {
-    let data = t.s("data");
-    assert_ok(&deepwarp(&[
-        "train-data",
-        "--mesh",
-        mesh,
-        "--material",
-        "neo-hookean",
-        "--young",
-        "1e5",
-        "--poisson",
-        "0.3",
-        "--fix",
-        "x<=0.001",
-        "--poses",
-        "8",
-        "--seed",
-        "5",
-        "-o",
-        &data,
-    ]));
-    let net = t.s("nh.dwn");
-    assert_ok(&deepwarp(&[
-        "train",
-        "--data",
-        &data,
-        "--material",
-        "neo-hookean",
-        "--epochs",
-        "3",
-        "-o",
-        &net,
-    ]));
-    net
-}
-
 #[test]
 fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
     let t = Tmp::new();
-    let mesh = tiny_mesh(&t);
-    let net = tiny_net(&t, &mesh);
+    let mesh = small_beam(&t);
+    let net = tiny_net(&t, &mesh, "8");
     let s = scene(&t, &mesh, "neo-hookean", Some(&net), "");
     let json = t.path("e.json");
     assert_ok(&deepwarp(&[
@@ -224,7 +180,7 @@ fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
 #[test]
 fn bad_scenes_fail_cleanly_without_output() {
     let t = Tmp::new();
-    let mesh = tiny_mesh(&t);
+    let mesh = small_beam(&t);
     let (json, report) = (t.path("e.json"), t.path("report"));
     let run = |scene: &str| {
         deepwarp(&[

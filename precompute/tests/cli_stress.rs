@@ -27,15 +27,6 @@ const CASES: [&str; 13] = [
     "long damped loaded",
 ];
 
-/// A 6 × 1 × 1 beam, 12 × 2 × 2 cells (117 nodes), clamped at x = 0.
-fn mesh(t: &Tmp) -> String {
-    let m = t.s("b.msh");
-    assert_ok(&deepwarp(&[
-        "mesh", "beam", "--size", "6,1,1", "--cells", "12,2,2", "-o", &m,
-    ]));
-    m
-}
-
 fn build(mesh: &str, asset: &str, extra: &[&str]) {
     let mut a = vec![
         "build",
@@ -109,7 +100,7 @@ fn check_cases(v: &serde_json::Value, skipped: &[&str]) {
 #[test]
 fn quick_stress_of_a_plain_asset_passes_every_case_and_reports_the_host() {
     let t = Tmp::new();
-    let m = mesh(&t);
+    let m = small_beam(&t);
     let asset = t.s("plain.dwa");
     build(&m, &asset, &[]);
     let j = t.s("s.json");
@@ -161,39 +152,8 @@ fn quick_stress_of_a_plain_asset_passes_every_case_and_reports_the_host() {
 #[test]
 fn quick_stress_of_a_network_asset_keeps_the_guard_and_round_trips() {
     let t = Tmp::new();
-    let m = mesh(&t);
-    let data = t.s("data");
-    assert_ok(&deepwarp(&[
-        "train-data",
-        "--mesh",
-        &m,
-        "--material",
-        "neo-hookean",
-        "--young",
-        "1e5",
-        "--poisson",
-        "0.3",
-        "--fix",
-        "x<=0.001",
-        "--poses",
-        "6",
-        "--seed",
-        "5",
-        "-o",
-        &data,
-    ]));
-    let net = t.s("nh.dwn");
-    assert_ok(&deepwarp(&[
-        "train",
-        "--data",
-        &data,
-        "--material",
-        "neo-hookean",
-        "--epochs",
-        "3",
-        "-o",
-        &net,
-    ]));
+    let m = small_beam(&t);
+    let net = tiny_net(&t, &m, "6");
     let asset = t.s("net.dwa");
     build(
         &m,
@@ -223,7 +183,7 @@ fn quick_stress_of_a_network_asset_keeps_the_guard_and_round_trips() {
 #[test]
 fn a_missing_mesh_skips_only_the_poisson_case() {
     let t = Tmp::new();
-    let m = mesh(&t);
+    let m = small_beam(&t);
     let asset = t.s("plain.dwa");
     build(&m, &asset, &[]);
     std::fs::remove_file(&m).unwrap();
@@ -243,7 +203,7 @@ fn a_missing_mesh_skips_only_the_poisson_case() {
 #[test]
 fn bad_stress_input_fails_cleanly() {
     let t = Tmp::new();
-    let m = mesh(&t);
+    let m = small_beam(&t);
     let asset = t.s("plain.dwa");
     build(&m, &asset, &[]);
     let j = t.path("s.json");

@@ -74,3 +74,51 @@ impl Tmp {
 pub fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
+
+/// The small test beam: 6 × 1 × 1, 12 × 2 × 2 cells (117 nodes), written as `b.msh` in `t`;
+/// anchor it with `--fix "x<=0.001"`.
+pub fn small_beam(t: &Tmp) -> String {
+    let mesh = t.s("b.msh");
+    assert_ok(&deepwarp(&[
+        "mesh", "beam", "--size", "6,1,1", "--cells", "12,2,2", "-o", &mesh,
+    ]));
+    mesh
+}
+
+/// A tiny Neo-Hookean network for `mesh` (k = 1e5, ν = 0.3, clamped at x = 0): `poses`
+/// directional training poses and 3 epochs, written as `nh.dwn` in `t`.
+pub fn tiny_net(t: &Tmp, mesh: &str, poses: &str) -> String {
+    let data = t.s("data");
+    assert_ok(&deepwarp(&[
+        "train-data",
+        "--mesh",
+        mesh,
+        "--material",
+        "neo-hookean",
+        "--young",
+        "1e5",
+        "--poisson",
+        "0.3",
+        "--fix",
+        "x<=0.001",
+        "--poses",
+        poses,
+        "--seed",
+        "5",
+        "-o",
+        &data,
+    ]));
+    let net = t.s("nh.dwn");
+    assert_ok(&deepwarp(&[
+        "train",
+        "--data",
+        &data,
+        "--material",
+        "neo-hookean",
+        "--epochs",
+        "3",
+        "-o",
+        &net,
+    ]));
+    net
+}
