@@ -5,7 +5,7 @@
 //! in-process: `fixtures/meshes/beam.msh` (700 nodes, 2,592 tets) clamped at x ≤ 0.001, linear
 //! modes (k = 1e5, ν = 0.3, ρ = 1000), r = 40, Rayleigh (0.5, 1e-3), the boundary-surface nodes
 //! output, stiffness warping, and a 7-16-16-3 network (briefly trained on synthetic data: the
-//! cost does not depend on the weights' values). The load is gravity along (0.3, −0.5, 0.2).
+//! cost does not depend on the weights' values: `train::synthetic_correction_set`). The load is gravity along (0.3, −0.5, 0.2).
 //!
 //! Per kind and tanh, three numbers:
 //! - `linear`: `Scene::step_linear` (warping, no correction);
@@ -26,7 +26,7 @@ use deepwarp_precompute::material::{self, MaterialKind};
 use deepwarp_precompute::mesh::{self, quality};
 use deepwarp_precompute::modal::{self, ModalOptions};
 use deepwarp_precompute::net::{MaterialTag, NetFile, WeightKind};
-use deepwarp_precompute::train::{Dataset, TrainConfig, train};
+use deepwarp_precompute::train::{TrainConfig, synthetic_correction_set, train};
 use deepwarp_runtime::net::Tanh;
 use deepwarp_runtime::{Load, Scene, required_storage};
 use std::hint::black_box;
@@ -47,37 +47,6 @@ fn beam() -> Model {
         .collect();
     let law = material::make(MaterialKind::Linear, 1e5, POISSON).expect("valid constants");
     Model::new(mesh, law, 1000.0, fixed).expect("valid model")
-}
-
-/// Synthetic data spanning plausible feature ranges (the weights' values do not change the
-/// cost; the guard's clamp and saturation run either way).
-fn dataset(n: usize, phase: f32) -> Dataset {
-    let features: Vec<[f32; 7]> = (0..n)
-        .map(|i| {
-            let s = |k: usize| ((i * 7 + k) as f32 * 0.37 + phase).sin();
-            [
-                0.05 * (1.0 + s(0)),
-                0.1 * (1.0 + s(1)),
-                1.6 * (1.0 + s(2)),
-                0.5 * (1.0 + s(3)),
-                0.5 * (1.0 + s(4)),
-                1.6 * (1.0 + s(5)),
-                0.3 + 0.1 * s(6),
-            ]
-        })
-        .collect();
-    let targets = features
-        .iter()
-        .map(|f| {
-            [
-                // Proportional to |ũ| = f[0] (the net learns δu / |ũ|).
-                0.3 * f[0] * f[1],
-                0.2 * f[0] * (f[2] - f[3]).tanh(),
-                0.1 * f[0] * f[4] * f[5],
-            ]
-        })
-        .collect();
-    Dataset { features, targets }
 }
 
 /// The beam asset with warping and the network of each kind.
@@ -113,7 +82,13 @@ fn assets() -> Vec<(WeightKind, Vec<u8>)> {
         epochs: 1,
         ..TrainConfig::default()
     };
-    let (mlp, _) = train(&dataset(3000, 0.0), &dataset(300, 1.0), &cfg, false).expect("train");
+    let (mlp, _) = train(
+        &synthetic_correction_set(3000, 0.0),
+        &synthetic_correction_set(300, 1.0),
+        &cfg,
+        false,
+    )
+    .expect("train");
     [WeightKind::F32, WeightKind::I16, WeightKind::I8]
         .into_iter()
         .map(|kind| {

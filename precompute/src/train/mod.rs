@@ -231,6 +231,39 @@ pub enum TrainError {
     BadConfig(String),
 }
 
+/// Synthetic feature rows spanning the ranges the features take on a small beam (|ũ| up to
+/// 0.1, |w| up to 0.2, angles up to 3.2, geodesic and potential in [0, 1], digression up to
+/// 3.2, ν around 0.3), with smooth targets proportional to |ũ| as a warp's correction is: data
+/// for tests and benchmarks that need *a* trained network, not an accurate one. `phase`
+/// shifts the deterministic sequence (use different phases for training and validation).
+pub fn synthetic_correction_set(n: usize, phase: f32) -> Dataset {
+    let features: Vec<[f32; FEATURES]> = (0..n)
+        .map(|i| {
+            let s = |k: usize| ((i * 7 + k) as f32 * 0.37 + phase).sin();
+            [
+                0.05 * (1.0 + s(0)),
+                0.1 * (1.0 + s(1)),
+                1.6 * (1.0 + s(2)),
+                0.5 * (1.0 + s(3)),
+                0.5 * (1.0 + s(4)),
+                1.6 * (1.0 + s(5)),
+                0.3 + 0.1 * s(6),
+            ]
+        })
+        .collect();
+    let targets = features
+        .iter()
+        .map(|f| {
+            [
+                0.3 * f[0] * f[1],
+                0.2 * f[0] * (f[2] - f[3]).tanh(),
+                0.1 * f[0] * f[4] * f[5],
+            ]
+        })
+        .collect();
+    Dataset { features, targets }
+}
+
 /// Guarded prediction error of `mlp` on `data` (parallel, deterministic reduction).
 pub fn evaluate(mlp: &Mlp, data: &Dataset) -> SetError {
     let parts: Vec<(f64, f64)> = data

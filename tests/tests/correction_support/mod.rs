@@ -12,7 +12,7 @@ use deepwarp_precompute::material::{self, MaterialKind};
 use deepwarp_precompute::mesh::generate;
 use deepwarp_precompute::modal::{self, ModalOptions};
 use deepwarp_precompute::net::{MaterialTag, NetFile, WeightKind};
-use deepwarp_precompute::train::{Dataset, TrainConfig, train};
+use deepwarp_precompute::train::{TrainConfig, synthetic_correction_set, train};
 
 pub const POISSON: f64 = 0.3;
 
@@ -61,43 +61,19 @@ pub fn fixture() -> Fixture {
     Fixture { model, data, plain }
 }
 
-/// Synthetic training data spanning the features' ranges on this scene.
-fn dataset(n: usize, phase: f32) -> Dataset {
-    let features: Vec<[f32; 7]> = (0..n)
-        .map(|i| {
-            let s = |k: usize| ((i * 7 + k) as f32 * 0.37 + phase).sin();
-            [
-                0.05 * (1.0 + s(0)),
-                0.1 * (1.0 + s(1)),
-                1.6 * (1.0 + s(2)),
-                0.5 * (1.0 + s(3)),
-                0.5 * (1.0 + s(4)),
-                1.6 * (1.0 + s(5)),
-                0.3 + 0.1 * s(6),
-            ]
-        })
-        .collect();
-    let targets = features
-        .iter()
-        .map(|f| {
-            [
-                // Proportional to |ũ| = f[0], as a warp's correction is.
-                0.3 * f[0] * f[1],
-                0.2 * f[0] * (f[2] - f[3]).tanh(),
-                0.1 * f[0] * f[4] * f[5],
-            ]
-        })
-        .collect();
-    Dataset { features, targets }
-}
-
 /// One briefly trained network in every weight kind: f32, i16, i8.
 pub fn networks() -> Vec<NetFile> {
     let cfg = TrainConfig {
         epochs: 2,
         ..TrainConfig::default()
     };
-    let (mlp, _) = train(&dataset(3000, 0.0), &dataset(300, 1.0), &cfg, false).expect("train");
+    let (mlp, _) = train(
+        &synthetic_correction_set(3000, 0.0),
+        &synthetic_correction_set(300, 1.0),
+        &cfg,
+        false,
+    )
+    .expect("train");
     [WeightKind::F32, WeightKind::I16, WeightKind::I8]
         .into_iter()
         .map(|k| NetFile::from_mlp(&mlp, k, MaterialTag::Corotational).expect("net"))
