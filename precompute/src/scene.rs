@@ -25,9 +25,11 @@
 //!
 //! Extensions (all optional): `name` and `description` (shown in reports), `output`
 //! (`"all"` nodes, the default, or `"surface"`), `quant` (which network weights to evaluate,
-//! default `["f32", "i16", "i8"]`) and `axis` on a load (`kind = "gravity"` only): the load
+//! default `["f32", "i16", "i8"]`), `axis` on a load (`kind = "gravity"` only): the load
 //! vector turns about this axis at `period` seconds per turn (`time` still scales it) — a
-//! rotating load direction.
+//! rotating load direction; and `kind = "circular"` (at most one per scene): a torque-like body
+//! field about the axis `vector` (its length the acceleration) through `point` (default: the
+//! anchors' centroid), as the training set's circular fields.
 //!
 //! Time functions s(t), multiplying the load vector at the end of each step:
 //! `constant` 1; `ramp` min(t / until, 1); `step-off` 1 while t < until, then 0 (release);
@@ -58,6 +60,10 @@ pub enum LoadKind {
     Gravity,
     /// A total force shared equally by the nodes of `region`.
     Nodes,
+    /// Extension: a circular (torque-like) body field about the axis `vector` through
+    /// `point`: f_i = m_i |vector| â × r_i / |r_i|, r_i the offset of node i from the axis —
+    /// the training set's circular fields (`traindata::fields`).
+    Circular,
 }
 
 /// Time functions of a load.
@@ -94,6 +100,8 @@ pub struct SceneLoad {
     pub period: Option<f64>,
     /// Extension: the vector turns about this axis, one turn per `period` (gravity only).
     pub axis: Option<[f64; 3]>,
+    /// Extension: a point on a circular load's axis (default: the anchors' centroid).
+    pub point: Option<[f64; 3]>,
 }
 
 /// Which nodes are compared and output.
@@ -278,6 +286,19 @@ impl Scene {
             if !l.vector.iter().all(|x| x.is_finite()) {
                 return Err(format!("{at}: vector must be finite"));
             }
+            if l.point.is_some() && l.kind != LoadKind::Circular {
+                return Err(format!("{at}: point is only for kind = \"circular\""));
+            }
+            if let Some(p) = l.point {
+                if !p.iter().all(|x| x.is_finite()) {
+                    return Err(format!("{at}: point must be finite"));
+                }
+            }
+            if l.kind == LoadKind::Circular && l.vector.iter().all(|&x| x == 0.0) {
+                return Err(format!(
+                    "{at}: a circular load's vector (its axis) must be nonzero"
+                ));
+            }
             match (l.kind, &l.region) {
                 (LoadKind::Nodes, None) => {
                     return Err(format!("{at}: kind = \"nodes\" needs region"));
@@ -285,10 +306,10 @@ impl Scene {
                 (LoadKind::Nodes, Some(r)) => {
                     r.parse::<Region>().map_err(|e| format!("{at}: {e}"))?;
                 }
-                (LoadKind::Gravity, Some(_)) => {
+                (LoadKind::Gravity | LoadKind::Circular, Some(_)) => {
                     return Err(format!("{at}: region is only for kind = \"nodes\""));
                 }
-                (LoadKind::Gravity, None) => {}
+                (LoadKind::Gravity | LoadKind::Circular, None) => {}
             }
             let needs_until = matches!(l.time, TimeShape::Ramp | TimeShape::StepOff);
             match l.until {
@@ -319,6 +340,17 @@ impl Scene {
                     return Err(format!("{at}: axis must be finite and nonzero"));
                 }
             }
+        }
+        if raw
+            .load
+            .iter()
+            .filter(|l| l.kind == LoadKind::Circular)
+            .count()
+            > 1
+        {
+            return Err(
+                "at most one [[load]] of kind = \"circular\" (the runtime takes one field)".into(),
+            );
         }
         let name = raw.name.clone().unwrap_or_else(|| {
             path.file_stem()
@@ -380,13 +412,15 @@ impl SceneLoad {
         v.into()
     }
 
-    /// This load at time t as a host [`Load`].
+    /// This load at time t as a host [`Load`], or `None` for a circular load (see
+    /// [`SceneLoad::circular_at`]).
     ///
     /// # Panics
     /// If a `nodes` load's region does not parse (validated on read).
-    pub fn at(&self, t: f64) -> Load {
+    pub fn at(&self, t: f64) -> Option<Load> {
         let v = self.vector_at(t);
-        match self.kind {
+        Some(match self.kind {
+            LoadKind::Circular => return None,
             LoadKind::Gravity => Load::Gravity(v),
             LoadKind::Nodes => Load::Nodes {
                 region: self
@@ -397,7 +431,26 @@ impl SceneLoad {
                     .expect("validated on read"),
                 force: v,
             },
+        })
+    }
+
+    /// A circular load at time t: (unit axis, point on the axis, acceleration magnitude), the
+    /// point defaulting to `anchor_centroid`. `None` for other kinds.
+    pub fn circular_at(
+        &self,
+        t: f64,
+        anchor_centroid: [f64; 3],
+    ) -> Option<([f64; 3], [f64; 3], f64)> {
+        if self.kind != LoadKind::Circular {
+            return None;
         }
+        let a = Vector3::from(self.vector);
+        let n = a.norm();
+        Some((
+            (a / n).into(),
+            self.point.unwrap_or(anchor_centroid),
+            n * self.scale(t),
+        ))
     }
 }
 
@@ -474,12 +527,35 @@ period = 0.5
             until: Some(2.0),
             period: Some(4.0),
             axis: Some([1.0, 0.0, 0.0]),
+            point: None,
         };
         assert_eq!(l.scale(1.0), 0.5);
         assert_eq!(l.scale(3.0), 1.0);
         // A quarter turn about x after one second: (0, -1, 0) → (0, 0, -1), at ramp 0.5.
         let v = l.vector_at(1.0);
         assert!(v[0].abs() < 1e-12 && v[1].abs() < 1e-12 && (v[2] + 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn circular_loads_default_their_point_to_the_anchors() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = GOOD.replace(
+            "kind = \"nodes\"\nvector = [0.0, 0.0, 2.0]\nregion = \"x>=5.999\"",
+            "kind = \"circular\"\nvector = [0.0, 0.0, 2.0]",
+        );
+        let s = Scene::read(&write(dir.path(), &text)).unwrap();
+        let c = &s.loads[1];
+        assert!(c.at(0.1).is_none());
+        let (axis, point, magnitude) = c.circular_at(0.125, [0.0, 0.5, 0.5]).unwrap();
+        assert_eq!((axis, point), ([0.0, 0.0, 1.0], [0.0, 0.5, 0.5]));
+        assert!((magnitude - 2.0).abs() < 1e-12); // sin(2π · 0.125 / 0.5) = 1
+        let with_point = text.replace("period = 0.5", "period = 0.5\npoint = [1.0, 2.0, 3.0]");
+        let s = Scene::read(&write(dir.path(), &with_point)).unwrap();
+        assert_eq!(
+            s.loads[1].circular_at(0.1, [0.0; 3]).unwrap().1,
+            [1.0, 2.0, 3.0]
+        );
+        assert!(s.loads[0].circular_at(0.1, [0.0; 3]).is_none());
     }
 
     #[test]
@@ -508,6 +584,13 @@ period = 0.5
             (
                 GOOD.replace("time = \"sine\"", "time = \"sine\"\naxis = [1.0, 0.0, 0.0]"),
                 "axis",
+            ),
+            (
+                GOOD.replace(
+                    "time = \"sine\"",
+                    "time = \"sine\"\npoint = [1.0, 0.0, 0.0]",
+                ),
+                "point",
             ),
         ];
         for (text, needle) in cases {

@@ -228,3 +228,56 @@ fn bad_scenes_fail_cleanly_without_output() {
     let out = deepwarp(&["eval", "--scene", &good, "--frames", "2"]);
     assert_fails(&out, "--report", &[Path::new(&report)]);
 }
+
+#[test]
+fn circular_load_reaches_the_runtime_as_the_host_applies_it() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let s = scene(&t, &mesh, "linear", None, "");
+    let text = std::fs::read_to_string(&s).unwrap().replace(
+        "kind = \"gravity\"\nvector = [0.0, -0.3, 0.0]",
+        "kind = \"circular\"\nvector = [0.5, 0.0, 0.0]",
+    );
+    std::fs::write(&s, &text).unwrap();
+    let json = t.path("e.json");
+    assert_ok(&deepwarp(&[
+        "eval",
+        "--scene",
+        &s,
+        "--json",
+        json.to_str().unwrap(),
+    ]));
+    let v = common::json(&json);
+    // Linear truth: the full linear run is exact, and the runtime's modal run (its own
+    // circular force on every stored node) converges toward it with more modes.
+    assert!(
+        method(&v, "linear", None)["relative_error"]
+            .as_f64()
+            .unwrap()
+            < 1e-8
+    );
+    let r4 = method(&v, "linear_modal", Some(4))["relative_error"]
+        .as_f64()
+        .unwrap();
+    let r8 = method(&v, "linear_modal", Some(8))["relative_error"]
+        .as_f64()
+        .unwrap();
+    assert!(r8 < 0.5 && r8 <= r4 * 1.01, "r=4 {r4}, r=8 {r8}");
+    // One circular field per scene, and only with every node output.
+    for (edit, needle) in [
+        (
+            format!("{text}[[load]]\nkind = \"circular\"\nvector = [0.0, 1.0, 0.0]\n"),
+            "at most one",
+        ),
+        (format!("output = \"surface\"\n{text}"), "output"),
+        (
+            text.replace("vector = [0.5, 0.0, 0.0]", "vector = [0.0, 0.0, 0.0]"),
+            "nonzero",
+        ),
+    ] {
+        let p = t.path("bad.toml");
+        std::fs::write(&p, edit).unwrap();
+        let out = deepwarp(&["eval", "--scene", p.to_str().unwrap()]);
+        assert_fails(&out, needle, &[]);
+    }
+}

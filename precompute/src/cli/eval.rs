@@ -24,8 +24,10 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
 use deepwarp_precompute::baselines::{RotationStrain, modal_warping};
+use deepwarp_precompute::features::FieldShape;
 use deepwarp_precompute::features::StaticNodeData;
 use deepwarp_precompute::fem::Model;
+use deepwarp_precompute::load::Load;
 use deepwarp_precompute::material::MaterialKind;
 use deepwarp_precompute::mesh::{quality, vtu};
 use deepwarp_precompute::modal::{self, ModalOptions};
@@ -33,7 +35,8 @@ use deepwarp_precompute::net::{self, NetFile, WeightKind};
 use deepwarp_precompute::plot::{Chart, Mark, Scale, Series};
 use deepwarp_precompute::scene::{LoadKind, Scene, SceneOutput};
 use deepwarp_precompute::solver::{self, DynamicOptions, Integrator, LinearNewmark, NewtonOptions};
-use deepwarp_runtime::{Load as RuntimeLoad, Scene as Runtime};
+use deepwarp_precompute::traindata::fields::unit_force;
+use deepwarp_runtime::{Circular, Load as RuntimeLoad, Scene as Runtime};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
@@ -172,8 +175,12 @@ struct Setup {
     diagonal: f64,
     /// Full nodal force vector (3N) at the end of each step.
     forces: Vec<Vec<f64>>,
+    /// The `nodes` loads' part of the nodal force at the end of each step (empty without any).
+    node_forces: Vec<Vec<f64>>,
     /// The uniform (gravity) part of the load at the end of each step.
     gravity: Vec<[f64; 3]>,
+    /// The circular field at the end of each step: unit axis, axis point, magnitude.
+    circular: Vec<Option<([f64; 3], [f64; 3], f64)>>,
     /// Whether any load is a `nodes` load (the runtime then takes per-node forces).
     has_node_loads: bool,
 }
@@ -262,25 +269,51 @@ fn setup(a: &EvalArgs) -> Result<Setup> {
     let [lo, hi] = lin.mesh().bbox();
     let diagonal = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
     let has_node_loads = scene.loads.iter().any(|l| l.kind == LoadKind::Nodes);
+    let circular_load = scene.loads.iter().find(|l| l.kind == LoadKind::Circular);
+    if circular_load.is_some() && scene.output != SceneOutput::All {
+        bail!(
+            "{}: a circular load needs output = \"all\" (the runtime applies it to stored nodes)",
+            scene.path.display()
+        );
+    }
+    let centroid = data.anchor_centroid_mesh();
+    // The circular field's unit nodal force (its axis and point do not change over time).
+    let circular_unit = circular_load
+        .and_then(|l| l.circular_at(0.0, centroid))
+        .map(|(axis, point, _)| unit_force(&lin, &FieldShape::Circular { point, axis }));
     let mut forces = Vec::with_capacity(steps);
+    let mut node_forces = Vec::with_capacity(steps);
     let mut gravity = Vec::with_capacity(steps);
+    let mut circular = Vec::with_capacity(steps);
     for n in 0..steps {
         let t = (n + 1) as f64 * scene.dt;
         let mut f = vec![0.0; lin.dof_count()];
         let mut g = [0.0; 3];
-        for l in &scene.loads {
-            l.at(t)
-                .add_to(nodes, lin.lumped_mass(), 1.0, &mut f)
-                .with_context(|| format!("{}", scene.path.display()))?;
-            if l.kind == LoadKind::Gravity {
-                let v = l.vector_at(t);
-                for k in 0..3 {
-                    g[k] += v[k];
-                }
+        for l in scene.loads.iter().filter(|l| l.kind == LoadKind::Nodes) {
+            if let Some(load) = l.at(t) {
+                load.add_to(nodes, lin.lumped_mass(), 1.0, &mut f)
+                    .with_context(|| format!("{}", scene.path.display()))?;
+            }
+        }
+        if has_node_loads {
+            node_forces.push(f.clone());
+        }
+        for l in scene.loads.iter().filter(|l| l.kind == LoadKind::Gravity) {
+            let v = l.vector_at(t);
+            for k in 0..3 {
+                g[k] += v[k];
+            }
+        }
+        Load::Gravity(g).add_to(nodes, lin.lumped_mass(), 1.0, &mut f)?;
+        let c = circular_load.and_then(|l| l.circular_at(t, centroid));
+        if let (Some((_, _, magnitude)), Some(unit)) = (c, &circular_unit) {
+            for (fi, ui) in f.iter_mut().zip(unit) {
+                *fi += magnitude * ui;
             }
         }
         forces.push(f);
         gravity.push(g);
+        circular.push(c);
     }
     Ok(Setup {
         scene,
@@ -292,7 +325,9 @@ fn setup(a: &EvalArgs) -> Result<Setup> {
         probe,
         diagonal,
         forces,
+        node_forces,
         gravity,
+        circular,
         has_node_loads,
     })
 }
@@ -422,8 +457,13 @@ impl Loaded {
     }
 }
 
-/// One step's runtime load: the uniform acceleration and, with node loads, per-stored-node forces.
-type RuntimeStepLoad = ([f32; 3], Option<Vec<f32>>);
+/// One step's runtime load: the uniform acceleration, with node loads the per-stored-node
+/// forces, and the circular field.
+struct RuntimeStepLoad {
+    acceleration: [f32; 3],
+    forces: Option<Vec<f32>>,
+    circular: Option<Circular>,
+}
 
 /// Per-step runtime loads for one scene's stored nodes: the uniform part and, with node loads,
 /// the per-stored-node forces of the node loads alone.
@@ -435,13 +475,10 @@ fn runtime_loads(s: &Setup, rt: &Runtime<'_>, steps: usize) -> Result<Vec<Runtim
     for n in 0..steps {
         let g = s.gravity[n];
         let forces = if s.has_node_loads {
-            // The node loads: the full force minus the gravity part.
-            let f = &s.forces[n];
-            let nodal = |i: usize, k: usize| f[3 * i + k] - masses[i] * g[k];
+            let f = &s.node_forces[n];
             for i in 0..masses.len() {
-                let moved = (0..3).any(|k| nodal(i, k).abs() > 0.0);
-                let anchored = s.data.anchored[i];
-                if moved && !anchored && !stored.contains(&i) {
+                let moved = f[3 * i..3 * i + 3].iter().any(|x| *x != 0.0);
+                if moved && !s.data.anchored[i] && !stored.contains(&i) {
                     bail!(
                         "a nodes load acts on node {i}, which this asset does not store (use output = \"all\")"
                     );
@@ -449,15 +486,31 @@ fn runtime_loads(s: &Setup, rt: &Runtime<'_>, steps: usize) -> Result<Vec<Runtim
             }
             let mut v = vec![0.0f32; 3 * ids.len()];
             for (slot, &i) in v.chunks_exact_mut(3).zip(ids) {
+                let i = i as usize;
                 for (k, x) in slot.iter_mut().enumerate() {
-                    *x = nodal(i as usize, k) as f32;
+                    *x = f[3 * i + k] as f32;
                 }
             }
             Some(v)
         } else {
             None
         };
-        out.push((g.map(|x| x as f32), forces));
+        let circular = match s.circular[n] {
+            Some((axis, point, magnitude)) => Some(
+                Circular::new(
+                    axis.map(|x| x as f32),
+                    point.map(|x| x as f32),
+                    magnitude as f32,
+                )
+                .map_err(|e| anyhow::anyhow!("circular load at step {n}: {e}"))?,
+            ),
+            None => None,
+        };
+        out.push(RuntimeStepLoad {
+            acceleration: g.map(|x| x as f32),
+            forces,
+            circular,
+        });
     }
     Ok(out)
 }
@@ -524,11 +577,14 @@ fn run_modal(
         _ => None,
     };
     let (mut u_all, mut warped) = (vec![0.0; n], vec![0.0; n]);
-    for (k, (g, f)) in loads.iter().enumerate() {
-        let load = match f {
-            Some(f) => RuntimeLoad::uniform(*g).with_forces(f),
-            None => RuntimeLoad::uniform(*g),
+    for (k, l) in loads.iter().enumerate() {
+        let mut load = match &l.forces {
+            Some(f) => RuntimeLoad::uniform(l.acceleration).with_forces(f),
+            None => RuntimeLoad::uniform(l.acceleration),
         };
+        if let Some(c) = l.circular {
+            load = load.with_circular(c);
+        }
         let t0 = Instant::now();
         match variant {
             Variant::Linear => rt.step_linear(s.scene.dt as f32, load, &mut out32),
