@@ -163,6 +163,9 @@ struct MethodResult {
     damping_scale: f64,
 }
 
+/// A circular field: unit axis, a point on the axis, magnitude.
+type CircularField = ([f64; 3], [f64; 3], f64);
+
 /// What every method shares: the scene, the models, the outputs and the per-step loads.
 struct Setup {
     scene: Scene,
@@ -179,8 +182,8 @@ struct Setup {
     node_forces: Vec<Vec<f64>>,
     /// The uniform (gravity) part of the load at the end of each step.
     gravity: Vec<[f64; 3]>,
-    /// The circular field at the end of each step: unit axis, axis point, magnitude.
-    circular: Vec<Option<([f64; 3], [f64; 3], f64)>>,
+    /// The circular field at the end of each step.
+    circular: Vec<Option<CircularField>>,
     /// Whether any load is a `nodes` load (the runtime then takes per-node forces).
     has_node_loads: bool,
 }
