@@ -19,7 +19,7 @@
 //! go in `docs/benchmarks.md`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::asset::{Damping, ModelModes};
 use deepwarp_precompute::features::StaticNodeData;
 use deepwarp_precompute::fem::Model;
 use deepwarp_precompute::material::{self, MaterialKind};
@@ -57,15 +57,8 @@ fn assets() -> Vec<(WeightKind, Vec<u8>)> {
         ..ModalOptions::default()
     };
     let modes = modal::compute(&model, 40, &opts).expect("modes");
-    let rows = full_mode_rows(&model, &modes);
-    let adj = mesh_adjacency(&model);
-    let full = FullModalData {
-        mode_rows: &rows,
-        eigenvalues: &modes.eigenvalues,
-        masses: model.lumped_mass(),
-        rest_positions: model.mesh().nodes(),
-        adjacency: Some((adj.0.as_slice(), adj.1.as_slice())),
-    };
+    let buffers = ModelModes::new(&model, &modes);
+    let full = buffers.view(&model, true);
     let outputs = quality::boundary_nodes(model.mesh());
     let plain = full
         .asset_for(

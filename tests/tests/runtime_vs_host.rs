@@ -10,7 +10,7 @@
 //! through the whole host pipeline, so a wrong row layout, mass, projection or damping mapping
 //! between `precompute` and the runtime shows up as a trajectory mismatch.
 
-use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::asset::{Damping, ModelModes};
 use deepwarp_precompute::fem::Model;
 use deepwarp_precompute::material::{self, MaterialKind};
 use deepwarp_precompute::mesh::generate;
@@ -48,15 +48,8 @@ fn asset(model: &Model, r: usize, alpha: f64, beta: f64, warping: bool) -> Vec<u
         ..ModalOptions::default()
     };
     let modes = modal::compute(model, r, &opts).expect("modes");
-    let rows = full_mode_rows(model, &modes);
-    let adj = mesh_adjacency(model);
-    let full = FullModalData {
-        mode_rows: &rows,
-        eigenvalues: &modes.eigenvalues,
-        masses: model.lumped_mass(),
-        rest_positions: model.mesh().nodes(),
-        adjacency: warping.then_some((adj.0.as_slice(), adj.1.as_slice())),
-    };
+    let buffers = ModelModes::new(model, &modes);
+    let full = buffers.view(model, warping);
     let outputs: Vec<usize> = (0..model.mesh().node_count()).collect();
     full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, warping)
         .expect("asset selection")
@@ -259,15 +252,8 @@ fn stiff_scene_bytes(alpha: f64, beta: f64, warping: bool) -> (Model, Vec<u8>) {
         ..ModalOptions::default()
     };
     let modes = modal::compute(&model, r, &opts).expect("modes");
-    let rows = full_mode_rows(&model, &modes);
-    let adj = mesh_adjacency(&model);
-    let full = FullModalData {
-        mode_rows: &rows,
-        eigenvalues: &modes.eigenvalues,
-        masses: model.lumped_mass(),
-        rest_positions: model.mesh().nodes(),
-        adjacency: warping.then_some((adj.0.as_slice(), adj.1.as_slice())),
-    };
+    let buffers = ModelModes::new(&model, &modes);
+    let full = buffers.view(&model, warping);
     let tip = *tip_nodes(&model).last().unwrap();
     let bytes = full
         .asset_for(&[tip], Damping::Rayleigh { alpha, beta }, warping)

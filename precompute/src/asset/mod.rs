@@ -24,7 +24,7 @@ use deepwarp_runtime::asset::{
 
 use crate::features::StaticNodeData;
 
-pub use full::{full_mode_rows, mesh_adjacency};
+pub use full::{ModelModes, full_mode_rows, mesh_adjacency};
 pub use select::{FullModalData, least_squares_stencil};
 
 /// Damping of the modal equations, `q̈_j + c_j q̇_j + λ_j q_j = f_j`.

@@ -8,7 +8,7 @@
 use super::common::{ModelArgs, check_output, emit_json, parse_list, write_atomic};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::asset::{Damping, ModelModes};
 use deepwarp_precompute::features::StaticNodeData;
 use deepwarp_precompute::material::MaterialKind;
 use deepwarp_precompute::mesh::quality;
@@ -128,15 +128,8 @@ pub fn run(a: BuildArgs) -> Result<()> {
     // material is recorded for the network correction (a later stage).
     let model = a.model.body.build_with(MaterialKind::Linear, true)?;
     let modes = modal::compute(&model, a.modes, &ModalOptions::default())?;
-    let rows = full_mode_rows(&model, &modes);
-    let adj = mesh_adjacency(&model);
-    let full = FullModalData {
-        mode_rows: &rows,
-        eigenvalues: &modes.eigenvalues,
-        masses: model.lumped_mass(),
-        rest_positions: model.mesh().nodes(),
-        adjacency: (a.warping || network.is_some()).then_some((adj.0.as_slice(), adj.1.as_slice())),
-    };
+    let buffers = ModelModes::new(&model, &modes);
+    let full = buffers.view(&model, a.warping || network.is_some());
     let outputs: Vec<usize> = match a.output_nodes {
         OutputNodes::All => (0..model.mesh().node_count()).collect(),
         OutputNodes::Surface => quality::boundary_nodes(model.mesh()),

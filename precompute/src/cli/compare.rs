@@ -28,7 +28,7 @@
 use super::common::{ModelArgs, check_output, emit_json};
 use anyhow::{Result, bail};
 use clap::Args;
-use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::asset::{Damping, FullModalData, ModelModes};
 use deepwarp_precompute::baselines::{RotationStrain, modal_warping};
 use deepwarp_precompute::features::{FieldShape, StaticNodeData};
 use deepwarp_precompute::fem::{Model, SparseCholesky};
@@ -357,15 +357,8 @@ pub fn run(a: CompareArgs) -> Result<()> {
 
         // The runtime itself (f32, i16, i8 weights): an r-mode asset with warping and the
         // network, stepped to its static equilibrium.
-        let rows = full_mode_rows(&lin_model, &modes);
-        let adj = mesh_adjacency(&lin_model);
-        let full = FullModalData {
-            mode_rows: &rows,
-            eigenvalues: &modes.eigenvalues,
-            masses: lin_model.lumped_mass(),
-            rest_positions: lin_model.mesh().nodes(),
-            adjacency: Some((adj.0.as_slice(), adj.1.as_slice())),
-        };
+        let buffers = ModelModes::new(&lin_model, &modes);
+        let full = buffers.view(&lin_model, true);
         let outputs: Vec<usize> = (0..lin_model.mesh().node_count()).collect();
         // With the evaluation's names for the quantized results (issue 5) as aliases.
         for (name, kind, alias) in [

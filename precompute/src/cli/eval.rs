@@ -22,7 +22,7 @@
 use super::common::{BodyArgs, check_output, emit_json, write_atomic};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use deepwarp_precompute::asset::{Damping, FullModalData, full_mode_rows, mesh_adjacency};
+use deepwarp_precompute::asset::{Damping, FullModalData, ModelModes};
 use deepwarp_precompute::baselines::{RotationStrain, modal_warping};
 use deepwarp_precompute::features::FieldShape;
 use deepwarp_precompute::features::StaticNodeData;
@@ -636,13 +636,6 @@ fn run_modal(
     })
 }
 
-/// Φ rows (all N nodes, `(3 i + a) r + j`) cut to the first r of `r_max` modes.
-fn truncate_rows(rows: &[f64], r_max: usize, r: usize) -> Vec<f64> {
-    rows.chunks_exact(r_max)
-        .flat_map(|row| row[..r].iter().copied())
-        .collect()
-}
-
 pub fn run(a: EvalArgs) -> Result<()> {
     let started = Instant::now();
     if let Some(p) = &a.json {
@@ -708,17 +701,10 @@ pub fn run(a: EvalArgs) -> Result<()> {
             let modes = modal::compute(&s.lin, r_max, &ModalOptions::default())?;
             bar.finish_and_clear();
             modal_seconds = Some(t.elapsed().as_secs_f64());
-            let rows_max = full_mode_rows(&s.lin, &modes);
-            let adj = mesh_adjacency(&s.lin);
+            let all = ModelModes::new(&s.lin, &modes);
             for &r in &s.scene.modes {
-                let rows = truncate_rows(&rows_max, r_max, r);
-                let full = FullModalData {
-                    mode_rows: &rows,
-                    eigenvalues: &modes.eigenvalues[..r],
-                    masses: s.lin.lumped_mass(),
-                    rest_positions: s.lin.mesh().nodes(),
-                    adjacency: Some((adj.0.as_slice(), adj.1.as_slice())),
-                };
+                let buffers = all.truncated(r);
+                let (full, rows) = (buffers.view(&s.lin, true), buffers.rows.as_slice());
                 let mut variants = vec![Variant::Linear, Variant::Warped];
                 variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
                 for v in variants {
@@ -726,7 +712,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
                         &s,
                         &truth,
                         &full,
-                        &rows,
+                        rows,
                         r,
                         v,
                         net_file.as_ref(),
@@ -742,7 +728,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
                     }
                     for v in variants {
                         let runs =
-                            run_modal(&s, &truth, &full, &rows, r, v, net_file.as_ref(), None, c)?;
+                            run_modal(&s, &truth, &full, rows, r, v, net_file.as_ref(), None, c)?;
                         for mut m in runs {
                             m.name = format!("{}_damping_scaled", m.name);
                             m.damping_scale = c;
@@ -752,7 +738,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
                 }
                 if a.calibrate_damping && r == r_max {
                     if let Some(m) =
-                        calibrate_damping(&s, &truth, &full, &rows, r, net_file.as_ref())?
+                        calibrate_damping(&s, &truth, &full, rows, r, net_file.as_ref())?
                     {
                         methods.push(m);
                     }

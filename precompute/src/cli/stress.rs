@@ -26,9 +26,7 @@
 use super::common::{BodyArgs, check_output, emit_json};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use deepwarp_precompute::asset::{
-    Damping, FullModalData, ModalAsset, full_mode_rows, mesh_adjacency,
-};
+use deepwarp_precompute::asset::{Damping, ModalAsset, ModelModes};
 use deepwarp_precompute::features::StaticNodeData;
 use deepwarp_precompute::load::{self, Load as HostLoad};
 use deepwarp_precompute::material::MaterialKind;
@@ -322,19 +320,8 @@ impl Base {
         body.poisson = nu;
         let model = body.build_with(MaterialKind::Linear, true)?;
         let modes = modal::compute(&model, self.asset.mode_count(), &ModalOptions::default())?;
-        let rows = full_mode_rows(&model, &modes);
-        let adj = mesh_adjacency(&model);
-        let full = FullModalData {
-            mode_rows: &rows,
-            eigenvalues: &modes.eigenvalues,
-            masses: model.lumped_mass(),
-            rest_positions: model.mesh().nodes(),
-            adjacency: self
-                .asset
-                .stencil
-                .is_some()
-                .then_some((adj.0.as_slice(), adj.1.as_slice())),
-        };
+        let buffers = ModelModes::new(&model, &modes);
+        let full = buffers.view(&model, self.asset.stencil.is_some());
         let outputs: Vec<usize> = self
             .asset
             .output_nodes

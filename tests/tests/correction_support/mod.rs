@@ -3,9 +3,7 @@
 //! stencil, the host's static feature data and a briefly trained network.
 #![allow(dead_code)]
 
-use deepwarp_precompute::asset::{
-    Damping, FullModalData, ModalAsset, full_mode_rows, mesh_adjacency,
-};
+use deepwarp_precompute::asset::{Damping, ModalAsset, ModelModes};
 use deepwarp_precompute::features::StaticNodeData;
 use deepwarp_precompute::fem::Model;
 use deepwarp_precompute::material::{self, MaterialKind};
@@ -37,15 +35,8 @@ pub fn fixture() -> Fixture {
         ..ModalOptions::default()
     };
     let modes = modal::compute(&model, 6, &opts).expect("modes");
-    let rows = full_mode_rows(&model, &modes);
-    let adj = mesh_adjacency(&model);
-    let full = FullModalData {
-        mode_rows: &rows,
-        eigenvalues: &modes.eigenvalues,
-        masses: model.lumped_mass(),
-        rest_positions: model.mesh().nodes(),
-        adjacency: Some((adj.0.as_slice(), adj.1.as_slice())),
-    };
+    let buffers = ModelModes::new(&model, &modes);
+    let full = buffers.view(&model, true);
     let outputs: Vec<usize> = (0..model.mesh().node_count()).collect();
     let plain = full
         .asset_for(
