@@ -9,7 +9,8 @@
 //! (Lawson's iteration, 4,001 Chebyshev points, relative error 9.2e-8) constrained to p(0) = 1
 //! and p(1) = 2. A relative error δ in e moves tanh by at most δ/2, so the polynomial alone
 //! costs ≤ 5e-8; the measured maximum absolute error against f64 `tanh` over every f32 input is
-//! in the tests (< 2e-6 is asserted).
+//! 1.62e-7 (`tests/tests/runtime_tanh.rs`, ignored by default: `cargo test --release -p
+//! deepwarp-tests --test runtime_tanh -- --ignored --nocapture`; < 2e-6 is asserted here).
 //!
 //! Why this form and not a rational minimax in x: every step is monotone by construction, so
 //! the f32 result is non-decreasing in x (a rational p(x)/q(x) near 1 has ±1 ulp rounding noise
@@ -64,8 +65,6 @@ pub fn tanh(x: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
-    extern crate std;
-
     use super::*;
 
     fn err(x: f32) -> f64 {
@@ -98,7 +97,6 @@ mod tests {
                 (worst, at) = (e, x);
             }
         }
-        std::println!("fast tanh: max abs error {worst:.3e} at x = {at}");
         assert!(worst < 2e-6, "max abs error {worst:e} at {at}");
         // It is an approximation, not a copy of the libm one (the test can fail).
         assert!(worst > 0.0);
@@ -133,31 +131,5 @@ mod tests {
         for x in [1e-30f32, 1e-7, 0.1, 0.5, 1.0, 3.0, 8.99, 1e30] {
             assert!(tanh(x).abs() <= 1.0 && tanh(x) >= 0.0);
         }
-    }
-
-    /// Every non-negative f32 up to the clamp (1.09e9 inputs; beyond 9 the value is constant):
-    /// max abs error and monotonicity between neighbours. About 40 s in release:
-    /// `cargo test --release -p deepwarp-runtime --features net-f32 --lib exhaustive -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn exhaustive_over_every_f32() {
-        let (mut worst, mut at) = (0.0f64, 0.0f32);
-        let mut prev = 0.0f32;
-        for bits in 0..=SATURATE.to_bits() {
-            let x = f32::from_bits(bits);
-            let t = tanh(x);
-            assert!(t >= prev, "not monotone at {x}");
-            prev = t;
-            let e = (f64::from(t) - libm::tanh(f64::from(x))).abs();
-            if e > worst {
-                (worst, at) = (e, x);
-            }
-        }
-        let e = err(f32::MAX);
-        if e > worst {
-            (worst, at) = (e, f32::MAX);
-        }
-        std::println!("fast tanh, every f32: max abs error {worst:.3e} at x = {at}");
-        assert!(worst < 2e-6);
     }
 }
