@@ -35,10 +35,11 @@
 //! `constant` 1; `ramp` min(t / until, 1); `step-off` 1 while t < until, then 0 (release);
 //! `sine` sin(2π t / period).
 
+use crate::features::rotation::exp_so3;
 use crate::load::Load;
 use crate::material::MaterialKind;
 use crate::region::Region;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -405,7 +406,7 @@ impl SceneLoad {
         let v = match (self.axis, self.period) {
             (Some(a), Some(p)) => {
                 let axis = Vector3::from(a).normalize();
-                rotation(&axis, std::f64::consts::TAU * t / p) * v
+                exp_so3(&(axis * (std::f64::consts::TAU * t / p))) * v
             }
             _ => v,
         };
@@ -452,14 +453,6 @@ impl SceneLoad {
             n * self.scale(t),
         ))
     }
-}
-
-/// Rodrigues: the rotation by `angle` about the unit `axis`.
-fn rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let k = Matrix3::new(
-        0.0, -axis.z, axis.y, axis.z, 0.0, -axis.x, -axis.y, axis.x, 0.0,
-    );
-    Matrix3::identity() + k * angle.sin() + k * k * (1.0 - angle.cos())
 }
 
 #[cfg(test)]

@@ -5,8 +5,7 @@
 //! Timings are medians over individually timed steps (spread as the 10th–90th percentile).
 //! The machines are shared and noisy: read the ratios, not the absolute times.
 
-use super::common::{BodyArgs, check_output, emit_json};
-use super::play::Loaded;
+use super::common::{BodyArgs, RuntimeStorage, check_output, emit_json, quantile};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_precompute::material::MaterialKind;
@@ -42,7 +41,7 @@ struct Stats {
 
 fn stats(mut ns: Vec<f64>) -> Stats {
     ns.sort_by(f64::total_cmp);
-    let at = |q: f64| ns[((ns.len() - 1) as f64 * q).round() as usize];
+    let at = |q: f64| quantile(&ns, q);
     Stats {
         median: at(0.5),
         p10: at(0.1),
@@ -78,7 +77,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(p) = &a.json {
         check_output(p)?;
     }
-    let (bytes, mut storage) = Loaded::read(&a.asset)?;
+    let (bytes, mut storage) = RuntimeStorage::read(&a.asset)?;
     let meta = deepwarp_runtime::metadata(&bytes)
         .map_err(|e| anyhow::anyhow!("{}: invalid asset: {e}", a.asset.display()))?;
     let meta: serde_json::Value = serde_json::from_slice(meta).map_err(|_| {
@@ -94,18 +93,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
         meta["rayleigh"][1].as_f64().unwrap_or(0.0),
     ];
 
-    let runtime_bytes = storage.reals.len() * 4
-        + storage.indices.len() * 4
-        + storage.i16s.len() * 2
-        + storage.i8s.len();
-    let mut scene = Scene::load_with_net(
-        &bytes,
-        &mut storage.reals,
-        &mut storage.indices,
-        &mut storage.i16s,
-        &mut storage.i8s,
-    )
-    .map_err(|e| anyhow::anyhow!("{}: invalid asset: {e}", a.asset.display()))?;
+    let runtime_bytes = storage.bytes();
+    let mut scene = storage
+        .scene(&bytes)
+        .with_context(|| format!("{}", a.asset.display()))?;
     let corrected = scene.has_net();
     let (r, n_out, n_st) = (
         scene.mode_count(),

@@ -25,7 +25,7 @@
 //! baselines' entries are one evaluation; `rotation_strain_setup` is the one-off assembly and
 //! factorization of its Laplacian (shared by the full and modal variants).
 
-use super::common::{ModelArgs, check_output, emit_json};
+use super::common::{ModelArgs, RuntimeStorage, check_output, emit_json, max_displacement};
 use anyhow::{Result, bail};
 use clap::Args;
 use deepwarp_precompute::asset::{Damping, FullModalData, ModelModes};
@@ -37,7 +37,7 @@ use deepwarp_precompute::material::MaterialKind;
 use deepwarp_precompute::modal::{self, ModalOptions};
 use deepwarp_precompute::net::{NetFile, WeightKind};
 use deepwarp_precompute::solver::{self, NewtonOptions};
-use deepwarp_runtime::{Load as RuntimeLoad, Scene};
+use deepwarp_runtime::Load as RuntimeLoad;
 use nalgebra::Vector3;
 use serde_json::{Map, Value, json};
 use std::path::PathBuf;
@@ -195,13 +195,8 @@ fn runtime_static(
         full.asset_for(outputs, damping, true)?
             .with_net(data, poisson, file.to_bytes()?)?;
     let bytes = asset.to_bytes()?;
-    let need = deepwarp_runtime::required_storage(&bytes).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut reals = vec![0.0f32; need.reals];
-    let mut indices = vec![0u32; need.indices];
-    let mut i16s = vec![0i16; need.i16s];
-    let mut i8s = vec![0i8; need.i8s];
-    let mut scene = Scene::load_with_net(&bytes, &mut reals, &mut indices, &mut i16s, &mut i8s)
-        .map_err(|e| anyhow::anyhow!("runtime asset: {e}"))?;
+    let mut storage = RuntimeStorage::for_bytes(&bytes)?;
+    let mut scene = storage.scene(&bytes)?;
     // All nodes are output and stored in mesh order, so the stored-node forces are f itself.
     let forces: Vec<f32> = f.iter().map(|&x| x as f32).collect();
     let h = (2.0 / wmax) as f32;
@@ -394,11 +389,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         rel.insert((*name).into(), json!(r));
         worst.insert((*name).into(), json!(w));
     }
-    let max_truth = truth
-        .u
-        .chunks_exact(3)
-        .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
-        .fold(0.0, f64::max);
+    let max_truth = max_displacement(&truth.u);
     let out: Value = json!({
         "truth_converged": truth.converged,
         "truth_newton_iterations": truth.newton_iterations,

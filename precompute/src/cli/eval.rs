@@ -19,7 +19,9 @@
 //! that method (for a runtime method: the runtime's `step`; for a baseline: the step plus the
 //! warp, including expanding ũ on every node), `speedup_vs_truth` the truth's median over it.
 
-use super::common::{BodyArgs, check_output, emit_json, write_atomic};
+use super::common::{
+    BodyArgs, RuntimeStorage, check_output, emit_json, mean_displacement, quantile, write_atomic,
+};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_precompute::asset::{Damping, FullModalData, ModelModes};
@@ -116,8 +118,8 @@ impl<'t> Score<'t> {
             self.num += e2;
             self.worst = self.worst.max(e2.sqrt());
         }
-        let p = mean_of(u, self.probe);
-        let pt = mean_of(t, self.probe);
+        let p = mean_displacement(u, self.probe);
+        let pt = mean_displacement(t, self.probe);
         self.probe_num += (0..3).map(|k| (p[k] - pt[k]).powi(2)).sum::<f64>();
         self.probe_path.push(p);
         self.times.push(seconds);
@@ -127,24 +129,10 @@ impl<'t> Score<'t> {
     }
 }
 
-fn mean_of(u: &[f64], nodes: &[usize]) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for &i in nodes {
-        for k in 0..3 {
-            m[k] += u[3 * i + k];
-        }
-    }
-    m.map(|x| x / nodes.len().max(1) as f64)
-}
-
 fn median_ms(times: &[f64]) -> f64 {
     let mut t: Vec<f64> = times.iter().map(|s| s * 1e3).collect();
     t.sort_by(f64::total_cmp);
-    match t.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => t[n / 2],
-        n => 0.5 * (t[n / 2 - 1] + t[n / 2]),
-    }
+    quantile(&t, 0.5)
 }
 
 /// A finished method.
@@ -161,6 +149,9 @@ struct MethodResult {
     frames: Vec<Vec<f64>>,
     /// The factor on the scene's Rayleigh coefficients this run used (1 unless calibrated).
     damping_scale: f64,
+    /// The probe's logarithmic decrement per cycle (see [`log_decrement`]), filled in once
+    /// every method has run.
+    log_decrement: Option<f64>,
 }
 
 /// A circular field: unit axis, a point on the axis, magnitude.
@@ -206,7 +197,12 @@ impl Setup {
         let pden: f64 = s
             .truth
             .iter()
-            .map(|t| mean_of(t, &self.probe).iter().map(|x| x * x).sum::<f64>())
+            .map(|t| {
+                mean_displacement(t, &self.probe)
+                    .iter()
+                    .map(|x| x * x)
+                    .sum::<f64>()
+            })
             .sum();
         let rel = |n: f64, d: f64| if d > 0.0 { (n / d).sqrt() } else { n.sqrt() };
         MethodResult {
@@ -221,6 +217,7 @@ impl Setup {
             probe_path: s.probe_path,
             frames: s.frames,
             damping_scale: 1.0,
+            log_decrement: None,
         }
     }
 }
@@ -381,20 +378,64 @@ fn run_truth(s: &Setup) -> (Vec<Vec<f64>>, Vec<f64>, bool, usize) {
     (traj, times, result.converged, result.newton_iterations)
 }
 
+/// The two geometric-warp baselines on one linear trajectory, each scored with its own cost
+/// (the linear step's plus its warp's).
+struct Baselines<'t> {
+    rs: RotationStrain,
+    mw: Score<'t>,
+    rsw: Score<'t>,
+    warped: Vec<f64>,
+    out: Vec<f64>,
+}
+
+impl<'t> Baselines<'t> {
+    fn new(
+        s: &Setup,
+        truth: &'t [Vec<f64>],
+        probe: &'t [usize],
+        frames: Option<usize>,
+    ) -> Result<Self> {
+        Ok(Self {
+            rs: RotationStrain::new(&s.lin, &s.data.anchored)?,
+            mw: Score::new(truth, probe, frames),
+            rsw: Score::new(truth, probe, frames),
+            warped: vec![0.0; s.lin.dof_count()],
+            out: vec![0.0; 3 * s.outputs.len()],
+        })
+    }
+
+    /// Step k: ũ on every node (`u_lin`), which cost `seconds` to produce.
+    fn record(&mut self, s: &Setup, k: usize, u_lin: &[f64], seconds: f64) {
+        let t0 = Instant::now();
+        modal_warping(&s.data, u_lin, &mut self.warped);
+        let w = t0.elapsed().as_secs_f64();
+        s.gather(&self.warped, &mut self.out);
+        self.mw.record(k, &self.out, seconds + w);
+        let t0 = Instant::now();
+        self.rs.apply(u_lin, &mut self.warped);
+        let w = t0.elapsed().as_secs_f64();
+        s.gather(&self.warped, &mut self.out);
+        self.rsw.record(k, &self.out, seconds + w);
+    }
+
+    fn results(self, s: &Setup, modes: Option<usize>) -> [MethodResult; 2] {
+        [
+            s.result("modal_warping", modes, None, self.mw),
+            s.result("rotation_strain", modes, None, self.rsw),
+        ]
+    }
+}
+
 /// Full linear Newmark, scored; `linear` plus the two baselines on its ũ.
 fn run_linear(s: &Setup, truth: &[Vec<f64>], frames: Option<usize>) -> Result<Vec<MethodResult>> {
     let [alpha, beta] = s.scene.rayleigh;
     let mut nm = LinearNewmark::new(&s.lin, alpha, beta, s.scene.dt)
         .map_err(|e| anyhow::anyhow!("linear Newmark: {e}"))?;
-    let mut rs = RotationStrain::new(&s.lin, &s.data.anchored)?;
+    let mut baselines = Baselines::new(s, truth, &s.probe, frames)?;
     let mut lin = Score::new(truth, &s.probe, frames);
-    let mut mw = Score::new(truth, &s.probe, frames);
-    let mut rsw = Score::new(truth, &s.probe, frames);
-    let n = s.lin.dof_count();
-    let (mut free, mut full, mut warped, mut out) = (
+    let (mut free, mut full, mut out) = (
         vec![0.0; s.lin.free_dof_count()],
-        vec![0.0; n],
-        vec![0.0; n],
+        vec![0.0; s.lin.dof_count()],
         vec![0.0; 3 * s.outputs.len()],
     );
     let bar = progress(truth.len(), "linear (full Newmark)");
@@ -406,58 +447,13 @@ fn run_linear(s: &Setup, truth: &[Vec<f64>], frames: Option<usize>) -> Result<Ve
         let step = t0.elapsed().as_secs_f64();
         s.gather(&full, &mut out);
         lin.record(k, &out, step);
-        let t0 = Instant::now();
-        modal_warping(&s.data, &full, &mut warped);
-        let w = t0.elapsed().as_secs_f64();
-        s.gather(&warped, &mut out);
-        mw.record(k, &out, step + w);
-        let t0 = Instant::now();
-        rs.apply(&full, &mut warped);
-        let w = t0.elapsed().as_secs_f64();
-        s.gather(&warped, &mut out);
-        rsw.record(k, &out, step + w);
+        baselines.record(s, k, &full, step);
         bar.inc(1);
     }
     bar.finish_and_clear();
-    Ok(vec![
-        s.result("linear", None, None, lin),
-        s.result("modal_warping", None, None, mw),
-        s.result("rotation_strain", None, None, rsw),
-    ])
-}
-
-/// An r-mode runtime scene and its storage.
-struct Loaded {
-    bytes: Vec<u8>,
-    reals: Vec<f32>,
-    indices: Vec<u32>,
-    i16s: Vec<i16>,
-    i8s: Vec<i8>,
-}
-
-impl Loaded {
-    fn new(bytes: Vec<u8>) -> Result<Self> {
-        let need = deepwarp_runtime::required_storage(&bytes)
-            .map_err(|e| anyhow::anyhow!("asset: {e}"))?;
-        Ok(Self {
-            bytes,
-            reals: vec![0.0; need.reals],
-            indices: vec![0; need.indices],
-            i16s: vec![0; need.i16s],
-            i8s: vec![0; need.i8s],
-        })
-    }
-
-    fn scene(&mut self) -> Result<Runtime<'_>> {
-        Runtime::load_with_net(
-            &self.bytes,
-            &mut self.reals,
-            &mut self.indices,
-            &mut self.i16s,
-            &mut self.i8s,
-        )
-        .map_err(|e| anyhow::anyhow!("runtime asset: {e}"))
-    }
+    let mut results = vec![s.result("linear", None, None, lin)];
+    results.extend(baselines.results(s, None));
+    Ok(results)
 }
 
 /// One step's runtime load: the uniform acceleration, with node loads the per-stored-node
@@ -560,8 +556,9 @@ fn run_modal(
         let file = net::requantize(file.clone(), kind)?;
         asset = asset.with_net(&s.data, s.scene.poisson, file.to_bytes()?)?;
     }
-    let mut loaded = Loaded::new(asset.to_bytes()?)?;
-    let mut rt = loaded.scene()?;
+    let bytes = asset.to_bytes()?;
+    let mut storage = RuntimeStorage::for_bytes(&bytes)?;
+    let mut rt = storage.scene(&bytes)?;
     let loads = runtime_loads(s, &rt, truth.len())?;
     let label = match variant {
         Variant::Linear => format!("linear_modal r={r} (+ baselines)"),
@@ -573,13 +570,11 @@ fn run_modal(
     let mut out32 = vec![0.0f32; 3 * rt.output_node_count()];
     let mut out = vec![0.0; out32.len()];
     let mut main = Score::new(truth, &s.probe, frames);
-    let mut mw = Score::new(truth, &s.probe, frames);
-    let mut rsw = Score::new(truth, &s.probe, frames);
-    let mut rs = match variant {
-        Variant::Linear => Some(RotationStrain::new(&s.lin, &s.data.anchored)?),
+    let mut baselines = match variant {
+        Variant::Linear => Some(Baselines::new(s, truth, &s.probe, frames)?),
         _ => None,
     };
-    let (mut u_all, mut warped) = (vec![0.0; n], vec![0.0; n]);
+    let mut u_all = vec![0.0; n];
     for (k, l) in loads.iter().enumerate() {
         let mut load = match &l.forces {
             Some(f) => RuntimeLoad::uniform(l.acceleration).with_forces(f),
@@ -599,7 +594,7 @@ fn run_modal(
             *o = f64::from(v);
         }
         main.record(k, &out, step);
-        if let Some(rs) = rs.as_mut() {
+        if let Some(b) = baselines.as_mut() {
             // ũ on every node from the runtime's modal coordinates (what a host-side warp needs:
             // the gradient stencil reaches interior neighbours).
             let t0 = Instant::now();
@@ -608,27 +603,22 @@ fn run_modal(
                 let row = &rows[d * r..(d + 1) * r];
                 *u = row.iter().zip(q).map(|(a, &b)| a * f64::from(b)).sum();
             }
-            let expand = t0.elapsed().as_secs_f64();
-            let t0 = Instant::now();
-            modal_warping(&s.data, &u_all, &mut warped);
-            let w = t0.elapsed().as_secs_f64();
-            s.gather(&warped, &mut out);
-            mw.record(k, &out, step + expand + w);
-            let t0 = Instant::now();
-            rs.apply(&u_all, &mut warped);
-            let w = t0.elapsed().as_secs_f64();
-            s.gather(&warped, &mut out);
-            rsw.record(k, &out, step + expand + w);
+            b.record(s, k, &u_all, step + t0.elapsed().as_secs_f64());
         }
         bar.inc(1);
     }
     bar.finish_and_clear();
     Ok(match variant {
-        Variant::Linear => vec![
-            s.result("linear_modal", Some(r), None, main),
-            s.result("modal_warping", Some(r), None, mw),
-            s.result("rotation_strain", Some(r), None, rsw),
-        ],
+        Variant::Linear => {
+            let mut v = vec![s.result("linear_modal", Some(r), None, main)];
+            v.extend(
+                baselines
+                    .map(|b| b.results(s, Some(r)))
+                    .into_iter()
+                    .flatten(),
+            );
+            v
+        }
         Variant::Warped => vec![s.result("warped_linear", Some(r), None, main)],
         Variant::DeepWarp(kind) => {
             vec![s.result("deepwarp", Some(r), Some(quant_name(kind)), main)]
@@ -691,6 +681,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
     };
     let truth_ms = truth_score.ms_per_step;
     let mut modal_seconds = None;
+    // The probe's free decay is measured along the truth's dominant axis after the last load
+    // change, the same way for every method.
+    let decay = Decay::of_truth(&truth_score.probe_path, &s);
     methods.push(truth_score);
     if done > 0 {
         methods.extend(run_linear(&s, &truth, a.frames)?);
@@ -738,7 +731,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
                 }
                 if a.calibrate_damping && r == r_max {
                     if let Some(m) =
-                        calibrate_damping(&s, &truth, &full, rows, r, net_file.as_ref())?
+                        calibrate_damping(&s, &truth, &full, rows, r, net_file.as_ref(), &decay)?
                     {
                         methods.push(m);
                     }
@@ -746,8 +739,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
             }
         }
     }
-    let (axis, start) = (dominant_axis(&methods[0].probe_path), decay_start(&s));
-    let decrement = |m: &MethodResult| log_decrement(&m.probe_path, axis, start);
+    for m in &mut methods {
+        m.log_decrement = decay.of(&m.probe_path);
+    }
 
     let entries: Vec<Value> = methods
         .iter()
@@ -762,7 +756,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
                 "ms_per_step": m.ms_per_step,
                 "speedup_vs_truth": truth_ms / m.ms_per_step,
                 "non_finite": m.non_finite,
-                "probe_log_decrement": decrement(m),
+                "probe_log_decrement": m.log_decrement,
                 "damping_scale": m.damping_scale,
             })
         })
@@ -784,7 +778,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         "wall_seconds": started.elapsed().as_secs_f64(),
     });
     if let Some(dir) = &a.report {
-        write_report(dir, &s, &methods, &out, a.frames)?;
+        write_report(dir, &s, &methods, &out, a.frames, &decay)?;
     }
     emit_json(a.json.as_deref(), &out)?;
     if !(converged && done == s.steps) {
@@ -794,6 +788,31 @@ pub fn run(a: EvalArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Where the probe's free decay is measured: along the truth's dominant axis from the first
+/// step after the last load change, the same way for every method.
+struct Decay {
+    axis: usize,
+    start: usize,
+    /// The truth's decrement (`None` when it cannot be measured).
+    truth: Option<f64>,
+}
+
+impl Decay {
+    fn of_truth(path: &[[f64; 3]], s: &Setup) -> Self {
+        let (axis, start) = (dominant_axis(path), decay_start(s));
+        Self {
+            axis,
+            start,
+            truth: log_decrement(path, axis, start),
+        }
+    }
+
+    /// A method's decrement, measured as the truth's is.
+    fn of(&self, path: &[[f64; 3]]) -> Option<f64> {
+        log_decrement(path, self.axis, self.start)
+    }
 }
 
 /// The axis along which the truth's probe moves most.
@@ -865,8 +884,9 @@ fn log_decrement(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64> {
 }
 
 /// Fits one factor c on the Rayleigh coefficients so that DeepWarp's (f32, r modes) probe
-/// decrement matches the truth's (bisection on log c over [1/8, 8], 16 runs), and returns
-/// that run as `deepwarp_damping_matched`. `None` when either decrement cannot be measured.
+/// decrement matches the truth's, both measured by `decay` (bisection on log c over
+/// [1/8, 8], 16 runs), and returns that run as `deepwarp_damping_matched`. `None` when either
+/// decrement cannot be measured.
 fn calibrate_damping(
     s: &Setup,
     truth: &[Vec<f64>],
@@ -874,11 +894,9 @@ fn calibrate_damping(
     rows: &[f64],
     r: usize,
     net: Option<&NetFile>,
+    decay: &Decay,
 ) -> Result<Option<MethodResult>> {
-    let Some(net) = net else { return Ok(None) };
-    let paths: Vec<[f64; 3]> = truth.iter().map(|u| mean_of(u, &s.probe)).collect();
-    let (axis, start) = (dominant_axis(&paths), decay_start(s));
-    let Some(target) = log_decrement(&paths, axis, start) else {
+    let (Some(net), Some(target)) = (net, decay.truth) else {
         return Ok(None);
     };
     let run = |c: f64| -> Result<(MethodResult, Option<f64>)> {
@@ -896,7 +914,7 @@ fn calibrate_damping(
         .pop()
         .ok_or_else(|| anyhow::anyhow!("no DeepWarp run"))?;
         m.damping_scale = c;
-        let d = log_decrement(&m.probe_path, axis, start);
+        let d = decay.of(&m.probe_path);
         Ok((m, d))
     };
     let (mut lo, mut hi) = ((1.0f64 / 8.0).ln(), 8.0f64.ln());
@@ -942,7 +960,9 @@ fn write_report(
     methods: &[MethodResult],
     out: &Value,
     frames: Option<usize>,
+    decay: &Decay,
 ) -> Result<()> {
+    let (axis, start) = (decay.axis, decay.start);
     std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
     let truth_ms = methods[0].ms_per_step;
     let mut md = String::new();
@@ -1000,8 +1020,7 @@ fn write_report(
             truth_ms / m.ms_per_step
         );
     }
-    let (axis, start) = (dominant_axis(&methods[0].probe_path), decay_start(s));
-    if let Some(d0) = log_decrement(&methods[0].probe_path, axis, start) {
+    if let Some(d0) = methods[0].log_decrement {
         let _ = write!(
             md,
             "\nDissipation: the probe's logarithmic decrement per cycle (along {}, from step {start} on) is {d0:.4} for the truth",
@@ -1013,11 +1032,14 @@ fn write_report(
                 || (m.modes == r_max
                     && matches!(
                         m.name.as_str(),
-                        "linear_modal" | "deepwarp" | "deepwarp_damping_matched"
+                        "linear_modal"
+                            | "deepwarp"
+                            | "deepwarp_damping_matched"
+                            | "deepwarp_damping_scaled"
                     )
                     && matches!(m.quant, None | Some("f32")))
         }) {
-            if let Some(d) = log_decrement(&m.probe_path, axis, start) {
+            if let Some(d) = m.log_decrement {
                 let _ = write!(
                     md,
                     "; {} {d:.4} ({:+.1} %)",
@@ -1062,16 +1084,6 @@ fn write_report(
     write_atomic(&dir.join("error_vs_time.svg"), pareto.to_svg().as_bytes())?;
 
     // The probe's displacement along the truth's dominant direction, against time.
-    let truth_path = &methods[0].probe_path;
-    let axis = (0..3)
-        .max_by(|&a, &b| {
-            let range = |k: usize| {
-                let v = truth_path.iter().map(|p| p[k]);
-                v.clone().fold(f64::NEG_INFINITY, f64::max) - v.fold(f64::INFINITY, f64::min)
-            };
-            range(a).total_cmp(&range(b))
-        })
-        .unwrap_or(1);
     let r_max = s.scene.modes.last().copied();
     let shown = |m: &MethodResult| {
         m.name == "truth"

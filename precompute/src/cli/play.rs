@@ -3,7 +3,7 @@
 //! frame, ũ of the output nodes into a caller buffer — or, for an asset built with `--net`,
 //! the corrected u = ũ + δu (JSON `"corrected": true`).
 
-use super::common::{check_output, emit_json, write_atomic};
+use super::common::{RuntimeStorage, check_output, emit_json, quantile, write_atomic};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_precompute::load::Load as HostLoad;
@@ -11,7 +11,7 @@ use deepwarp_precompute::region::Region;
 use deepwarp_runtime::{Load, Scene};
 use serde_json::json;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Debug, Args)]
@@ -39,34 +39,6 @@ pub struct PlayArgs {
     /// Write the result as one JSON object.
     #[arg(long)]
     pub json: Option<PathBuf>,
-}
-
-/// An asset loaded into its own storage, ready to step (the storage is the caller's: here a
-/// pair of vectors sized from the header before loading).
-pub struct Loaded {
-    pub reals: Vec<f32>,
-    pub indices: Vec<u32>,
-    /// Integer weights of an embedded i16 / i8 network (empty otherwise).
-    pub i16s: Vec<i16>,
-    pub i8s: Vec<i8>,
-}
-
-impl Loaded {
-    /// Read and size the storage for an asset file.
-    pub fn read(path: &Path) -> Result<(Vec<u8>, Self)> {
-        let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
-        let need = deepwarp_runtime::required_storage(&bytes)
-            .map_err(|e| anyhow::anyhow!("{}: invalid asset: {e}", path.display()))?;
-        Ok((
-            bytes,
-            Self {
-                reals: vec![0.0; need.reals],
-                indices: vec![0; need.indices],
-                i16s: vec![0; need.i16s],
-                i8s: vec![0; need.i8s],
-            },
-        ))
-    }
 }
 
 /// The runtime load for host load specs: a uniform field and/or forces on stored nodes.
@@ -188,15 +160,10 @@ pub fn run(a: PlayArgs) -> Result<()> {
     if let Some(p) = &a.json {
         check_output(p)?;
     }
-    let (bytes, mut storage) = Loaded::read(&a.asset)?;
-    let mut scene = Scene::load_with_net(
-        &bytes,
-        &mut storage.reals,
-        &mut storage.indices,
-        &mut storage.i16s,
-        &mut storage.i8s,
-    )
-    .map_err(|e| anyhow::anyhow!("{}: invalid asset: {e}", a.asset.display()))?;
+    let (bytes, mut storage) = RuntimeStorage::read(&a.asset)?;
+    let mut scene = storage
+        .scene(&bytes)
+        .with_context(|| format!("{}", a.asset.display()))?;
     let (g, forces) = runtime_forces(&loads, &scene)?;
     let probe_nodes = match &probe {
         Some(r) => {
@@ -245,7 +212,7 @@ pub fn run(a: PlayArgs) -> Result<()> {
         }
     }
     times.sort_by(f64::total_cmp);
-    let median = times[times.len() / 2];
+    let median = quantile(&times, 0.5);
     let out = json!({
         "steps": a.steps,
         "dt": a.dt,

@@ -23,7 +23,7 @@
 //! A case that fails writes the JSON report all the same, then the command exits non-zero
 //! with one line naming the first failed case. Bad input (asset, flags) writes nothing.
 
-use super::common::{BodyArgs, check_output, emit_json};
+use super::common::{BodyArgs, RuntimeStorage, check_output, emit_json};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_precompute::asset::{Damping, ModalAsset, ModelModes};
@@ -34,7 +34,7 @@ use deepwarp_precompute::mesh::generate;
 use deepwarp_precompute::modal::{self, ModalOptions};
 use deepwarp_precompute::solver::{self, DynamicOptions, Integrator, NewtonOptions};
 use deepwarp_precompute::stability::{EnergyMeasure, Monitor, Tolerances};
-use deepwarp_runtime::{Load, Scene};
+use deepwarp_runtime::Load;
 use serde_json::{Value, json};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -172,38 +172,6 @@ struct Base {
     g_ref: f64,
 }
 
-/// Storage for one scene, sized from the bytes.
-struct Storage {
-    reals: Vec<f32>,
-    indices: Vec<u32>,
-    i16s: Vec<i16>,
-    i8s: Vec<i8>,
-}
-
-impl Storage {
-    fn for_bytes(bytes: &[u8]) -> Result<Self> {
-        let need = deepwarp_runtime::required_storage(bytes)
-            .map_err(|e| anyhow::anyhow!("invalid asset: {e}"))?;
-        Ok(Self {
-            reals: vec![0.0; need.reals],
-            indices: vec![0; need.indices],
-            i16s: vec![0; need.i16s],
-            i8s: vec![0; need.i8s],
-        })
-    }
-
-    fn scene<'s>(&'s mut self, bytes: &[u8]) -> Result<Scene<'s>> {
-        Scene::load_with_net(
-            bytes,
-            &mut self.reals,
-            &mut self.indices,
-            &mut self.i16s,
-            &mut self.i8s,
-        )
-        .map_err(|e| anyhow::anyhow!("invalid asset: {e}"))
-    }
-}
-
 /// Modal force of a uniform acceleration g (Σ_a g_a Φᵀ M e_a).
 fn modal_force(asset: &ModalAsset, g: [f64; 3]) -> Vec<f64> {
     (0..asset.mode_count())
@@ -242,7 +210,7 @@ impl Base {
         let asset =
             ModalAsset::from_bytes(bytes).map_err(|e| anyhow::anyhow!("invalid asset: {e}"))?;
         let prov = Provenance::read(bytes);
-        let mut storage = Storage::for_bytes(bytes)?;
+        let mut storage = RuntimeStorage::for_bytes(bytes)?;
         let scene = storage.scene(bytes)?;
         let (guard_bound, training_max_u) = match (scene.net(), &asset.net) {
             (Some(net), Some(sec)) => {
@@ -403,7 +371,7 @@ fn run_case(base: &Base, spec: &CaseSpec, sample_every: usize) -> Result<Value> 
     // The runtime's own f32 copy of every array: the monitor sees exactly what the step uses.
     let asset = ModalAsset::from_bytes(&bytes)
         .with_context(|| format!("case '{}': decoding the asset", spec.name))?;
-    let mut storage = Storage::for_bytes(&bytes)?;
+    let mut storage = RuntimeStorage::for_bytes(&bytes)?;
     let mut scene = storage.scene(&bytes)?;
     let f = modal_force(&asset, g);
     if let Start::StaticPose(factor) = spec.start {
