@@ -19,7 +19,7 @@ fi
 OUT=$1
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 if [ -z "${DEEPWARP:-}" ]; then
-  (cd "$ROOT" && cargo build --release -q -p deepwarp-precompute)
+  (cd "$ROOT" && cargo build --release -q -p deepwarp-cli)
   DEEPWARP="${CARGO_TARGET_DIR:-$ROOT/target}/release/deepwarp"
 fi
 mkdir -p "$OUT"

@@ -7,7 +7,7 @@
 # Exits non-zero (after writing the document) if any case failed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q -p deepwarp-precompute
+cargo build --release -q -p deepwarp-cli
 D=${CARGO_TARGET_DIR:-target}/release/deepwarp
 STEPS=${1:-1000000}
 W=$(mktemp -d)

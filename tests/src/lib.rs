@@ -1,11 +1,11 @@
 //! Shared helpers for the end-to-end tests: fixtures, reference values, small cantilevers.
 
-use deepwarp_precompute::fem::Model;
-use deepwarp_precompute::load::{self, Load};
-use deepwarp_precompute::material::{self, MaterialKind};
-use deepwarp_precompute::mesh::generate;
-use deepwarp_precompute::region::Region;
-use deepwarp_precompute::solver::{self, NewtonOptions, StaticResult};
+use deepwarp_fem::fem::Model;
+use deepwarp_fem::load::{self, Load};
+use deepwarp_fem::material::{self, MaterialKind};
+use deepwarp_fem::mesh::generate;
+use deepwarp_fem::region::Region;
+use deepwarp_fem::solver::{self, NewtonOptions, StaticResult};
 use std::path::PathBuf;
 
 /// The repository root (the workspace directory).

@@ -1,7 +1,7 @@
 //! The checked-in meshes are exactly what their documented commands generate
 //! (`fixtures/meshes/README.md`): catches a fixture that drifted from the generator.
 
-use deepwarp_precompute::mesh::{self, generate};
+use deepwarp_fem::mesh::{self, generate};
 use deepwarp_tests::fixture;
 
 #[test]

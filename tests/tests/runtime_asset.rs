@@ -3,7 +3,7 @@
 
 mod runtime_support;
 
-use deepwarp_precompute::asset::Damping;
+use deepwarp_learn::asset::Damping;
 use deepwarp_runtime::asset::{Header, PREAMBLE_LEN, Section, preamble};
 use deepwarp_runtime::{Load, LoadError, Scene, inspect};
 use rand::{Rng, SeedableRng};

@@ -12,8 +12,8 @@
 mod correction_support;
 
 use correction_support::{POISSON, fixture, networks, storage, with_net};
-use deepwarp_precompute::features::FieldShape;
-use deepwarp_precompute::traindata::fields::unit_force;
+use deepwarp_learn::features::FieldShape;
+use deepwarp_learn::traindata::fields::unit_force;
 use deepwarp_runtime::{Circular, Load, Scene, StepError};
 use nalgebra::Vector3;
 
@@ -68,7 +68,7 @@ fn circular_force_equals_the_host_training_field() {
 /// Host reference for the scene's current ũ: per output node, (features, corrected u).
 fn host_reference(
     f: &correction_support::Fixture,
-    net: &deepwarp_precompute::net::NetFile,
+    net: &deepwarp_learn::net::NetFile,
     shape: &FieldShape,
     ut: &[f32],
 ) -> (Vec<[f64; 7]>, Vec<[f64; 3]>) {

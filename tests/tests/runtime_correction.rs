@@ -10,7 +10,7 @@
 mod correction_support;
 
 use correction_support::{POISSON, fixture, networks, storage, with_net};
-use deepwarp_precompute::features::FieldShape;
+use deepwarp_learn::features::FieldShape;
 use deepwarp_runtime::{Load, LoadError, Scene, crc32};
 use nalgebra::Vector3;
 

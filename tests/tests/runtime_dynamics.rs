@@ -3,7 +3,7 @@
 
 mod runtime_support;
 
-use deepwarp_precompute::asset::Damping;
+use deepwarp_learn::asset::Damping;
 use deepwarp_runtime::{Load, Scene, StepError};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 use runtime_support::{UNDAMPED, all, storage, system};

@@ -6,8 +6,8 @@ mod counting_alloc;
 
 use counting_alloc::allocations_in;
 
-use deepwarp_precompute::net::{MaterialTag, NetFile, WeightKind};
-use deepwarp_precompute::train::{Dataset, TrainConfig, train};
+use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
+use deepwarp_learn::train::{Dataset, TrainConfig, train};
 use deepwarp_runtime::net::{Net, required_storage};
 
 fn data(n: usize, phase: f32) -> Dataset {

@@ -8,7 +8,7 @@ mod counting_alloc;
 
 use counting_alloc::allocations_in;
 
-use deepwarp_precompute::asset::Damping;
+use deepwarp_learn::asset::Damping;
 use deepwarp_runtime::{Load, Scene, required_storage};
 use runtime_support::{all, storage, system};
 

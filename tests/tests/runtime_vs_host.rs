@@ -10,12 +10,12 @@
 //! through the whole host pipeline, so a wrong row layout, mass, projection or damping mapping
 //! between `precompute` and the runtime shows up as a trajectory mismatch.
 
-use deepwarp_precompute::asset::{Damping, ModelModes};
-use deepwarp_precompute::fem::Model;
-use deepwarp_precompute::material::{self, MaterialKind};
-use deepwarp_precompute::mesh::generate;
-use deepwarp_precompute::modal::{self, ModalOptions};
-use deepwarp_precompute::solver::{self, DynamicOptions, Integrator, NewtonOptions};
+use deepwarp_fem::fem::Model;
+use deepwarp_fem::material::{self, MaterialKind};
+use deepwarp_fem::mesh::generate;
+use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_fem::solver::{self, DynamicOptions, Integrator, NewtonOptions};
+use deepwarp_learn::asset::{Damping, ModelModes};
 use deepwarp_runtime::{Load, Scene};
 
 const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];

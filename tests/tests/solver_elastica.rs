@@ -23,7 +23,7 @@
 //! Every entry is within 0.004 of the elastica. The tip is the mean of the tip face's nodes;
 //! root strains reach ≈ 10 % at α = 10, where the three laws begin to differ.
 
-use deepwarp_precompute::material::MaterialKind;
+use deepwarp_fem::material::MaterialKind;
 use deepwarp_tests::{Cantilever, reference};
 
 fn beam() -> Cantilever {

@@ -18,7 +18,7 @@
 //! The error falls by 2.3–2.8× per halving of h (linear tets converge at first order in the
 //! energy norm; bending locking makes coarse meshes much too stiff).
 
-use deepwarp_precompute::material::MaterialKind;
+use deepwarp_fem::material::MaterialKind;
 use deepwarp_tests::{Cantilever, reference};
 
 #[test]

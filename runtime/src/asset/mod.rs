@@ -3,7 +3,7 @@
 //! An asset carries only what one scene's step needs: for the N_s *stored* nodes (the output
 //! nodes plus the stencil neighbours their gradients need) the r mode rows of Φ, and per mode
 //! λ_j and the damping c_j of `q̈_j + c_j q̇_j + λ_j q_j = (Φᵀ f)_j`. Everything is written by
-//! the host (`deepwarp_precompute::asset`), which computes in `f64` and narrows to `f32` in
+//! the host (`deepwarp_learn::asset`), which computes in `f64` and narrows to `f32` in
 //! that one place.
 //!
 //! # Layout (format version 0, all little-endian)

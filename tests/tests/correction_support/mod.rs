@@ -3,14 +3,14 @@
 //! stencil, the host's static feature data and a briefly trained network.
 #![allow(dead_code)]
 
-use deepwarp_precompute::asset::{Damping, ModalAsset, ModelModes};
-use deepwarp_precompute::features::StaticNodeData;
-use deepwarp_precompute::fem::Model;
-use deepwarp_precompute::material::{self, MaterialKind};
-use deepwarp_precompute::mesh::generate;
-use deepwarp_precompute::modal::{self, ModalOptions};
-use deepwarp_precompute::net::{MaterialTag, NetFile, WeightKind};
-use deepwarp_precompute::train::{TrainConfig, synthetic_correction_set, train};
+use deepwarp_fem::fem::Model;
+use deepwarp_fem::material::{self, MaterialKind};
+use deepwarp_fem::mesh::generate;
+use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_learn::asset::{Damping, ModalAsset, ModelModes};
+use deepwarp_learn::features::StaticNodeData;
+use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
+use deepwarp_learn::train::{TrainConfig, synthetic_correction_set, train};
 
 pub const POISSON: f64 = 0.3;
 

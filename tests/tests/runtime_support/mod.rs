@@ -3,7 +3,7 @@
 //! K = M Φ Λ Φᵀ M is known exactly and every mode is available (Φ is square).
 #![allow(dead_code)]
 
-use deepwarp_precompute::asset::{Damping, FullModalData};
+use deepwarp_learn::asset::{Damping, FullModalData};
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,0 +1,173 @@
+//! `deepwarp build`: the linear modal subspace of a body, cut down to what one scene needs, as
+//! a validated `.dwa` asset for the no_std runtime (DESIGN.md step 10).
+//!
+//! The asset's host-only metadata records how it was built (mesh, constants, anchors, modes,
+//! damping) so that host tools such as `deepwarp bench` can rebuild the full-space system the
+//! runtime is compared against; the runtime never reads it.
+
+use super::common::{ModelArgs, check_output, emit_json, parse_list, write_atomic};
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use deepwarp_fem::material::MaterialKind;
+use deepwarp_fem::mesh::quality;
+use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_learn::asset::{Damping, ModelModes};
+use deepwarp_learn::features::StaticNodeData;
+use deepwarp_learn::net::{self, NetFile, WeightKind};
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Which nodes the runtime writes out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OutputNodes {
+    /// Every mesh node.
+    All,
+    /// Boundary-surface nodes only (what a renderer draws), plus the stencil neighbours they
+    /// need when warping.
+    Surface,
+}
+
+/// Weight kind for `--quantize`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Quantize {
+    /// f32 weights (the reference).
+    F32,
+    /// i16 weights with per-channel scales.
+    I16,
+    /// i8 weights with per-channel scales.
+    I8,
+}
+
+impl Quantize {
+    fn kind(self) -> WeightKind {
+        match self {
+            Quantize::F32 => WeightKind::F32,
+            Quantize::I16 => WeightKind::I16,
+            Quantize::I8 => WeightKind::I8,
+        }
+    }
+}
+
+/// `file` with its weights stored as `kind` (see [`deepwarp_learn::net::requantize`]).
+pub(super) fn requantize(file: NetFile, kind: WeightKind) -> Result<NetFile> {
+    let from = file.kind();
+    net::requantize(file, kind).map_err(|_| {
+        anyhow::anyhow!(
+            "--quantize {kind}: the network file holds {from} weights; quantize from the f32 file"
+        )
+    })
+}
+
+#[derive(Debug, Args)]
+pub struct BuildArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Number of linear modes r kept in the asset.
+    #[arg(long)]
+    pub modes: usize,
+    /// Rayleigh damping C = A·M + B·K, as "A,B" (per mode c_j = A + B λ_j).
+    #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
+    pub rayleigh: String,
+    /// Nodes the runtime outputs.
+    #[arg(long, value_enum, default_value_t = OutputNodes::All)]
+    pub output_nodes: OutputNodes,
+    /// Stiffness warping (paper §6): store the gradient stencil and un-rotate each node's
+    /// force by its local rotation every step (needs the runtime's `warping` feature).
+    #[arg(long)]
+    pub warping: bool,
+    /// A correction network (`.dwn`, from `deepwarp train`) to embed: the runtime then
+    /// outputs corrected displacements u = ũ + δu (needs a `net-*` runtime feature). Stores
+    /// the gradient stencil and the static per-node feature data as well.
+    #[arg(long)]
+    pub net: Option<PathBuf>,
+    /// Weight kind of the embedded network. An f32 file is quantized to i16 or i8 here; a
+    /// quantized file must match (quantized weights cannot be requantized faithfully).
+    #[arg(long, value_enum)]
+    pub quantize: Option<Quantize>,
+    /// The asset to write.
+    #[arg(short = 'o', long = "output")]
+    pub output: PathBuf,
+    /// Write a summary as one JSON object.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+pub fn run(a: BuildArgs) -> Result<()> {
+    let started = Instant::now();
+    let kind = a.model.kind()?;
+    if a.modes == 0 {
+        bail!("--modes must be at least 1");
+    }
+    let [alpha, beta] = parse_list::<2>("--rayleigh", &a.rayleigh)?;
+    if alpha < 0.0 || beta < 0.0 {
+        bail!(
+            "--rayleigh '{}': coefficients must be non-negative",
+            a.rayleigh
+        );
+    }
+    check_output(&a.output)?;
+    if let Some(p) = &a.json {
+        check_output(p)?;
+    }
+    if a.quantize.is_some() && a.net.is_none() {
+        bail!("--quantize needs --net");
+    }
+    let network = match &a.net {
+        Some(path) => {
+            let file = NetFile::read(path).with_context(|| format!("--net {}", path.display()))?;
+            let file = match a.quantize {
+                Some(q) => requantize(file, q.kind())?,
+                None => file,
+            };
+            Some((file.kind(), file.to_bytes()?))
+        }
+        None => None,
+    };
+    // The modes come from the linear law with the body's constants; the scene's nonlinear
+    // material is recorded for the network correction (a later stage).
+    let model = a.model.body.build_with(MaterialKind::Linear, true)?;
+    let modes = modal::compute(&model, a.modes, &ModalOptions::default())?;
+    let buffers = ModelModes::new(&model, &modes);
+    let full = buffers.view(&model, a.warping || network.is_some());
+    let outputs: Vec<usize> = match a.output_nodes {
+        OutputNodes::All => (0..model.mesh().node_count()).collect(),
+        OutputNodes::Surface => quality::boundary_nodes(model.mesh()),
+    };
+    let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, a.warping)?;
+    if let Some((_, bytes)) = &network {
+        let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
+        asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
+    }
+    let mut provenance = a.model.body.describe();
+    provenance["material"] = json!(kind.name());
+    provenance["modes"] = json!(a.modes);
+    provenance["rayleigh"] = json!([alpha, beta]);
+    provenance["output_nodes"] = json!(match a.output_nodes {
+        OutputNodes::All => "all",
+        OutputNodes::Surface => "surface",
+    });
+    provenance["warping"] = json!(a.warping);
+    if let (Some(path), Some((kind, _))) = (&a.net, &network) {
+        provenance["net"] = json!(path.display().to_string());
+        provenance["net_kind"] = json!(kind.to_string());
+    }
+    provenance["max_residual"] = json!(modes.max_residual());
+    asset.metadata = serde_json::to_vec(&provenance)?;
+    let bytes = asset.to_bytes()?;
+    let storage = asset.runtime_storage()?;
+    write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
+    let out = json!({
+        "bytes": bytes.len(),
+        "runtime_bytes": storage.bytes(),
+        "modes": asset.mode_count(),
+        "output_nodes": asset.output_nodes.len(),
+        "stored_nodes": asset.stored_node_count(),
+        "warping": a.warping,
+        "net": network.as_ref().map(|(k, _)| k.to_string()),
+        "frequencies_hz": modes.frequencies_hz(),
+        "max_residual": modes.max_residual(),
+        "wall_seconds": started.elapsed().as_secs_f64(),
+    });
+    emit_json(a.json.as_deref(), &out)
+}

@@ -1,0 +1,235 @@
+//! `deepwarp play`: steps an asset with the **runtime crate** (not the host solver), exactly as
+//! an engine would: caller-owned storage sized from the asset header, one `Scene::step` per
+//! frame, ũ of the output nodes into a caller buffer — or, for an asset built with `--net`,
+//! the corrected u = ũ + δu (JSON `"corrected": true`).
+
+use super::common::{RuntimeStorage, check_output, emit_json, quantile, write_atomic};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use deepwarp_fem::load::Load as HostLoad;
+use deepwarp_fem::region::Region;
+use deepwarp_runtime::{Load, Scene};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct PlayArgs {
+    /// The `.dwa` asset (from `deepwarp build`).
+    #[arg(long)]
+    pub asset: PathBuf,
+    /// Load, constant in time: gravity:GX,GY,GZ or nodes:REGION:FX,FY,FZ (a total force shared
+    /// by the asset's stored nodes in REGION). Repeatable; loads add up.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    pub load: Vec<String>,
+    /// Time step (s).
+    #[arg(long, allow_negative_numbers = true)]
+    pub dt: f64,
+    /// Number of steps.
+    #[arg(long)]
+    pub steps: usize,
+    /// Region (over the output nodes' rest positions) whose mean displacement is traced.
+    #[arg(long)]
+    pub probe: Option<String>,
+    /// Folder for one point-cloud .vtu frame per step (output nodes, displacement as point
+    /// data); created if missing.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write the result as one JSON object.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// The runtime load for host load specs: a uniform field and/or forces on stored nodes.
+pub fn runtime_forces(
+    loads: &[HostLoad],
+    scene: &Scene<'_>,
+) -> Result<([f32; 3], Option<Vec<f32>>)> {
+    let mut g = [0.0f32; 3];
+    let mut forces: Option<Vec<f32>> = None;
+    for l in loads {
+        match l {
+            HostLoad::Gravity(v) => {
+                for k in 0..3 {
+                    g[k] += v[k] as f32;
+                }
+            }
+            HostLoad::Nodes { region, force } => {
+                let sel: Vec<usize> = (0..scene.stored_node_count())
+                    .filter(|&i| region.contains(rest_of(scene, i)))
+                    .collect();
+                if sel.is_empty() {
+                    bail!("load region '{region}' matches no node stored in the asset");
+                }
+                let f = forces.get_or_insert_with(|| vec![0.0; 3 * scene.stored_node_count()]);
+                for &i in &sel {
+                    for k in 0..3 {
+                        f[3 * i + k] += (force[k] / sel.len() as f64) as f32;
+                    }
+                }
+            }
+        }
+    }
+    Ok((g, forces))
+}
+
+/// Rest position of stored node `i` (in range: callers iterate the scene's own indices).
+fn rest_of(scene: &Scene<'_>, i: usize) -> [f64; 3] {
+    let rest = scene.rest_positions();
+    [
+        f64::from(rest[3 * i]),
+        f64::from(rest[3 * i + 1]),
+        f64::from(rest[3 * i + 2]),
+    ]
+}
+
+/// Output-node indices whose rest positions lie in `region`.
+pub fn probe_outputs(region: &Region, scene: &Scene<'_>) -> Vec<usize> {
+    scene
+        .output_nodes()
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| region.contains(rest_of(scene, **s as usize)))
+        .map(|(o, _)| o)
+        .collect()
+}
+
+fn frame_vtu(scene: &Scene<'_>, u: &[f32]) -> String {
+    let rest = scene.rest_positions();
+    let n = scene.output_node_count();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">\n      <PointData Vectors=\"displacement\">\n        <DataArray type=\"Float32\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
+    for c in u.chunks_exact(3) {
+        let _ = writeln!(s, "          {:?} {:?} {:?}", c[0], c[1], c[2]);
+    }
+    let _ = writeln!(
+        s,
+        "        </DataArray>\n      </PointData>\n      <Points>\n        <DataArray type=\"Float32\" Name=\"Points\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
+    for &o in scene.output_nodes() {
+        let i = o as usize;
+        let _ = writeln!(
+            s,
+            "          {:?} {:?} {:?}",
+            rest[3 * i],
+            rest[3 * i + 1],
+            rest[3 * i + 2]
+        );
+    }
+    let _ = writeln!(
+        s,
+        "        </DataArray>\n      </Points>\n      <Cells>\n        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">"
+    );
+    for i in 0..n {
+        let _ = writeln!(s, "          {i}");
+    }
+    let _ = writeln!(
+        s,
+        "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">"
+    );
+    for i in 1..=n {
+        let _ = writeln!(s, "          {i}");
+    }
+    let _ = writeln!(
+        s,
+        "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">"
+    );
+    for _ in 0..n {
+        let _ = writeln!(s, "          1");
+    }
+    let _ = writeln!(
+        s,
+        "        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>"
+    );
+    s
+}
+
+pub fn run(a: PlayArgs) -> Result<()> {
+    let loads: Vec<HostLoad> = a.load.iter().map(|s| s.parse()).collect::<Result<_, _>>()?;
+    let probe: Option<Region> = a.probe.as_deref().map(str::parse).transpose()?;
+    if !(a.dt.is_finite() && a.dt > 0.0) {
+        bail!("--dt must be positive and finite, got {}", a.dt);
+    }
+    if a.steps == 0 {
+        bail!("--steps must be at least 1");
+    }
+    if let Some(p) = &a.json {
+        check_output(p)?;
+    }
+    let (bytes, mut storage) = RuntimeStorage::read(&a.asset)?;
+    let mut scene = storage
+        .scene(&bytes)
+        .with_context(|| format!("{}", a.asset.display()))?;
+    let (g, forces) = runtime_forces(&loads, &scene)?;
+    let probe_nodes = match &probe {
+        Some(r) => {
+            let sel = probe_outputs(r, &scene);
+            if sel.is_empty() {
+                bail!("--probe region '{r}' matches no output node of the asset");
+            }
+            Some(sel)
+        }
+        None => None,
+    };
+    let load = match &forces {
+        Some(f) => Load::uniform(g).with_forces(f),
+        None => Load::uniform(g),
+    };
+    let mut frames: Vec<String> = Vec::new();
+    let mut u = vec![0.0f32; 3 * scene.output_node_count()];
+    let mut times = Vec::with_capacity(a.steps);
+    let mut trajectory = Vec::new();
+    let (mut max_disp, mut nan_count) = (0.0f64, 0usize);
+    let dt = a.dt as f32;
+    for step in 0..a.steps {
+        let t0 = Instant::now();
+        scene
+            .step(dt, load, &mut u)
+            .map_err(|e| anyhow::anyhow!("step {step}: {e}"))?;
+        times.push(t0.elapsed().as_nanos() as f64);
+        nan_count += u.iter().filter(|v| !v.is_finite()).count();
+        for c in u.chunks_exact(3) {
+            let m = f64::from(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            if m.is_finite() {
+                max_disp = max_disp.max(m);
+            }
+        }
+        if let Some(nodes) = &probe_nodes {
+            let mut m = [0.0f64; 3];
+            for &o in nodes {
+                for k in 0..3 {
+                    m[k] += f64::from(u[3 * o + k]) / nodes.len() as f64;
+                }
+            }
+            trajectory.push([(step + 1) as f64 * a.dt, m[0], m[1], m[2]]);
+        }
+        if a.out.is_some() {
+            frames.push(frame_vtu(&scene, &u));
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let median = quantile(&times, 0.5);
+    let out = json!({
+        "steps": a.steps,
+        "dt": a.dt,
+        "modes": scene.mode_count(),
+        "output_nodes": scene.output_node_count(),
+        "warping": scene.uses_warping(),
+        "corrected": scene.has_net(),
+        "probe_trajectory": trajectory,
+        "max_displacement": max_disp,
+        "nan_count": nan_count,
+        "ns_per_step_median": median,
+    });
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+        for (i, f) in frames.iter().enumerate() {
+            write_atomic(&dir.join(format!("frame_{:05}.vtu", i + 1)), f.as_bytes())?;
+        }
+    }
+    emit_json(a.json.as_deref(), &out)
+}

@@ -1,0 +1,190 @@
+//! `deepwarp train`: one small MLP per material on a `train-data` folder (paper §5, DESIGN.md
+//! step 8), its training curve, and the f32 / i16 / i8 network files the runtime loads.
+
+use super::common::{check_output, emit_json, write_atomic};
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use deepwarp_fem::material::MaterialKind;
+use deepwarp_learn::net::{self, NetFile, WeightKind};
+use deepwarp_learn::npy;
+use deepwarp_learn::train::{self, Dataset, Mlp, SetError, TrainConfig};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Weight storage of the written network.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Quantize {
+    /// f32 weights (the reference).
+    F32,
+    /// i16 weights, one f32 scale per output channel.
+    I16,
+    /// i8 weights, one f32 scale per output channel.
+    I8,
+}
+
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Folder written by `deepwarp train-data` ({train,validation,test}_{features,targets}.npy).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Material the data was registered with: corotational, stvk or neo-hookean.
+    #[arg(long)]
+    pub material: String,
+    /// Hidden layer widths, e.g. "16,16" (default: 16,16; StVK 16,16,16).
+    #[arg(long)]
+    pub hidden: Option<String>,
+    /// Training epochs.
+    #[arg(long, default_value_t = 10)]
+    pub epochs: usize,
+    /// Seed for the initial weights and the shuffles.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output network. Without --quantize, NET.dwn holds f32 weights and NET.i16.dwn,
+    /// NET.i8.dwn the quantized variants beside it.
+    #[arg(short = 'o', long = "output")]
+    pub output: PathBuf,
+    /// Write only this weight kind, to the output path.
+    #[arg(long, value_enum)]
+    pub quantize: Option<Quantize>,
+    /// Training and validation error per epoch, as an SVG plot.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Write the result as one JSON object.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+fn load_set(dir: &Path, split: &str) -> Result<Dataset> {
+    let fp = dir.join(format!("{split}_features.npy"));
+    let tp = dir.join(format!("{split}_targets.npy"));
+    let (f, fr, fc) = npy::read_f32_2d(&fp).with_context(|| format!("{}", fp.display()))?;
+    let (t, tr, tc) = npy::read_f32_2d(&tp).with_context(|| format!("{}", tp.display()))?;
+    if fc != 7 || tc != 3 || fr != tr {
+        bail!(
+            "{}: expected n×7 features and n×3 targets, got {fr}×{fc} and {tr}×{tc}",
+            dir.display()
+        );
+    }
+    Ok(Dataset {
+        features: f
+            .chunks_exact(7)
+            .map(|c| c.try_into().unwrap_or([0.0; 7]))
+            .collect(),
+        targets: t
+            .chunks_exact(3)
+            .map(|c| c.try_into().unwrap_or([0.0; 3]))
+            .collect(),
+    })
+}
+
+/// The sibling path `NET.<tag>.dwn` of `NET.dwn`.
+fn variant_path(output: &Path, tag: &str) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "net".into());
+    output.with_file_name(format!("{stem}.{tag}.dwn"))
+}
+
+/// Relative L2 error of a network file's (runtime-rules) forward pass on a data set.
+fn file_error(file: &NetFile, data: &Dataset) -> f64 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for (x, y) in data.features.iter().zip(&data.targets) {
+        let p = file.forward(x).unwrap_or([0.0; 3]);
+        for k in 0..3 {
+            let d = p[k] - f64::from(y[k]);
+            num += d * d;
+            den += f64::from(y[k]) * f64::from(y[k]);
+        }
+    }
+    (num / den.max(f64::MIN_POSITIVE)).sqrt()
+}
+
+fn set_json(e: &SetError) -> serde_json::Value {
+    json!({"relative": e.relative, "mse": e.mse})
+}
+
+pub fn run(a: TrainArgs) -> Result<()> {
+    let started = Instant::now();
+    let kind: MaterialKind = a.material.parse()?;
+    let Some(tag) = net::material_tag(kind) else {
+        bail!("--material linear needs no network (choose corotational, stvk or neo-hookean)");
+    };
+    let mut cfg = TrainConfig::for_material(kind);
+    if let Some(h) = &a.hidden {
+        cfg.hidden = h
+            .split(',')
+            .map(|w| w.trim().parse::<usize>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| anyhow::anyhow!("--hidden '{h}': expected comma-separated widths"))?;
+    }
+    if a.epochs == 0 {
+        bail!("--epochs must be at least 1");
+    }
+    cfg.epochs = a.epochs;
+    cfg.seed = a.seed;
+    for p in [Some(&a.output), a.plot.as_ref(), a.json.as_ref()]
+        .into_iter()
+        .flatten()
+    {
+        check_output(p)?;
+    }
+    let train_set = load_set(&a.data, "train")?;
+    let val_set = load_set(&a.data, "validation")?;
+    let test_set = load_set(&a.data, "test")?;
+
+    let (mlp, history): (Mlp, _) = train::train(&train_set, &val_set, &cfg, true)?;
+    let train_err = train::evaluate(&mlp, &train_set);
+    let val_err = train::evaluate(&mlp, &val_set);
+    let test_err = train::evaluate(&mlp, &test_set);
+
+    let kinds: Vec<(WeightKind, PathBuf, &str)> = match a.quantize {
+        Some(Quantize::F32) => vec![(WeightKind::F32, a.output.clone(), "f32")],
+        Some(Quantize::I16) => vec![(WeightKind::I16, a.output.clone(), "i16")],
+        Some(Quantize::I8) => vec![(WeightKind::I8, a.output.clone(), "i8")],
+        None => vec![
+            (WeightKind::F32, a.output.clone(), "f32"),
+            (WeightKind::I16, variant_path(&a.output, "i16"), "i16"),
+            (WeightKind::I8, variant_path(&a.output, "i8"), "i8"),
+        ],
+    };
+    // Encode (and runtime-validate) every file before writing any.
+    let mut files = Vec::new();
+    let mut test_by_kind = serde_json::Map::new();
+    for (wk, path, name) in &kinds {
+        let mut file = NetFile::from_mlp(&mlp, *wk, tag)?;
+        file.metadata = serde_json::to_vec(&json!({
+            "material": kind.name(),
+            "hidden": cfg.hidden,
+            "epochs": cfg.epochs,
+            "seed": cfg.seed,
+            "data": std::fs::canonicalize(&a.data).unwrap_or_else(|_| a.data.clone()),
+            "weights": name,
+        }))?;
+        let bytes = file.to_bytes()?;
+        test_by_kind.insert((*name).to_string(), json!(file_error(&file, &test_set)));
+        files.push((path.clone(), bytes, *name));
+    }
+    let svg = a.plot.as_ref().map(|_| train::plot::history_svg(&history));
+    for (path, bytes, _) in &files {
+        write_atomic(path, bytes)?;
+    }
+    if let (Some(p), Some(svg)) = (&a.plot, svg) {
+        write_atomic(p, svg.as_bytes())?;
+    }
+    let out = json!({
+        "train_error": train_err.relative,
+        "validation_error": val_err.relative,
+        "test_error": test_err.relative,
+        "test_error_by_weights": test_by_kind,
+        "errors": {"train": set_json(&train_err), "validation": set_json(&val_err), "test": set_json(&test_err)},
+        "epochs": cfg.epochs,
+        "hidden": cfg.hidden,
+        "history": history.epochs,
+        "train_samples": train_set.len(),
+        "files": files.iter().map(|(p, b, n)| json!({"path": p, "bytes": b.len(), "weights": n})).collect::<Vec<_>>(),
+        "wall_seconds": started.elapsed().as_secs_f64(),
+    });
+    emit_json(a.json.as_deref(), &out)
+}

@@ -1,0 +1,246 @@
+//! `deepwarp train-data`: registered linear/nonlinear training pairs (paper §3.2, §5) as
+//! `.npy` files plus `meta.json` (see `deepwarp_learn::traindata`).
+
+use super::common::{check_output, fixed_dofs, write_json};
+use anyhow::{Result, bail};
+use clap::Args;
+use deepwarp_fem::material::{self, MaterialKind};
+use deepwarp_fem::mesh;
+use deepwarp_fem::solver::NewtonOptions;
+use deepwarp_learn::features::FEATURE_NAMES;
+use deepwarp_learn::traindata::{self, Body, TrainDataConfig};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct TrainDataArgs {
+    /// Tetrahedral training mesh (.msh, .node/.ele, .mesh, .vtu).
+    #[arg(long)]
+    pub mesh: PathBuf,
+    /// Constitutive law the network learns: corotational, stvk or neo-hookean (linear is
+    /// accepted, and gives δu = 0).
+    #[arg(long)]
+    pub material: String,
+    /// Young's modulus k (> 0). It does not change the data: the ramp fixes ũ.
+    #[arg(long, allow_negative_numbers = true)]
+    pub young: f64,
+    /// Poisson's ratios, comma-separated (e.g. 0.2,0.3,0.45): one model each; ν is a feature.
+    #[arg(long, allow_negative_numbers = true)]
+    pub poisson: String,
+    /// Mass density ρ (does not change the data).
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
+    pub density: f64,
+    /// Anchored region, e.g. "x<=0.001"; all three DOFs of its nodes are fixed. Repeatable.
+    #[arg(long)]
+    pub fix: Vec<String>,
+    /// Anchored DOFs file (first line the count, then 0-based DOF indices).
+    #[arg(long)]
+    pub fix_file: Option<PathBuf>,
+    /// Poses from directional force fields, in total (spread over ⌈K / --steps⌉ fields).
+    #[arg(long)]
+    pub poses: usize,
+    /// Poses from circular force fields, in total (axes x, y, z, then sampled).
+    #[arg(long, default_value_t = 0)]
+    pub circular: usize,
+    /// Seed of the force-field sampling.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder: {train,validation,test}_{features,targets}.npy and meta.json.
+    #[arg(short = 'o', long = "output")]
+    pub output: PathBuf,
+    /// Write the summary as one JSON object.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Poses per force field: the ramp to max |ũ| = --max-displacement takes this many steps.
+    #[arg(long, default_value_t = 16)]
+    pub steps: usize,
+    /// The ramp's final max |ũ_i|, in unit-bounding-sphere units (paper: 2).
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub max_displacement: f64,
+    /// ... or at max |w_i| = this many radians, whichever comes first (caps torsion).
+    #[arg(long, default_value_t = std::f64::consts::FRAC_PI_2, allow_negative_numbers = true)]
+    pub max_rotation: f64,
+    /// Sample directions over the whole sphere instead of the paper's octant α, β ∈ [0, π/2].
+    #[arg(long)]
+    pub full_sphere: bool,
+    /// Pairs from free boundary nodes only (default: every free node).
+    #[arg(long)]
+    pub surface_only: bool,
+    /// Newton tolerance of each registration, relative to ‖R K ũ‖.
+    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
+    pub rel_tol: f64,
+    /// Newton iterations allowed per registration solve (StVK at high ν needs ~45).
+    #[arg(long, default_value_t = 100)]
+    pub max_iterations: usize,
+    /// Skip a pose whose ũ changed by less than this, relative, since the last kept one.
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
+    pub min_relative_change: f64,
+}
+
+fn parse_poisson(text: &str) -> Result<Vec<f64>> {
+    let mut out = Vec::new();
+    for p in text.split(',').map(str::trim) {
+        let nu: f64 = p
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--poisson '{text}': '{p}' is not a number"))?;
+        if out.contains(&nu) {
+            bail!("--poisson '{text}': {nu} is listed twice");
+        }
+        out.push(nu);
+    }
+    Ok(out)
+}
+
+fn absolute(p: &Path) -> String {
+    std::fs::canonicalize(p)
+        .unwrap_or_else(|_| p.to_path_buf())
+        .to_string_lossy()
+        .into_owned()
+}
+
+pub fn run(a: TrainDataArgs) -> Result<()> {
+    let started = Instant::now();
+    // Everything is validated before any work, so a bad flag costs nothing and writes nothing.
+    let kind: MaterialKind = a.material.parse()?;
+    let poisson = parse_poisson(&a.poisson)?;
+    for &nu in &poisson {
+        material::make(kind, a.young, nu)?;
+    }
+    if !(a.density.is_finite() && a.density > 0.0) {
+        bail!("--density must be positive and finite, got {}", a.density);
+    }
+    if a.poses + a.circular == 0 {
+        bail!("nothing to generate: --poses and --circular are both 0");
+    }
+    if a.steps == 0 {
+        bail!("--steps must be at least 1");
+    }
+    if !(a.max_displacement.is_finite() && a.max_displacement > 0.0) {
+        bail!(
+            "--max-displacement must be positive and finite, got {}",
+            a.max_displacement
+        );
+    }
+    if !(a.max_rotation.is_finite() && a.max_rotation > 0.0) {
+        bail!(
+            "--max-rotation must be positive and finite, got {}",
+            a.max_rotation
+        );
+    }
+    if !(a.rel_tol.is_finite() && a.rel_tol > 0.0) {
+        bail!("--rel-tol must be positive, got {}", a.rel_tol);
+    }
+    if a.max_iterations == 0 {
+        bail!("--max-iterations must be at least 1");
+    }
+    if !(a.min_relative_change.is_finite() && a.min_relative_change >= 0.0) {
+        bail!(
+            "--min-relative-change must be non-negative, got {}",
+            a.min_relative_change
+        );
+    }
+    if let Some(p) = &a.json {
+        check_output(p)?;
+    }
+    traindata::check_output_dir(&a.output)?;
+    let mesh = mesh::read(&a.mesh)?;
+    let fixed = fixed_dofs(&mesh, &a.fix, a.fix_file.as_deref())?;
+    if !fixed.iter().any(|&f| f) {
+        bail!("no anchored node: pass --fix REGION or --fix-file FILE");
+    }
+    let (nodes, tets) = (mesh.node_count(), mesh.tet_count());
+    let body = Body {
+        mesh,
+        material: kind,
+        young: a.young,
+        poisson: poisson.clone(),
+        density: a.density,
+        fixed_dofs: fixed,
+    };
+    let config = TrainDataConfig {
+        directional_poses: a.poses,
+        circular_poses: a.circular,
+        steps_per_field: a.steps,
+        max_displacement: a.max_displacement,
+        max_rotation: a.max_rotation,
+        seed: a.seed,
+        full_sphere: a.full_sphere,
+        surface_only: a.surface_only,
+        min_relative_change: a.min_relative_change,
+        newton: NewtonOptions {
+            rel_tol: a.rel_tol,
+            max_iterations: a.max_iterations,
+            load_steps: 1,
+        },
+    };
+
+    // Progress on stderr (indicatif hides it when stderr is not a terminal).
+    let progress = ProgressBar::new((a.poses + a.circular) as u64).with_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} poses, {per_sec}, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    progress.set_message(format!("{kind} registration"));
+    let set = traindata::generate(&body, &config, &|n| progress.inc(n))?;
+    progress.finish_and_clear();
+    let generation_seconds = started.elapsed().as_secs_f64();
+
+    let s = &set.stats;
+    let pairs = set.train.rows() + set.validation.rows() + set.test.rows();
+    let extra = json!({
+        "generator": "deepwarp train-data",
+        "mesh": absolute(&a.mesh),
+        "nodes": nodes,
+        "tets": tets,
+        "material": kind.name(),
+        "young": a.young,
+        "poisson": poisson,
+        "density": a.density,
+        "fix": a.fix,
+        "fix_file": a.fix_file.as_deref().map(absolute),
+        "seed": a.seed,
+        "poses_requested": a.poses,
+        "circular_requested": a.circular,
+        "steps_per_field": a.steps,
+        "max_displacement": a.max_displacement,
+        "max_rotation": a.max_rotation,
+        "full_sphere": a.full_sphere,
+        "surface_only": a.surface_only,
+        "rel_tol": a.rel_tol,
+        "max_iterations": a.max_iterations,
+        "min_relative_change": a.min_relative_change,
+    });
+    set.write_dir(&a.output, &extra)?;
+    let wall = started.elapsed().as_secs_f64();
+    let out = json!({
+        "poses": s.poses,
+        "pairs": pairs,
+        "feature_names": FEATURE_NAMES,
+        "feature_min": set.feature_min,
+        "feature_max": set.feature_max,
+        "wall_seconds": wall,
+        "generation_seconds": generation_seconds,
+        "poses_per_second": s.poses as f64 / generation_seconds,
+        "registration_solves": s.solves,
+        "registration_solves_per_second": s.solves as f64 / generation_seconds,
+        "newton_iterations": s.newton_iterations,
+        "attempted_poses": s.attempted,
+        "skipped_poses": s.skipped,
+        "failed_registrations": s.failed_registrations,
+        "fields": s.fields,
+        "nodes_per_pose": s.nodes_per_pose,
+        "train_pairs": set.train.rows(),
+        "validation_pairs": set.validation.rows(),
+        "test_pairs": set.test.rows(),
+        "material": kind.name(),
+        "poisson": poisson,
+        "seed": a.seed,
+        "output": absolute(&a.output),
+    });
+    match &a.json {
+        Some(p) => write_json(p, &out)?,
+        None => println!("{}", serde_json::to_string_pretty(&out)?),
+    }
+    Ok(())
+}

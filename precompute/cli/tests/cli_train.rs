@@ -1,0 +1,278 @@
+//! `deepwarp train` as a user runs it: on a tiny `train-data` folder it writes the three
+//! network files (each one the runtime's loader accepts), the training curve and the JSON
+//! contract fields; the same seed gives the same bytes; bad input fails cleanly.
+
+mod common;
+
+use common::*;
+
+use std::path::Path;
+
+fn tiny_data(dir: &Path) -> String {
+    let mesh = dir.join("b.msh").to_string_lossy().into_owned();
+    assert_ok(&deepwarp(&[
+        "mesh", "beam", "--size", "6,1,1", "--cells", "12,2,2", "-o", &mesh,
+    ]));
+    let data = dir.join("data").to_string_lossy().into_owned();
+    assert_ok(&deepwarp(&[
+        "train-data",
+        "--mesh",
+        &mesh,
+        "--material",
+        "neo-hookean",
+        "--young",
+        "1e5",
+        "--poisson",
+        "0.3",
+        "--fix",
+        "x<=0.001",
+        "--poses",
+        "6",
+        "--circular",
+        "2",
+        "--seed",
+        "5",
+        "-o",
+        &data,
+    ]));
+    data
+}
+
+#[test]
+fn train_writes_three_valid_networks_and_the_contract_fields() {
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let net = t.path().join("nh.dwn");
+    let json = t.path().join("train.json");
+    let svg = t.path().join("curve.svg");
+    let args = [
+        "train",
+        "--data",
+        &data,
+        "--material",
+        "neo-hookean",
+        "--epochs",
+        "3",
+        "--seed",
+        "7",
+        "-o",
+        net.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ];
+    assert_ok(&deepwarp(&args));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in [
+        "train_error",
+        "validation_error",
+        "test_error",
+        "epochs",
+        "wall_seconds",
+    ] {
+        assert!(v[key].is_number(), "missing {key}");
+    }
+    assert_eq!(v["epochs"], 3);
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg") || svg_text.starts_with("<?xml"));
+    let first = std::fs::read(&net).unwrap();
+    for path in [
+        net.clone(),
+        t.path().join("nh.i16.dwn"),
+        t.path().join("nh.i8.dwn"),
+    ] {
+        let file = deepwarp_learn::net::NetFile::read(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(file.sizes(), vec![7, 16, 16, 3]);
+    }
+    // Same seed, same data: the same bytes.
+    assert_ok(&deepwarp(&args));
+    assert_eq!(
+        std::fs::read(&net).unwrap(),
+        first,
+        "training is deterministic for a seed"
+    );
+}
+
+#[test]
+fn train_rejects_bad_input_without_output() {
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let net = t.path().join("x.dwn");
+    let n = net.to_str().unwrap();
+    let missing = t.path().join("nope").to_string_lossy().into_owned();
+    for (args, needle) in [
+        (
+            vec![
+                "train",
+                "--data",
+                missing.as_str(),
+                "--material",
+                "stvk",
+                "-o",
+                n,
+            ],
+            "nope",
+        ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "linear",
+                "-o",
+                n,
+            ],
+            "linear",
+        ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "gel",
+                "-o",
+                n,
+            ],
+            "unknown material",
+        ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "stvk",
+                "--epochs",
+                "0",
+                "-o",
+                n,
+            ],
+            "--epochs",
+        ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "stvk",
+                "--hidden",
+                "16,x",
+                "-o",
+                n,
+            ],
+            "--hidden",
+        ),
+    ] {
+        let out = deepwarp(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} should fail");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!net.exists(), "no partial output");
+    }
+}
+
+/// The whole method in miniature, fast enough for CI: registered training data on a small
+/// beam, a short training run, and `compare` on a load direction that was not drawn in
+/// training. DeepWarp must beat both the linear solution and stiffness warping alone (seen
+/// when written: linear 0.85, warped linear 0.30, DeepWarp 0.15 relative error).
+#[test]
+fn tiny_pipeline_beats_linear_on_a_held_out_direction() {
+    let t = tempfile::tempdir().unwrap();
+    let mesh = t.path().join("b.msh").to_string_lossy().into_owned();
+    assert_ok(&deepwarp(&[
+        "mesh", "beam", "--size", "6,1,1", "--cells", "12,2,2", "-o", &mesh,
+    ]));
+    let data = t.path().join("data").to_string_lossy().into_owned();
+    let body = [
+        "--mesh",
+        mesh.as_str(),
+        "--material",
+        "neo-hookean",
+        "--young",
+        "1e5",
+        "--poisson",
+        "0.3",
+        "--fix",
+        "x<=0.001",
+    ];
+    let mut a = vec!["train-data"];
+    a.extend(body);
+    a.extend(["--poses", "32", "--seed", "5", "-o", &data]);
+    assert_ok(&deepwarp(&a));
+    let net = t.path().join("nh.dwn").to_string_lossy().into_owned();
+    assert_ok(&deepwarp(&[
+        "train",
+        "--data",
+        &data,
+        "--material",
+        "neo-hookean",
+        "--epochs",
+        "10",
+        "-o",
+        &net,
+    ]));
+    let json = t.path().join("c.json").to_string_lossy().into_owned();
+    let mut a = vec!["compare"];
+    a.extend(body);
+    a.extend([
+        "--load",
+        "gravity:0.3,-0.5,0.2",
+        "--net",
+        &net,
+        "--modes",
+        "20",
+        "--json",
+        &json,
+    ]);
+    assert_ok(&deepwarp(&a));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["truth_converged"], true);
+    let e = &v["relative_error"];
+    let (lin, warped, dw) = (
+        e["linear"].as_f64().unwrap(),
+        e["warped_linear"].as_f64().unwrap(),
+        e["deepwarp"].as_f64().unwrap(),
+    );
+    assert!(dw < 0.5 * lin, "deepwarp {dw} vs linear {lin}");
+    assert!(dw < warped, "deepwarp {dw} vs warped linear {warped}");
+    // The no_std runtime itself (20 modes, warping, the embedded network) agrees with the host
+    // evaluation, and i8 weights add little.
+    let rt = e["deepwarp_runtime"].as_f64().unwrap();
+    let rt8 = e["deepwarp_runtime_i8"].as_f64().unwrap();
+    assert!(rt < 0.5 * lin, "runtime deepwarp {rt} vs linear {lin}");
+    assert!(rt8 < 1.1 * rt + 0.01, "i8 {rt8} vs f32 {rt}");
+    // The geometric-warp baselines (paper eqs. 4, 5), full and r-mode, and the evaluation's
+    // names for the quantized runtime results are reported, with finite errors and times.
+    for key in [
+        "modal_warping",
+        "rotation_strain",
+        "modal_warping_modal",
+        "rotation_strain_modal",
+        "deepwarp_i16",
+        "deepwarp_i8",
+    ] {
+        for table in ["relative_error", "max_node_error", "ms"] {
+            let x = v[table][key].as_f64();
+            assert!(
+                x.is_some_and(f64::is_finite),
+                "{table}.{key}: {:?}",
+                v[table][key]
+            );
+        }
+    }
+    assert!(
+        v["ms"]["rotation_strain_setup"]
+            .as_f64()
+            .is_some_and(f64::is_finite)
+    );
+    assert_eq!(e["deepwarp_i8"], e["deepwarp_runtime_i8"]);
+    assert_eq!(e["deepwarp_i16"], e["deepwarp_runtime_i16"]);
+}

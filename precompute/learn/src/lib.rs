@@ -1,0 +1,20 @@
+//! # deepwarp-learn
+//!
+//! The learning stage of the DeepWarp-rs host half: what turns a mesh and its modes into the
+//! network and the asset the runtime loads.
+//!
+//! Module map, in data-flow order (see `ARCHITECTURE.md`):
+//! - [`features`]: static per-node data (geodesic, unit-sphere rest shape, eq. 6 stencil) and
+//!   the seven network inputs with the rotation-invariant alignment (paper §3.3, §5).
+//! - [`traindata`]: registered linear/nonlinear training pairs (paper §3.2, eq. 7).
+//! - [`npy`]: NumPy `.npy` files for the training data.
+//! - [`train`]: the per-material correction MLP, its training (Adam) and training curve.
+//! - [`net`]: quantization and the `.dwn` network file the runtime loads.
+//! - [`asset`]: the export of a scene asset (`.dwa`) and its decoding for host checks.
+
+pub mod asset;
+pub mod features;
+pub mod net;
+pub mod npy;
+pub mod train;
+pub mod traindata;

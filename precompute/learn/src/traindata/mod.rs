@@ -1,0 +1,741 @@
+//! Training data by registration (paper §3.2, §5; DESIGN.md step 6): for each force field, a
+//! quasi-static linear sequence ũ_1, ũ_2, … of growing magnitude, and for each ũ the
+//! nonlinear displacement u registered to it by eq. 7,
+//!
+//! ```text
+//! min_u | f_int(u) − R K ũ |,    R = diag(R_i),  R_i = exp([w_i]×)  (eq. 6),
+//! ```
+//!
+//! solved by Newton with a Wolfe line search ([`deepwarp_fem::solver::solve_static`]) warm-started
+//! from the previous pose, extrapolated along the ramp by a secant predictor from the two
+//! previous poses (it cuts Newton iterations by 12–41% on the training beam; co-rotational
+//! and Neo-Hookean data are identical to f32 precision with and without it; StVK, which has
+//! several equilibria at large loads, lands on another branch in about 6% of its poses
+//! either way). Each free node of each pose gives one pair
+//! (7 features, δu_i = u_i − ũ_i in the aligned frame, unit-sphere units) ([`crate::features`]).
+//!
+//! **The linear sequence.** The paper marches strongly mass-damped linear dynamics so that ũ
+//! follows a trajectory; we take the quasi-static limit of that march: ũ_k = (k/S) ũ_max,
+//! ũ_max = λ K⁻¹ f̂ with λ such that max_i |ũ_i| = 2 in unit-sphere units (the paper's stop
+//! rule) — or, if that comes first, max_i |w_i| = `max_rotation` (default π/2; see below) —
+//! k = 1…S. Why: eq. 7 pairs u with K ũ, not with f_ext, so a pair is consistent
+//! whatever produced ũ; the damped march's lag only adds transient shapes whose amount
+//! depends on an arbitrary damping and time step, while the static ramp makes the number of
+//! poses per field exact and the data independent of such parameters. One linear solve per
+//! field; the cost is all in the registrations. The registration itself is quasi-static in
+//! both. Known difference: shapes visited only by underdamped transients (at run time, an
+//! undamped scene's overshoot) are not in the data.
+//!
+//! **Rotation cap.** Under a circular field about a beam's axis (torsion) max |ũ| = 2 means a
+//! linear twist of several radians (|w| ≈ 8 on the training beam), where exp([w]×) of a
+//! linear field wraps around and the pairs describe nothing a simulation meets. Bending to
+//! max |ũ| = 2 on the training beam reaches |w| ≈ 1.3, so the cap π/2 leaves directional
+//! fields on the paper's rule and stops twisting at a quarter turn.
+//!
+//! **Materials.** Every law here linearises to the same K at rest, so the nonlinear model's
+//! K0 is the linear stiffness; each ν builds one [`Model`]. Young's modulus and the density
+//! do not change the data: the ramp fixes ũ, and f_int, K and the body force all scale with k
+//! and ρ alike (the paper's "linear amplifier" remark).
+//!
+//! **Which nodes.** Pairs come from every node with no anchored DOF (or, with `surface_only`,
+//! the free boundary nodes, which are the ones a scene usually renders).
+//!
+//! **Skips and failures.** A pose whose ũ changed by less than `min_relative_change`
+//! (‖ũ_k − ũ_last‖ / ‖ũ_k‖, as the authors' 1e-3) since the last kept pose is skipped. A
+//! registration that does not converge is retried from the last converged pose in 2, then 4
+//! load increments of R K ũ; if it still fails the pose is dropped and counted, never written.
+//!
+//! **Split.** Kept poses are numbered in field order and taken in blocks of eight: in each
+//! block one pose goes to test (the paper's every eighth sample), one to validation, six to
+//! train — by pose, not by node, so that no pose has nodes on both sides. Which two is drawn
+//! per block from the seed ([`split_slots`]): a fixed slot would alias with the ramp (with 16
+//! steps per field, slot 7 would put every field's largest pose in test and none in train).
+//!
+//! **Determinism.** Fields are planned sequentially from the seed, run in parallel (rayon),
+//! and their pairs concatenated in field order; every solver reduction is in a fixed order.
+//! The same inputs and seed give bit-identical files whatever the thread count.
+
+pub mod fields;
+mod output;
+
+use crate::asset::AssetError;
+use crate::features::{FEATURE_COUNT, FeatureError, FieldShape, StaticNodeData};
+use crate::npy::NpyError;
+use deepwarp_fem::fem::{FemError, Model, SparseCholesky};
+use deepwarp_fem::material::{self, MaterialError, MaterialKind};
+use deepwarp_fem::mesh::TetMesh;
+use deepwarp_fem::mesh::quality::boundary_nodes;
+use deepwarp_fem::solver::{NewtonOptions, StaticResult, solve_static};
+use nalgebra::{Matrix3, Vector3};
+pub use output::{OUTPUT_FILES, check_output_dir};
+use rayon::prelude::*;
+
+/// Every training pair's target has this many components.
+pub const TARGET_COUNT: usize = 3;
+
+/// Why training data could not be generated or written.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainDataError {
+    /// Bad material constants.
+    #[error(transparent)]
+    Material(#[from] MaterialError),
+    /// The FEM model could not be built.
+    #[error(transparent)]
+    Fem(#[from] FemError),
+    /// The static per-node data could not be built.
+    #[error(transparent)]
+    Features(#[from] FeatureError),
+    /// Invalid configuration.
+    #[error("{0}")]
+    Config(String),
+    /// A field's force does not reach any free node, so it cannot be ramped.
+    #[error("force field {field} exerts no force on the free nodes")]
+    NoForce {
+        /// The field's index in the plan.
+        field: usize,
+    },
+    /// The rest stiffness did not factor (an under-anchored body).
+    #[error("the rest stiffness is not positive definite: is the body anchored?")]
+    Singular,
+    /// Nothing could be registered.
+    #[error("no pose was registered ({failed} registration solves failed)")]
+    Empty {
+        /// Dropped poses.
+        failed: usize,
+    },
+    /// Writing a `.npy` file failed.
+    #[error(transparent)]
+    Npy(#[from] NpyError),
+    /// Writing the output folder failed.
+    #[error("{path}: {message}")]
+    Output {
+        /// The path.
+        path: std::path::PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl From<AssetError> for TrainDataError {
+    fn from(e: AssetError) -> Self {
+        TrainDataError::Features(FeatureError::Stencil(e))
+    }
+}
+
+/// The body the data is generated on.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// The training mesh.
+    pub mesh: TetMesh,
+    /// The nonlinear law the network will learn.
+    pub material: MaterialKind,
+    /// Young's modulus (does not change the data; see the module doc).
+    pub young: f64,
+    /// Poisson's ratios, one model each; ν is the seventh feature.
+    pub poisson: Vec<f64>,
+    /// Mass density (does not change the data).
+    pub density: f64,
+    /// Anchored DOFs, length 3N.
+    pub fixed_dofs: Vec<bool>,
+}
+
+/// What to generate.
+#[derive(Debug, Clone)]
+pub struct TrainDataConfig {
+    /// Poses from directional fields, in total.
+    pub directional_poses: usize,
+    /// Poses from circular fields, in total.
+    pub circular_poses: usize,
+    /// Poses per field (the ramp's length); the last fields of a kind share the remainder.
+    pub steps_per_field: usize,
+    /// The ramp ends at max_i |ũ_i| = this, unit-sphere units (paper: 2) ...
+    pub max_displacement: f64,
+    /// ... or at max_i |w_i| = this (radians), whichever comes first.
+    pub max_rotation: f64,
+    /// Seed of the field sampling.
+    pub seed: u64,
+    /// Sample directions over the whole sphere instead of the paper's octant.
+    pub full_sphere: bool,
+    /// Pairs from free boundary nodes only.
+    pub surface_only: bool,
+    /// Skip a pose whose ũ changed by less than this (relative) since the last kept one.
+    pub min_relative_change: f64,
+    /// Newton controls of each registration solve (`load_steps` is ignored: warm starts).
+    pub newton: NewtonOptions,
+}
+
+impl Default for TrainDataConfig {
+    fn default() -> Self {
+        Self {
+            directional_poses: 64,
+            circular_poses: 0,
+            steps_per_field: 16,
+            max_displacement: 2.0,
+            max_rotation: std::f64::consts::FRAC_PI_2,
+            seed: 0,
+            full_sphere: false,
+            surface_only: false,
+            min_relative_change: 1e-3,
+            // 100, not the solver's 50: StVK at ν = 0.45 under large bending needs up to ~45
+            // iterations (indefinite tangents), and a solve that runs out of iterations falls
+            // into the solver's load cutting, which from a warm start can crawl for minutes.
+            newton: NewtonOptions {
+                max_iterations: 100,
+                ..NewtonOptions::default()
+            },
+        }
+    }
+}
+
+/// One force field of the plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldPlan {
+    /// Its geometry (mesh coordinates).
+    pub shape: FieldShape,
+    /// Index into [`Body::poisson`].
+    pub poisson_index: usize,
+    /// Poses along its ramp.
+    pub steps: usize,
+}
+
+/// The fields for a configuration: directional ones first, then circular, each kind's poses
+/// spread over ⌈poses / steps_per_field⌉ fields as evenly as possible, ν assigned round-robin.
+pub fn plan_fields(
+    cfg: &TrainDataConfig,
+    poisson_count: usize,
+    axis_point: [f64; 3],
+) -> Vec<FieldPlan> {
+    let spread = |poses: usize| -> Vec<usize> {
+        if poses == 0 || cfg.steps_per_field == 0 {
+            return Vec::new();
+        }
+        let n = poses.div_ceil(cfg.steps_per_field);
+        (0..n)
+            .map(|j| poses / n + usize::from(j < poses % n))
+            .collect()
+    };
+    let dir_steps = spread(cfg.directional_poses);
+    let circ_steps = spread(cfg.circular_poses);
+    let dirs = fields::directional_directions(cfg.seed, dir_steps.len(), cfg.full_sphere);
+    let axes = fields::circular_axes(cfg.seed, circ_steps.len(), cfg.full_sphere);
+    let pc = poisson_count.max(1);
+    let mut plan: Vec<FieldPlan> = dirs
+        .into_iter()
+        .zip(dir_steps)
+        .enumerate()
+        .map(|(j, (direction, steps))| FieldPlan {
+            shape: FieldShape::Directional { direction },
+            poisson_index: j % pc,
+            steps,
+        })
+        .collect();
+    plan.extend(
+        axes.into_iter()
+            .zip(circ_steps)
+            .enumerate()
+            .map(|(j, (axis, steps))| FieldPlan {
+                shape: FieldShape::Circular {
+                    point: axis_point,
+                    axis,
+                },
+                poisson_index: j % pc,
+                steps,
+            }),
+    );
+    plan
+}
+
+/// R K ũ over the full DOF vector (eq. 7's right-hand side): K ũ over the free DOFs, each
+/// node's 3-vector rotated by R_i; zero at anchored DOFs (where the anchor reacts).
+pub fn rotated_linear_force(model: &Model, rotations: &[Matrix3<f64>], u_lin: &[f64]) -> Vec<f64> {
+    let nf = model.free_dof_count();
+    let mut x = vec![0.0; nf];
+    let mut y = vec![0.0; nf];
+    model.restrict(u_lin, &mut x);
+    model.rest_stiffness_mul(&x, &mut y);
+    let mut f = vec![0.0; model.dof_count()];
+    model.extend(&y, &mut f);
+    let fixed = model.fixed_dofs();
+    for (i, r) in rotations.iter().enumerate() {
+        let v = r * Vector3::new(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
+        for k in 0..3 {
+            f[3 * i + k] = if fixed[3 * i + k] { 0.0 } else { v[k] };
+        }
+    }
+    f
+}
+
+/// One registered pose.
+#[derive(Debug, Clone)]
+pub struct Registration {
+    /// R_i = exp([w_i]×) from ũ (eq. 6), per node.
+    pub rotations: Vec<Matrix3<f64>>,
+    /// R K ũ, length 3N.
+    pub target_force: Vec<f64>,
+    /// The last solve: `u` is the registered displacement if `converged`.
+    pub result: StaticResult,
+    /// Newton solves run (1, or more with the increment retries).
+    pub solves: usize,
+}
+
+/// Register the linear displacement `u_lin` (eq. 7): u with f_int(u) = R K ũ, warm-started
+/// from `warm = (u_prev, f_prev)`, the last converged pose and its target force (rest and
+/// zero if `None`), or from `guess` if given (a predictor; only the first attempt uses it).
+/// On failure retries from u_prev in 2, then 4 increments from f_prev to R K ũ.
+pub fn register_pose(
+    model: &Model,
+    data: &StaticNodeData,
+    u_lin: &[f64],
+    warm: Option<(&[f64], &[f64])>,
+    guess: Option<&[f64]>,
+    opts: &NewtonOptions,
+) -> Registration {
+    let rotations = data.rotations(u_lin);
+    let target = rotated_linear_force(model, &rotations, u_lin);
+    let zero = vec![0.0; model.dof_count()];
+    let (u_prev, f_prev) = warm.unwrap_or((&zero, &zero));
+    let opts = NewtonOptions {
+        load_steps: 1,
+        ..opts.clone()
+    };
+    let mut solves = 0;
+    let mut last = None;
+    for increments in [1usize, 2, 4] {
+        let mut u = match guess {
+            Some(g) if increments == 1 => g.to_vec(),
+            _ => u_prev.to_vec(),
+        };
+        let mut ok = true;
+        for j in 1..=increments {
+            let t = j as f64 / increments as f64;
+            let f: Vec<f64> = if j == increments {
+                target.clone()
+            } else {
+                f_prev
+                    .iter()
+                    .zip(&target)
+                    .map(|(a, b)| a + t * (b - a))
+                    .collect()
+            };
+            let r = solve_static(model, &f, &opts, Some(&u));
+            solves += 1;
+            ok = r.converged;
+            u.clone_from(&r.u);
+            last = Some(r);
+            if !ok {
+                break;
+            }
+        }
+        if ok {
+            break;
+        }
+    }
+    // The loop body runs at least once, so `last` is set; the fallback only avoids a panic path.
+    let result = last.unwrap_or_else(|| solve_static(model, &target, &opts, Some(u_prev)));
+    Registration {
+        rotations,
+        target_force: target,
+        result,
+        solves,
+    }
+}
+
+/// The pairs of one field.
+#[derive(Debug, Clone, Default)]
+pub struct FieldOutput {
+    /// Row-major features, 7 per pair.
+    pub features: Vec<f32>,
+    /// Row-major aligned targets δu, 3 per pair.
+    pub targets: Vec<f32>,
+    /// Pairs of each kept pose, in order.
+    pub pose_pairs: Vec<usize>,
+    /// Poses attempted.
+    pub attempted: usize,
+    /// Poses skipped by the relative-change rule.
+    pub skipped: usize,
+    /// Poses dropped because registration failed.
+    pub failed: usize,
+    /// Newton solves run.
+    pub solves: usize,
+    /// Newton iterations, summed.
+    pub newton_iterations: usize,
+}
+
+/// Everything the ramp of one field needs.
+#[derive(Debug)]
+pub struct Context<'a> {
+    /// The model of each ν.
+    pub models: &'a [Model],
+    /// Poisson's ratio of each model.
+    pub poisson: &'a [f64],
+    /// Static per-node data (shared by all models: same mesh and anchors).
+    pub data: &'a StaticNodeData,
+    /// The nodes that give pairs.
+    pub nodes: &'a [usize],
+    /// The configuration.
+    pub config: &'a TrainDataConfig,
+}
+
+/// Run one field's ramp: linear solve, then per pose eq. 6, eq. 7 and the pairs.
+/// `progress` is called once per attempted pose.
+///
+/// # Errors
+/// [`TrainDataError::NoForce`] if the field does not load any free node;
+/// [`TrainDataError::Singular`] if K0 does not factor.
+pub fn run_field(
+    ctx: &Context<'_>,
+    index: usize,
+    plan: &FieldPlan,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<FieldOutput, TrainDataError> {
+    let model = &ctx.models[plan.poisson_index];
+    let nu = ctx.poisson[plan.poisson_index];
+    let data = ctx.data;
+    let f_hat = fields::unit_force(model, &plan.shape);
+    let nf = model.free_dof_count();
+    let mut u1 = vec![0.0; nf];
+    model.restrict(&f_hat, &mut u1);
+    if u1.iter().all(|&v| v == 0.0) {
+        return Err(TrainDataError::NoForce { field: index });
+    }
+    let mut chol = SparseCholesky::new(model).ok_or(TrainDataError::Singular)?;
+    chol.factorize(model, model.rest_stiffness().val())
+        .map_err(|_| TrainDataError::Singular)?;
+    chol.solve_in_place(&mut u1);
+    let mut u_dir = vec![0.0; model.dof_count()];
+    model.extend(&u1, &mut u_dir);
+    let peak = u_dir
+        .chunks_exact(3)
+        .map(|c| Vector3::new(c[0], c[1], c[2]).norm())
+        .fold(0.0, f64::max)
+        / data.sphere_radius;
+    if !(peak.is_finite() && peak > 0.0) {
+        return Err(TrainDataError::NoForce { field: index });
+    }
+    let peak_w = (0..data.node_count())
+        .map(|i| data.rotation_vector(i, &u_dir).norm())
+        .fold(0.0, f64::max);
+    let mut scale = ctx.config.max_displacement / peak;
+    if peak_w * scale > ctx.config.max_rotation {
+        scale = ctx.config.max_rotation / peak_w;
+    }
+    let potential = data.potential(&plan.shape);
+    let digression = data.digression(&plan.shape);
+
+    let mut out = FieldOutput::default();
+    let mut warm: Option<(Vec<f64>, Vec<f64>)> = None;
+    // The pose before the warm start, for the secant predictor.
+    let mut before: Option<(Vec<f64>, f64)> = None;
+    let mut last_t = 0.0;
+    let mut last_kept: Option<Vec<f64>> = None;
+    for k in 1..=plan.steps {
+        out.attempted += 1;
+        let lambda = scale * k as f64 / plan.steps as f64;
+        let u_lin: Vec<f64> = u_dir.iter().map(|v| v * lambda).collect();
+        if let Some(prev) = &last_kept {
+            let num: f64 = u_lin.iter().zip(prev).map(|(a, b)| (a - b) * (a - b)).sum();
+            let den: f64 = u_lin.iter().map(|a| a * a).sum();
+            if num.sqrt() < ctx.config.min_relative_change * den.sqrt() {
+                out.skipped += 1;
+                progress(1);
+                continue;
+            }
+        }
+        // Secant predictor along the ramp: u ≈ u_prev + (λ − λ_prev)/(λ_prev − λ_before) ·
+        // (u_prev − u_before). It saves Newton iterations; the solve converges to the
+        // equilibrium near the previous pose either way (falling back to u_prev on failure).
+        let guess: Option<Vec<f64>> = match (&warm, &before) {
+            (Some((u_prev, _)), Some((u_before, t_before))) if last_t > *t_before => {
+                let c = (lambda - last_t) / (last_t - t_before);
+                Some(
+                    u_prev
+                        .iter()
+                        .zip(u_before)
+                        .map(|(a, b)| a + c * (a - b))
+                        .collect(),
+                )
+            }
+            _ => None,
+        };
+        let reg = register_pose(
+            model,
+            data,
+            &u_lin,
+            warm.as_ref().map(|(u, f)| (u.as_slice(), f.as_slice())),
+            guess.as_deref(),
+            &ctx.config.newton,
+        );
+        out.solves += reg.solves;
+        out.newton_iterations += reg.result.newton_iterations;
+        let pairs = reg
+            .result
+            .converged
+            .then(|| pose_pairs(ctx, &u_lin, &reg.result.u, &potential, &digression, nu));
+        match pairs {
+            Some(Some((f, t))) => {
+                out.pose_pairs.push(t.len() / TARGET_COUNT);
+                out.features.extend(f);
+                out.targets.extend(t);
+                if let Some((u_prev, _)) = warm.take() {
+                    before = Some((u_prev, last_t));
+                }
+                warm = Some((reg.result.u, reg.target_force));
+                last_t = lambda;
+                last_kept = Some(u_lin);
+            }
+            _ => out.failed += 1,
+        }
+        progress(1);
+    }
+    Ok(out)
+}
+
+/// The pairs of one registered pose, or `None` if any value is not finite (then the pose is
+/// dropped as failed: nothing non-finite is ever written).
+fn pose_pairs(
+    ctx: &Context<'_>,
+    u_lin: &[f64],
+    u: &[f64],
+    potential: &[f64],
+    digression: &[f64],
+    nu: f64,
+) -> Option<(Vec<f32>, Vec<f32>)> {
+    let data = ctx.data;
+    let mut f = Vec::with_capacity(FEATURE_COUNT * ctx.nodes.len());
+    let mut t = Vec::with_capacity(TARGET_COUNT * ctx.nodes.len());
+    for &i in ctx.nodes {
+        let (x, al) = data.node_features(i, u_lin, potential[i], digression[i], nu);
+        let du = Vector3::new(
+            u[3 * i] - u_lin[3 * i],
+            u[3 * i + 1] - u_lin[3 * i + 1],
+            u[3 * i + 2] - u_lin[3 * i + 2],
+        );
+        let y = data.target(&al, du);
+        f.extend(x.iter().map(|&v| v as f32));
+        t.extend(y.iter().map(|&v| v as f32));
+    }
+    (f.iter().chain(&t).all(|v| v.is_finite())).then_some((f, t))
+}
+
+/// One split of the data set.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Split {
+    /// Row-major, [`FEATURE_COUNT`] per row.
+    pub features: Vec<f32>,
+    /// Row-major, [`TARGET_COUNT`] per row.
+    pub targets: Vec<f32>,
+    /// Poses in this split.
+    pub poses: usize,
+}
+
+impl Split {
+    /// Number of pairs.
+    pub fn rows(&self) -> usize {
+        self.targets.len() / TARGET_COUNT
+    }
+}
+
+/// Counts of a generation run.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Force fields run.
+    pub fields: usize,
+    /// Poses attempted.
+    pub attempted: usize,
+    /// Poses kept (registered and written).
+    pub poses: usize,
+    /// Poses skipped by the relative-change rule.
+    pub skipped: usize,
+    /// Poses dropped: registration did not converge.
+    pub failed_registrations: usize,
+    /// Newton solves (retries included).
+    pub solves: usize,
+    /// Newton iterations.
+    pub newton_iterations: usize,
+    /// Nodes giving pairs per pose.
+    pub nodes_per_pose: usize,
+}
+
+/// A generated data set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainingSet {
+    /// The training split.
+    pub train: Split,
+    /// The validation split.
+    pub validation: Split,
+    /// The test split.
+    pub test: Split,
+    /// Per-feature minimum over the training split (the range the network is fit on).
+    pub feature_min: [f32; FEATURE_COUNT],
+    /// Per-feature maximum over the training split.
+    pub feature_max: [f32; FEATURE_COUNT],
+    /// Counts.
+    pub stats: Stats,
+    /// The plan that produced it.
+    pub plan: Vec<FieldPlan>,
+    /// The unit bounding sphere's radius in mesh units (targets × radius = mesh units).
+    pub sphere_radius: f64,
+    /// Its centre (mesh coordinates).
+    pub sphere_center: [f64; 3],
+}
+
+/// Generate the data set (see the module doc). `progress(n)` is called as poses complete;
+/// the total is [`TrainDataConfig::directional_poses`] + [`TrainDataConfig::circular_poses`].
+///
+/// # Errors
+/// [`TrainDataError`]: invalid configuration or material, a model or static data that cannot
+/// be built, a field without force, or no pose registered at all.
+pub fn generate(
+    body: &Body,
+    config: &TrainDataConfig,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<TrainingSet, TrainDataError> {
+    validate(body, config)?;
+    let data = StaticNodeData::from_fixed_dofs(&body.mesh, &body.fixed_dofs)?;
+    let models = body
+        .poisson
+        .iter()
+        .map(|&nu| {
+            let law = material::make(body.material, body.young, nu)?;
+            Ok(Model::new(
+                body.mesh.clone(),
+                law,
+                body.density,
+                body.fixed_dofs.clone(),
+            )?)
+        })
+        .collect::<Result<Vec<_>, TrainDataError>>()?;
+    let mut nodes: Vec<usize> = (0..body.mesh.node_count())
+        .filter(|&i| !data.anchored[i])
+        .collect();
+    if config.surface_only {
+        let surface = boundary_nodes(&body.mesh);
+        nodes.retain(|i| surface.binary_search(i).is_ok());
+    }
+    if nodes.is_empty() {
+        return Err(TrainDataError::Config(
+            "no node without anchored DOFs gives training pairs".into(),
+        ));
+    }
+    let plan = plan_fields(config, body.poisson.len(), data.anchor_centroid_mesh());
+    let ctx = Context {
+        models: &models,
+        poisson: &body.poisson,
+        data: &data,
+        nodes: &nodes,
+        config,
+    };
+    // One rayon task per field; results are collected in plan order (deterministic).
+    let outputs = plan
+        .par_iter()
+        .enumerate()
+        .map(|(j, p)| run_field(&ctx, j, p, progress))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut set = TrainingSet {
+        train: Split::default(),
+        validation: Split::default(),
+        test: Split::default(),
+        feature_min: [0.0; FEATURE_COUNT],
+        feature_max: [0.0; FEATURE_COUNT],
+        stats: Stats {
+            fields: plan.len(),
+            nodes_per_pose: nodes.len(),
+            ..Stats::default()
+        },
+        plan,
+        sphere_radius: data.sphere_radius,
+        sphere_center: data.sphere_center,
+    };
+    let mut pose = 0usize;
+    for out in &outputs {
+        let s = &mut set.stats;
+        s.attempted += out.attempted;
+        s.skipped += out.skipped;
+        s.failed_registrations += out.failed;
+        s.solves += out.solves;
+        s.newton_iterations += out.newton_iterations;
+        let mut row = 0;
+        for &n in &out.pose_pairs {
+            let (test, validation) = split_slots(config.seed, pose / 8);
+            let split = match pose % 8 {
+                r if r == test => &mut set.test,
+                r if r == validation => &mut set.validation,
+                _ => &mut set.train,
+            };
+            split
+                .features
+                .extend_from_slice(&out.features[FEATURE_COUNT * row..FEATURE_COUNT * (row + n)]);
+            split
+                .targets
+                .extend_from_slice(&out.targets[TARGET_COUNT * row..TARGET_COUNT * (row + n)]);
+            split.poses += 1;
+            row += n;
+            pose += 1;
+        }
+    }
+    set.stats.poses = pose;
+    if pose == 0 {
+        return Err(TrainDataError::Empty {
+            failed: set.stats.failed_registrations,
+        });
+    }
+    let (lo, hi) = feature_range(&set.train.features);
+    set.feature_min = lo;
+    set.feature_max = hi;
+    Ok(set)
+}
+
+/// The slots (test, validation), distinct, in 0..8, of block `block` of eight kept poses.
+pub fn split_slots(seed: u64, block: usize) -> (usize, usize) {
+    // Mix the block into the seed, then draw (hash of a counter: no state to carry).
+    let mut rng =
+        fields::SplitMix64::new(seed ^ (block as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+    let test = (rng.next_u64() % 8) as usize;
+    let validation = (test + 1 + (rng.next_u64() % 7) as usize) % 8;
+    (test, validation)
+}
+
+/// Per-column minimum and maximum of row-major feature rows (zeros for no rows).
+pub fn feature_range(features: &[f32]) -> ([f32; FEATURE_COUNT], [f32; FEATURE_COUNT]) {
+    let mut lo = [f32::INFINITY; FEATURE_COUNT];
+    let mut hi = [f32::NEG_INFINITY; FEATURE_COUNT];
+    for row in features.chunks_exact(FEATURE_COUNT) {
+        for k in 0..FEATURE_COUNT {
+            lo[k] = lo[k].min(row[k]);
+            hi[k] = hi[k].max(row[k]);
+        }
+    }
+    if features.is_empty() {
+        return ([0.0; FEATURE_COUNT], [0.0; FEATURE_COUNT]);
+    }
+    (lo, hi)
+}
+
+fn validate(body: &Body, c: &TrainDataConfig) -> Result<(), TrainDataError> {
+    let bad = |m: &str| Err(TrainDataError::Config(m.to_string()));
+    if body.poisson.is_empty() {
+        return bad("at least one Poisson's ratio is needed");
+    }
+    if c.directional_poses + c.circular_poses == 0 {
+        return bad("nothing to generate: ask for directional and/or circular poses");
+    }
+    if c.steps_per_field == 0 {
+        return bad("steps per field must be at least 1");
+    }
+    if !(c.max_displacement.is_finite() && c.max_displacement > 0.0) {
+        return bad("the ramp's final max |ũ| must be positive and finite");
+    }
+    if !(c.max_rotation.is_finite() && c.max_rotation > 0.0) {
+        return bad("the ramp's final max |w| must be positive and finite");
+    }
+    if !(c.min_relative_change.is_finite() && c.min_relative_change >= 0.0) {
+        return bad("the minimum relative change must be non-negative and finite");
+    }
+    if !(c.newton.rel_tol.is_finite() && c.newton.rel_tol > 0.0) {
+        return bad("the Newton tolerance must be positive and finite");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;
