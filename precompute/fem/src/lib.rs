@@ -12,11 +12,13 @@
 //! - [`solver`]: static Newton with a Wolfe line search and load stepping; implicit dynamics.
 //! - [`modal`]: the lowest generalized eigenpairs K φ = λ M φ (shift-invert Krylov–Schur).
 //! - [`region`], [`load`]: region selectors and load specifications.
+//! - [`progress`]: the progress sink long routines report to (library code never prints).
 
 pub mod fem;
 pub mod load;
 pub mod material;
 pub mod mesh;
 pub mod modal;
+pub mod progress;
 pub mod region;
 pub mod solver;
