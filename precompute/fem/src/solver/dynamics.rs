@@ -110,17 +110,16 @@ pub(crate) fn run(
         result.failure = Some(SolveFailure::NonFinite);
         return result;
     };
-    // Newmark needs a_0 from the equation of motion at t = 0: M a_0 = f_ext − C v_0 − f_int.
+    // Newmark needs a_0 from the equation of motion at t = 0. The start convention (shared
+    // with the runtime, `deepwarp play`, `eval` and `stress`): no load acts at t = 0, the load
+    // acts from the first step's end on, so M a_0 = −C v_0 − f_int(u_0) — a body at rest
+    // starts with a_0 = 0 whatever the load.
     let mut acc = vec![0.0; nf];
     if opts.integrator == Integrator::Newmark {
-        if !external(0.0, &mut f_free) {
-            result.failure = Some(SolveFailure::NonFiniteInput);
-            return result;
-        }
         let mut cv = vec![0.0; nf];
         damping(&v, &mut kv, &mut cv);
         for (i, &d) in model.free_dofs().iter().enumerate() {
-            acc[i] = (f_free[i] - cv[i] - f_int[d]) / mass[i];
+            acc[i] = (-cv[i] - f_int[d]) / mass[i];
         }
     }
 

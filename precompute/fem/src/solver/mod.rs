@@ -230,7 +230,8 @@ pub fn simulate(
 ///
 /// The anchored DOFs are held at their `u0` values with zero velocity. `load(t, f)` fills
 /// the external force at time t (f is zeroed first; entries at anchored DOFs are ignored),
-/// evaluated at t_{n+1} for step n → n+1; `on_step(n, t_{n+1}, u_{n+1})` is called after
+/// evaluated at t_{n+1} for step n → n+1 and never at t = 0: no load acts at t = 0, so
+/// Newmark's a_0 = M⁻¹(−C v_0 − f_int(u_0)) (the runtime's start: a body at rest has a_0 = 0); `on_step(n, t_{n+1}, u_{n+1})` is called after
 /// every completed step. Each step minimises its integrator's incremental potential over
 /// u = u_{n+1} with the static solver's Newton and line search, warm-started from the
 /// predictor (u_n + h v_n for backward Euler, u_n + h v_n + h²/2 a_n for Newmark; u_n if the
