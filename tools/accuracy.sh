@@ -77,7 +77,7 @@ beam, shapes = rows(sys.argv[1]), rows(sys.argv[2])
 def misses(rs, target):
     return [f"{r[0]} / {r[1]} {r[2]} ({float(r[11]):.3f})" for r in rs if not float(r[11]) <= target]
 i8 = [f"{r[0]} / {r[1]} {r[2]}" for r in beam if not float(r[10]) <= 1.1 * float(r[9])]
-print("Targets (issue 4): DeepWarp at most 1/5 of linear's error on the training beam, at most 1/3")
+print("Targets: DeepWarp at most 1/5 of linear's error on the training beam, at most 1/3")
 print("on each Fig. 5 shape; i8 adds at most 10 % to the f32 runtime's error.")
 print()
 m = misses(beam, 0.2)

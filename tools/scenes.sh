@@ -83,7 +83,7 @@ scaled = [
     "|---|---|---|---|---|---|---|---|---|",
 ] + scaled_rows
 table += ["", "The same scenes with one factor on the Rayleigh coefficients of every modal method, fitted on `cylinder-dt50` so that DeepWarp's probe decay matches the truth's (`--calibrate-damping`) and applied unchanged here (`--damping-scale`): linear damping on the modes dissipates less than the nonlinear reference does.", ""] + scaled
-text = "\n".join(table) + "\n\nRelative trajectory error against the full nonlinear Newmark truth (all steps, all output nodes); times are medians per step in the same run. Per-scene reports, plots and every method: `docs/scenes/NAME/report.md`. Regenerate with `bash tools/scenes.sh`.\n\nTargets (issue 5):\n\n" + "\n".join(checks) + "\n"
+text = "\n".join(table) + "\n\nRelative trajectory error against the full nonlinear Newmark truth (all steps, all output nodes); times are medians per step in the same run. Per-scene reports, plots and every method: `docs/scenes/NAME/report.md`. Regenerate with `bash tools/scenes.sh`.\n\nTargets:\n\n" + "\n".join(checks) + "\n"
 open("docs/scenes/README.md", "w").write("# Shipped scenes: error against run time\n\n" + text)
 readme = open("README.md").read()
 a, b = "<!-- scenes:begin -->", "<!-- scenes:end -->"

@@ -1,4 +1,4 @@
-//! The issue-3 commands as a user meets them: `deepwarp modes`, `build`, `play` (which runs
+//! The runtime commands as a user meets them: `deepwarp modes`, `build`, `play` (which runs
 //! the runtime crate) and `bench`. The documented JSON fields exist and make sense; every bad
 //! input — a corrupted asset, a probe with no output node, dt ≤ 0, zero or too many modes, no
 //! anchor — exits non-zero with one line naming the problem and writes no output file.
