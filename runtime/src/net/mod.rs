@@ -81,8 +81,10 @@ pub const NET_MAGIC: [u8; 4] = *b"DWN\0";
 /// The network format version this runtime reads.
 pub const NET_FORMAT_VERSION: u16 = 1;
 
-/// Input features per node (paper §3.3): |w|, ∠(ũ, w), aligned ũ, ν, geodesic, potential,
-/// digression — in the order the host's feature module defines.
+/// Input features per node (paper §3.3), in the order of the host's
+/// `deepwarp_learn::features::FEATURE_NAMES` and of the correction's feature vector:
+/// `[|ũ|, |w|, ∠(ũ, w), g, p, d, ν]` (|ũ| in unit-sphere units, g the geodesic, p the
+/// potential, d the digression, ν Poisson's ratio).
 pub const INPUTS: usize = 7;
 
 /// Outputs per node: δu in the aligned frame.
