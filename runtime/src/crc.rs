@@ -32,12 +32,17 @@ const fn build_table() -> [u32; 256] {
 /// The host writer uses this same function, so writer and reader cannot disagree on the
 /// variant.
 pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut c = !0u32;
+    !crc32_update(!0u32, bytes)
+}
+
+/// Feeds `bytes` into a running CRC register `c` (start with `!0`, finish with `!c`), so a
+/// checksum can cover several disjoint ranges: the model asset's CRC skips its own field.
+pub(crate) fn crc32_update(mut c: u32, bytes: &[u8]) -> u32 {
     for &b in bytes {
         // The index is a u8 widened to usize, always < 256: the look-up cannot go out of range.
         c = TABLE[usize::from((c as u8) ^ b)] ^ (c >> 8);
     }
-    !c
+    c
 }
 
 #[cfg(test)]

@@ -64,11 +64,16 @@
 #![no_std]
 #![deny(missing_docs)]
 
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
 pub mod asset;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 mod correction;
 mod crc;
 mod kernels;
+mod load;
+pub mod model;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 pub mod net;
 mod newmark;
@@ -85,8 +90,15 @@ mod warping;
 pub use asset::{LoadError, StorageRequirement, inspect, metadata, required_storage};
 pub use crc::crc32;
 #[cfg(feature = "circular")]
-pub use scene::Circular;
-pub use scene::{Load, Scene, StepError};
+pub use load::Circular;
+pub use load::{Load, StepError};
+#[cfg(feature = "alloc")]
+pub use model::{OwnedModel, OwnedState};
+pub use model::{
+    Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision,
+    SectionKind, State, Stencil, WriteError, copy_aligned,
+};
+pub use scene::Scene;
 
 /// The runtime's one real type. The host computes in `f64` and narrows to `f32` only at asset
 /// export, so every number the runtime sees has already been checked finite in `f32`.

@@ -92,6 +92,22 @@ pub enum LoadError {
     /// bytes, or a value out of range), or its weight kind's cargo feature is off (then
     /// [`LoadError::FeatureDisabled`]).
     BadNetwork,
+    /// The bytes of a model asset do not start at a 16-byte-aligned address, so its arrays
+    /// cannot be borrowed in place (copy them once with [`crate::copy_aligned`]).
+    Misaligned,
+    /// The section table of a model asset is inconsistent: a section out of bounds, out of
+    /// order, overlapping another, not 16-byte aligned or not packed, a kind listed twice,
+    /// nonzero padding, the wrong element type, or a section the header's flags exclude.
+    BadSectionTable,
+    /// A section kind this runtime does not read (a later format's, or one reserved for later).
+    UnsupportedSection(u32),
+    /// A section the header's counts and flags require is absent.
+    MissingSection(crate::SectionKind),
+    /// A Φ precision this runtime does not read (it reads [`crate::PhiPrecision::F32`]).
+    UnsupportedPrecision(u16),
+    /// A model asset borrowed in place on a big-endian target: the arrays are little-endian
+    /// and would need decoding, which a borrow cannot do.
+    BigEndianTarget,
 }
 
 /// A network-file error as an asset error.
@@ -131,6 +147,16 @@ impl fmt::Display for LoadError {
             LoadError::Negative(s) => write!(f, "negative value in {s}"),
             LoadError::BadStencil => f.write_str("gradient stencil is malformed"),
             LoadError::BadNetwork => f.write_str("embedded correction network is invalid"),
+            LoadError::Misaligned => f.write_str("asset bytes are not 16-byte aligned"),
+            LoadError::BadSectionTable => f.write_str("asset section table is inconsistent"),
+            LoadError::UnsupportedSection(k) => write!(f, "asset section kind {k} is not supported"),
+            LoadError::MissingSection(k) => write!(f, "asset lacks its {k} section"),
+            LoadError::UnsupportedPrecision(p) => {
+                write!(f, "asset mode-row precision {p} is not supported")
+            }
+            LoadError::BigEndianTarget => {
+                f.write_str("model assets are borrowed in place only on little-endian targets")
+            }
         }
     }
 }

@@ -88,7 +88,7 @@ pub(crate) struct Shape {
 }
 
 impl Shape {
-    fn from_header(h: &NetHeader) -> Result<Self, NetError> {
+    pub(crate) fn from_header(h: &NetHeader) -> Result<Self, NetError> {
         let kind = WeightKind::from_tag(h.kind).ok_or(NetError::UnknownKind(h.kind))?;
         if !kind.enabled() {
             return Err(NetError::FeatureDisabled(kind));

@@ -71,6 +71,7 @@ mod format;
 pub use activation::{Tanh, tanh};
 pub use error::{ForwardError, NetError, NetSection};
 pub use format::{NET_PREAMBLE_LEN, NetHeader, NetStorage, net_preamble};
+pub(crate) use format::{Shape, parse as parse_file};
 
 use core::fmt;
 use format::{Bytes, parse};
@@ -207,6 +208,28 @@ pub fn required_storage(bytes: &[u8]) -> Result<NetStorage, NetError> {
     parse(bytes).map(|(shape, _)| shape.storage())
 }
 
+/// Every layer's weights, concatenated in layer order, each layer input-major (`n_in` columns
+/// of `n_out`, the order [`Net`] evaluates in): the network section of a model asset, borrowed
+/// in place.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum WeightArray<'a> {
+    F32(&'a [f32]),
+    I16(&'a [i16]),
+    I8(&'a [i8]),
+}
+
+/// A network as a model asset stores it: its shape (as a `.dwn` header, metadata 0), the
+/// normalisation in file order ([`NORM_FLOATS`]), and the weights, per-channel scales
+/// (quantized kinds only) and biases of every layer, each concatenated in layer order.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct NetParts<'a> {
+    pub header: NetHeader,
+    pub normalisation: &'a [f32],
+    pub weights: WeightArray<'a>,
+    pub scales: &'a [f32],
+    pub biases: &'a [f32],
+}
+
 /// One layer's weights, transposed at load to input-major order (`n_in` columns of `n_out`)
 /// so the forward pass is a sequence of contiguous multiply-adds over the outputs, which
 /// vectorises without reassociating a dot product.
@@ -310,59 +333,11 @@ impl<'a> Net<'a> {
             return Err(NetError::StorageTooSmall);
         }
         let mut rd = Bytes::new(arrays);
-        let sec = NetSection::Normalisation;
         let mut norm = [0.0f32; NORM_FLOATS];
-        rd.reals(&mut norm, sec)?;
-        let mut net = Self {
-            kind: shape.kind,
-            material: shape.material,
-            layers: shape.layers,
-            sizes: shape.sizes,
-            input_mean: [0.0; INPUTS],
-            input_std: [0.0; INPUTS],
-            feature_min: [0.0; INPUTS],
-            feature_max: [0.0; INPUTS],
-            output_mean: [0.0; OUTPUTS],
-            output_std: [0.0; OUTPUTS],
-            output_bound: 0.0,
-            layer: [EMPTY_LAYER; MAX_LAYERS],
-            tanh: Tanh::Fast,
-        };
-        let (a, rest) = norm.split_at(INPUTS);
-        net.input_mean.copy_from_slice(a);
-        let (a, rest) = rest.split_at(INPUTS);
-        net.input_std.copy_from_slice(a);
-        let (a, rest) = rest.split_at(INPUTS);
-        net.feature_min.copy_from_slice(a);
-        let (a, rest) = rest.split_at(INPUTS);
-        net.feature_max.copy_from_slice(a);
-        let (a, rest) = rest.split_at(OUTPUTS);
-        net.output_mean.copy_from_slice(a);
-        let (a, rest) = rest.split_at(OUTPUTS);
-        net.output_std.copy_from_slice(a);
-        net.output_bound = rest.first().copied().unwrap_or(0.0);
-
+        rd.reals(&mut norm, NetSection::Normalisation)?;
+        let mut net = Self::with_normalisation(&shape, &norm);
+        net.check_normalisation()?;
         let positive = |x: &f32| *x > 0.0;
-        if !net.input_std.iter().all(positive)
-            || !net.output_std.iter().all(positive)
-            || net.output_bound <= 0.0
-        {
-            return Err(NetError::OutOfRange(sec));
-        }
-        for k in 0..INPUTS {
-            let (lo, hi) = (net.feature_min[k], net.feature_max[k]);
-            if lo > hi {
-                return Err(NetError::OutOfRange(sec));
-            }
-            // The normalised training range must be finite and bounded, or a tiny σ could
-            // blow a clamped input up to infinity.
-            for v in [lo, hi] {
-                let x = (v - net.input_mean[k]) / net.input_std[k];
-                if !x.is_finite() || x.abs() > VALUE_LIMIT {
-                    return Err(NetError::OutOfRange(sec));
-                }
-            }
-        }
 
         let mut reals = reals;
         let mut i16s = i16s;
@@ -432,6 +407,159 @@ impl<'a> Net<'a> {
         }
         let _ = (&mut i16s, &mut i8s);
         Ok(net)
+    }
+
+    /// A network of `shape` with normalisation `norm` (in file order) and no layers yet.
+    fn with_normalisation(shape: &Shape, norm: &[f32; NORM_FLOATS]) -> Self {
+        let mut net = Self {
+            kind: shape.kind,
+            material: shape.material,
+            layers: shape.layers,
+            sizes: shape.sizes,
+            input_mean: [0.0; INPUTS],
+            input_std: [0.0; INPUTS],
+            feature_min: [0.0; INPUTS],
+            feature_max: [0.0; INPUTS],
+            output_mean: [0.0; OUTPUTS],
+            output_std: [0.0; OUTPUTS],
+            output_bound: 0.0,
+            layer: [EMPTY_LAYER; MAX_LAYERS],
+            tanh: Tanh::Fast,
+        };
+        let (a, rest) = norm.split_at(INPUTS);
+        net.input_mean.copy_from_slice(a);
+        let (a, rest) = rest.split_at(INPUTS);
+        net.input_std.copy_from_slice(a);
+        let (a, rest) = rest.split_at(INPUTS);
+        net.feature_min.copy_from_slice(a);
+        let (a, rest) = rest.split_at(INPUTS);
+        net.feature_max.copy_from_slice(a);
+        let (a, rest) = rest.split_at(OUTPUTS);
+        net.output_mean.copy_from_slice(a);
+        let (a, rest) = rest.split_at(OUTPUTS);
+        net.output_std.copy_from_slice(a);
+        net.output_bound = rest.first().copied().unwrap_or(0.0);
+        net
+    }
+
+    /// The range checks of the normalisation (each value is already finite and within
+    /// [`VALUE_LIMIT`]): σ and B positive, f_min ≤ f_max, a bounded normalised training range.
+    fn check_normalisation(&self) -> Result<(), NetError> {
+        let sec = NetSection::Normalisation;
+        let positive = |x: &f32| *x > 0.0;
+        if !self.input_std.iter().all(positive)
+            || !self.output_std.iter().all(positive)
+            || self.output_bound <= 0.0
+        {
+            return Err(NetError::OutOfRange(sec));
+        }
+        for k in 0..INPUTS {
+            let (lo, hi) = (self.feature_min[k], self.feature_max[k]);
+            if lo > hi {
+                return Err(NetError::OutOfRange(sec));
+            }
+            // The normalised training range must be finite and bounded, or a tiny σ could
+            // blow a clamped input up to infinity.
+            for v in [lo, hi] {
+                let x = (v - self.input_mean[k]) / self.input_std[k];
+                if !x.is_finite() || x.abs() > VALUE_LIMIT {
+                    return Err(NetError::OutOfRange(sec));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks a network borrowed in place from a model asset ([`NetParts`]): the shape as
+    /// [`Net::load`] checks a header, then every value as [`Net::load`] checks the file's.
+    pub(crate) fn validate_parts(p: &NetParts<'_>) -> Result<(), NetError> {
+        let shape = Shape::from_header(&p.header)?;
+        let norm: &[f32; NORM_FLOATS] = p
+            .normalisation
+            .try_into()
+            .map_err(|_| NetError::BadShape)?;
+        for &v in norm {
+            format::check_value(v, NetSection::Normalisation)?;
+        }
+        Self::with_normalisation(&shape, norm).check_normalisation()?;
+        let weights: usize = shape.layer_dims().map(|(i, o)| i * o).sum();
+        let outputs: usize = shape.layer_dims().map(|(_, o)| o).sum();
+        let kind_matches = match p.weights {
+            WeightArray::F32(w) => shape.kind == WeightKind::F32 && w.len() == weights,
+            WeightArray::I16(w) => shape.kind == WeightKind::I16 && w.len() == weights,
+            WeightArray::I8(w) => shape.kind == WeightKind::I8 && w.len() == weights,
+        };
+        let scales = if shape.kind.quantized() { outputs } else { 0 };
+        if !kind_matches || p.scales.len() != scales || p.biases.len() != outputs {
+            return Err(NetError::BadShape);
+        }
+        match p.weights {
+            WeightArray::F32(w) => {
+                for &v in w {
+                    format::check_value(v, NetSection::Weights)?;
+                }
+            }
+            // −32768 and −128 are outside the symmetric range the writer uses.
+            WeightArray::I16(w) => {
+                if w.contains(&i16::MIN) {
+                    return Err(NetError::OutOfRange(NetSection::Weights));
+                }
+            }
+            WeightArray::I8(w) => {
+                if w.contains(&i8::MIN) {
+                    return Err(NetError::OutOfRange(NetSection::Weights));
+                }
+            }
+        }
+        for &v in p.scales {
+            format::check_value(v, NetSection::Scales)?;
+            if v <= 0.0 {
+                return Err(NetError::OutOfRange(NetSection::Scales));
+            }
+        }
+        for &v in p.biases {
+            format::check_value(v, NetSection::Biases)?;
+        }
+        Ok(())
+    }
+
+    /// The network over [`NetParts`] borrowed in place, without copying a weight; `None` for
+    /// a header [`Net::validate_parts`] rejects. Parts it rejects for their lengths give empty
+    /// layers (so nothing can panic); callers validate first.
+    pub(crate) fn from_parts(p: &NetParts<'a>) -> Option<Self> {
+        let shape = Shape::from_header(&p.header).ok()?;
+        let norm: [f32; NORM_FLOATS] = p.normalisation.try_into().unwrap_or([0.0; NORM_FLOATS]);
+        let mut net = Self::with_normalisation(&shape, &norm);
+        let (mut w_at, mut o_at) = (0usize, 0usize);
+        for (slot, (n_in, n_out)) in net.layer.iter_mut().zip(shape.layer_dims()) {
+            let count = n_in * n_out;
+            let w = w_at..w_at + count;
+            let o = o_at..o_at + n_out;
+            w_at += count;
+            o_at += n_out;
+            let weights = match p.weights {
+                #[cfg(feature = "net-f32")]
+                WeightArray::F32(a) => a.get(w).map_or(Weights::Empty, Weights::F32),
+                #[cfg(feature = "net-i16")]
+                WeightArray::I16(a) => a.get(w).map_or(Weights::Empty, Weights::I16),
+                #[cfg(feature = "net-i8")]
+                WeightArray::I8(a) => a.get(w).map_or(Weights::Empty, Weights::I8),
+                #[allow(unreachable_patterns)]
+                _ => Weights::Empty,
+            };
+            let scales = if shape.kind.quantized() {
+                p.scales.get(o.clone()).unwrap_or(&[])
+            } else {
+                &[]
+            };
+            *slot = Layer {
+                n_out,
+                weights,
+                scales,
+                biases: p.biases.get(o).unwrap_or(&[]),
+            };
+        }
+        Some(net)
     }
 
     /// The weight kind.

@@ -1,0 +1,583 @@
+//! The runtime as an engine part: a read-only [`Model`] borrowed in place from the asset's
+//! bytes and shared by any number of instances, and a small per-instance [`State`] in caller
+//! memory (DESIGN.md, "The runtime as an engine part").
+//!
+//! The step integrates `q̈ + C_r q̇ + Λ q = Φᵀ f` per mode (Newmark β = ¼, γ = ½,
+//! `crate::newmark`), reconstructs ũ = Φ q on the nodes it needs, and with a network corrects
+//! each output node, u = ũ + δu (paper §3.3, §6). [`Model::from_bytes`] validates the file once
+//! and copies nothing: Φ, λ, masses, stencils and the network stay where the bytes are — flash,
+//! an mmap, `include_bytes!` ([`Aligned`]) — and a `Model` is a `Copy` handle of borrowed
+//! slices and a few scalars, `Send + Sync`, that many threads can step their own states with.
+//!
+//! ```
+//! # fn demo(bytes: &[u8]) -> Result<(), Box<dyn core::error::Error>> {
+//! use deepwarp_runtime::{Load, Model, State};
+//! let model = Model::from_bytes(bytes)?; // 16-byte-aligned bytes, validated, not copied
+//! let mut words = vec![0.0f32; model.state_len()];
+//! let mut state = State::new(&model, &mut words)?; // at rest
+//! let mut out = vec![0.0f32; model.output_len()];
+//! model.step(&mut state, 1.0 / 60.0, Load::uniform([0.0, -9.81, 0.0]), &mut out)?;
+//! # Ok(()) }
+//! ```
+//!
+//! # Layout (format version 1, all little-endian)
+//!
+//! A fixed 64-byte header, a section table, then the sections. A fixed little-endian header
+//! rather than postcard (as version 0 has): every field sits at a known offset, so a C tool,
+//! a Python script or a hex dump writes and reads it without a varint decoder, and the reader
+//! can check it without copying it anywhere.
+//!
+//! | bytes | field |
+//! |---|---|
+//! | 0..4 | magic `DWA\0` ([`crate::ASSET_MAGIC`]) |
+//! | 4..6 | format version, `u16` = 1 ([`MODEL_FORMAT_VERSION`]) |
+//! | 6..8 | header length, `u16` = 64 ([`HEADER_LEN`]) |
+//! | 8..12 | file length in bytes, `u32` (the file is exactly this long) |
+//! | 12..16 | CRC-32/IEEE ([`crate::crc32`]'s variant) of every byte of the file except these four: bytes 0..12 then 16..end ([`model_crc`]) |
+//! | 16..20 | [`flags`]: stencil, warping, network |
+//! | 20..24 | r, modes |
+//! | 24..28 | N_s, stored nodes (output nodes plus the stencil neighbours they need) |
+//! | 28..32 | N_o, output nodes |
+//! | 32..36 | E, stencil entries (0 without a stencil) |
+//! | 36..38 | Φ precision, `u16` ([`PhiPrecision`]; 0 = f32, the only one so far) |
+//! | 38..40 | reserved, 0 |
+//! | 40..44 | section count S |
+//! | 44..48 | section table offset, = 64 |
+//! | 48..64 | reserved, 0 |
+//! | 64..64 + 16 S | section table: per section `kind`, `element` ([`Element`]: 0 bytes, 1 f32, 2 u32, 3 i16, 4 i8), `offset`, `length` in bytes, four `u32` |
+//! | … | the sections, packed in table order: each at the first 16-byte boundary after the previous one (after the table for the first), zero padding between, the file ending with the last |
+//!
+//! Sections ([`SectionKind`]; r modes, N_s stored nodes, N_o output nodes, E stencil entries):
+//!
+//! | kind | section | element × count | present |
+//! |---|---|---|---|
+//! | 1 | eigenvalues λ_j ≥ 0 | f32 × r | always |
+//! | 2 | damping c_j ≥ 0 | f32 × r | always |
+//! | 3 | mode rows: DOF (i, a) at `(3 i + a) r` | f32 × 3 N_s r | always |
+//! | 4 | uniform projection Φᵀ M e_a over all mesh nodes, axis a at `a r` | f32 × 3 r | always |
+//! | 5 | masses m_i ≥ 0 | f32 × N_s | always |
+//! | 6 | rest positions x̄_i | f32 × 3 N_s | always |
+//! | 7 | mesh node ids (opaque) | u32 × N_s | always |
+//! | 8 | output nodes (stored-node indices < N_s) | u32 × N_o | always |
+//! | 9 | stencil offsets (CSR, 0 … E) | u32 × (N_s + 1) | [`flags::STENCIL`] |
+//! | 10 | stencil neighbours (< N_s, ≠ own node) | u32 × E | [`flags::STENCIL`] |
+//! | 11 | stencil weights w_ik | f32 × 3 E | [`flags::STENCIL`] |
+//! | 12 | network scalars: sphere centre (3), radius (1), anchors' centroid (3), ν (1) | f32 × 8 | [`flags::NET`] |
+//! | 13 | unit-sphere rest positions | f32 × 3 N_s | [`flags::NET`] |
+//! | 14 | geodesic g | f32 × N_s | [`flags::NET`] |
+//! | 15 | nearest anchor's unit-sphere position | f32 × 3 N_s | [`flags::NET`] |
+//! | 16 | network shape: weight kind, material, layers L, widths (9) | u32 × 12 | [`flags::NET`] |
+//! | 17 | normalisation μ_in, σ_in, f_min, f_max (7 each), μ_out, σ_out (3 each), B | f32 × 35 | [`flags::NET`] |
+//! | 18 | weights of every layer, each input-major | f32, i16 or i8 × Σ n_in n_out | [`flags::NET`] |
+//! | 19 | per-output-channel scales of every layer | f32 × Σ n_out | [`flags::NET`], i16/i8 weights |
+//! | 20 | biases of every layer | f32 × Σ n_out | [`flags::NET`] |
+//! | 21 | host-only metadata (never read by the runtime) | bytes | optional |
+//! | 0x100–0x102 | reserved: render mesh (barycentric weights, vertices, triangles) | – | rejected in v1 |
+//! | 0x200–0x201 | reserved: substructuring (domain table, interface frames) | – | rejected in v1 |
+//!
+//! # Extending the format
+//! A section kind is a number that is never reused. A body of several domains (paper §4,
+//! substructuring) is added as new kinds — a domain table listing per domain its modal
+//! subspace (its own eigenvalue, damping and mode-row sections, by table index), its parent
+//! and its interface frame — beside the version-1 kinds, which stay the single-domain case; a
+//! render mesh likewise through the reserved render kinds. A version-1 reader rejects every
+//! kind it does not read ([`LoadError::UnsupportedSection`]), so it never steps a body it only
+//! half understands; a new Φ precision is a new [`PhiPrecision`] value, rejected the same way.
+//!
+//! # Borrowing in place
+//! The file must start at a 16-byte-aligned address ([`LoadError::Misaligned`] otherwise;
+//! [`copy_aligned`] copies unaligned bytes once into caller storage, and [`Aligned`] aligns a
+//! `static` or `include_bytes!`). Every section is then aligned for its element type and is
+//! viewed as `&[f32]`, `&[u32]`, `&[i16]` or `&[i8]` by `bytemuck::try_cast_slice` — a
+//! checked, safe reinterpretation, no decoding. The arrays are little-endian, so this is only
+//! possible on little-endian targets (every platform the runtime is built for); on a
+//! big-endian target [`Model::from_bytes`] returns [`LoadError::BigEndianTarget`] (the
+//! copying `Scene` decodes instead).
+//!
+//! # Validation
+//! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic, everything
+//! `Scene::load` rejects — short or long input, bad magic, other versions, nonzero reserved
+//! fields, a CRC mismatch, unknown flags, zero or inconsistent counts, a feature-gated flag
+//! whose cargo feature is off, any NaN or infinity, negative λ, c or m, Φ rows whose absolute
+//! sums overflow, an output or stencil index ≥ N_s, a stencil that is not a CSR partition or
+//! lists a node as its own neighbour, an output node without a stencil row when there is a
+//! network, a network `crate::net` rejects — and beyond that a misaligned slice, a section
+//! table that is not packed in order with zero padding, a section listed twice, of the wrong
+//! element type, missing, or not allowed by the flags, an unknown or reserved section kind
+//! and an unknown Φ precision.
+
+mod align;
+mod format;
+#[cfg(feature = "alloc")]
+mod owned;
+mod state;
+mod step;
+#[cfg(test)]
+mod tests;
+pub(crate) mod validate;
+mod writer;
+
+pub use align::{Aligned, copy_aligned};
+pub use format::{
+    CRC_FIELD, Element, HEADER_LEN, MODEL_FORMAT_VERSION, NET_SCALARS, NET_SHAPE_WORDS,
+    PhiPrecision, SECTION_ALIGN, SECTION_ENTRY_LEN, SectionKind, flags, model_crc,
+};
+#[cfg(feature = "alloc")]
+pub use owned::{OwnedModel, OwnedState};
+pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
+pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
+
+use crate::asset::Section;
+use crate::{LoadError, Real};
+use format::{Layout, Span};
+use validate::{check_finite, check_indices, check_non_negative, row_bound, validate_stencil};
+
+/// The gradient stencil (CSR over stored nodes).
+#[derive(Clone, Copy, Debug)]
+pub struct Stencil<'a> {
+    /// Row starts, N_s + 1 entries, from 0 to E.
+    pub offsets: &'a [u32],
+    /// Neighbour stored-node indices, E entries.
+    pub neighbours: &'a [u32],
+    /// Weight 3-vectors w_ik, 3 E entries.
+    pub weights: &'a [Real],
+}
+
+/// The network and the static per-node data of its features, borrowed from the asset.
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ModelNet<'a> {
+    pub net: crate::net::Net<'a>,
+    pub st: crate::correction::NetStatic<'a>,
+}
+
+/// A validated model asset, borrowed in place: read-only, shared by every instance.
+///
+/// `Copy`: a value of borrowed slices and scalars (about 1 KiB with a network, whose layer
+/// table and normalisation it holds by value); pass `&Model` in hot code.
+#[derive(Clone, Copy, Debug)]
+pub struct Model<'a> {
+    bytes: &'a [u8],
+    crc: u32,
+    modes: usize,
+    stored: usize,
+    output: usize,
+    warping: bool,
+    /// max over Φ rows of Σ_j |Φ_row,j|: |ũ component| ≤ row_bound · max_j |q_j|.
+    row_bound: Real,
+    eigenvalues: &'a [Real],
+    damping: &'a [Real],
+    mode_rows: &'a [Real],
+    projection: &'a [Real],
+    masses: &'a [Real],
+    rest_positions: &'a [Real],
+    node_ids: &'a [u32],
+    output_nodes: &'a [u32],
+    stencil: Option<Stencil<'a>>,
+    metadata: &'a [u8],
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    net: Option<ModelNet<'a>>,
+}
+
+/// The bytes of `span`, or empty for an absent section.
+fn raw<'a>(bytes: &'a [u8], span: Option<Span>) -> &'a [u8] {
+    span.and_then(|s| bytes.get(s.offset..s.offset + s.len))
+        .unwrap_or(&[])
+}
+
+/// A section's bytes viewed as `T`s in place (empty when absent or not viewable, which
+/// validation has excluded).
+fn view<'a, T: bytemuck::Pod>(bytes: &'a [u8], span: Option<Span>) -> &'a [T] {
+    bytemuck::try_cast_slice(raw(bytes, span)).unwrap_or(&[])
+}
+
+/// Whether `bytes` starts at a 16-byte boundary.
+fn aligned(bytes: &[u8]) -> bool {
+    bytes.as_ptr().align_offset(format::SECTION_ALIGN) == 0
+}
+
+impl<'a> Model<'a> {
+    /// Validates the version-1 asset in `bytes` completely and borrows it in place.
+    ///
+    /// # Errors
+    /// [`LoadError::Misaligned`] unless `bytes` starts at a 16-byte-aligned address,
+    /// [`LoadError::BigEndianTarget`] on big-endian targets, and every check listed in the
+    /// [module documentation](self).
+    pub fn from_bytes(bytes: &'a [u8]) -> Result<Self, LoadError> {
+        Self::load(bytes).map(|(model, _)| model)
+    }
+
+    /// [`Model::from_bytes`], also returning the checked layout.
+    pub(crate) fn load(bytes: &'a [u8]) -> Result<(Self, Layout), LoadError> {
+        if cfg!(target_endian = "big") {
+            return Err(LoadError::BigEndianTarget);
+        }
+        if !aligned(bytes) {
+            return Err(LoadError::Misaligned);
+        }
+        let layout = format::parse(bytes)?;
+        check_layout(&layout)?;
+        let mut model = Self::bind(bytes, &layout);
+        model.row_bound = model.validate(&layout)?;
+        Ok((model, layout))
+    }
+
+    /// The model over bytes whose layout [`format::parse`] and [`check_layout`] accepted:
+    /// slicing only, no value checks (`row_bound` is left 0 for the caller to set).
+    pub(crate) fn bind(bytes: &'a [u8], layout: &Layout) -> Self {
+        use SectionKind as K;
+        let span = |k| layout.span(k);
+        let stencil = layout.has(flags::STENCIL).then(|| Stencil {
+            offsets: view(bytes, span(K::StencilOffsets)),
+            neighbours: view(bytes, span(K::StencilNeighbours)),
+            weights: view(bytes, span(K::StencilWeights)),
+        });
+        Self {
+            bytes,
+            crc: layout.crc,
+            modes: layout.modes,
+            stored: layout.stored,
+            output: layout.output,
+            warping: layout.has(flags::WARPING),
+            row_bound: 0.0,
+            eigenvalues: view(bytes, span(K::Eigenvalues)),
+            damping: view(bytes, span(K::Damping)),
+            mode_rows: view(bytes, span(K::ModeRows)),
+            projection: view(bytes, span(K::UniformProjection)),
+            masses: view(bytes, span(K::Masses)),
+            rest_positions: view(bytes, span(K::RestPositions)),
+            node_ids: view(bytes, span(K::NodeIds)),
+            output_nodes: view(bytes, span(K::OutputNodes)),
+            stencil,
+            metadata: raw(bytes, span(K::Metadata)),
+            #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+            net: if layout.has(flags::NET) {
+                bind_net(bytes, layout)
+            } else {
+                None
+            },
+        }
+    }
+
+    /// Checks every value (the layout is already checked); returns the mode-row bound.
+    pub(crate) fn validate(&self, layout: &Layout) -> Result<Real, LoadError> {
+        let n = self.stored;
+        check_finite(self.eigenvalues, Section::Eigenvalues)?;
+        check_non_negative(self.eigenvalues, Section::Eigenvalues)?;
+        check_finite(self.damping, Section::Damping)?;
+        check_non_negative(self.damping, Section::Damping)?;
+        check_finite(self.mode_rows, Section::ModeRows)?;
+        let bound = row_bound(self.mode_rows, self.modes);
+        if !bound.is_finite() {
+            return Err(LoadError::NonFinite(Section::ModeRows));
+        }
+        check_finite(self.projection, Section::UniformProjection)?;
+        check_finite(self.masses, Section::Masses)?;
+        check_non_negative(self.masses, Section::Masses)?;
+        check_finite(self.rest_positions, Section::RestPositions)?;
+        check_indices(self.output_nodes, n, Section::OutputNodes)?;
+        if let Some(st) = self.stencil {
+            check_finite(st.weights, Section::StencilWeights)?;
+            check_indices(st.neighbours, n, Section::StencilNeighbours)?;
+            validate_stencil(st.offsets, st.neighbours, st.neighbours.len())?;
+        }
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        if layout.has(flags::NET) {
+            self.validate_net(layout)?;
+        }
+        #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
+        let _ = layout;
+        Ok(bound)
+    }
+
+    /// The network checks of `Scene::load_with_net`, on the borrowed sections.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    fn validate_net(&self, layout: &Layout) -> Result<(), LoadError> {
+        let st = self.stencil.ok_or(LoadError::BadCounts)?;
+        // Every output node needs its own stencil row: w_i is a network input.
+        for &k in self.output_nodes {
+            let k = k as usize;
+            match (st.offsets.get(k), st.offsets.get(k + 1)) {
+                (Some(lo), Some(hi)) if hi > lo => {}
+                _ => return Err(LoadError::BadStencil),
+            }
+        }
+        let parts = net_parts(self.bytes, layout).ok_or(LoadError::BadNetwork)?;
+        crate::net::Net::validate_parts(&parts).map_err(crate::asset::error_from_net)?;
+        let statics = net_static(self.bytes, layout);
+        for xs in [statics.rest_unit, statics.geodesic, statics.nearest] {
+            check_finite(xs, Section::NetStatic)?;
+        }
+        let scalars: &[Real] = view(self.bytes, layout.span(SectionKind::NetScalars));
+        check_finite(scalars, Section::NetStatic)?;
+        let net = crate::net::Net::from_parts(&parts).ok_or(LoadError::BadNetwork)?;
+        // ρ B bounds |δu|; with |ũ| ≤ f32::MAX / 2 the sum ũ + δu then stays finite.
+        let radius = statics.radius;
+        if !(radius > 0.0 && radius * net.correction_bound() <= Real::MAX * 0.25) {
+            return Err(LoadError::BadNetwork);
+        }
+        Ok(())
+    }
+
+    /// The asset's CRC-32, its identity: a [`State`] remembers it and [`Model::step`] refuses
+    /// a state made for another model.
+    pub fn crc(&self) -> u32 {
+        self.crc
+    }
+
+    /// The whole asset, as borrowed.
+    pub fn bytes(&self) -> &'a [u8] {
+        self.bytes
+    }
+
+    /// f32 words of per-instance state ([`State::new`]'s storage):
+    /// [`STATE_HEADER_WORDS`] + 3 r (q, q̇, q̈) + with warping or a network 3 N_s (ũ of the
+    /// stored nodes) + with a network 2 N_o (the p, d cache) + the scratch, 3 r words for
+    /// the modal force and the staged Newmark update, and with a network at least
+    /// [`BATCH_SCRATCH_WORDS`] for the batched correction. That is at most
+    /// 3 r + 3 N_s + 2 N_o + 1024 for r ≤ 336.
+    pub fn state_len(&self) -> usize {
+        state::StateDims::of(self).len()
+    }
+
+    /// Length of [`Model::step`]'s output: 3 per output node.
+    pub fn output_len(&self) -> usize {
+        3 * self.output
+    }
+
+    /// Length of a per-node force slice ([`crate::Load::forces`]): 3 per stored node.
+    pub fn force_len(&self) -> usize {
+        3 * self.stored
+    }
+
+    /// r, the number of modes.
+    pub fn mode_count(&self) -> usize {
+        self.modes
+    }
+
+    /// N_s, the number of stored nodes.
+    pub fn stored_node_count(&self) -> usize {
+        self.stored
+    }
+
+    /// N_o, the number of output nodes.
+    pub fn output_node_count(&self) -> usize {
+        self.output
+    }
+
+    /// Whether this model applies stiffness warping.
+    pub fn uses_warping(&self) -> bool {
+        self.warping
+    }
+
+    /// Whether this model carries a correction network ([`Model::step`] then writes the
+    /// corrected u).
+    pub fn has_net(&self) -> bool {
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        {
+            self.net.is_some()
+        }
+        #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
+        {
+            false
+        }
+    }
+
+    /// The correction network, if any (its tanh is [`crate::net::Tanh::Fast`]; a
+    /// [`State`] picks its own with [`State::set_net_tanh`]).
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn net(&self) -> Option<&crate::net::Net<'a>> {
+        self.net.as_ref().map(|n| &n.net)
+    }
+
+    /// λ_j per mode.
+    pub fn eigenvalues(&self) -> &'a [Real] {
+        self.eigenvalues
+    }
+
+    /// c_j per mode.
+    pub fn damping(&self) -> &'a [Real] {
+        self.damping
+    }
+
+    /// Φ rows of the stored nodes: DOF (i, a) at `(3 i + a) r`.
+    pub fn mode_rows(&self) -> &'a [Real] {
+        self.mode_rows
+    }
+
+    /// Φᵀ M e_a, axis a at `a r`.
+    pub fn uniform_projection(&self) -> &'a [Real] {
+        self.projection
+    }
+
+    /// Lumped mass per stored node.
+    pub fn masses(&self) -> &'a [Real] {
+        self.masses
+    }
+
+    /// Rest position per stored node (3 each).
+    pub fn rest_positions(&self) -> &'a [Real] {
+        self.rest_positions
+    }
+
+    /// Mesh node id per stored node.
+    pub fn node_ids(&self) -> &'a [u32] {
+        self.node_ids
+    }
+
+    /// Stored-node index of each output node.
+    pub fn output_nodes(&self) -> &'a [u32] {
+        self.output_nodes
+    }
+
+    /// The gradient stencil, if the asset has one.
+    pub fn stencil(&self) -> Option<Stencil<'a>> {
+        self.stencil
+    }
+
+    /// The host-only metadata bytes (empty if none); the runtime never reads them.
+    pub fn metadata(&self) -> &'a [u8] {
+        self.metadata
+    }
+}
+
+/// What [`check_layout`] expects of one section.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Need {
+    /// Must be absent (the flags exclude it).
+    Absent,
+    /// Must be present with exactly this many bytes.
+    Exact(usize),
+    /// Must be present; its length is checked with the values (the network's arrays).
+    Present,
+    /// May be present.
+    Optional,
+}
+
+/// The layout checks that need the counts but no values: nonzero counts, flags against cargo
+/// features, every required section present with its exact length, no section the flags
+/// exclude.
+pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
+    use SectionKind as K;
+    let has_stencil = layout.has(flags::STENCIL);
+    let warping = layout.has(flags::WARPING);
+    let net = layout.has(flags::NET);
+    if (warping || net) && !has_stencil {
+        return Err(LoadError::BadCounts);
+    }
+    if warping && !cfg!(feature = "warping") {
+        return Err(LoadError::FeatureDisabled);
+    }
+    if net && !cfg!(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")) {
+        return Err(LoadError::FeatureDisabled);
+    }
+    let (r, n, o, e) = (layout.modes, layout.stored, layout.output, layout.entries);
+    if r == 0 || n == 0 || o == 0 || (!has_stencil && e != 0) {
+        return Err(LoadError::BadCounts);
+    }
+    let mul = |a: usize, b: usize| a.checked_mul(b).ok_or(LoadError::BadCounts);
+    let words = |count: usize| mul(count, 4).map(Need::Exact);
+    let mut want = [Need::Absent; format::KNOWN_KINDS.len()];
+    let mut set = |k: SectionKind, need: Need| {
+        if let Some(slot) = k.slot().and_then(|s| want.get_mut(s)) {
+            *slot = need;
+        }
+    };
+    set(K::Eigenvalues, words(r)?);
+    set(K::Damping, words(r)?);
+    set(K::ModeRows, words(mul(mul(3, n)?, r)?)?);
+    set(K::UniformProjection, words(mul(3, r)?)?);
+    set(K::Masses, words(n)?);
+    set(K::RestPositions, words(mul(3, n)?)?);
+    set(K::NodeIds, words(n)?);
+    set(K::OutputNodes, words(o)?);
+    set(K::Metadata, Need::Optional);
+    if has_stencil {
+        set(K::StencilOffsets, words(n.checked_add(1).ok_or(LoadError::BadCounts)?)?);
+        set(K::StencilNeighbours, words(e)?);
+        set(K::StencilWeights, words(mul(3, e)?)?);
+    }
+    if net {
+        set(K::NetScalars, words(NET_SCALARS)?);
+        set(K::NetRestUnit, words(mul(3, n)?)?);
+        set(K::NetGeodesic, words(n)?);
+        set(K::NetNearestAnchor, words(mul(3, n)?)?);
+        set(K::NetShape, words(NET_SHAPE_WORDS)?);
+        set(K::NetNormalisation, words(format::NET_NORM_FLOATS)?);
+        set(K::NetWeights, Need::Present);
+        set(K::NetScales, Need::Optional);
+        set(K::NetBiases, Need::Present);
+    }
+    for ((kind, have), need) in format::KNOWN_KINDS.iter().zip(&layout.sections).zip(want) {
+        match (have, need) {
+            (Some(_), Need::Absent) => return Err(LoadError::BadSectionTable),
+            (None, Need::Exact(_) | Need::Present) => {
+                return Err(LoadError::MissingSection(*kind));
+            }
+            (Some(s), Need::Exact(len)) if s.len != len => return Err(LoadError::BadCounts),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// The network section as [`crate::net::NetParts`]; `None` if the shape words do not fit a
+/// `.dwn` header or the weights are of no weight type.
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+fn net_parts<'a>(bytes: &'a [u8], layout: &Layout) -> Option<crate::net::NetParts<'a>> {
+    use crate::net::{NetHeader, NetParts, WeightArray};
+    use SectionKind as K;
+    let words: &[u32] = view(bytes, layout.span(K::NetShape));
+    let byte = |i: usize| words.get(i).and_then(|&w| u8::try_from(w).ok());
+    let mut sizes = [0u16; 9];
+    for (s, &w) in sizes.iter_mut().zip(words.get(3..)?) {
+        *s = u16::try_from(w).ok()?;
+    }
+    let header = NetHeader {
+        kind: byte(0)?,
+        material: byte(1)?,
+        layers: byte(2)?,
+        sizes,
+        metadata_bytes: 0,
+    };
+    let span = layout.span(K::NetWeights)?;
+    let weights = match span.element {
+        format::Element::F32 => WeightArray::F32(view(bytes, Some(span))),
+        format::Element::I16 => WeightArray::I16(view(bytes, Some(span))),
+        format::Element::I8 => WeightArray::I8(view(bytes, Some(span))),
+        _ => return None,
+    };
+    Some(NetParts {
+        header,
+        normalisation: view(bytes, layout.span(K::NetNormalisation)),
+        weights,
+        scales: view(bytes, layout.span(K::NetScales)),
+        biases: view(bytes, layout.span(K::NetBiases)),
+    })
+}
+
+/// The network's static per-node data, borrowed.
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+fn net_static<'a>(bytes: &'a [u8], layout: &Layout) -> crate::correction::NetStatic<'a> {
+    use SectionKind as K;
+    let s: &[Real] = view(bytes, layout.span(K::NetScalars));
+    let at = |i: usize| s.get(i).copied().unwrap_or(0.0);
+    crate::correction::NetStatic {
+        center: [at(0), at(1), at(2)],
+        radius: at(3),
+        centroid: [at(4), at(5), at(6)],
+        poisson: at(7),
+        rest_unit: view(bytes, layout.span(K::NetRestUnit)),
+        geodesic: view(bytes, layout.span(K::NetGeodesic)),
+        nearest: view(bytes, layout.span(K::NetNearestAnchor)),
+    }
+}
+
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+fn bind_net<'a>(bytes: &'a [u8], layout: &Layout) -> Option<ModelNet<'a>> {
+    let parts = net_parts(bytes, layout)?;
+    Some(ModelNet {
+        net: crate::net::Net::from_parts(&parts)?,
+        st: net_static(bytes, layout),
+    })
+}

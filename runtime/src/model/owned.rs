@@ -1,0 +1,82 @@
+//! Heap-owning forms of [`Model`] and [`State`] for hosts with an allocator (feature `alloc`).
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use super::format::{self, Layout};
+use super::state::StateDims;
+use super::{Model, State, copy_aligned};
+use crate::{LoadError, Real};
+
+/// A validated model that owns a 16-byte-aligned copy of its asset bytes.
+#[derive(Clone, Debug)]
+pub struct OwnedModel {
+    /// The copy, at `start..start + len` of `buf` (the first aligned offset).
+    buf: Vec<u8>,
+    start: usize,
+    len: usize,
+    layout: Layout,
+    row_bound: Real,
+}
+
+impl OwnedModel {
+    /// Copies `bytes` once into aligned heap memory and validates them as
+    /// [`Model::from_bytes`] does.
+    ///
+    /// # Errors
+    /// As [`Model::from_bytes`] (never [`LoadError::Misaligned`]).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, LoadError> {
+        let mut buf = vec![0u8; bytes.len() + format::SECTION_ALIGN - 1];
+        let start = buf.as_ptr().align_offset(format::SECTION_ALIGN);
+        copy_aligned(bytes, &mut buf)?;
+        let copy = buf
+            .get(start..start + bytes.len())
+            .ok_or(LoadError::Truncated)?;
+        let (model, layout) = Model::load(copy)?;
+        let row_bound = model.row_bound;
+        Ok(Self {
+            len: bytes.len(),
+            buf,
+            start,
+            layout,
+            row_bound,
+        })
+    }
+
+    /// The model, borrowed from this value's bytes (validated once, in
+    /// [`OwnedModel::from_bytes`]; this only re-slices them).
+    pub fn model(&self) -> Model<'_> {
+        let bytes = self
+            .buf
+            .get(self.start..self.start + self.len)
+            .unwrap_or(&[]);
+        let mut model = Model::bind(bytes, &self.layout);
+        model.row_bound = self.row_bound;
+        model
+    }
+}
+
+/// A state that owns its storage.
+#[derive(Clone, Debug)]
+pub struct OwnedState {
+    words: Vec<Real>,
+    dims: StateDims,
+}
+
+impl OwnedState {
+    /// A state of `model` at rest, in a heap buffer of [`Model::state_len`] words.
+    ///
+    /// # Errors
+    /// None in practice; the signature matches [`State::new`].
+    pub fn new(model: &Model<'_>) -> Result<Self, LoadError> {
+        let mut words = vec![0.0; model.state_len()];
+        let dims = State::new(model, &mut words)?.dims;
+        Ok(Self { words, dims })
+    }
+
+    /// The state, as the last step left it.
+    pub fn state(&mut self) -> State<'_> {
+        // `words` was sized for `dims` in `new` and is never resized.
+        State::view(self.dims, &mut self.words)
+    }
+}

@@ -1,0 +1,322 @@
+//! One instance of a [`Model`]: the modal state and what the step caches, in caller memory.
+//!
+//! Layout of the storage, in f32 words (r modes, N_s stored nodes, N_o output nodes):
+//!
+//! | words | what |
+//! |---|---|
+//! | [`STATE_HEADER_WORDS`] | the model's CRC (two exact 16-bit halves), the tanh choice, the field the p, d cache was computed for |
+//! | 3 r | q, q̇, q̈ |
+//! | 3 N_s | ũ of every stored node after the last step (warping or a network; 0 otherwise) |
+//! | 2 N_o | p, d per output node (network only) |
+//! | max(3 r, [`BATCH_SCRATCH_WORDS`]) with a network, 3 r without | scratch: the modal force and the staged Newmark update, then the batched correction's lanes |
+//!
+//! Everything a step needs between calls lives in the storage (the header included), so a
+//! `State` is only a typed view: the same words can be viewed again later without a reset.
+
+// The p, d cache and the tanh choice are the network's; without one they stay unread.
+#![cfg_attr(
+    not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")),
+    allow(dead_code)
+)]
+
+use super::Model;
+use crate::{LoadError, Real, StepError};
+
+/// Words at the start of a state's storage: model identity, tanh choice, cached field.
+pub const STATE_HEADER_WORDS: usize = 16;
+
+/// Scratch words reserved for the batched per-node correction (8 lanes × 126 words) in the
+/// state of a model with a network.
+pub const BATCH_SCRATCH_WORDS: usize = 8 * 126;
+
+const CRC_LO: usize = 0;
+const CRC_HI: usize = 1;
+const TANH: usize = 2;
+const FIELD_TAG: usize = 3;
+const FIELD_A: usize = 4;
+const FIELD_B: usize = 7;
+
+/// What the cached p, d depend on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum FieldKey {
+    /// A directional field's unit direction (0 before any load).
+    Directional([Real; 3]),
+    /// A circular field's unit axis and point.
+    #[cfg_attr(not(feature = "circular"), allow(dead_code))]
+    Circular([Real; 3], [Real; 3]),
+}
+
+/// The shape of a model's state, and the identity a state is checked against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct StateDims {
+    pub crc: u32,
+    pub modes: usize,
+    pub stored: usize,
+    pub output: usize,
+    pub keep_u: bool,
+    pub net: bool,
+}
+
+impl StateDims {
+    pub fn of(model: &Model<'_>) -> Self {
+        let net = model.has_net();
+        Self {
+            crc: model.crc(),
+            modes: model.mode_count(),
+            stored: model.stored_node_count(),
+            output: model.output_node_count(),
+            keep_u: model.uses_warping() || net,
+            net,
+        }
+    }
+
+    fn u_len(&self) -> usize {
+        if self.keep_u { 3 * self.stored } else { 0 }
+    }
+
+    fn pd_len(&self) -> usize {
+        if self.net { 2 * self.output } else { 0 }
+    }
+
+    fn scratch_len(&self) -> usize {
+        if self.net {
+            (3 * self.modes).max(BATCH_SCRATCH_WORDS)
+        } else {
+            3 * self.modes
+        }
+    }
+
+    /// Total words. The model's counts come from a validated asset whose arrays are that
+    /// large, so these sums do not overflow.
+    pub fn len(&self) -> usize {
+        STATE_HEADER_WORDS + 3 * self.modes + self.u_len() + self.pd_len() + self.scratch_len()
+    }
+}
+
+/// One instance of a [`Model`]: q, q̇, q̈, the warping ũ, the p, d cache and scratch, in
+/// caller storage of [`Model::state_len`] f32 words.
+#[derive(Debug)]
+pub struct State<'s> {
+    pub(crate) dims: StateDims,
+    pub(crate) head: &'s mut [Real],
+    pub(crate) q: &'s mut [Real],
+    pub(crate) v: &'s mut [Real],
+    pub(crate) a: &'s mut [Real],
+    /// ũ of every stored node after the last step (warping or network; empty otherwise).
+    pub(crate) u: &'s mut [Real],
+    /// (p, d) per output node (network only).
+    pub(crate) pd: &'s mut [Real],
+    pub(crate) scratch: &'s mut [Real],
+}
+
+/// Splits up to `n` words off `buf` (fewer only if `buf` is shorter, which the callers
+/// exclude).
+fn take<'s>(buf: &mut &'s mut [Real], n: usize) -> &'s mut [Real] {
+    let whole = core::mem::take(buf);
+    let (head, tail) = whole.split_at_mut(n.min(whole.len()));
+    *buf = tail;
+    head
+}
+
+impl<'s> State<'s> {
+    /// A state of `model` at rest (q = q̇ = q̈ = 0, ũ = 0), in the first
+    /// [`Model::state_len`] words of `storage` (any further words are left untouched).
+    ///
+    /// # Errors
+    /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`].
+    pub fn new(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
+        let dims = StateDims::of(model);
+        if storage.len() < dims.len() {
+            return Err(LoadError::StorageTooSmall);
+        }
+        let mut state = Self::view(dims, storage);
+        state.head.fill(0.0);
+        if let Some(h) = state.head.get_mut(CRC_LO..=CRC_HI) {
+            h[0] = (dims.crc & 0xFFFF) as Real;
+            h[1] = (dims.crc >> 16) as Real;
+        }
+        state.clear(model);
+        Ok(state)
+    }
+
+    /// The typed view of `storage` (at least `dims.len()` words) for `dims`, as it is.
+    pub(crate) fn view(dims: StateDims, storage: &'s mut [Real]) -> Self {
+        let mut rest = storage;
+        Self {
+            dims,
+            head: take(&mut rest, STATE_HEADER_WORDS),
+            q: take(&mut rest, dims.modes),
+            v: take(&mut rest, dims.modes),
+            a: take(&mut rest, dims.modes),
+            u: take(&mut rest, dims.u_len()),
+            pd: take(&mut rest, dims.pd_len()),
+            scratch: take(&mut rest, dims.scratch_len()),
+        }
+    }
+
+    /// Whether this state was made for `model`.
+    pub(crate) fn belongs_to(&self, model: &Model<'_>) -> bool {
+        self.dims == StateDims::of(model)
+    }
+
+    fn check(&self, model: &Model<'_>) -> Result<(), StepError> {
+        if self.belongs_to(model) {
+            Ok(())
+        } else {
+            Err(StepError::WrongModel)
+        }
+    }
+
+    /// The CRC of the model this state was made for ([`Model::crc`]).
+    pub fn model_crc(&self) -> u32 {
+        self.dims.crc
+    }
+
+    /// Back to rest; the model's p, d for a zero load direction.
+    fn clear(&mut self, model: &Model<'_>) {
+        self.q.fill(0.0);
+        self.v.fill(0.0);
+        self.a.fill(0.0);
+        self.u.fill(0.0);
+        self.scratch.fill(0.0);
+        self.set_field(FieldKey::Directional([0.0; 3]));
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        if let Some(n) = &model.net {
+            crate::correction::potential_digression(
+                &n.st,
+                model.output_nodes,
+                [0.0; 3],
+                self.pd,
+            );
+        }
+        #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
+        let _ = model;
+    }
+
+    /// Back to rest: q = q̇ = q̈ = 0 (and ũ = 0, so every R_i = I). The tanh choice stays.
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model (then nothing changes).
+    pub fn reset(&mut self, model: &Model<'_>) -> Result<(), StepError> {
+        self.check(model)?;
+        self.clear(model);
+        Ok(())
+    }
+
+    /// Replaces the modal state (e.g. to resume a saved simulation). With warping or a
+    /// network, ũ of the stored nodes is recomputed from the new q so the next step's
+    /// rotations follow it.
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model, [`StepError::StateLength`]
+    /// unless each slice is r long, [`StepError::NonFiniteLoad`] for a non-finite value,
+    /// [`StepError::Overflow`] if `Φ q` could overflow. The state is unchanged on error.
+    pub fn set_state(
+        &mut self,
+        model: &Model<'_>,
+        q: &[Real],
+        v: &[Real],
+        a: &[Real],
+    ) -> Result<(), StepError> {
+        self.check(model)?;
+        let r = self.dims.modes;
+        if q.len() != r || v.len() != r || a.len() != r {
+            return Err(StepError::StateLength);
+        }
+        if !q.iter().chain(v).chain(a).all(|x| x.is_finite()) {
+            return Err(StepError::NonFiniteLoad);
+        }
+        let q_max = q.iter().fold(0.0 as Real, |m, x| m.max(x.abs()));
+        if q_max * model.row_bound > super::validate::OUTPUT_LIMIT {
+            return Err(StepError::Overflow);
+        }
+        self.q.copy_from_slice(q);
+        self.v.copy_from_slice(v);
+        self.a.copy_from_slice(a);
+        model.reconstruct_stored(self.q, self.u);
+        Ok(())
+    }
+
+    /// Modal displacements q (r).
+    pub fn q(&self) -> &[Real] {
+        self.q
+    }
+
+    /// Modal velocities q̇ (r).
+    pub fn velocities(&self) -> &[Real] {
+        self.v
+    }
+
+    /// Modal accelerations q̈ (r).
+    pub fn accelerations(&self) -> &[Real] {
+        self.a
+    }
+
+    /// ũ of every stored node after the last step (3 each), kept with warping or a network;
+    /// empty otherwise.
+    pub fn linear_displacements(&self) -> &[Real] {
+        self.u
+    }
+
+    /// Modal energy `½ q̇ᵀq̇ + ½ qᵀΛq` — the physical kinetic plus strain energy ½ u̇ᵀMu̇ +
+    /// ½ uᵀKu when Φ is mass-orthonormal.
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model.
+    pub fn modal_energy(&self, model: &Model<'_>) -> Result<Real, StepError> {
+        self.check(model)?;
+        let mut e = 0.0;
+        for ((&q, &v), &l) in self.q.iter().zip(self.v.iter()).zip(model.eigenvalues) {
+            e += 0.5 * v * v + 0.5 * l * q * q;
+        }
+        Ok(e)
+    }
+
+    /// Chooses this instance's hidden-layer tanh for the correction network (see
+    /// [`crate::net::Tanh`]; [`crate::net::Tanh::Fast`] after [`State::new`]). Returns whether
+    /// the state's model has a network.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn set_net_tanh(&mut self, tanh: crate::net::Tanh) -> bool {
+        if let Some(w) = self.head.get_mut(TANH) {
+            *w = match tanh {
+                crate::net::Tanh::Fast => 0.0,
+                crate::net::Tanh::Libm => 1.0,
+            };
+        }
+        self.dims.net
+    }
+
+    /// This instance's hidden-layer tanh.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn net_tanh(&self) -> crate::net::Tanh {
+        if self.head.get(TANH).copied() == Some(1.0) {
+            crate::net::Tanh::Libm
+        } else {
+            crate::net::Tanh::Fast
+        }
+    }
+
+    /// The field the p, d cache was computed for.
+    pub(crate) fn field(&self) -> FieldKey {
+        let at = |i: usize| self.head.get(i).copied().unwrap_or(0.0);
+        let a = [at(FIELD_A), at(FIELD_A + 1), at(FIELD_A + 2)];
+        let b = [at(FIELD_B), at(FIELD_B + 1), at(FIELD_B + 2)];
+        if at(FIELD_TAG) == 1.0 {
+            FieldKey::Circular(a, b)
+        } else {
+            FieldKey::Directional(a)
+        }
+    }
+
+    pub(crate) fn set_field(&mut self, key: FieldKey) {
+        let (tag, a, b) = match key {
+            FieldKey::Directional(a) => (0.0, a, [0.0; 3]),
+            FieldKey::Circular(a, b) => (1.0, a, b),
+        };
+        if let Some(h) = self.head.get_mut(FIELD_TAG..FIELD_B + 3) {
+            h[0] = tag;
+            h[1..4].copy_from_slice(&a);
+            h[4..7].copy_from_slice(&b);
+        }
+    }
+}

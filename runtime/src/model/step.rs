@@ -1,0 +1,372 @@
+//! The step of a [`Model`] on a [`State`]: `q̈ + C_r q̇ + Λ q = Φᵀ f`, `ũ = Φ q`, u = ũ + δu.
+//!
+//! Per step, with the load f_{n+1} at the end of the step (the host's Newmark convention):
+//!
+//! 1. **Input check**: the state is this model's, dt finite and > 0, every load component
+//!    finite, buffer lengths right. Nothing is written before this passes.
+//! 2. **Pass 1 over Φ — modal force** `q_f = Φᵀ f`: a uniform acceleration g costs O(r)
+//!    through the stored projection `Σ_a g_a Φᵀ M e_a`; per-node forces (and a circular
+//!    field) add `Σ_i Φ_iᵀ f_i`. With warping the rotation is fused into the same pass: each
+//!    stencil node's w_i is computed once from the previous step's ũ and its total force
+//!    `f_i + m_i g` un-rotated by R_iᵀ, entering as `Φ_iᵀ (R_iᵀ − I)(f_i + m_i g)` on top of
+//!    the unwarped sum. O(N_s r).
+//! 3. **Modes**: one closed-form Newmark update per mode (`crate::newmark`, in f64), computed
+//!    once into the state's scratch and checked (finite, and small enough that `Φ q` cannot
+//!    overflow); only if every mode passes is it copied into q, q̇, q̈, so a step either fully
+//!    happens or leaves the state untouched. O(r).
+//! 4. **Pass 2 over Φ — reconstruction** `ũ = Φ q`: every stored node with warping or a
+//!    network (kept for the next step's rotations and this step's correction), else only the
+//!    output nodes, written into `out`. O(N_s r) or O(N_o r).
+//! 5. **Correction** (network, [`Model::step`] only): per output node w_k, the features, the
+//!    network and u = ũ + δu (`crate::correction`), w_k computed once per node. O(N_o).
+//!
+//! Two passes over Φ is the least the maths allows: the force must be summed over every node
+//! before any mode can advance, and ũ needs the advanced q.
+
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+use super::state::FieldKey;
+use super::validate::OUTPUT_LIMIT;
+use super::{Model, State};
+use crate::kernels::{axpy3, node_displacement};
+use crate::load::{Load, StepError, node_force};
+use crate::newmark::{self, ModeState};
+use crate::Real;
+
+impl<'a> Model<'a> {
+    /// Advances `state` one step of size `dt` (seconds) under `load` (at the end of the step)
+    /// and writes the displacement of the output nodes into `out` ([`Model::output_len`]: 3
+    /// per output node, in output order): ũ, or with a network the corrected u = ũ + δu
+    /// ([`Model::step_linear`] skips the correction). The network's load direction is the
+    /// uniform field's, or with per-node forces that of the total force `Σ f_i + g Σ m_i`
+    /// over the stored nodes; a zero load keeps the previous direction. A load with a circular
+    /// field of nonzero magnitude (feature `circular`) uses the circular features instead.
+    ///
+    /// Cost: O(r) for a uniform field alone without warping, plus O(N_s r) for per-node forces
+    /// or warping, plus O(N_o r) for the output (O(N_s r) with warping or a network), plus
+    /// O(N_o) network evaluations — fixed by the asset, never data-dependent.
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model, and as `Scene::step`: a bad
+    /// dt, a non-finite load, wrong buffer lengths or an overflowing result. On error the
+    /// state is unchanged and `out` is left as it was.
+    pub fn step(
+        &self,
+        state: &mut State<'_>,
+        dt: Real,
+        load: Load<'_>,
+        out: &mut [Real],
+    ) -> Result<(), StepError> {
+        self.advance(state, dt, load, out, true)
+    }
+
+    /// As [`Model::step`], but writes the linear ũ even when the model has a network (the
+    /// linear-modal and warped-linear methods of the evaluation).
+    ///
+    /// # Errors
+    /// As [`Model::step`].
+    pub fn step_linear(
+        &self,
+        state: &mut State<'_>,
+        dt: Real,
+        load: Load<'_>,
+        out: &mut [Real],
+    ) -> Result<(), StepError> {
+        self.advance(state, dt, load, out, false)
+    }
+
+    fn advance(
+        &self,
+        s: &mut State<'_>,
+        dt: Real,
+        load: Load<'_>,
+        out: &mut [Real],
+        correct: bool,
+    ) -> Result<(), StepError> {
+        if !s.belongs_to(self) {
+            return Err(StepError::WrongModel);
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(StepError::BadTimeStep);
+        }
+        if !load.acceleration.iter().all(|x| x.is_finite()) {
+            return Err(StepError::NonFiniteLoad);
+        }
+        if let Some(f) = load.forces {
+            if f.len() != 3 * self.stored {
+                return Err(StepError::ForceLength);
+            }
+            if !f.iter().all(|x| x.is_finite()) {
+                return Err(StepError::NonFiniteLoad);
+            }
+        }
+        if out.len() != 3 * self.output {
+            return Err(StepError::OutputLength);
+        }
+
+        let r = self.modes;
+        let (force, staged) = s.scratch.split_at_mut(r.min(s.scratch.len()));
+        let (v_new, a_new) = staged.split_at_mut(r.min(staged.len()));
+        self.project(&load, s.u, force);
+        if !force.iter().all(|x| x.is_finite()) {
+            return Err(StepError::Overflow);
+        }
+
+        // Each mode's update once: staged in the scratch (q over the spent force), checked,
+        // then committed. |q_j| · bound ≤ limit for every j is the same test as
+        // max_j |q_j| · bound ≤ limit, since rounding is monotone.
+        let modes = self
+            .eigenvalues
+            .iter()
+            .zip(self.damping)
+            .zip(s.q.iter().zip(s.v.iter()).zip(s.a.iter()))
+            .zip(force.iter_mut().zip(v_new.iter_mut()).zip(a_new.iter_mut()));
+        for (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an)) in modes {
+            let n = newmark::step(ModeState { q, v, a }, lambda, c, *f, dt);
+            if !(n.q.is_finite() && n.v.is_finite() && n.a.is_finite())
+                || n.q.abs() * self.row_bound > OUTPUT_LIMIT
+            {
+                return Err(StepError::Overflow);
+            }
+            (*f, *vn, *an) = (n.q, n.v, n.a);
+        }
+        s.q.copy_from_slice(force);
+        s.v.copy_from_slice(v_new);
+        s.a.copy_from_slice(a_new);
+
+        self.reconstruct(s.q, s.u, out);
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        if correct {
+            self.correct_outputs(s, load, out);
+        }
+        #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
+        let _ = correct;
+        Ok(())
+    }
+
+    /// `force = Φᵀ f` for the load; with warping, the rotations from the previous ũ `u`.
+    fn project(&self, load: &Load<'_>, u: &[Real], force: &mut [Real]) {
+        let (g, forces, circular) = (load.acceleration, load.forces, load.circular_field());
+        let r = self.modes;
+        let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
+        let (p1, p2) = rest.split_at(r.min(rest.len()));
+        for (((f, &a), &b), &c) in force.iter_mut().zip(p0).zip(p1).zip(p2) {
+            *f = a * g[0] + b * g[1] + c * g[2];
+        }
+        #[cfg(feature = "warping")]
+        if self.warping {
+            self.project_warped(g, forces, circular, u, force);
+            return;
+        }
+        let _ = u;
+        if forces.is_none() && circular.is_none() {
+            return;
+        }
+        let nodes = self
+            .mode_rows
+            .chunks_exact(3 * r)
+            .zip(self.masses)
+            .zip(self.rest_positions.chunks_exact(3));
+        for (i, ((rows, &m), x)) in nodes.enumerate() {
+            let fi = node_force(forces, circular, i, x, m);
+            let (x0, rest) = rows.split_at(r);
+            let (x1, x2) = rest.split_at(r);
+            axpy3(force, x0, x1, x2, fi);
+        }
+    }
+
+    #[cfg(feature = "warping")]
+    fn project_warped(
+        &self,
+        g: [Real; 3],
+        forces: Option<&[Real]>,
+        circular: Option<&crate::load::CircularField>,
+        u: &[Real],
+        force: &mut [Real],
+    ) {
+        use crate::warping::{axial_vector, rodrigues, unrotate_delta};
+        let Some(st) = self.stencil else {
+            return;
+        };
+        let r = self.modes;
+        let rows = self.mode_rows.chunks_exact(3 * r);
+        let starts = st.offsets.iter().zip(st.offsets.iter().skip(1));
+        let rests = self.rest_positions.chunks_exact(3);
+        let per_node = forces.is_some() || circular.is_some();
+        for (i, (((rows, &m), (&lo, &hi)), x)) in rows
+            .zip(self.masses.iter())
+            .zip(starts)
+            .zip(rests)
+            .enumerate()
+        {
+            let fi = node_force(forces, circular, i, x, m);
+            let (lo, hi) = (lo as usize, hi as usize);
+            let mut total = fi;
+            if hi > lo {
+                let nb = st.neighbours.get(lo..hi).unwrap_or(&[]);
+                let wt = st.weights.get(3 * lo..3 * hi).unwrap_or(&[]);
+                let w = axial_vector(i, nb, wt, u);
+                let body = [fi[0] + m * g[0], fi[1] + m * g[1], fi[2] + m * g[2]];
+                let d = unrotate_delta(w, rodrigues(w), body);
+                total = [fi[0] + d[0], fi[1] + d[1], fi[2] + d[2]];
+            }
+            if per_node || total != [0.0; 3] {
+                let (x0, rest) = rows.split_at(r);
+                let (x1, x2) = rest.split_at(r);
+                axpy3(force, x0, x1, x2, total);
+            }
+        }
+    }
+
+    /// ũ = Φ q of every stored node into `u` (nothing if `u` is empty).
+    pub(crate) fn reconstruct_stored(&self, q: &[Real], u: &mut [Real]) {
+        let r = self.modes;
+        for (ui, rows) in u.chunks_exact_mut(3).zip(self.mode_rows.chunks_exact(3 * r)) {
+            ui.copy_from_slice(&node_displacement(rows, q));
+        }
+    }
+
+    /// ũ = Φ q into `out` (and, when the state keeps it, into every stored node's `u`).
+    fn reconstruct(&self, q: &[Real], u: &mut [Real], out: &mut [Real]) {
+        let r = self.modes;
+        if !u.is_empty() {
+            self.reconstruct_stored(q, u);
+            for (o, &k) in out.chunks_exact_mut(3).zip(self.output_nodes) {
+                let k = k as usize;
+                if let Some(uk) = u.get(3 * k..3 * k + 3) {
+                    o.copy_from_slice(uk);
+                }
+            }
+        } else {
+            for (o, &k) in out.chunks_exact_mut(3).zip(self.output_nodes) {
+                let k = k as usize;
+                if let Some(rows) = self.mode_rows.get(3 * r * k..3 * r * (k + 1)) {
+                    o.copy_from_slice(&node_displacement(rows, q));
+                }
+            }
+        }
+    }
+
+    /// Brings the state's p, d cache up to date for `load`'s field.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    fn update_field(&self, n: &super::ModelNet<'_>, s: &mut State<'_>, load: &Load<'_>) {
+        use crate::correction::{potential_digression, unit_direction};
+        #[cfg(feature = "circular")]
+        if let Some(cf) = load.circular.filter(|cf| cf.magnitude() != 0.0) {
+            let key = FieldKey::Circular(cf.axis(), cf.point());
+            if key != s.field() {
+                s.set_field(key);
+                crate::correction::circular_potential(
+                    &n.st,
+                    self.output_nodes,
+                    cf.axis(),
+                    cf.point(),
+                    s.pd,
+                );
+            }
+            return;
+        }
+        let g = load.acceleration;
+        let total = match load.forces {
+            None => g,
+            Some(f) => {
+                let mut t = [0.0; 3];
+                for (fi, &m) in f.chunks_exact(3).zip(self.masses) {
+                    for a in 0..3 {
+                        t[a] += fi[a] + m * g[a];
+                    }
+                }
+                t
+            }
+        };
+        if let Some(e) = unit_direction(total) {
+            let key = FieldKey::Directional(e);
+            if key != s.field() {
+                s.set_field(key);
+                potential_digression(&n.st, self.output_nodes, e, s.pd);
+            }
+        }
+    }
+
+    /// Overwrites `out` with u = ũ + δu when the model has a network.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    fn correct_outputs(&self, s: &mut State<'_>, load: Load<'_>, out: &mut [Real]) {
+        let (Some(n), Some(st)) = (&self.net, self.stencil) else {
+            return;
+        };
+        self.update_field(n, s, &load);
+        let mut net = n.net;
+        net.set_tanh(s.net_tanh());
+        // The per-node correction over the output nodes. This loop is the one place a
+        // batched (structure-of-arrays, 8-lane) correction replaces, using `s.scratch` as its
+        // lanes; it must produce the same u per node as `correct_node` below.
+        for ((o, &k), pd) in out
+            .chunks_exact_mut(3)
+            .zip(self.output_nodes)
+            .zip(s.pd.chunks_exact(2))
+        {
+            let k = k as usize;
+            let (Some(&lo), Some(&hi)) = (st.offsets.get(k), st.offsets.get(k + 1)) else {
+                continue;
+            };
+            let (lo, hi) = (lo as usize, hi as usize);
+            let nb = st.neighbours.get(lo..hi).unwrap_or(&[]);
+            let wt = st.weights.get(3 * lo..3 * hi).unwrap_or(&[]);
+            if let Some(u) =
+                crate::correction::correct_node(&net, &n.st, k, nb, wt, s.u, pd[0], pd[1])
+            {
+                o.copy_from_slice(&u);
+            }
+        }
+    }
+
+    /// The seven network inputs `[|ũ|, |w|, ∠(ũ, w), g, p, d, ν]` of output node `output`
+    /// for the state's current ũ and cached load direction (as the last [`Model::step`] used
+    /// them, before the guard's clamp). `None` without a network, for a state of another
+    /// model, an index out of range or a non-finite feature.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn correction_features(
+        &self,
+        state: &State<'_>,
+        output: usize,
+    ) -> Option<[Real; crate::net::INPUTS]> {
+        if !state.belongs_to(self) {
+            return None;
+        }
+        let n = self.net.as_ref()?;
+        let st = self.stencil?;
+        let k = *self.output_nodes.get(output)? as usize;
+        let lo = *st.offsets.get(k)? as usize;
+        let hi = *st.offsets.get(k + 1)? as usize;
+        let pd = state.pd.get(2 * output..2 * output + 2)?;
+        crate::correction::node_features(
+            &n.st,
+            k,
+            st.neighbours.get(lo..hi)?,
+            st.weights.get(3 * lo..3 * hi)?,
+            state.u,
+            pd[0],
+            pd[1],
+        )
+        .map(|(f, _)| f)
+    }
+
+    /// R_i = exp(\[w_i\]×) of stored node `node` from the state's current ũ (the rotation the
+    /// next step un-rotates its force by); identity for a node without a stencil row. `None`
+    /// if the node is out of range, the model has no warping, or the state is another model's.
+    #[cfg(feature = "warping")]
+    pub fn node_rotation(&self, state: &State<'_>, node: usize) -> Option<[[Real; 3]; 3]> {
+        if !self.warping || node >= self.stored || !state.belongs_to(self) {
+            return None;
+        }
+        let st = self.stencil?;
+        let lo = *st.offsets.get(node)? as usize;
+        let hi = *st.offsets.get(node + 1)? as usize;
+        let w = crate::warping::axial_vector(
+            node,
+            st.neighbours.get(lo..hi)?,
+            st.weights.get(3 * lo..3 * hi)?,
+            state.u,
+        );
+        Some(crate::warping::rotation_matrix(w))
+    }
+}
