@@ -92,12 +92,12 @@ pub use crc::crc32;
 #[cfg(feature = "circular")]
 pub use load::Circular;
 pub use load::{Load, StepError};
-#[cfg(feature = "alloc")]
-pub use model::{OwnedModel, OwnedState};
 pub use model::{
     Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision,
     SectionKind, State, Stencil, WriteError, copy_aligned,
 };
+#[cfg(feature = "alloc")]
+pub use model::{OwnedModel, OwnedState};
 pub use scene::Scene;
 
 /// The runtime's one real type. The host computes in `f64` and narrows to `f32` only at asset

@@ -274,4 +274,3 @@ pub(crate) fn node_force(
         None => f,
     }
 }
-

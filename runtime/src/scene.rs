@@ -100,7 +100,6 @@ fn take<'a, T>(buf: &mut &'a mut [T], n: usize) -> Result<&'a mut [T], LoadError
     Ok(head)
 }
 
-
 impl<'a> Scene<'a> {
     /// Validates `bytes` completely and copies the asset into `reals` and `indices` (at least
     /// [`asset::required_storage`] words each; any excess is left untouched). The scene starts
@@ -824,4 +823,3 @@ fn load_correction<'a>(
         field: FieldKey::Directional([0.0; 3]),
     })
 }
-

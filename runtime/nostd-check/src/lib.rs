@@ -3,14 +3,18 @@
 //! Built alone with `cargo build -p deepwarp-nostd-check --profile nostd` (and once more with
 //! `--features warping,net-f32,net-i16,net-i8,circular`). If the runtime (or anything it depends on) pulls in `std`, this fails
 //! with a duplicate `panic_impl` lang item; if it needs `alloc`, it fails for want of a global
-//! allocator. The exported functions call the real load and step so that they, and everything
-//! they reach, are compiled and linked into the static library.
+//! allocator. The exported functions call the real load and step (the copying `Scene` and the
+//! borrowed `Model` with its `State`) and the asset writer, so that they, and everything they
+//! reach, are compiled and linked into the static library.
 #![no_std]
 #![no_main]
 
 use core::panic::PanicInfo;
 
-use deepwarp_runtime::{Load, Real, Scene, required_storage};
+use deepwarp_runtime::{
+    Aligned, AssetWriter, Load, ModeSections, Model, NodeSections, Real, Scene, State,
+    required_storage,
+};
 
 #[panic_handler]
 fn panic(_info: &PanicInfo) -> ! {
@@ -108,4 +112,62 @@ pub extern "C" fn deepwarp_check_circular_step(
         }
     }
     out.first().copied().unwrap_or(Real::NAN)
+}
+
+/// Writes a one-mode, one-node model asset into `out`, returning its length (0 on error).
+#[unsafe(no_mangle)]
+pub extern "C" fn deepwarp_check_write_model(out: &mut Aligned<[u8; 512]>) -> usize {
+    let modes = ModeSections {
+        eigenvalues: &[4.0],
+        damping: &[0.1],
+        mode_rows: &[0.0, 1.0, 0.0],
+        uniform_projection: &[0.0, 0.5, 0.0],
+    };
+    let nodes = NodeSections {
+        masses: &[0.25],
+        rest_positions: &[1.0, 0.0, 0.0],
+        node_ids: &[0],
+        output_nodes: &[0],
+    };
+    AssetWriter::new(modes, nodes)
+        .write(&mut out.0)
+        .unwrap_or(0)
+}
+
+/// Borrows the model asset in `bytes[..len]` in place, makes a state in fixed-size storage
+/// and runs `steps` steps of a uniform field, returning the first output component plus the
+/// modal energy (or NaN if anything failed).
+#[unsafe(no_mangle)]
+pub extern "C" fn deepwarp_check_model_step(
+    bytes: &Aligned<[u8; 4096]>,
+    len: usize,
+    steps: u32,
+    dt: Real,
+) -> Real {
+    let Some(bytes) = bytes.0.get(..len) else {
+        return Real::NAN;
+    };
+    let Ok(model) = Model::from_bytes(bytes) else {
+        return Real::NAN;
+    };
+    let mut words = [0.0 as Real; 2048];
+    let Ok(mut state) = State::new(&model, &mut words) else {
+        return Real::NAN;
+    };
+    let mut out = [0.0 as Real; 24];
+    let Some(out) = out.get_mut(..model.output_len()) else {
+        return Real::NAN;
+    };
+    for k in 0..steps {
+        let load = Load::uniform([0.0, -9.81, 0.0]);
+        let result = if k % 2 == 0 {
+            model.step(&mut state, dt, load, out)
+        } else {
+            model.step_linear(&mut state, dt, load, out)
+        };
+        if result.is_err() {
+            return Real::NAN;
+        }
+    }
+    out.first().copied().unwrap_or(Real::NAN) + state.modal_energy(&model).unwrap_or(Real::NAN)
 }

@@ -149,7 +149,9 @@ impl fmt::Display for LoadError {
             LoadError::BadNetwork => f.write_str("embedded correction network is invalid"),
             LoadError::Misaligned => f.write_str("asset bytes are not 16-byte aligned"),
             LoadError::BadSectionTable => f.write_str("asset section table is inconsistent"),
-            LoadError::UnsupportedSection(k) => write!(f, "asset section kind {k} is not supported"),
+            LoadError::UnsupportedSection(k) => {
+                write!(f, "asset section kind {k} is not supported")
+            }
             LoadError::MissingSection(k) => write!(f, "asset lacks its {k} section"),
             LoadError::UnsupportedPrecision(p) => {
                 write!(f, "asset mode-row precision {p} is not supported")

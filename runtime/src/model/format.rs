@@ -220,9 +220,11 @@ impl SectionKind {
     pub(crate) const fn element(self) -> Option<Element> {
         use SectionKind as K;
         match self {
-            K::NodeIds | K::OutputNodes | K::StencilOffsets | K::StencilNeighbours | K::NetShape => {
-                Some(Element::U32)
-            }
+            K::NodeIds
+            | K::OutputNodes
+            | K::StencilOffsets
+            | K::StencilNeighbours
+            | K::NetShape => Some(Element::U32),
             K::Metadata => Some(Element::Bytes),
             K::NetWeights
             | K::RenderWeights

@@ -180,14 +180,14 @@ pub struct Model<'a> {
 }
 
 /// The bytes of `span`, or empty for an absent section.
-fn raw<'a>(bytes: &'a [u8], span: Option<Span>) -> &'a [u8] {
+fn raw(bytes: &[u8], span: Option<Span>) -> &[u8] {
     span.and_then(|s| bytes.get(s.offset..s.offset + s.len))
         .unwrap_or(&[])
 }
 
 /// A section's bytes viewed as `T`s in place (empty when absent or not viewable, which
 /// validation has excluded).
-fn view<'a, T: bytemuck::Pod>(bytes: &'a [u8], span: Option<Span>) -> &'a [T] {
+fn view<T: bytemuck::Pod>(bytes: &[u8], span: Option<Span>) -> &[T] {
     bytemuck::try_cast_slice(raw(bytes, span)).unwrap_or(&[])
 }
 
@@ -468,7 +468,13 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     if warping && !cfg!(feature = "warping") {
         return Err(LoadError::FeatureDisabled);
     }
-    if net && !cfg!(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")) {
+    if net
+        && !cfg!(any(
+            feature = "net-f32",
+            feature = "net-i16",
+            feature = "net-i8"
+        ))
+    {
         return Err(LoadError::FeatureDisabled);
     }
     let (r, n, o, e) = (layout.modes, layout.stored, layout.output, layout.entries);
@@ -493,7 +499,10 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     set(K::OutputNodes, words(o)?);
     set(K::Metadata, Need::Optional);
     if has_stencil {
-        set(K::StencilOffsets, words(n.checked_add(1).ok_or(LoadError::BadCounts)?)?);
+        set(
+            K::StencilOffsets,
+            words(n.checked_add(1).ok_or(LoadError::BadCounts)?)?,
+        );
         set(K::StencilNeighbours, words(e)?);
         set(K::StencilWeights, words(mul(3, e)?)?);
     }

@@ -182,12 +182,7 @@ impl<'s> State<'s> {
         self.set_field(FieldKey::Directional([0.0; 3]));
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
         if let Some(n) = &model.net {
-            crate::correction::potential_digression(
-                &n.st,
-                model.output_nodes,
-                [0.0; 3],
-                self.pd,
-            );
+            crate::correction::potential_digression(&n.st, model.output_nodes, [0.0; 3], self.pd);
         }
         #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
         let _ = model;

@@ -27,10 +27,10 @@
 use super::state::FieldKey;
 use super::validate::OUTPUT_LIMIT;
 use super::{Model, State};
+use crate::Real;
 use crate::kernels::{axpy3, node_displacement};
 use crate::load::{Load, StepError, node_force};
 use crate::newmark::{self, ModeState};
-use crate::Real;
 
 impl<'a> Model<'a> {
     /// Advances `state` one step of size `dt` (seconds) under `load` (at the end of the step)
@@ -104,8 +104,9 @@ impl<'a> Model<'a> {
         }
 
         let r = self.modes;
-        let (force, staged) = s.scratch.split_at_mut(r.min(s.scratch.len()));
-        let (v_new, a_new) = staged.split_at_mut(r.min(staged.len()));
+        let (force, rest) = s.scratch.split_at_mut(r.min(s.scratch.len()));
+        let (v_new, rest) = rest.split_at_mut(r.min(rest.len()));
+        let (a_new, _) = rest.split_at_mut(r.min(rest.len()));
         self.project(&load, s.u, force);
         if !force.iter().all(|x| x.is_finite()) {
             return Err(StepError::Overflow);
@@ -129,9 +130,13 @@ impl<'a> Model<'a> {
             }
             (*f, *vn, *an) = (n.q, n.v, n.a);
         }
-        s.q.copy_from_slice(force);
-        s.v.copy_from_slice(v_new);
-        s.a.copy_from_slice(a_new);
+        for (dst, src) in [
+            (&mut *s.q, &*force),
+            (&mut *s.v, &*v_new),
+            (&mut *s.a, &*a_new),
+        ] {
+            dst.iter_mut().zip(src).for_each(|(d, x)| *d = *x);
+        }
 
         self.reconstruct(s.q, s.u, out);
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
@@ -220,7 +225,10 @@ impl<'a> Model<'a> {
     /// ũ = Φ q of every stored node into `u` (nothing if `u` is empty).
     pub(crate) fn reconstruct_stored(&self, q: &[Real], u: &mut [Real]) {
         let r = self.modes;
-        for (ui, rows) in u.chunks_exact_mut(3).zip(self.mode_rows.chunks_exact(3 * r)) {
+        for (ui, rows) in u
+            .chunks_exact_mut(3)
+            .zip(self.mode_rows.chunks_exact(3 * r))
+        {
             ui.copy_from_slice(&node_displacement(rows, q));
         }
     }

@@ -1,0 +1,1132 @@
+//! Model, State and the writer: the same content written in the copying version-0 format and
+//! the borrowed version-1 format must step to the same numbers; every malformed file is a
+//! `LoadError`, never a panic.
+
+extern crate std;
+
+use std::vec;
+use std::vec::Vec;
+
+use super::*;
+use crate::asset::{Header, NetExtension, preamble};
+use crate::{Load, Scene, StepError};
+
+/// A small deterministic generator (64-bit LCG, top bits).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((self.0 >> 40) as f32) / ((1u64 << 24) as f32)
+    }
+
+    /// Uniform in [lo, hi).
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.next()
+    }
+
+    fn index(&mut self, n: usize) -> usize {
+        ((self.next() * n as f32) as usize).min(n - 1)
+    }
+}
+
+/// Network weight kinds the tests can build (`.dwn` tags).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(dead_code)]
+enum Kind {
+    F32 = 0,
+    I16 = 1,
+    I8 = 2,
+}
+
+/// The arrays of one synthetic asset, independent of either format.
+struct Content {
+    warping: bool,
+    stencil: bool,
+    net: Option<Kind>,
+    eigenvalues: Vec<f32>,
+    damping: Vec<f32>,
+    mode_rows: Vec<f32>,
+    projection: Vec<f32>,
+    masses: Vec<f32>,
+    rest: Vec<f32>,
+    node_ids: Vec<u32>,
+    output: Vec<u32>,
+    offsets: Vec<u32>,
+    neighbours: Vec<u32>,
+    weights: Vec<f32>,
+    net_scalars: [f32; 8],
+    rest_unit: Vec<f32>,
+    geodesic: Vec<f32>,
+    nearest: Vec<f32>,
+    dwn: Vec<u8>,
+    metadata: Vec<u8>,
+}
+
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+const SIZES: [usize; 4] = [7, 16, 16, 3];
+
+/// Without a network feature there is no `.dwn` writer to call (and no test asks for one).
+#[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
+fn dwn(_: &mut Rng, _: Kind) -> Vec<u8> {
+    Vec::new()
+}
+
+/// A `.dwn` file of `kind` with random weights (row-major per layer, as the host writes).
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+fn dwn(rng: &mut Rng, kind: Kind) -> Vec<u8> {
+    use crate::net::{NetHeader, net_preamble};
+    let mut sizes = [0u16; 9];
+    for (s, &n) in sizes.iter_mut().zip(&SIZES) {
+        *s = n as u16;
+    }
+    let header = NetHeader {
+        kind: kind as u8,
+        material: 2,
+        layers: (SIZES.len() - 1) as u8,
+        sizes,
+        metadata_bytes: 3,
+    };
+    let mut payload = vec![0u8; NetHeader::MAX_ENCODED_LEN];
+    let n = header.encode(&mut payload).unwrap().len();
+    payload.truncate(n);
+    let put = |p: &mut Vec<u8>, x: f32| p.extend_from_slice(&x.to_le_bytes());
+    // μ_in, σ_in, f_min, f_max, μ_out, σ_out, B.
+    for _ in 0..7 {
+        put(&mut payload, rng.range(-0.2, 0.2));
+    }
+    for _ in 0..7 {
+        put(&mut payload, rng.range(0.5, 2.0));
+    }
+    for _ in 0..7 {
+        put(&mut payload, -4.0);
+    }
+    for k in 0..7 {
+        put(&mut payload, if k == 0 { 20.0 } else { 4.0 });
+    }
+    for _ in 0..3 {
+        put(&mut payload, rng.range(-0.05, 0.05));
+    }
+    for _ in 0..3 {
+        put(&mut payload, rng.range(0.05, 0.2));
+    }
+    put(&mut payload, 1.5);
+    for w in SIZES.windows(2) {
+        let (n_in, n_out) = (w[0], w[1]);
+        for _ in 0..n_in * n_out {
+            match kind {
+                Kind::F32 => put(&mut payload, rng.range(-0.6, 0.6)),
+                Kind::I16 => {
+                    let q = rng.range(-32767.0, 32767.0) as i16;
+                    payload.extend_from_slice(&q.to_le_bytes());
+                }
+                Kind::I8 => {
+                    let q = rng.range(-127.0, 127.0) as i8;
+                    payload.extend_from_slice(&q.to_le_bytes());
+                }
+            }
+        }
+        if kind != Kind::F32 {
+            let qmax = if kind == Kind::I16 { 32767.0 } else { 127.0 };
+            for _ in 0..n_out {
+                put(&mut payload, rng.range(0.2, 0.6) / qmax);
+            }
+        }
+        for _ in 0..n_out {
+            put(&mut payload, rng.range(-0.3, 0.3));
+        }
+    }
+    payload.extend_from_slice(b"net");
+    let mut file = net_preamble(&payload).unwrap().to_vec();
+    file.extend_from_slice(&payload);
+    file
+}
+
+impl Content {
+    fn new(seed: u64, warping: bool, net: Option<Kind>) -> Self {
+        let mut rng = Rng(seed);
+        let (r, n, o) = (6usize, 24usize, 10usize);
+        let stencil = warping || net.is_some();
+        let eigenvalues: Vec<f32> = (0..r).map(|j| 40.0 * (1.0 + j as f32).powi(2)).collect();
+        let damping = (0..r).map(|_| rng.range(0.05, 1.5)).collect();
+        let mode_rows = (0..3 * n * r).map(|_| rng.range(-0.4, 0.4)).collect();
+        let projection = (0..3 * r).map(|_| rng.range(-0.8, 0.8)).collect();
+        let masses = (0..n).map(|_| rng.range(0.01, 0.1)).collect();
+        let rest: Vec<f32> = (0..3 * n).map(|_| rng.range(-1.0, 1.0)).collect();
+        let node_ids = (0..n as u32).map(|i| 3 * i + 1).collect();
+        // Output nodes: a scattered subset, every one of which gets a stencil row.
+        let output: Vec<u32> = (0..o as u32).map(|k| (k * 7 + 3) % n as u32).collect();
+        let (mut offsets, mut neighbours, mut weights) = (vec![0u32], Vec::new(), Vec::new());
+        if stencil {
+            for i in 0..n {
+                // Some non-output nodes get an empty row (no rotation).
+                let empty = i % 5 == 4 && !output.contains(&(i as u32));
+                let count = if empty { 0 } else { 3 + rng.index(3) };
+                for _ in 0..count {
+                    let mut k = rng.index(n);
+                    if k == i {
+                        k = (k + 1) % n;
+                    }
+                    neighbours.push(k as u32);
+                    for _ in 0..3 {
+                        weights.push(rng.range(-1.5, 1.5));
+                    }
+                }
+                offsets.push(neighbours.len() as u32);
+            }
+        } else {
+            offsets.clear();
+        }
+        let center = [0.1, -0.2, 0.05];
+        let radius = 1.6;
+        let rest_unit = rest
+            .chunks_exact(3)
+            .flat_map(|x| (0..3).map(move |a| (x[a] - center[a]) / radius))
+            .collect();
+        let geodesic = (0..n).map(|_| rng.range(0.0, 1.0)).collect();
+        let nearest = (0..3 * n).map(|_| rng.range(-0.6, 0.6)).collect();
+        let dwn = match net {
+            Some(kind) => dwn(&mut rng, kind),
+            None => Vec::new(),
+        };
+        Self {
+            warping,
+            stencil,
+            net,
+            eigenvalues,
+            damping,
+            mode_rows,
+            projection,
+            masses,
+            rest,
+            node_ids,
+            output,
+            offsets,
+            neighbours,
+            weights,
+            net_scalars: [
+                center[0], center[1], center[2], radius, 0.3, -0.9, 0.0, 0.35,
+            ],
+            rest_unit,
+            geodesic,
+            nearest,
+            dwn,
+            metadata: b"{\"mesh\":\"synthetic\"}".to_vec(),
+        }
+    }
+
+    fn writer(&self) -> AssetWriter<'_> {
+        let w = AssetWriter::new(
+            ModeSections {
+                eigenvalues: &self.eigenvalues,
+                damping: &self.damping,
+                mode_rows: &self.mode_rows,
+                uniform_projection: &self.projection,
+            },
+            NodeSections {
+                masses: &self.masses,
+                rest_positions: &self.rest,
+                node_ids: &self.node_ids,
+                output_nodes: &self.output,
+            },
+        )
+        .warping(self.warping)
+        .metadata(&self.metadata);
+        let w = if self.stencil {
+            w.stencil(Stencil {
+                offsets: &self.offsets,
+                neighbours: &self.neighbours,
+                weights: &self.weights,
+            })
+        } else {
+            w
+        };
+        match self.net {
+            Some(_) => {
+                let s = self.net_scalars;
+                w.net(NetSections {
+                    center: [s[0], s[1], s[2]],
+                    radius: s[3],
+                    centroid: [s[4], s[5], s[6]],
+                    poisson: s[7],
+                    rest_unit: &self.rest_unit,
+                    geodesic: &self.geodesic,
+                    nearest_anchor: &self.nearest,
+                    network: &self.dwn,
+                })
+            }
+            None => w,
+        }
+    }
+
+    /// The version-1 file.
+    fn v1(&self) -> Vec<u8> {
+        let w = self.writer();
+        let mut out = vec![0u8; w.encoded_len().unwrap()];
+        assert_eq!(w.write(&mut out).unwrap(), out.len());
+        out
+    }
+
+    /// The same content as a version-0 (`Scene`) file.
+    fn v0(&self) -> Vec<u8> {
+        let mut fl = 0;
+        if self.stencil {
+            fl |= crate::asset::flags::STENCIL;
+        }
+        if self.warping {
+            fl |= crate::asset::flags::WARPING;
+        }
+        if self.net.is_some() {
+            fl |= crate::asset::flags::NET;
+        }
+        let header = Header {
+            flags: fl,
+            stored_nodes: self.masses.len() as u32,
+            output_nodes: self.output.len() as u32,
+            modes: self.eigenvalues.len() as u32,
+            stencil_entries: self.neighbours.len() as u32,
+            metadata_bytes: self.metadata.len() as u32,
+        };
+        let mut payload = vec![0u8; Header::MAX_ENCODED_LEN];
+        let n = header.encode(&mut payload).unwrap().len();
+        payload.truncate(n);
+        if self.net.is_some() {
+            let mut ext = [0u8; NetExtension::MAX_ENCODED_LEN];
+            let e = NetExtension {
+                network_bytes: self.dwn.len() as u32,
+            };
+            payload.extend_from_slice(e.encode(&mut ext).unwrap());
+        }
+        let reals = |p: &mut Vec<u8>, xs: &[f32]| {
+            xs.iter()
+                .for_each(|x| p.extend_from_slice(&x.to_le_bytes()))
+        };
+        let words = |p: &mut Vec<u8>, xs: &[u32]| {
+            xs.iter()
+                .for_each(|x| p.extend_from_slice(&x.to_le_bytes()))
+        };
+        for xs in [
+            &self.eigenvalues,
+            &self.damping,
+            &self.mode_rows,
+            &self.projection,
+            &self.masses,
+            &self.rest,
+            &self.weights,
+        ] {
+            reals(&mut payload, xs);
+        }
+        for xs in [
+            &self.node_ids,
+            &self.output,
+            &self.offsets,
+            &self.neighbours,
+        ] {
+            words(&mut payload, xs);
+        }
+        if self.net.is_some() {
+            reals(&mut payload, &self.net_scalars);
+            reals(&mut payload, &self.rest_unit);
+            reals(&mut payload, &self.geodesic);
+            reals(&mut payload, &self.nearest);
+            payload.extend_from_slice(&self.dwn);
+        }
+        payload.extend_from_slice(&self.metadata);
+        let mut file = preamble(&payload).unwrap().to_vec();
+        file.extend_from_slice(&payload);
+        file
+    }
+}
+
+/// Bytes copied to a 16-byte-aligned address (plus `shift`).
+struct Placed {
+    buf: Vec<u8>,
+    at: usize,
+    len: usize,
+}
+
+impl Placed {
+    fn new(bytes: &[u8], shift: usize) -> Self {
+        let mut buf = vec![0u8; bytes.len() + 32];
+        let at = buf.as_ptr().align_offset(16) + shift;
+        buf[at..at + bytes.len()].copy_from_slice(bytes);
+        Self {
+            buf,
+            at,
+            len: bytes.len(),
+        }
+    }
+
+    fn bytes(&self) -> &[u8] {
+        &self.buf[self.at..self.at + self.len]
+    }
+}
+
+fn load(bytes: &[u8]) -> Result<(), LoadError> {
+    let placed = Placed::new(bytes, 0);
+    Model::from_bytes(placed.bytes()).map(|_| ())
+}
+
+/// Recomputes the CRC after a deliberate edit.
+fn recrc(bytes: &mut [u8]) {
+    let crc = model_crc(bytes);
+    bytes[12..16].copy_from_slice(&crc.to_le_bytes());
+}
+
+fn put_word(bytes: &mut [u8], at: usize, v: u32) {
+    bytes[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+fn get_word(bytes: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap())
+}
+
+/// The table entry index of `kind` in a writer's file.
+fn entry(bytes: &[u8], kind: SectionKind) -> usize {
+    let count = get_word(bytes, 40) as usize;
+    (0..count)
+        .find(|&i| get_word(bytes, HEADER_LEN + SECTION_ENTRY_LEN * i) == kind as u32)
+        .unwrap()
+}
+
+fn section_offset(bytes: &[u8], kind: SectionKind) -> usize {
+    get_word(
+        bytes,
+        HEADER_LEN + SECTION_ENTRY_LEN * entry(bytes, kind) + 8,
+    ) as usize
+}
+
+/// The load of step `k` of the comparison: gravity turning every 100 steps, per-node forces
+/// on some stretches, with `circular` a circular field on others.
+fn load_at<'f>(k: usize, forces: &'f [f32]) -> Load<'f> {
+    let t = (k / 100) as f32;
+    let g = [3.0 * libm::sinf(t), -9.81, 2.0 * libm::cosf(0.7 * t)];
+    let base = if (k / 50) % 3 == 1 {
+        Load::uniform(g).with_forces(forces)
+    } else {
+        Load::uniform(g)
+    };
+    #[cfg(feature = "circular")]
+    if (k / 150) % 4 == 2 {
+        let c = crate::Circular::new([0.2, 1.0, -0.3], [0.1, 0.0, 0.2], 6.0).unwrap();
+        return base.with_circular(c);
+    }
+    base
+}
+
+/// Steps `content` 1000 times through `Scene` (version 0) and `Model` (version 1) and
+/// compares outputs and modal states.
+fn compare_formats(content: &Content) {
+    let v0 = content.v0();
+    let need = crate::required_storage(&v0).unwrap();
+    let mut reals = vec![0.0f32; need.reals];
+    let mut indices = vec![0u32; need.indices];
+    let mut i16s = vec![0i16; need.i16s];
+    let mut i8s = vec![0i8; need.i8s];
+    let mut scene =
+        Scene::load_with_net(&v0, &mut reals, &mut indices, &mut i16s, &mut i8s).unwrap();
+
+    let placed = Placed::new(&content.v1(), 0);
+    let model = Model::from_bytes(placed.bytes()).unwrap();
+    assert_eq!(model.has_net(), scene.has_net());
+    assert_eq!(model.uses_warping(), scene.uses_warping());
+    assert_eq!(model.metadata(), &content.metadata[..]);
+    let mut words = vec![0.0f32; model.state_len()];
+    let mut state = State::new(&model, &mut words).unwrap();
+
+    let n = model.stored_node_count();
+    let forces: Vec<f32> = (0..3 * n).map(|i| 0.05 * libm::sinf(i as f32)).collect();
+    let mut out0 = vec![0.0f32; 3 * scene.output_node_count()];
+    let mut out1 = vec![0.0f32; model.output_len()];
+    let mut worst = 0.0f32;
+    for k in 0..1000 {
+        let load = load_at(k, &forces);
+        if k % 7 == 3 {
+            scene.step_linear(1e-3, load, &mut out0).unwrap();
+            model
+                .step_linear(&mut state, 1e-3, load, &mut out1)
+                .unwrap();
+        } else {
+            scene.step(1e-3, load, &mut out0).unwrap();
+            model.step(&mut state, 1e-3, load, &mut out1).unwrap();
+        }
+        let scale = out0.iter().fold(1e-12f32, |m, x| m.max(x.abs()));
+        for (a, b) in out0.iter().zip(&out1) {
+            worst = worst.max((a - b).abs() / scale);
+        }
+        for (a, b) in scene.q().iter().zip(state.q()) {
+            assert!(
+                (a - b).abs() <= 1e-5 * a.abs().max(1e-6),
+                "step {k}: q {a} vs {b}"
+            );
+        }
+    }
+    assert!(worst <= 1e-5, "worst relative output difference {worst}");
+    assert!(out1.iter().any(|&x| x != 0.0));
+    let e0 = scene.modal_energy();
+    let e1 = state.modal_energy(&model).unwrap();
+    assert!((e0 - e1).abs() <= 1e-5 * e0.abs());
+    assert_eq!(scene.linear_displacements(), state.linear_displacements());
+}
+
+#[test]
+fn linear_model_matches_scene() {
+    compare_formats(&Content::new(1, false, None));
+}
+
+#[cfg(feature = "warping")]
+#[test]
+fn warped_model_matches_scene() {
+    compare_formats(&Content::new(2, true, None));
+}
+
+#[cfg(feature = "net-f32")]
+#[test]
+fn corrected_model_matches_scene() {
+    compare_formats(&Content::new(3, false, Some(Kind::F32)));
+    #[cfg(feature = "warping")]
+    compare_formats(&Content::new(4, true, Some(Kind::F32)));
+}
+
+#[cfg(feature = "net-i16")]
+#[test]
+fn i16_model_matches_scene() {
+    compare_formats(&Content::new(5, cfg!(feature = "warping"), Some(Kind::I16)));
+}
+
+#[cfg(feature = "net-i8")]
+#[test]
+fn i8_model_matches_scene() {
+    compare_formats(&Content::new(6, cfg!(feature = "warping"), Some(Kind::I8)));
+}
+
+/// The richest content this build can load.
+fn rich(seed: u64) -> Content {
+    let net = if cfg!(feature = "net-f32") {
+        Some(Kind::F32)
+    } else if cfg!(feature = "net-i16") {
+        Some(Kind::I16)
+    } else if cfg!(feature = "net-i8") {
+        Some(Kind::I8)
+    } else {
+        None
+    };
+    Content::new(seed, cfg!(feature = "warping"), net)
+}
+
+#[test]
+fn writer_length_is_exact_and_output_deterministic() {
+    let c = rich(7);
+    let w = c.writer();
+    let len = w.encoded_len().unwrap();
+    let mut a = vec![0xAAu8; len + 5];
+    let mut b = vec![0x55u8; len];
+    assert_eq!(w.write(&mut a).unwrap(), len);
+    assert_eq!(w.write(&mut b).unwrap(), len);
+    assert_eq!(&a[..len], &b[..]);
+    assert_eq!(&a[len..], &[0xAA; 5]);
+    assert_eq!(w.write(&mut b[..len - 1]), Err(WriteError::BufferTooSmall));
+    assert_eq!(get_word(&b, 8) as usize, len);
+    // Every section 16-byte aligned in the file.
+    let count = get_word(&b, 40) as usize;
+    for i in 0..count {
+        assert_eq!(get_word(&b, HEADER_LEN + SECTION_ENTRY_LEN * i + 8) % 16, 0);
+    }
+    let nodes = NodeSections {
+        masses: &c.masses,
+        rest_positions: &c.rest,
+        node_ids: &c.node_ids,
+        output_nodes: &c.output,
+    };
+    let short = ModeSections {
+        eigenvalues: &c.eigenvalues,
+        damping: &c.damping[1..],
+        mode_rows: &c.mode_rows,
+        uniform_projection: &c.projection,
+    };
+    assert_eq!(
+        AssetWriter::new(short, nodes).encoded_len(),
+        Err(WriteError::Shape(SectionKind::Damping))
+    );
+}
+
+#[test]
+fn model_is_copy_send_sync_and_borrows_in_place() {
+    fn traits<T: Copy + Send + Sync>() {}
+    traits::<Model<'static>>();
+    let placed = Placed::new(&rich(8).v1(), 0);
+    let model = Model::from_bytes(placed.bytes()).unwrap();
+    let range = placed.bytes().as_ptr_range();
+    assert!(range.contains(&model.mode_rows().as_ptr().cast()));
+    assert!(range.contains(&model.eigenvalues().as_ptr().cast()));
+    assert!(range.contains(&model.output_nodes().as_ptr().cast()));
+    assert_eq!(model.node_ids()[2], 7);
+    assert_eq!(model.crc(), get_word(placed.bytes(), 12));
+}
+
+#[test]
+fn state_len_stays_within_the_budget() {
+    for c in [Content::new(9, false, None), rich(10)] {
+        let placed = Placed::new(&c.v1(), 0);
+        let m = Model::from_bytes(placed.bytes()).unwrap();
+        let (r, ns, no) = (m.mode_count(), m.stored_node_count(), m.output_node_count());
+        assert!(
+            m.state_len() <= 3 * r + 3 * ns + 2 * no + 1024,
+            "{}",
+            m.state_len()
+        );
+    }
+}
+
+#[test]
+fn misaligned_bytes_are_refused() {
+    let bytes = rich(11).v1();
+    for shift in [1, 4, 8, 15] {
+        let placed = Placed::new(&bytes, shift);
+        assert_eq!(
+            Model::from_bytes(placed.bytes()).unwrap_err(),
+            LoadError::Misaligned
+        );
+    }
+    // copy_aligned repairs it, once.
+    let shifted = Placed::new(&bytes, 3);
+    let mut storage = vec![0u8; bytes.len() + 15];
+    let copy = copy_aligned(shifted.bytes(), &mut storage).unwrap();
+    assert!(Model::from_bytes(copy).is_ok());
+    let mut small = vec![0u8; bytes.len() - 1];
+    assert_eq!(
+        copy_aligned(&bytes, &mut small).unwrap_err(),
+        LoadError::StorageTooSmall
+    );
+}
+
+/// An asset linked into the binary, aligned by the wrapper alone (no copy, no `unsafe`).
+static EMBEDDED: &Aligned<[u8]> = &Aligned(*include_bytes!("format.rs"));
+
+#[test]
+fn include_bytes_wrapper_is_aligned() {
+    assert_eq!(EMBEDDED.0.as_ptr() as usize % 16, 0);
+    assert!(EMBEDDED.0.starts_with(b"//!"));
+    // Not an asset: refused as such, never for its address.
+    assert_eq!(
+        Model::from_bytes(&EMBEDDED.0).unwrap_err(),
+        LoadError::BadMagic
+    );
+    let buf = Aligned([0u8; 4096]);
+    assert_eq!(buf.0.as_ptr() as usize % 16, 0);
+}
+
+#[test]
+fn truncated_and_extended_files_are_refused() {
+    let bytes = rich(12).v1();
+    assert_eq!(load(&bytes[..10]).unwrap_err(), LoadError::Truncated);
+    assert_eq!(
+        load(&bytes[..bytes.len() - 1]).unwrap_err(),
+        LoadError::Truncated
+    );
+    let mut long = bytes.clone();
+    long.push(0);
+    assert_eq!(load(&long).unwrap_err(), LoadError::TrailingBytes);
+    // A consistent file-length field but a table that claims more.
+    let mut cut = bytes[..bytes.len() - 16].to_vec();
+    let len = cut.len() as u32;
+    put_word(&mut cut, 8, len);
+    recrc(&mut cut);
+    assert_eq!(load(&cut).unwrap_err(), LoadError::BadSectionTable);
+}
+
+#[test]
+fn header_errors() {
+    let bytes = rich(13).v1();
+    let mut b = bytes.clone();
+    b[0] = b'X';
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadMagic);
+    let mut b = bytes.clone();
+    b[4] = 2;
+    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedVersion(2));
+    let mut b = bytes.clone();
+    let last = b.len() - 1;
+    b[last] ^= 1;
+    assert_eq!(load(&b).unwrap_err(), LoadError::ChecksumMismatch);
+    let mut b = bytes.clone();
+    b[36] = 1;
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedPrecision(1));
+    let mut b = bytes.clone();
+    b[50] = 1;
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadHeader);
+    let mut b = bytes.clone();
+    put_word(&mut b, 16, 1 << 9);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedFlags(1 << 9));
+    // Counts that disagree with the sections.
+    let mut b = bytes.clone();
+    let r = get_word(&b, 20);
+    put_word(&mut b, 20, r + 1);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadCounts);
+    let mut b = bytes.clone();
+    put_word(&mut b, 28, 0);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadCounts);
+}
+
+#[test]
+fn section_table_errors() {
+    let bytes = rich(14).v1();
+    let e = |i: usize| HEADER_LEN + SECTION_ENTRY_LEN * i;
+    // Overlap: section 1 starts where section 0 does.
+    let mut b = bytes.clone();
+    let first = get_word(&b, e(0) + 8);
+    put_word(&mut b, e(1) + 8, first);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // Misaligned section.
+    let mut b = bytes.clone();
+    let off = get_word(&b, e(2) + 8);
+    put_word(&mut b, e(2) + 8, off + 4);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // Out of bounds.
+    let mut b = bytes.clone();
+    let count = get_word(&b, 40) as usize;
+    put_word(&mut b, e(count - 1) + 12, 1 << 30);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // A kind listed twice.
+    let mut b = bytes.clone();
+    put_word(&mut b, e(1), SectionKind::Eigenvalues as u32);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // Wrong element type.
+    let mut b = bytes.clone();
+    put_word(&mut b, e(0) + 4, Element::U32 as u32);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // Unknown and reserved kinds.
+    for tag in [
+        99u32,
+        SectionKind::RenderWeights as u32,
+        SectionKind::DomainTable as u32,
+    ] {
+        let mut b = bytes.clone();
+        put_word(&mut b, e(0), tag);
+        recrc(&mut b);
+        assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedSection(tag));
+    }
+    // Nonzero padding.
+    let mut b = bytes.clone();
+    let end = get_word(&b, e(0) + 8) + get_word(&b, e(0) + 12);
+    if end % 16 != 0 {
+        b[end as usize] = 1;
+        recrc(&mut b);
+        assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    }
+    // A table that does not fit.
+    let mut b = bytes.clone();
+    put_word(&mut b, 40, 1 << 20);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::Truncated);
+    // Table offset not right after the header.
+    let mut b = bytes.clone();
+    put_word(&mut b, 44, 80);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+}
+
+#[test]
+fn missing_and_excluded_sections() {
+    // Stencil flag without the stencil's sections.
+    let c = Content::new(15, false, None);
+    let mut b = c.v1();
+    put_word(&mut b, 16, flags::STENCIL);
+    recrc(&mut b);
+    assert_eq!(
+        load(&b).unwrap_err(),
+        LoadError::MissingSection(SectionKind::StencilOffsets)
+    );
+    // Stencil sections without the flag.
+    let mut with = Content::new(16, false, None);
+    with.stencil = true;
+    with.offsets = (0..=with.masses.len() as u32).map(|_| 0).collect();
+    let mut b = with.v1();
+    put_word(&mut b, 16, 0);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+}
+
+fn write_reals(bytes: &mut [u8], kind: SectionKind, index: usize, x: f32) {
+    let at = section_offset(bytes, kind) + 4 * index;
+    bytes[at..at + 4].copy_from_slice(&x.to_le_bytes());
+    recrc(bytes);
+}
+
+#[test]
+fn value_errors() {
+    let c = rich(17);
+    let bytes = c.v1();
+    let n = c.masses.len() as u32;
+    let cases: [(SectionKind, usize, f32, LoadError); 6] = [
+        (
+            SectionKind::ModeRows,
+            5,
+            f32::NAN,
+            LoadError::NonFinite(crate::asset::Section::ModeRows),
+        ),
+        (
+            SectionKind::Masses,
+            2,
+            f32::INFINITY,
+            LoadError::NonFinite(crate::asset::Section::Masses),
+        ),
+        (
+            SectionKind::Masses,
+            2,
+            -1.0,
+            LoadError::Negative(crate::asset::Section::Masses),
+        ),
+        (
+            SectionKind::Eigenvalues,
+            0,
+            -1.0,
+            LoadError::Negative(crate::asset::Section::Eigenvalues),
+        ),
+        (
+            SectionKind::ModeRows,
+            0,
+            3e38,
+            LoadError::NonFinite(crate::asset::Section::ModeRows),
+        ),
+        (
+            SectionKind::OutputNodes,
+            1,
+            f32::from_bits(n),
+            LoadError::IndexOutOfRange(crate::asset::Section::OutputNodes),
+        ),
+    ];
+    for (kind, index, x, want) in cases {
+        let mut b = bytes.clone();
+        if kind == SectionKind::ModeRows && x == 3e38 {
+            // Two huge entries in one row: the row's absolute sum overflows.
+            write_reals(&mut b, kind, 0, x);
+            write_reals(&mut b, kind, 1, x);
+        } else {
+            write_reals(&mut b, kind, index, x);
+        }
+        assert_eq!(load(&b).unwrap_err(), want, "{kind}");
+    }
+    if c.stencil {
+        let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::StencilNeighbours, 0, f32::from_bits(n));
+        assert_eq!(
+            load(&b).unwrap_err(),
+            LoadError::IndexOutOfRange(crate::asset::Section::StencilNeighbours)
+        );
+        let mut b = bytes.clone();
+        let last = c.masses.len();
+        write_reals(&mut b, SectionKind::StencilOffsets, last, f32::from_bits(1));
+        assert_eq!(load(&b).unwrap_err(), LoadError::BadStencil);
+        let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::StencilWeights, 4, f32::NAN);
+        assert_eq!(
+            load(&b).unwrap_err(),
+            LoadError::NonFinite(crate::asset::Section::StencilWeights)
+        );
+    }
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    if c.net.is_some() {
+        let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::NetGeodesic, 3, f32::NAN);
+        assert_eq!(
+            load(&b).unwrap_err(),
+            LoadError::NonFinite(crate::asset::Section::NetStatic)
+        );
+        let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::NetScalars, 3, 0.0);
+        assert_eq!(load(&b).unwrap_err(), LoadError::BadNetwork);
+        let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::NetBiases, 0, f32::NAN);
+        assert_eq!(load(&b).unwrap_err(), LoadError::BadNetwork);
+        let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::NetNormalisation, 7, 0.0); // σ_in[0]
+        assert_eq!(load(&b).unwrap_err(), LoadError::BadNetwork);
+        let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::NetShape, 4, f32::from_bits(17)); // first hidden width
+        assert_eq!(load(&b).unwrap_err(), LoadError::BadNetwork);
+        // An output node without a stencil row.
+        let mut b = bytes.clone();
+        let k = c.output[0] as usize;
+        let lo = c.offsets[k];
+        write_reals(
+            &mut b,
+            SectionKind::StencilOffsets,
+            k + 1,
+            f32::from_bits(lo),
+        );
+        let r = load(&b).unwrap_err();
+        assert!(r == LoadError::BadStencil, "{r:?}");
+    }
+}
+
+/// Every single-byte corruption (with and without a repaired CRC) and every truncation is an
+/// error value, never a panic.
+#[test]
+fn corruption_never_panics() {
+    let bytes = rich(18).v1();
+    for at in 0..bytes.len() {
+        for flip in [0x01u8, 0x80, 0xFF] {
+            let mut b = bytes.clone();
+            b[at] ^= flip;
+            let _ = load(&b);
+            recrc(&mut b);
+            if let Ok(()) = load(&b) {
+                // Some edits (a float's low bits) leave a valid model: it must step.
+                let placed = Placed::new(&b, 0);
+                let m = Model::from_bytes(placed.bytes()).unwrap();
+                let mut w = vec![0.0; m.state_len()];
+                let mut s = State::new(&m, &mut w).unwrap();
+                let mut out = vec![0.0; m.output_len()];
+                for _ in 0..3 {
+                    let _ = m.step(&mut s, 1e-2, Load::uniform([0.0, -9.81, 0.0]), &mut out);
+                }
+            }
+        }
+    }
+    for len in 0..bytes.len() {
+        assert!(load(&bytes[..len]).is_err());
+    }
+}
+
+#[test]
+fn state_storage_and_identity() {
+    let a = Placed::new(&rich(19).v1(), 0);
+    let b = Placed::new(&Content::new(20, false, None).v1(), 0);
+    let ma = Model::from_bytes(a.bytes()).unwrap();
+    let mb = Model::from_bytes(b.bytes()).unwrap();
+    let mut short = vec![0.0; ma.state_len() - 1];
+    assert_eq!(
+        State::new(&ma, &mut short).unwrap_err(),
+        LoadError::StorageTooSmall
+    );
+    let mut words = vec![0.0; ma.state_len() + 8];
+    let mut s = State::new(&ma, &mut words).unwrap();
+    assert_eq!(s.model_crc(), ma.crc());
+    let mut out = vec![0.0; mb.output_len()];
+    let g = Load::uniform([0.0, -9.81, 0.0]);
+    assert_eq!(
+        mb.step(&mut s, 1e-3, g, &mut out),
+        Err(StepError::WrongModel)
+    );
+    assert_eq!(
+        mb.step_linear(&mut s, 1e-3, g, &mut out),
+        Err(StepError::WrongModel)
+    );
+    assert_eq!(s.reset(&mb), Err(StepError::WrongModel));
+    assert_eq!(s.modal_energy(&mb), Err(StepError::WrongModel));
+    let r = mb.mode_count();
+    assert_eq!(
+        s.set_state(&mb, &vec![0.0; r], &vec![0.0; r], &vec![0.0; r]),
+        Err(StepError::WrongModel)
+    );
+    // Excess storage is left untouched.
+    assert!(words[ma.state_len()..].iter().all(|&x| x == 0.0));
+}
+
+#[test]
+fn bad_step_input_leaves_the_state_unchanged() {
+    let placed = Placed::new(&rich(21).v1(), 0);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    let mut words = vec![0.0; m.state_len()];
+    let mut s = State::new(&m, &mut words).unwrap();
+    let mut out = vec![0.0; m.output_len()];
+    let g = Load::uniform([0.0, -9.81, 0.0]);
+    for _ in 0..20 {
+        m.step(&mut s, 1e-3, g, &mut out).unwrap();
+    }
+    let before = (
+        s.q().to_vec(),
+        s.velocities().to_vec(),
+        s.accelerations().to_vec(),
+        s.linear_displacements().to_vec(),
+        out.clone(),
+    );
+    let forces = vec![0.0; m.force_len()];
+    let nan = vec![f32::NAN; m.force_len()];
+    let huge = vec![3e38; m.force_len()];
+    let mut short = vec![0.0; m.output_len() - 1];
+    assert_eq!(
+        m.step(&mut s, 0.0, g, &mut out),
+        Err(StepError::BadTimeStep)
+    );
+    assert_eq!(
+        m.step(&mut s, -1.0, g, &mut out),
+        Err(StepError::BadTimeStep)
+    );
+    assert_eq!(
+        m.step(&mut s, f32::NAN, g, &mut out),
+        Err(StepError::BadTimeStep)
+    );
+    assert_eq!(
+        m.step(&mut s, 1e-3, Load::uniform([f32::NAN, 0.0, 0.0]), &mut out),
+        Err(StepError::NonFiniteLoad)
+    );
+    assert_eq!(
+        m.step(&mut s, 1e-3, Load::forces(&nan), &mut out),
+        Err(StepError::NonFiniteLoad)
+    );
+    assert_eq!(
+        m.step(&mut s, 1e-3, Load::forces(&forces[1..]), &mut out),
+        Err(StepError::ForceLength)
+    );
+    assert_eq!(
+        m.step(&mut s, 1e-3, g, &mut short),
+        Err(StepError::OutputLength)
+    );
+    assert_eq!(
+        m.step(&mut s, 1e-3, Load::uniform([3e38, 3e38, 3e38]), &mut out),
+        Err(StepError::Overflow)
+    );
+    assert_eq!(
+        m.step(&mut s, 1e-3, Load::forces(&huge), &mut out),
+        Err(StepError::Overflow)
+    );
+    assert_eq!(s.q(), &before.0[..]);
+    assert_eq!(s.velocities(), &before.1[..]);
+    assert_eq!(s.accelerations(), &before.2[..]);
+    assert_eq!(s.linear_displacements(), &before.3[..]);
+    assert_eq!(out, before.4);
+    // set_state checks, then reset.
+    let r = m.mode_count();
+    assert_eq!(
+        s.set_state(&m, &vec![0.0; r - 1], &vec![0.0; r], &vec![0.0; r]),
+        Err(StepError::StateLength)
+    );
+    assert_eq!(
+        s.set_state(&m, &vec![f32::NAN; r], &vec![0.0; r], &vec![0.0; r]),
+        Err(StepError::NonFiniteLoad)
+    );
+    assert_eq!(
+        s.set_state(&m, &vec![3e38; r], &vec![0.0; r], &vec![0.0; r]),
+        Err(StepError::Overflow)
+    );
+    assert_eq!(s.q(), &before.0[..]);
+    s.set_state(&m, &before.0, &before.1, &before.2).unwrap();
+    assert_eq!(s.linear_displacements(), &before.3[..]);
+    s.reset(&m).unwrap();
+    assert!(s.q().iter().chain(s.velocities()).all(|&x| x == 0.0));
+    assert_eq!(s.modal_energy(&m), Ok(0.0));
+}
+
+/// Two states of one model step independently: the model is shared, never written.
+#[test]
+fn states_share_one_model() {
+    let placed = Placed::new(&rich(22).v1(), 0);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
+    let mut s1 = State::new(&m, &mut w1).unwrap();
+    let mut s2 = State::new(&m, &mut w2).unwrap();
+    let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
+    for _ in 0..50 {
+        m.step(&mut s1, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o1)
+            .unwrap();
+    }
+    for k in 0..50 {
+        m.step(&mut s2, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o2)
+            .unwrap();
+        if k == 24 {
+            s2.reset(&m).unwrap();
+        }
+    }
+    assert_ne!(o1, o2);
+    let mut s3 = State::new(&m, &mut w2).unwrap();
+    for _ in 0..50 {
+        m.step(&mut s3, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o2)
+            .unwrap();
+    }
+    assert_eq!(o1, o2);
+}
+
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+#[test]
+fn tanh_choice_is_per_state() {
+    use crate::net::Tanh;
+    let c = rich(23);
+    let placed = Placed::new(&c.v1(), 0);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
+    let mut fast = State::new(&m, &mut w1).unwrap();
+    let mut exact = State::new(&m, &mut w2).unwrap();
+    assert!(exact.set_net_tanh(Tanh::Libm));
+    assert_eq!(exact.net_tanh(), Tanh::Libm);
+    assert_eq!(fast.net_tanh(), Tanh::Fast);
+    let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
+    for _ in 0..100 {
+        let g = Load::uniform([0.0, -9.81, 0.0]);
+        m.step(&mut fast, 1e-3, g, &mut o1).unwrap();
+        m.step(&mut exact, 1e-3, g, &mut o2).unwrap();
+    }
+    let scale = o1.iter().fold(0.0f32, |a, x| a.max(x.abs()));
+    for (a, b) in o1.iter().zip(&o2) {
+        assert!((a - b).abs() <= 1e-5 * scale);
+    }
+    // The correction is not a no-op on this content.
+    let mut w3 = vec![0.0; m.state_len()];
+    let mut linear = State::new(&m, &mut w3).unwrap();
+    let mut o3 = vec![0.0; m.output_len()];
+    for _ in 0..100 {
+        m.step_linear(&mut linear, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o3)
+            .unwrap();
+    }
+    let moved = o1
+        .iter()
+        .zip(&o3)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(moved > 1e-3 * scale, "correction {moved} vs |u| {scale}");
+    assert!(m.correction_features(&fast, 0).is_some());
+    assert!(
+        m.correction_features(&fast, m.output_node_count())
+            .is_none()
+    );
+    assert_eq!(m.net().map(|n| n.layer_sizes().len()), Some(SIZES.len()));
+}
+
+#[cfg(not(feature = "warping"))]
+#[test]
+fn warping_asset_needs_the_feature() {
+    let mut c = Content::new(24, false, None);
+    c.stencil = true;
+    c.offsets = (0..=c.masses.len() as u32).map(|_| 0).collect();
+    c.warping = true;
+    assert_eq!(load(&c.v1()).unwrap_err(), LoadError::FeatureDisabled);
+}
+
+#[cfg(feature = "alloc")]
+#[test]
+fn owned_model_and_state() {
+    let bytes = rich(25).v1();
+    let shifted = Placed::new(&bytes, 5);
+    let owned = OwnedModel::from_bytes(shifted.bytes()).unwrap();
+    let m = owned.model();
+    let placed = Placed::new(&bytes, 0);
+    let borrowed = Model::from_bytes(placed.bytes()).unwrap();
+    let mut st = OwnedState::new(&m).unwrap();
+    let mut words = vec![0.0; borrowed.state_len()];
+    let mut s = State::new(&borrowed, &mut words).unwrap();
+    let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
+    for _ in 0..30 {
+        let g = Load::uniform([1.0, -9.81, 0.0]);
+        m.step(&mut st.state(), 1e-3, g, &mut o1).unwrap();
+        borrowed.step(&mut s, 1e-3, g, &mut o2).unwrap();
+    }
+    assert_eq!(o1, o2);
+    assert_eq!(st.state().q(), s.q());
+    assert_eq!(
+        OwnedModel::from_bytes(&bytes[1..]).unwrap_err(),
+        LoadError::BadMagic
+    );
+}

@@ -27,7 +27,10 @@ pub(crate) fn check_finite(xs: &[Real], section: Section) -> Result<(), LoadErro
 
 /// Every index `< bound`.
 pub(crate) fn check_indices(xs: &[u32], bound: usize, section: Section) -> Result<(), LoadError> {
-    if xs.iter().all(|&v| usize::try_from(v).is_ok_and(|v| v < bound)) {
+    if xs
+        .iter()
+        .all(|&v| usize::try_from(v).is_ok_and(|v| v < bound))
+    {
         Ok(())
     } else {
         Err(LoadError::IndexOutOfRange(section))

@@ -13,8 +13,8 @@ use core::fmt;
 
 use super::Stencil;
 use super::format::{
-    Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_VERSION, NET_NORM_FLOATS, NET_SCALARS, NET_SHAPE_WORDS,
-    PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags, model_crc,
+    Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_VERSION, NET_NORM_FLOATS, NET_SCALARS,
+    NET_SHAPE_WORDS, PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags, model_crc,
 };
 use crate::Real;
 
@@ -466,17 +466,16 @@ fn fill_network(dst: &mut [u8], part: DwnPart, view: &DwnView<'_>) {
             for j in 0..n_in {
                 for o in 0..n_out {
                     let s = at + (o * n_in + j) * bpw;
-                    if let (Some(d), Some(s)) =
-                        (dst.get_mut(out..out + bpw), src.get(s..s + bpw))
-                    {
+                    if let (Some(d), Some(s)) = (dst.get_mut(out..out + bpw), src.get(s..s + bpw)) {
                         d.copy_from_slice(s);
                     }
                     out += bpw;
                 }
             }
-        } else if let (Some(d), Some(s)) =
-            (dst.get_mut(out..out + 4 * n_out), src.get(at..at + 4 * n_out))
-        {
+        } else if let (Some(d), Some(s)) = (
+            dst.get_mut(out..out + 4 * n_out),
+            src.get(at..at + 4 * n_out),
+        ) {
             d.copy_from_slice(s);
             out += 4 * n_out;
         }
@@ -513,7 +512,12 @@ fn plan_network<'a>(p: &mut Plan<'a>, dwn: &'a [u8]) -> Result<(), WriteError> {
         crate::net::WeightKind::I16 => Element::I16,
         crate::net::WeightKind::I8 => Element::I8,
     };
-    p.push(K::NetShape, Element::U32, 4 * NET_SHAPE_WORDS, Source::Shape(words));
+    p.push(
+        K::NetShape,
+        Element::U32,
+        4 * NET_SHAPE_WORDS,
+        Source::Shape(words),
+    );
     let norm = 4 * NET_NORM_FLOATS;
     p.push(
         K::NetNormalisation,

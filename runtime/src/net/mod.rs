@@ -474,10 +474,8 @@ impl<'a> Net<'a> {
     /// [`Net::load`] checks a header, then every value as [`Net::load`] checks the file's.
     pub(crate) fn validate_parts(p: &NetParts<'_>) -> Result<(), NetError> {
         let shape = Shape::from_header(&p.header)?;
-        let norm: &[f32; NORM_FLOATS] = p
-            .normalisation
-            .try_into()
-            .map_err(|_| NetError::BadShape)?;
+        let norm: &[f32; NORM_FLOATS] =
+            p.normalisation.try_into().map_err(|_| NetError::BadShape)?;
         for &v in norm {
             format::check_value(v, NetSection::Normalisation)?;
         }
