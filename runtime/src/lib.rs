@@ -23,6 +23,23 @@
 //! # }
 //! ```
 //!
+//! ## Model and State: the asset borrowed in place
+//! [`Model`] is the replacement for [`Scene`]: [`Model::from_bytes`] validates a format-1
+//! asset (see [`model`] for the layout) and borrows every array where the bytes are — flash,
+//! an mmap, `include_bytes!` through [`Aligned`] — copying nothing. It is `Copy`, `Send` and
+//! `Sync`, shared by any number of instances; each instance is a [`State`] of
+//! [`Model::state_len`] f32 words in caller memory. [`AssetWriter`] writes such an asset into
+//! a caller buffer (no_std, no allocation), so host, tools and tests produce identical files.
+//!
+//! ```
+//! # fn demo(bytes: &[u8], words: &mut [f32], out: &mut [f32]) -> Result<(), Box<dyn core::error::Error>> {
+//! use deepwarp_runtime::{Load, Model, State};
+//! let model = Model::from_bytes(bytes)?; // 16-byte-aligned; nothing copied
+//! let mut state = State::new(&model, &mut words[..model.state_len()])?;
+//! model.step(&mut state, 1.0 / 60.0, Load::uniform([0.0, -9.81, 0.0]), out)?;
+//! # Ok(()) }
+//! ```
+//!
 //! ## Memory and time guarantees
 //! - `#![no_std]` and no `alloc`: the crate never allocates. The no_std check crate
 //!   (`runtime/nostd-check`) fails to link if anything pulls in `std` or needs an allocator, and
@@ -57,6 +74,13 @@
 //!   product, one sqrt and one divide per stored node per step plus the O(N_s r) projection;
 //!   with a network, the circular features (p = distance to the axis, d = −1) are recomputed,
 //!   O(N_s), only when the axis changes.
+//! - `alloc` (off by default): `OwnedModel` and `OwnedState`, which own an aligned copy of
+//!   the asset and the state words on the heap, for hosts with an allocator. Nothing else
+//!   uses it; the no_std check builds without it.
+//!
+//! A model asset borrowed in place needs a little-endian target (its arrays are viewed, not
+//! decoded); on a big-endian one [`Model::from_bytes`] returns
+//! [`LoadError::BigEndianTarget`].
 //!
 //! ## MSRV
 //! Rust 1.85 (edition 2024).

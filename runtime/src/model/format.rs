@@ -25,7 +25,7 @@ pub const SECTION_ALIGN: usize = 16;
 pub const CRC_FIELD: core::ops::Range<usize> = 12..16;
 
 /// u32 words of the [`SectionKind::NetShape`] section: weight kind, material, layer count and
-/// the 9 layer widths (as [`crate::net::NetHeader`]).
+/// the 9 layer widths (as the `.dwn` header, `net::NetHeader`).
 pub const NET_SHAPE_WORDS: usize = 12;
 
 /// Floats of the [`SectionKind::NetNormalisation`] section (`crate::net::NORM_FLOATS`).
@@ -154,7 +154,7 @@ pub enum SectionKind {
     NetNearestAnchor = 15,
     /// Network shape, u32 × [`NET_SHAPE_WORDS`].
     NetShape = 16,
-    /// Network normalisation, f32 × [`crate::net::NORM_FLOATS`] (the `.dwn` order).
+    /// Network normalisation, f32 × 35 (`net::NORM_FLOATS`, the `.dwn` order).
     NetNormalisation = 17,
     /// Every layer's weights, concatenated, each layer input-major (`n_in` columns of
     /// `n_out`); f32, i16 or i8 by the shape's weight kind.
