@@ -105,6 +105,10 @@ pub enum LoadError {
     MissingSection(crate::SectionKind),
     /// A Φ precision this runtime does not read (it reads [`crate::PhiPrecision::F32`]).
     UnsupportedPrecision(u16),
+    /// Storage offered to [`crate::State::resume`] does not hold a state of this model: it
+    /// was made for another model (another CRC), or holds values no step leaves (NaN, a q
+    /// whose ũ would overflow, an unknown tag).
+    BadState,
     /// A model asset borrowed in place on a big-endian target: the arrays are little-endian
     /// and would need decoding, which a borrow cannot do.
     BigEndianTarget,
@@ -156,6 +160,7 @@ impl fmt::Display for LoadError {
             LoadError::UnsupportedPrecision(p) => {
                 write!(f, "asset mode-row precision {p} is not supported")
             }
+            LoadError::BadState => f.write_str("storage does not hold a state of this model"),
             LoadError::BigEndianTarget => {
                 f.write_str("model assets are borrowed in place only on little-endian targets")
             }

@@ -139,6 +139,44 @@ impl<'s> State<'s> {
         Ok(state)
     }
 
+    /// The state a previous [`State::new`] (and any steps since) left in `storage`, viewed
+    /// again without a reset — for callers that keep the words between frames and re-wrap
+    /// them (through a C ABI, say). Checks that the words carry `model`'s CRC and hold only
+    /// values a step can leave.
+    ///
+    /// # Errors
+    /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`],
+    /// [`LoadError::BadState`] if it holds another model's state or invalid values.
+    pub fn resume(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
+        let dims = StateDims::of(model);
+        if storage.len() < dims.len() {
+            return Err(LoadError::StorageTooSmall);
+        }
+        let state = Self::view(dims, storage);
+        let word = |i: usize| state.head.get(i).copied().unwrap_or(Real::NAN);
+        let half =
+            |x: Real| ((0.0..=65535.0).contains(&x) && (x as u32) as Real == x).then_some(x as u32);
+        let crc = match (half(word(CRC_LO)), half(word(CRC_HI))) {
+            (Some(lo), Some(hi)) => lo | hi << 16,
+            _ => return Err(LoadError::BadState),
+        };
+        let tag = |x: Real| x == 0.0 || x == 1.0;
+        let finite = state.head.iter().all(|x| x.is_finite())
+            && [&*state.q, &*state.v, &*state.a, &*state.u, &*state.pd]
+                .iter()
+                .all(|xs| xs.iter().all(|x| x.is_finite()));
+        let q_max = state.q.iter().fold(0.0 as Real, |m, x| m.max(x.abs()));
+        if crc != dims.crc
+            || !finite
+            || !tag(word(TANH))
+            || !tag(word(FIELD_TAG))
+            || q_max * model.row_bound > super::validate::OUTPUT_LIMIT
+        {
+            return Err(LoadError::BadState);
+        }
+        Ok(state)
+    }
+
     /// The typed view of `storage` (at least `dims.len()` words) for `dims`, as it is.
     pub(crate) fn view(dims: StateDims, storage: &'s mut [Real]) -> Self {
         let mut rest = storage;

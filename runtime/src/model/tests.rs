@@ -1130,3 +1130,41 @@ fn owned_model_and_state() {
         LoadError::BadMagic
     );
 }
+
+#[test]
+fn resume_views_the_same_words_again() {
+    let a = Placed::new(&rich(26).v1(), 0);
+    let b = Placed::new(&Content::new(27, false, None).v1(), 0);
+    let m = Model::from_bytes(a.bytes()).unwrap();
+    let other = Model::from_bytes(b.bytes()).unwrap();
+    let g = Load::uniform([0.5, -9.81, 0.0]);
+    let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
+    let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
+    let mut s1 = State::new(&m, &mut w1).unwrap();
+    for _ in 0..40 {
+        m.step(&mut s1, 1e-3, g, &mut o1).unwrap();
+    }
+    State::new(&m, &mut w2).unwrap();
+    for _ in 0..40 {
+        // A fresh view every frame, as a C caller would make.
+        let mut s2 = State::resume(&m, &mut w2).unwrap();
+        m.step(&mut s2, 1e-3, g, &mut o2).unwrap();
+    }
+    assert_eq!(o1, o2);
+    assert_eq!(
+        State::resume(&m, &mut w2[..10]).unwrap_err(),
+        LoadError::StorageTooSmall
+    );
+    let mut w3 = vec![0.0; other.state_len().max(m.state_len())];
+    State::new(&other, &mut w3).unwrap();
+    assert_eq!(State::resume(&m, &mut w3).unwrap_err(), LoadError::BadState);
+    let mut bad = w2.clone();
+    bad[STATE_HEADER_WORDS] = f32::NAN;
+    assert_eq!(
+        State::resume(&m, &mut bad).unwrap_err(),
+        LoadError::BadState
+    );
+    let mut zero = vec![0.0; m.state_len()];
+    let r = State::resume(&m, &mut zero);
+    assert!(m.crc() == 0 || r.unwrap_err() == LoadError::BadState);
+}
