@@ -151,6 +151,26 @@ pub(crate) struct ModelNet<'a> {
     pub st: crate::correction::NetStatic<'a>,
 }
 
+/// The static per-node data the network's features read ([`Model::net_node_data`]), as the
+/// writer's [`NetSections`](crate::NetSections) without the network.
+#[derive(Clone, Copy, Debug)]
+pub struct NetNodeData<'a> {
+    /// Unit-sphere centre, mesh coordinates.
+    pub center: [Real; 3],
+    /// Unit-sphere radius ρ, mesh units.
+    pub radius: Real,
+    /// Anchors' centroid, unit-sphere coordinates.
+    pub centroid: [Real; 3],
+    /// Poisson's ratio ν.
+    pub poisson: Real,
+    /// Unit-sphere rest position per stored node, 3 N_s entries.
+    pub rest_unit: &'a [Real],
+    /// Geodesic g per stored node, N_s entries.
+    pub geodesic: &'a [Real],
+    /// Nearest anchor's unit-sphere position per stored node, 3 N_s entries.
+    pub nearest_anchor: &'a [Real],
+}
+
 /// A validated model asset, borrowed in place: read-only, shared by every instance.
 ///
 /// `Copy`: a value of borrowed slices and scalars (about 1 KiB with a network, whose layer
@@ -388,6 +408,20 @@ impl<'a> Model<'a> {
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     pub fn net(&self) -> Option<&crate::net::Net<'a>> {
         self.net.as_ref().map(|n| &n.net)
+    }
+
+    /// The static per-node data of the network's features (`Net*` sections), if any.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn net_node_data(&self) -> Option<NetNodeData<'a>> {
+        self.net.as_ref().map(|n| NetNodeData {
+            center: n.st.center,
+            radius: n.st.radius,
+            centroid: n.st.centroid,
+            poisson: n.st.poisson,
+            rest_unit: n.st.rest_unit,
+            geodesic: n.st.geodesic,
+            nearest_anchor: n.st.nearest,
+        })
     }
 
     /// λ_j per mode.

@@ -245,6 +245,37 @@ enum Weights<'a> {
     I8(&'a [i8]),
 }
 
+/// One layer's weights as stored for the forward pass: input-major, weight (o, j) of an
+/// `outputs × inputs` layer at `j · outputs + o`.
+#[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
+pub enum LayerWeights<'a> {
+    /// f32 weights.
+    #[cfg(feature = "net-f32")]
+    F32(&'a [f32]),
+    /// i16 weights; W_oj = scales\[o\] · q.
+    #[cfg(feature = "net-i16")]
+    I16(&'a [i16]),
+    /// i8 weights; W_oj = scales\[o\] · q.
+    #[cfg(feature = "net-i8")]
+    I8(&'a [i8]),
+}
+
+/// A read-only view of one dense layer ([`Net::layer`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LayerView<'a> {
+    /// Input width.
+    pub inputs: usize,
+    /// Output width.
+    pub outputs: usize,
+    /// The weights, input-major.
+    pub weights: LayerWeights<'a>,
+    /// One scale per output for quantized kinds, empty for f32.
+    pub scales: &'a [f32],
+    /// One bias per output.
+    pub biases: &'a [f32],
+}
+
 #[derive(Clone, Copy, Debug)]
 struct Layer<'a> {
     n_out: usize,
@@ -588,6 +619,48 @@ impl<'a> Net<'a> {
     /// The largest |δu| the network can output: B times the largest |ũ| of its training range.
     pub fn correction_bound(&self) -> f32 {
         self.output_bound * self.feature_max[0].max(1e-12)
+    }
+
+    /// The normalisation and guard in `.dwn` file order: μ_in, σ_in, f_min, f_max (7 each),
+    /// μ_out, σ_out (3 each), B.
+    pub fn normalisation(&self) -> [f32; NORM_FLOATS] {
+        let mut out = [0.0f32; NORM_FLOATS];
+        let parts = self
+            .input_mean
+            .iter()
+            .chain(&self.input_std)
+            .chain(&self.feature_min)
+            .chain(&self.feature_max)
+            .chain(&self.output_mean)
+            .chain(&self.output_std)
+            .chain(core::iter::once(&self.output_bound));
+        out.iter_mut().zip(parts).for_each(|(d, s)| *d = *s);
+        out
+    }
+
+    /// Layer `i` (input first) as the forward pass reads it, or `None` past the last layer:
+    /// what a host tool needs to write the network back out.
+    pub fn layer(&self, i: usize) -> Option<LayerView<'a>> {
+        if i >= self.layers {
+            return None;
+        }
+        let l = self.layer.get(i)?;
+        let weights = match l.weights {
+            Weights::Empty => return None,
+            #[cfg(feature = "net-f32")]
+            Weights::F32(w) => LayerWeights::F32(w),
+            #[cfg(feature = "net-i16")]
+            Weights::I16(w) => LayerWeights::I16(w),
+            #[cfg(feature = "net-i8")]
+            Weights::I8(w) => LayerWeights::I8(w),
+        };
+        Some(LayerView {
+            inputs: *self.sizes.get(i)?,
+            outputs: l.n_out,
+            weights,
+            scales: l.scales,
+            biases: l.biases,
+        })
     }
 
     /// The hidden layers' tanh ([`Tanh::Fast`] after load).

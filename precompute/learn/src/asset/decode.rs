@@ -2,67 +2,84 @@
 //! so host tools can derive variants of an asset (e.g. `deepwarp stress` scales every λ_j to
 //! emulate a stiffer material) without the mesh.
 //!
-//! The bytes are first loaded by the runtime this crate links (every check of
-//! `deepwarp_runtime::Scene::load_with_net`), then read section by section in the layout of
-//! `deepwarp_runtime::asset`. Every `f32` widens to `f64` exactly, so re-encoding a decoded
-//! asset reproduces the input bytes (damping comes back as [`Damping::PerMode`], which
-//! encodes the same `c_j`).
+//! The bytes are loaded by the runtime this crate links (every check of
+//! `deepwarp_runtime::Model::from_bytes`), then each section is read through the model's
+//! accessors. Every `f32` widens to `f64` exactly, so re-encoding a decoded asset reproduces
+//! the input bytes (damping comes back as [`Damping::PerMode`], which encodes the same `c_j`).
+//! The embedded network is written back as a `.dwn` file from the layers the runtime holds
+//! (its host-only training metadata is not part of an asset).
 
-use deepwarp_runtime::asset::{
-    Header, NET_FLOATS_PER_NODE, NET_SCALARS, NetExtension, PREAMBLE_LEN, flags,
-};
-use deepwarp_runtime::{LoadError, inspect};
+use deepwarp_runtime::net::{INPUTS, LayerWeights, Net, OUTPUTS};
+use deepwarp_runtime::{LoadError, Model};
 
-use super::{AssetError, Damping, ModalAsset, NetSection, StencilData, validate};
+use super::{AssetError, Damping, ModalAsset, NetSection, StencilData, load};
+use crate::net::{self, NetFile, NetLayer, NetNormalisation};
 
-/// Little-endian reader over the arrays; the runtime has already proven the lengths.
-struct Cursor<'b> {
-    rest: &'b [u8],
+fn widen(xs: &[f32]) -> Vec<f64> {
+    xs.iter().copied().map(f64::from).collect()
 }
 
-impl<'b> Cursor<'b> {
-    fn take(&mut self, n: usize) -> Result<&'b [u8], AssetError> {
-        let (head, tail) = self
-            .rest
-            .split_at_checked(n)
-            .ok_or(AssetError::Rejected(LoadError::Truncated))?;
-        self.rest = tail;
-        Ok(head)
-    }
-
-    fn reals(&mut self, n: usize) -> Result<Vec<f64>, AssetError> {
-        Ok(self
-            .take(4 * n)?
-            .chunks_exact(4)
-            .map(|c| f64::from(f32::from_le_bytes([c[0], c[1], c[2], c[3]])))
-            .collect())
-    }
-
-    fn triples(&mut self, n: usize) -> Result<Vec<[f64; 3]>, AssetError> {
-        Ok(self
-            .reals(3 * n)?
-            .chunks_exact(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect())
-    }
-
-    fn indices(&mut self, n: usize) -> Result<Vec<usize>, AssetError> {
-        Ok(self
-            .take(4 * n)?
-            .chunks_exact(4)
-            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as usize)
-            .collect())
-    }
+fn triples(xs: &[f32]) -> Vec<[f64; 3]> {
+    xs.chunks_exact(3)
+        .map(|c| [c[0].into(), c[1].into(), c[2].into()])
+        .collect()
 }
 
-/// The encoded length of `header` (postcard varints are canonical, so re-encoding the decoded
-/// header gives the bytes that were read).
-fn header_len(header: &Header) -> Result<usize, AssetError> {
-    let mut buf = [0u8; Header::MAX_ENCODED_LEN];
-    header
-        .encode(&mut buf)
-        .map(|b| b.len())
-        .ok_or(AssetError::TooLarge("header"))
+fn indices(xs: &[u32]) -> Vec<usize> {
+    xs.iter().map(|&i| i as usize).collect()
+}
+
+/// The runtime's network as a host [`NetFile`]: layers back to row-major.
+fn net_file(net: &Net<'_>) -> Result<NetFile, AssetError> {
+    let bad = || AssetError::Rejected(LoadError::BadHeader);
+    let mut layers = Vec::new();
+    for view in (0..).map_while(|i| net.layer(i)) {
+        let (n_in, n_out) = (view.inputs, view.outputs);
+        let row_major = |o: usize, j: usize| j * n_out + o;
+        let order = || (0..n_out).flat_map(move |o| (0..n_in).map(move |j| row_major(o, j)));
+        let weights = match view.weights {
+            LayerWeights::F32(w) => net::LayerWeights::F32(order().map(|i| w[i]).collect()),
+            LayerWeights::I16(w) => net::LayerWeights::I16 {
+                q: order().map(|i| w[i]).collect(),
+                scales: view.scales.to_vec(),
+            },
+            LayerWeights::I8(w) => net::LayerWeights::I8 {
+                q: order().map(|i| w[i]).collect(),
+                scales: view.scales.to_vec(),
+            },
+            #[allow(unreachable_patterns)]
+            _ => return Err(bad()),
+        };
+        layers.push(NetLayer {
+            inputs: n_in,
+            outputs: n_out,
+            weights,
+            biases: view.biases.to_vec(),
+        });
+    }
+    let f = net.normalisation();
+    let take = |at: usize, n: usize| f.get(at..at + n).ok_or_else(bad);
+    let arr7 = |at| -> Result<[f32; INPUTS], AssetError> {
+        take(at, INPUTS)?.try_into().map_err(|_| bad())
+    };
+    let arr3 = |at| -> Result<[f32; OUTPUTS], AssetError> {
+        take(at, OUTPUTS)?.try_into().map_err(|_| bad())
+    };
+    let norm = NetNormalisation {
+        input_mean: arr7(0)?,
+        input_std: arr7(INPUTS)?,
+        feature_min: arr7(2 * INPUTS)?,
+        feature_max: arr7(3 * INPUTS)?,
+        output_mean: arr3(4 * INPUTS)?,
+        output_std: arr3(4 * INPUTS + OUTPUTS)?,
+        output_bound: take(4 * INPUTS + 2 * OUTPUTS, 1)?[0],
+    };
+    Ok(NetFile {
+        material: net.material(),
+        norm,
+        layers,
+        metadata: Vec::new(),
+    })
 }
 
 impl ModalAsset {
@@ -71,125 +88,54 @@ impl ModalAsset {
     /// # Errors
     /// [`AssetError::Rejected`] with the runtime's [`LoadError`] for any invalid asset.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, AssetError> {
-        validate(bytes)?;
-        let header = inspect(bytes).map_err(AssetError::Rejected)?.header;
-        let (n, n_out, r, e) = (
-            header.stored_nodes as usize,
-            header.output_nodes as usize,
-            header.modes as usize,
-            header.stencil_entries as usize,
-        );
-        let has_stencil = header.flags & flags::STENCIL != 0;
-        let has_net = header.flags & flags::NET != 0;
-        let meta_len = header.metadata_bytes as usize;
-        let payload = bytes
-            .get(PREAMBLE_LEN..)
-            .ok_or(AssetError::Rejected(LoadError::Truncated))?;
-        let mut at = header_len(&header)?;
-        // Everything but the network's bytes has a size fixed by the counts.
-        let floats = 2 * r + 3 * n * r + 3 * r + n + 3 * n + 3 * e;
-        let index_words = n + n_out + if has_stencil { n + 1 + e } else { 0 };
-        let net_floats = if has_net {
-            NET_SCALARS + NET_FLOATS_PER_NODE * n
-        } else {
-            0
+        let owned = load(bytes)?;
+        Self::from_model(&owned.model())
+    }
+
+    /// The host description of a loaded model.
+    ///
+    /// # Errors
+    /// [`AssetError::Rejected`] if the embedded network cannot be written back.
+    pub fn from_model(m: &Model<'_>) -> Result<Self, AssetError> {
+        let r = m.mode_count();
+        let proj = widen(m.uniform_projection());
+        let stencil = m.stencil().map(|st| StencilData {
+            offsets: indices(st.offsets),
+            neighbours: indices(st.neighbours),
+            weights: triples(st.weights),
+        });
+        let net = match (m.net(), m.net_node_data()) {
+            (Some(n), Some(d)) => Some(NetSection {
+                sphere_center: d.center.map(f64::from),
+                sphere_radius: d.radius.into(),
+                anchor_centroid: d.centroid.map(f64::from),
+                poisson: d.poisson.into(),
+                rest_unit: triples(d.rest_unit),
+                geodesic: widen(d.geodesic),
+                nearest_anchor: triples(d.nearest_anchor),
+                network: net_file(n)?
+                    .to_bytes()
+                    .map_err(|_| AssetError::Rejected(LoadError::BadHeader))?,
+            }),
+            _ => None,
         };
-        let fixed = 4 * (floats + index_words + net_floats);
-        let network_len = if has_net {
-            // payload = header + extension + fixed + network + metadata, the extension being
-            // the varint of the network's length: exactly one length is consistent.
-            let rest = payload
-                .len()
-                .checked_sub(at + fixed + meta_len)
-                .ok_or(AssetError::Rejected(LoadError::Truncated))?;
-            let mut found = None;
-            for ext_len in 1..=NetExtension::MAX_ENCODED_LEN.min(rest) {
-                let network_bytes = u32::try_from(rest - ext_len)
-                    .map_err(|_| AssetError::TooLarge("network bytes"))?;
-                let mut buf = [0u8; NetExtension::MAX_ENCODED_LEN];
-                let enc = NetExtension { network_bytes }
-                    .encode(&mut buf)
-                    .ok_or(AssetError::TooLarge("network"))?;
-                if enc.len() == ext_len && payload.get(at..at + ext_len) == Some(&*enc) {
-                    found = Some((ext_len, rest - ext_len));
-                }
-            }
-            let (ext_len, len) = found.ok_or(AssetError::Rejected(LoadError::BadHeader))?;
-            at += ext_len;
-            len
-        } else {
-            0
-        };
-        let mut c = Cursor {
-            rest: payload
-                .get(at..)
-                .ok_or(AssetError::Rejected(LoadError::Truncated))?,
-        };
-        let eigenvalues = c.reals(r)?;
-        let damping = Damping::PerMode(c.reals(r)?);
-        let mode_rows = c.reals(3 * n * r)?;
-        let proj = c.reals(3 * r)?;
-        let uniform_projection = [
-            proj[..r].to_vec(),
-            proj[r..2 * r].to_vec(),
-            proj[2 * r..].to_vec(),
-        ];
-        let masses = c.reals(n)?;
-        let rest_positions = c.triples(n)?;
-        let weights = if has_stencil {
-            c.triples(e)?
-        } else {
-            Vec::new()
-        };
-        let node_ids = c.indices(n)?;
-        let output_nodes = c.indices(n_out)?;
-        let stencil = if has_stencil {
-            let offsets = c.indices(n + 1)?;
-            let neighbours = c.indices(e)?;
-            Some(StencilData {
-                offsets,
-                neighbours,
-                weights,
-            })
-        } else {
-            None
-        };
-        let net = if has_net {
-            let s = c.reals(NET_SCALARS)?;
-            let rest_unit = c.triples(n)?;
-            let geodesic = c.reals(n)?;
-            let nearest_anchor = c.triples(n)?;
-            let network = c.take(network_len)?.to_vec();
-            Some(NetSection {
-                sphere_center: [s[0], s[1], s[2]],
-                sphere_radius: s[3],
-                anchor_centroid: [s[4], s[5], s[6]],
-                poisson: s[7],
-                rest_unit,
-                geodesic,
-                nearest_anchor,
-                network,
-            })
-        } else {
-            None
-        };
-        let metadata = c.take(meta_len)?.to_vec();
-        if !c.rest.is_empty() {
-            return Err(AssetError::Rejected(LoadError::TrailingBytes));
-        }
         Ok(ModalAsset {
-            eigenvalues,
-            damping,
-            mode_rows,
-            uniform_projection,
-            masses,
-            rest_positions,
-            node_ids,
-            output_nodes,
+            eigenvalues: widen(m.eigenvalues()),
+            damping: Damping::PerMode(widen(m.damping())),
+            mode_rows: widen(m.mode_rows()),
+            uniform_projection: [
+                proj[..r].to_vec(),
+                proj[r..2 * r].to_vec(),
+                proj[2 * r..].to_vec(),
+            ],
+            masses: widen(m.masses()),
+            rest_positions: triples(m.rest_positions()),
+            node_ids: indices(m.node_ids()),
+            output_nodes: indices(m.output_nodes()),
             stencil,
-            warping: header.flags & flags::WARPING != 0,
+            warping: m.uses_warping(),
             net,
-            metadata,
+            metadata: m.metadata().to_vec(),
         })
     }
 }
@@ -246,6 +192,7 @@ mod tests {
         let mut bytes = tiny(true).to_bytes().unwrap();
         let last = bytes.len() - 20;
         bytes[last] ^= 1;
+        // (the metadata section is last; the CRC covers it too)
         assert!(matches!(
             ModalAsset::from_bytes(&bytes),
             Err(AssetError::Rejected(LoadError::ChecksumMismatch))

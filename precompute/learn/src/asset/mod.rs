@@ -1,7 +1,7 @@
 //! Asset export: a scene's modal data → the `.dwa` bytes the runtime loads (DESIGN.md step 10).
 //!
 //! The runtime steps `q̈ + C_r q̇ + Λ q = Φᵀ f`, `ũ = Φ q`; this module writes what that needs
-//! for the stored nodes (layout: `deepwarp_runtime::asset`). All host data is `f64`; this
+//! for the stored nodes (layout: `deepwarp_runtime::model`, format version 1). All host data is `f64`; this
 //! module is the **one place** where it is narrowed to `f32`, and every value is checked finite
 //! *after* narrowing (an `f64` like 1e300 is finite but becomes `inf` in `f32`).
 //!
@@ -18,8 +18,8 @@ pub mod select;
 
 use std::io::Write;
 
-use deepwarp_runtime::asset::{
-    Header, NetExtension, PREAMBLE_LEN, StorageRequirement, flags, preamble,
+use deepwarp_runtime::{
+    AssetWriter, ModeSections, Model, NetSections, NodeSections, OwnedModel, Stencil,
 };
 
 use crate::features::StaticNodeData;
@@ -216,6 +216,9 @@ pub enum AssetError {
     /// A network section without a stencil, or an output node without a stencil row.
     #[error("the correction network needs a stencil row for every output node")]
     NetWithoutStencil,
+    /// The runtime's writer refused the sections (a shape it cannot hold).
+    #[error("encoding the asset: {0}")]
+    Encode(String),
     /// Writing the bytes failed.
     #[error("writing the asset: {0}")]
     Io(#[from] std::io::Error),
@@ -251,19 +254,15 @@ fn expect_len(what: &'static str, got: usize, expected: usize) -> Result<(), Ass
     }
 }
 
-/// Little-endian f32 writer that narrows and checks every value.
-struct Payload {
-    bytes: Vec<u8>,
-}
-
-impl Payload {
-    fn reals(
-        &mut self,
-        what: &'static str,
-        xs: impl IntoIterator<Item = f64>,
-        non_negative: bool,
-    ) -> Result<(), AssetError> {
-        for (index, x) in xs.into_iter().enumerate() {
+/// Narrows and checks every value of one section.
+fn reals(
+    what: &'static str,
+    xs: impl IntoIterator<Item = f64>,
+    non_negative: bool,
+) -> Result<Vec<f32>, AssetError> {
+    xs.into_iter()
+        .enumerate()
+        .map(|(index, x)| {
             if non_negative && x < 0.0 {
                 return Err(AssetError::Negative {
                     what,
@@ -271,19 +270,20 @@ impl Payload {
                     value: x,
                 });
             }
-            self.bytes
-                .extend_from_slice(&narrow(what, index, x)?.to_le_bytes());
-        }
-        Ok(())
-    }
+            narrow(what, index, x)
+        })
+        .collect()
+}
 
-    fn indices(
-        &mut self,
-        what: &'static str,
-        xs: impl IntoIterator<Item = usize>,
-        bound: Option<usize>,
-    ) -> Result<(), AssetError> {
-        for (index, x) in xs.into_iter().enumerate() {
+/// One index section as `u32`, each below `bound` if given.
+fn indices(
+    what: &'static str,
+    xs: impl IntoIterator<Item = usize>,
+    bound: Option<usize>,
+) -> Result<Vec<u32>, AssetError> {
+    xs.into_iter()
+        .enumerate()
+        .map(|(index, x)| {
             if let Some(bound) = bound
                 && x >= bound
             {
@@ -294,10 +294,18 @@ impl Payload {
                     bound,
                 });
             }
-            self.bytes.extend_from_slice(&count(what, x)?.to_le_bytes());
-        }
-        Ok(())
-    }
+            count(what, x)
+        })
+        .collect()
+}
+
+/// The sizes the runtime needs for one asset ([`ModalAsset::runtime_sizes`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RuntimeSizes {
+    /// The asset's bytes: the read-only `Model`, shared by every instance.
+    pub model_bytes: usize,
+    /// One instance's `State`, in bytes (`4 · Model::state_len`).
+    pub state_bytes: usize,
 }
 
 impl ModalAsset {
@@ -337,34 +345,6 @@ impl ModalAsset {
         }
         self.net = Some(NetSection::new(data, &self.node_ids, poisson, network)?);
         Ok(self)
-    }
-
-    /// The header this asset will be written with.
-    ///
-    /// # Errors
-    /// [`AssetError::TooLarge`] if a count exceeds `u32`.
-    pub fn header(&self) -> Result<Header, AssetError> {
-        let mut bits = 0;
-        if self.stencil.is_some() {
-            bits |= flags::STENCIL;
-        }
-        if self.warping {
-            bits |= flags::WARPING;
-        }
-        if self.net.is_some() {
-            bits |= flags::NET;
-        }
-        Ok(Header {
-            flags: bits,
-            stored_nodes: count("stored nodes", self.stored_node_count())?,
-            output_nodes: count("output nodes", self.output_nodes.len())?,
-            modes: count("modes", self.mode_count())?,
-            stencil_entries: count(
-                "stencil entries",
-                self.stencil.as_ref().map_or(0, |s| s.neighbours.len()),
-            )?,
-            metadata_bytes: count("metadata bytes", self.metadata.len())?,
-        })
     }
 
     /// Checks every shape, index and value as the runtime will, narrows to `f32` and encodes
@@ -424,84 +404,111 @@ impl ModalAsset {
             narrow("mode row absolute sum", row, s)?;
         }
 
-        let header = self.header()?;
-        let mut buf = [0u8; Header::MAX_ENCODED_LEN];
-        let encoded = header
-            .encode(&mut buf)
-            .ok_or(AssetError::TooLarge("header"))?;
-        let mut p = Payload {
-            bytes: Vec::with_capacity(encoded.len() + 4 * (3 * n * r + 8 * n + 6 * r)),
-        };
-        p.bytes.extend_from_slice(encoded);
-        if let Some(net) = &self.net {
-            let ext = NetExtension {
-                network_bytes: count("network bytes", net.network.len())?,
-            };
-            let mut buf = [0u8; NetExtension::MAX_ENCODED_LEN];
-            let e = ext
-                .encode(&mut buf)
-                .ok_or(AssetError::TooLarge("network"))?;
-            p.bytes.extend_from_slice(e);
-        }
-        p.reals("eigenvalues", self.eigenvalues.iter().copied(), true)?;
-        p.reals("damping", damping.iter().copied(), true)?;
-        p.reals("mode rows", self.mode_rows.iter().copied(), false)?;
-        p.reals(
+        count("stored nodes", n)?;
+        count("modes", r)?;
+        let eigenvalues = reals("eigenvalues", self.eigenvalues.iter().copied(), true)?;
+        let damping = reals("damping", damping.iter().copied(), true)?;
+        let mode_rows = reals("mode rows", self.mode_rows.iter().copied(), false)?;
+        let projection = reals(
             "uniform projection",
             self.uniform_projection.iter().flatten().copied(),
             false,
         )?;
-        p.reals("masses", self.masses.iter().copied(), true)?;
-        p.reals(
+        let masses = reals("masses", self.masses.iter().copied(), true)?;
+        let rest = reals(
             "rest positions",
             self.rest_positions.iter().flatten().copied(),
             false,
         )?;
-        if let Some(st) = &self.stencil {
-            p.reals(
-                "stencil weights",
-                st.weights.iter().flatten().copied(),
-                false,
-            )?;
+        let node_ids = indices("node ids", self.node_ids.iter().copied(), None)?;
+        let outputs = indices("output nodes", self.output_nodes.iter().copied(), Some(n))?;
+        let stencil = match &self.stencil {
+            Some(st) => Some((
+                indices("stencil offsets", st.offsets.iter().copied(), None)?,
+                indices("stencil neighbours", st.neighbours.iter().copied(), Some(n))?,
+                reals(
+                    "stencil weights",
+                    st.weights.iter().flatten().copied(),
+                    false,
+                )?,
+            )),
+            None => None,
+        };
+        let net = match &self.net {
+            Some(net) => {
+                let scalars = reals(
+                    "network scalars",
+                    net.sphere_center
+                        .iter()
+                        .chain(std::iter::once(&net.sphere_radius))
+                        .chain(&net.anchor_centroid)
+                        .chain(std::iter::once(&net.poisson))
+                        .copied(),
+                    false,
+                )?;
+                Some((
+                    scalars,
+                    reals(
+                        "network rest positions",
+                        net.rest_unit.iter().flatten().copied(),
+                        false,
+                    )?,
+                    reals("network geodesic", net.geodesic.iter().copied(), false)?,
+                    reals(
+                        "network nearest anchors",
+                        net.nearest_anchor.iter().flatten().copied(),
+                        false,
+                    )?,
+                ))
+            }
+            None => None,
+        };
+
+        let mut writer = AssetWriter::new(
+            ModeSections {
+                eigenvalues: &eigenvalues,
+                damping: &damping,
+                mode_rows: &mode_rows,
+                uniform_projection: &projection,
+            },
+            NodeSections {
+                masses: &masses,
+                rest_positions: &rest,
+                node_ids: &node_ids,
+                output_nodes: &outputs,
+            },
+        )
+        .warping(self.warping)
+        .metadata(&self.metadata);
+        if let Some((offsets, neighbours, weights)) = &stencil {
+            writer = writer.stencil(Stencil {
+                offsets,
+                neighbours,
+                weights,
+            });
         }
-        p.indices("node ids", self.node_ids.iter().copied(), None)?;
-        p.indices("output nodes", self.output_nodes.iter().copied(), Some(n))?;
-        if let Some(st) = &self.stencil {
-            p.indices("stencil offsets", st.offsets.iter().copied(), None)?;
-            p.indices("stencil neighbours", st.neighbours.iter().copied(), Some(n))?;
+        if let (Some((sc, rest_unit, geodesic, nearest)), Some(section)) = (&net, &self.net) {
+            writer = writer.net(NetSections {
+                center: [sc[0], sc[1], sc[2]],
+                radius: sc[3],
+                centroid: [sc[4], sc[5], sc[6]],
+                poisson: sc[7],
+                rest_unit,
+                geodesic,
+                nearest_anchor: nearest,
+                network: &section.network,
+            });
         }
-        if let Some(net) = &self.net {
-            let scalars = net
-                .sphere_center
-                .iter()
-                .chain(std::iter::once(&net.sphere_radius))
-                .chain(&net.anchor_centroid)
-                .chain(std::iter::once(&net.poisson))
-                .copied();
-            p.reals("network scalars", scalars, false)?;
-            p.reals(
-                "network rest positions",
-                net.rest_unit.iter().flatten().copied(),
-                false,
-            )?;
-            p.reals("network geodesic", net.geodesic.iter().copied(), false)?;
-            p.reals(
-                "network nearest anchors",
-                net.nearest_anchor.iter().flatten().copied(),
-                false,
-            )?;
-            p.bytes.extend_from_slice(&net.network);
-        }
-        p.bytes.extend_from_slice(&self.metadata);
-        let pre = preamble(&p.bytes).ok_or(AssetError::TooLarge("asset payload"))?;
-        let mut out = Vec::with_capacity(PREAMBLE_LEN + p.bytes.len());
-        out.extend_from_slice(&pre);
-        out.extend_from_slice(&p.bytes);
-        if self.net.is_some() {
-            // The runtime is the one judge of the embedded network (and of the radius bound):
-            // load the asset once, so that a written asset is one that loads.
-            validate(&out)?;
-        }
+        let len = writer
+            .encoded_len()
+            .map_err(|e| AssetError::Encode(e.to_string()))?;
+        let mut out = vec![0u8; len];
+        writer
+            .write(&mut out)
+            .map_err(|e| AssetError::Encode(e.to_string()))?;
+        // The runtime is the one judge of every value (the radius bound, the embedded
+        // network): load the asset once, so that a written asset is one that loads.
+        validate(&out)?;
         Ok(out)
     }
 
@@ -515,27 +522,35 @@ impl ModalAsset {
         Ok(bytes.len())
     }
 
-    /// The caller storage the runtime will need for this asset (what `deepwarp build` reports
-    /// as `runtime_bytes`).
+    /// What the runtime needs for this asset: the model's bytes (shared) and one instance's
+    /// state (what `deepwarp build` reports).
     ///
     /// # Errors
     /// As [`Self::to_bytes`].
-    pub fn runtime_storage(&self) -> Result<StorageRequirement, AssetError> {
+    pub fn runtime_sizes(&self) -> Result<RuntimeSizes, AssetError> {
         let bytes = self.to_bytes()?;
-        deepwarp_runtime::required_storage(&bytes).map_err(AssetError::Rejected)
+        let owned = load(&bytes)?;
+        Ok(RuntimeSizes {
+            model_bytes: bytes.len(),
+            state_bytes: 4 * owned.model().state_len(),
+        })
     }
 }
 
-/// Loads `bytes` with the runtime into scratch storage.
+/// The runtime's model of `bytes`, copied once into aligned storage.
+pub fn load(bytes: &[u8]) -> Result<OwnedModel, AssetError> {
+    OwnedModel::from_bytes(bytes).map_err(AssetError::Rejected)
+}
+
+/// Loads `bytes` with the runtime.
 fn validate(bytes: &[u8]) -> Result<(), AssetError> {
-    let need = deepwarp_runtime::required_storage(bytes).map_err(AssetError::Rejected)?;
-    let mut reals = vec![0.0f32; need.reals];
-    let mut indices = vec![0u32; need.indices];
-    let mut i16s = vec![0i16; need.i16s];
-    let mut i8s = vec![0i8; need.i8s];
-    deepwarp_runtime::Scene::load_with_net(bytes, &mut reals, &mut indices, &mut i16s, &mut i8s)
-        .map(|_| ())
-        .map_err(AssetError::Rejected)
+    load(bytes).map(|_| ())
+}
+
+/// A model's sections, for the callers that inspect one without stepping it.
+pub fn inspect<T>(bytes: &[u8], f: impl FnOnce(&Model<'_>) -> T) -> Result<T, AssetError> {
+    let owned = load(bytes)?;
+    Ok(f(&owned.model()))
 }
 
 fn check_stencil(st: &StencilData, n: usize) -> Result<(), AssetError> {
@@ -585,13 +600,16 @@ mod tests {
     fn encodes_and_the_runtime_accepts_it() {
         let a = tiny();
         let bytes = a.to_bytes().unwrap();
-        let info = deepwarp_runtime::inspect(&bytes).unwrap();
-        assert_eq!(info.header.modes, 2);
-        assert_eq!(info.header.stored_nodes, 2);
-        assert_eq!(info.header.flags, 0);
-        // λ, c, Φ, proj, m, x̄ + q, q̇, q̈, scratch.
-        assert_eq!(info.storage.reals, 2 + 2 + 12 + 6 + 2 + 6 + 8);
-        assert_eq!(info.storage.indices, 2 + 1);
+        let (modes, stored, warping, state) = inspect(&bytes, |m| {
+            (m.mode_count(), m.stored_node_count(), m.uses_warping(), m.state_len())
+        })
+        .unwrap();
+        assert_eq!((modes, stored, warping), (2, 2, false));
+        // State header + q, q̇, q̈ + a 3r scratch.
+        assert_eq!(state, deepwarp_runtime::model::STATE_HEADER_WORDS + 3 * 2 + 3 * 2);
+        let sizes = a.runtime_sizes().unwrap();
+        assert_eq!(sizes.model_bytes, bytes.len());
+        assert_eq!(sizes.state_bytes, 4 * state);
     }
 
     #[test]
