@@ -1,14 +1,21 @@
-//! Host writer → `.dwa` bytes → runtime load: every array survives (to f32), and every kind of
-//! corruption is rejected with a `LoadError`, never a panic.
+//! Host writer → `.dwa` bytes (format version 1) → `Model::from_bytes`: every array survives
+//! (to f32), and every kind of corruption is rejected with a `LoadError`, never a panic.
+//!
+//! The edits below read the file as an outside tool would: the 64-byte header and the
+//! section table (kind, element, offset, length per entry) documented in
+//! `deepwarp_runtime::model`.
 
 mod runtime_support;
+mod sim;
 
 use deepwarp_learn::asset::Damping;
-use deepwarp_runtime::asset::{Header, PREAMBLE_LEN, Section, preamble};
-use deepwarp_runtime::{Load, LoadError, Scene, inspect};
+use deepwarp_runtime::asset::Section;
+use deepwarp_runtime::model::{CRC_FIELD, HEADER_LEN, SECTION_ENTRY_LEN, SectionKind, model_crc};
+use deepwarp_runtime::{Load, LoadError, Model, State, copy_aligned};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use runtime_support::{all, storage, system};
+use runtime_support::{all, system};
+use sim::Sim;
 
 const R: usize = 5;
 
@@ -28,31 +35,39 @@ fn sample() -> (runtime_support::System, Vec<u8>) {
     (sys, bytes)
 }
 
+/// `Model::from_bytes` on an aligned copy of `bytes`.
 fn load(bytes: &[u8]) -> Result<(), LoadError> {
-    // Generous storage, so failures are the asset's and not the buffer's.
-    let mut reals = vec![0.0f32; 4096];
-    let mut indices = vec![0u32; 1024];
-    Scene::load(bytes, &mut reals, &mut indices).map(|_| ())
+    let mut aligned = vec![0u8; bytes.len() + 15];
+    let file = copy_aligned(bytes, &mut aligned)?;
+    Model::from_bytes(file).map(|_| ())
 }
 
-/// Where the arrays start: preamble + encoded header.
-fn arrays_start(bytes: &[u8]) -> usize {
-    let header = inspect(bytes).unwrap().header;
-    let mut buf = [0u8; Header::MAX_ENCODED_LEN];
-    PREAMBLE_LEN + header.encode(&mut buf).unwrap().len()
+fn word(bytes: &[u8], at: usize) -> usize {
+    u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize
 }
 
-/// Recomputes length and CRC so a payload edit reaches the checks behind the checksum.
+/// The byte offset and length of the section of `kind`.
+fn section(bytes: &[u8], kind: SectionKind) -> (usize, usize) {
+    let count = word(bytes, 40);
+    (0..count)
+        .map(|k| HEADER_LEN + k * SECTION_ENTRY_LEN)
+        .find(|&e| word(bytes, e) == kind as usize)
+        .map(|e| (word(bytes, e + 8), word(bytes, e + 12)))
+        .unwrap_or_else(|| panic!("no {kind} section"))
+}
+
+/// Recomputes the length and the CRC, so an edit reaches the checks behind the checksum.
 fn reseal(bytes: &mut [u8]) {
-    let pre = preamble(&bytes[PREAMBLE_LEN..]).unwrap();
-    bytes[..PREAMBLE_LEN].copy_from_slice(&pre);
+    let len = bytes.len() as u32;
+    bytes[8..12].copy_from_slice(&len.to_le_bytes());
+    let crc = model_crc(bytes);
+    bytes[CRC_FIELD].copy_from_slice(&crc.to_le_bytes());
 }
 
 #[test]
 fn round_trip_reproduces_every_array() {
     let (sys, bytes) = sample();
-    let (mut reals, mut indices) = storage(&bytes);
-    let scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+    let scene = Sim::new(&bytes);
     assert_eq!(scene.mode_count(), R);
     assert!(scene.uses_warping());
     // Stored: outputs 0, 5, 11, then their axis neighbours in first-seen order.
@@ -86,7 +101,7 @@ fn round_trip_reproduces_every_array() {
             assert!(f32eq(scene.uniform_projection()[a * R + j], want));
         }
     }
-    let st = scene.stencil().unwrap();
+    let st = scene.model().stencil().unwrap();
     assert_eq!(st.offsets.len(), ns + 1);
     // Only the three output nodes have rows; each neighbour is a stored axis neighbour.
     let (adj_off, adj) = sys.adjacency();
@@ -99,20 +114,30 @@ fn round_trip_reproduces_every_array() {
             assert!(row.is_empty());
         }
     }
-    // Storage requirement is exact: one word less of either kind is refused.
-    let need = deepwarp_runtime::required_storage(&bytes).unwrap();
-    assert_eq!(need.bytes(), 4 * (reals.len() + indices.len()));
-    let mut r2 = vec![0.0f32; need.reals - 1];
-    let mut i2 = vec![0u32; need.indices];
+    // The state's size is exact: one word less is refused.
+    let model = scene.model();
+    let mut words = vec![0.0f32; model.state_len()];
+    assert!(State::new(&model, &mut words).is_ok());
     assert_eq!(
-        Scene::load(&bytes, &mut r2, &mut i2).unwrap_err(),
+        State::new(&model, &mut words[1..]).unwrap_err(),
         LoadError::StorageTooSmall
     );
-    let mut r3 = vec![0.0f32; need.reals];
-    let mut i3 = vec![0u32; need.indices - 1];
+    // The model borrows the bytes in place: Φ is a view into them, not a copy.
+    let (at, _) = section(&bytes, SectionKind::ModeRows);
+    let mut aligned = vec![0u8; bytes.len() + 15];
+    let file = copy_aligned(&bytes, &mut aligned).unwrap();
+    let m = Model::from_bytes(file).unwrap();
     assert_eq!(
-        Scene::load(&bytes, &mut r3, &mut i3).unwrap_err(),
-        LoadError::StorageTooSmall
+        m.mode_rows().as_ptr() as usize,
+        file[at..].as_ptr() as usize
+    );
+    // A misaligned slice is refused.
+    let mut shifted = vec![0u8; bytes.len() + 16];
+    let base = shifted.as_ptr().align_offset(16);
+    shifted[base + 1..base + 1 + bytes.len()].copy_from_slice(&bytes);
+    assert_eq!(
+        Model::from_bytes(&shifted[base + 1..base + 1 + bytes.len()]).unwrap_err(),
+        LoadError::Misaligned
     );
 }
 
@@ -136,48 +161,51 @@ fn every_truncation_and_any_trailing_byte_is_rejected() {
     let mut long = bytes.clone();
     long.push(0);
     assert_eq!(load(&long), Err(LoadError::TrailingBytes));
-    // Even with length and CRC updated to cover the extra byte, the counts do not.
+    // Even with length and CRC updated to cover the extra byte, the section table does not.
     reseal(&mut long);
     assert_eq!(load(&long), Err(LoadError::TrailingBytes));
-    // And a truncated payload that is resealed is short of what the counts need.
+    // And a resealed truncated file ends inside its last section.
     let mut short = bytes[..bytes.len() - 4].to_vec();
     reseal(&mut short);
-    assert_eq!(load(&short), Err(LoadError::Truncated));
+    assert_eq!(load(&short), Err(LoadError::BadSectionTable));
 }
 
 #[test]
 fn bad_header_counts_are_rejected() {
     let (_, bytes) = sample();
-    let header = inspect(&bytes).unwrap().header;
-    let body = &bytes[arrays_start(&bytes)..];
-    let with = |h: Header| {
-        let mut buf = [0u8; Header::MAX_ENCODED_LEN];
-        let mut payload = h.encode(&mut buf).unwrap().to_vec();
-        payload.extend_from_slice(body);
-        let mut out = preamble(&payload).unwrap().to_vec();
-        out.extend_from_slice(&payload);
-        load(&out)
+    let with = |at: usize, value: u32| {
+        let mut b = bytes.clone();
+        b[at..at + 4].copy_from_slice(&value.to_le_bytes());
+        reseal(&mut b);
+        load(&b)
     };
-    assert_eq!(with(header), Ok(()));
-    type Edit = (&'static str, fn(&mut Header));
-    let edits: [Edit; 8] = [
-        ("modes+1", |h| h.modes += 1),
-        ("modes-1", |h| h.modes -= 1),
-        ("modes=0", |h| h.modes = 0),
-        ("stored=0", |h| h.stored_nodes = 0),
-        ("output+1", |h| h.output_nodes += 1),
-        ("entries+1", |h| h.stencil_entries += 1),
-        ("huge", |h| h.stored_nodes = u32::MAX),
-        ("no stencil but warping", |h| h.flags &= !1),
+    let (flags, modes, stored, output, entries) = (16, 20, 24, 28, 32);
+    let get = |at| word(&bytes, at) as u32;
+    assert_eq!(with(modes, get(modes)), Ok(()));
+    let edits: [(&str, usize, u32); 8] = [
+        ("modes+1", modes, get(modes) + 1),
+        ("modes-1", modes, get(modes) - 1),
+        ("modes=0", modes, 0),
+        ("stored=0", stored, 0),
+        ("output+1", output, get(output) + 1),
+        ("entries+1", entries, get(entries) + 1),
+        ("huge", stored, u32::MAX),
+        ("no stencil but warping", flags, get(flags) & !1),
     ];
-    for (name, edit) in edits {
-        let mut h = header;
-        edit(&mut h);
-        assert!(with(h).is_err(), "{name} accepted");
+    for (name, at, value) in edits {
+        assert!(with(at, value).is_err(), "{name} accepted");
     }
-    let mut h = header;
-    h.flags |= 1 << 7;
-    assert_eq!(with(h), Err(LoadError::UnsupportedFlags(1 << 7)));
+    assert_eq!(
+        with(flags, get(flags) | 1 << 7),
+        Err(LoadError::UnsupportedFlags(1 << 7))
+    );
+    // A section table entry that points elsewhere, or names an unknown kind.
+    let first = HEADER_LEN;
+    assert_eq!(
+        with(first + 8, get(first + 8) + 16),
+        Err(LoadError::BadSectionTable)
+    );
+    assert_eq!(with(first, 999), Err(LoadError::UnsupportedSection(999)));
 }
 
 #[test]
@@ -192,36 +220,38 @@ fn preamble_fields_are_checked_in_order() {
     let mut b = bytes.clone();
     b[20] ^= 0x40;
     assert_eq!(load(&b), Err(LoadError::ChecksumMismatch));
+    let mut b = bytes.clone();
+    b[12] ^= 1;
+    assert_eq!(load(&b), Err(LoadError::ChecksumMismatch));
     assert_eq!(load(&[]), Err(LoadError::Truncated));
 }
 
 #[test]
 fn resealed_bad_values_are_rejected_by_their_own_checks() {
     let (sys, bytes) = sample();
-    let info = inspect(&bytes).unwrap();
-    let ns = info.header.stored_nodes as usize;
-    let e = info.header.stencil_entries as usize;
-    let start = arrays_start(&bytes);
-    // Word offsets of each section (floats, then indices), as in the asset docs.
-    let lam = 0;
-    let damp = lam + R;
-    let phi = damp + R;
-    let mass = phi + 3 * ns * R + 3 * R;
-    let weights = mass + ns + 3 * ns;
-    let ids = weights + 3 * e;
-    let outputs = ids + ns;
-    let offsets = outputs + 3;
-    let neighbours = offsets + ns + 1;
-    assert_eq!(start + 4 * (neighbours + e), bytes.len());
-    let poke = |word: usize, value: [u8; 4]| {
+    let ns = word(&bytes, 24);
+    let e = word(&bytes, 32);
+    // Each section's byte offset; pokes address 4-byte words from there.
+    let at = |k: SectionKind| section(&bytes, k).0;
+    let lam = at(SectionKind::Eigenvalues);
+    let damp = at(SectionKind::Damping);
+    let phi = at(SectionKind::ModeRows);
+    let mass = at(SectionKind::Masses);
+    let weights = at(SectionKind::StencilWeights);
+    let ids = at(SectionKind::NodeIds);
+    let outputs = at(SectionKind::OutputNodes);
+    let offsets = at(SectionKind::StencilOffsets);
+    let neighbours = at(SectionKind::StencilNeighbours);
+    assert_eq!(section(&bytes, SectionKind::StencilNeighbours).1, 4 * e);
+    let poke = |section_at: usize, value: [u8; 4]| {
         let mut b = bytes.clone();
-        b[start + 4 * word..start + 4 * word + 4].copy_from_slice(&value);
+        b[section_at..section_at + 4].copy_from_slice(&value);
         reseal(&mut b);
         load(&b)
     };
     let nan = f32::NAN.to_le_bytes();
     assert_eq!(
-        poke(phi + 7, nan),
+        poke(phi + 4 * 7, nan),
         Err(LoadError::NonFinite(Section::ModeRows))
     );
     assert_eq!(
@@ -229,12 +259,12 @@ fn resealed_bad_values_are_rejected_by_their_own_checks() {
         Err(LoadError::NonFinite(Section::Eigenvalues))
     );
     assert_eq!(
-        poke(weights + 1, nan),
+        poke(weights + 4 * 1, nan),
         Err(LoadError::NonFinite(Section::StencilWeights))
     );
     assert_eq!(poke(mass, nan), Err(LoadError::NonFinite(Section::Masses)));
     assert_eq!(
-        poke(lam + 1, (-1.0f32).to_le_bytes()),
+        poke(lam + 4 * 1, (-1.0f32).to_le_bytes()),
         Err(LoadError::Negative(Section::Eigenvalues))
     );
     assert_eq!(
@@ -242,20 +272,20 @@ fn resealed_bad_values_are_rejected_by_their_own_checks() {
         Err(LoadError::Negative(Section::Damping))
     );
     assert_eq!(
-        poke(mass + 2, (-1.0f32).to_le_bytes()),
+        poke(mass + 4 * 2, (-1.0f32).to_le_bytes()),
         Err(LoadError::Negative(Section::Masses))
     );
     // Finite entries whose row sum overflows f32 would let Φ q overflow.
     let mut b = bytes.clone();
     for j in 0..R {
-        let at = start + 4 * (phi + j);
+        let at = phi + 4 * j;
         b[at..at + 4].copy_from_slice(&f32::MAX.to_le_bytes());
     }
     reseal(&mut b);
     assert_eq!(load(&b), Err(LoadError::NonFinite(Section::ModeRows)));
     let n = (ns as u32).to_le_bytes();
     assert_eq!(
-        poke(outputs + 1, n),
+        poke(outputs + 4 * 1, n),
         Err(LoadError::IndexOutOfRange(Section::OutputNodes))
     );
     assert_eq!(
@@ -272,16 +302,16 @@ fn resealed_bad_values_are_rejected_by_their_own_checks() {
         Err(LoadError::BadStencil)
     );
     assert_eq!(
-        poke(offsets + 2, 0u32.to_le_bytes()),
+        poke(offsets + 4 * 2, 0u32.to_le_bytes()),
         Err(LoadError::BadStencil)
     );
     assert_eq!(
-        poke(offsets + ns, (e as u32 + 1).to_le_bytes()),
+        poke(offsets + 4 * ns, (e as u32 + 1).to_le_bytes()),
         Err(LoadError::BadStencil)
     );
     // The node id array is opaque: any value loads.
     assert_eq!(poke(ids, u32::MAX.to_le_bytes()), Ok(()));
-    let _ = sys;
+    let _ = (sys, ns);
 }
 
 /// Fuzz-style: many seeded multi-byte mutations, resealed so they pass the CRC. Whatever loads
@@ -294,17 +324,15 @@ fn resealed_random_mutations_never_panic() {
     for _ in 0..3000 {
         let mut b = bytes.clone();
         for _ in 0..rng.random_range(1..4) {
-            let at = rng.random_range(PREAMBLE_LEN..b.len());
+            let at = rng.random_range(CRC_FIELD.end..b.len());
             b[at] = rng.random();
         }
         if rng.random_bool(0.1) {
-            let cut = rng.random_range(PREAMBLE_LEN..b.len());
+            let cut = rng.random_range(CRC_FIELD.end..b.len());
             b.truncate(cut);
         }
         reseal(&mut b);
-        let mut reals = vec![0.0f32; 4096];
-        let mut indices = vec![0u32; 1024];
-        match Scene::load(&b, &mut reals, &mut indices) {
+        match Sim::try_new(&b) {
             Err(_) => rejected += 1,
             Ok(mut scene) => {
                 accepted += 1;

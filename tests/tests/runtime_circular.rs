@@ -10,12 +10,14 @@
 //!   errors, never panics, and leave the state unchanged.
 
 mod correction_support;
+mod sim;
 
-use correction_support::{POISSON, fixture, networks, storage, with_net};
+use correction_support::{POISSON, fixture, networks, with_net};
 use deepwarp_learn::features::FieldShape;
 use deepwarp_learn::traindata::fields::unit_force;
-use deepwarp_runtime::{Circular, Load, Scene, StepError};
+use deepwarp_runtime::{Circular, Load, StepError};
 use nalgebra::Vector3;
+use sim::Sim;
 
 const DT: f32 = 0.01;
 
@@ -43,9 +45,7 @@ fn circular_force_equals_the_host_training_field() {
             .map(|d| (host[d] * f64::from(s)) as f32)
             .collect();
         let run = |load: Load<'_>| {
-            let need = deepwarp_runtime::required_storage(&bytes).unwrap();
-            let (mut r, mut i) = (vec![0.0; need.reals], vec![0; need.indices]);
-            let mut scene = Scene::load(&bytes, &mut r, &mut i).unwrap();
+            let mut scene = Sim::new(&bytes);
             let mut out = vec![0.0f32; 3 * scene.output_node_count()];
             for _ in 0..10 {
                 scene.step(DT, load, &mut out).unwrap();
@@ -125,15 +125,7 @@ fn circular_features_and_correction_match_the_host() {
     ));
     for net in &networks() {
         let bytes = with_net(&f, net);
-        let mut st = storage(&bytes);
-        let mut scene = Scene::load_with_net(
-            &bytes,
-            &mut st.reals,
-            &mut st.indices,
-            &mut st.i16s,
-            &mut st.i8s,
-        )
-        .unwrap();
+        let mut scene = Sim::new(&bytes);
         let mut out = vec![0.0f32; 3 * scene.output_node_count()];
         for (load, shape) in &fields {
             for _ in 0..5 {
@@ -142,7 +134,7 @@ fn circular_features_and_correction_match_the_host() {
             let (hf, hu) = host_reference(&f, net, shape, scene.linear_displacements());
             let umax = hu.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
             assert!(umax > 1e-4, "the beam must deform: {umax}");
-            let ut = scene.linear_displacements();
+            let ut = scene.linear_displacements().to_vec();
             let (mut worst_f, mut worst_u, mut p_max, mut dmax) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
             for (o, (hf, hu)) in hf.iter().zip(&hu).enumerate() {
                 let rf = scene.correction_features(o).expect("finite features");
@@ -223,15 +215,7 @@ fn bad_circular_loads_are_errors_and_change_nothing() {
     let f = fixture();
     let nets = networks();
     let bytes = with_net(&f, &nets[0]);
-    let mut st = storage(&bytes);
-    let mut scene = Scene::load_with_net(
-        &bytes,
-        &mut st.reals,
-        &mut st.indices,
-        &mut st.i16s,
-        &mut st.i8s,
-    )
-    .unwrap();
+    let mut scene = Sim::new(&bytes);
     let mut out = vec![0.0f32; 3 * scene.output_node_count()];
     let good = Load::circular([1.0, 0.0, 0.0], anchor_point(&f), 10.0).unwrap();
     for _ in 0..3 {

@@ -4,25 +4,25 @@
 //! - the corrected u equals a host reference (host features → `NetFile::forward` → Qᵀ, ρ)
 //!   for every weight kind;
 //! - `step_linear` on a network asset equals `step` on the same asset without one, bit for
-//!   bit, and assets without a network need no integer storage;
-//! - a corrupted embedded network, a missing stencil and too little storage are rejected.
+//!   bit, and a network adds only its cache and scratch to the state;
+//! - a corrupted embedded network and a missing stencil are rejected.
 
 mod correction_support;
+mod sim;
 
-use correction_support::{POISSON, fixture, networks, storage, with_net};
+use correction_support::{POISSON, fixture, networks, with_net};
 use deepwarp_learn::features::FieldShape;
-use deepwarp_runtime::{Load, LoadError, Scene, crc32};
+use deepwarp_runtime::model::{CRC_FIELD, HEADER_LEN, SECTION_ENTRY_LEN, SectionKind, model_crc};
+use deepwarp_runtime::{Load, LoadError};
 use nalgebra::Vector3;
+use sim::Sim;
 
 const G: [f32; 3] = [2.0, -9.0, 1.5];
 
 /// Steps `bytes` 5 times under G (direction change midway) with correction; returns
 /// (ũ of stored nodes, corrected output, runtime features per output node).
 fn run(bytes: &[u8]) -> (Vec<f32>, Vec<f32>, Vec<Option<[f32; 7]>>) {
-    let mut s = storage(bytes);
-    let mut scene =
-        Scene::load_with_net(bytes, &mut s.reals, &mut s.indices, &mut s.i16s, &mut s.i8s)
-            .expect("load");
+    let mut scene = Sim::new(bytes);
     assert!(scene.has_net());
     let mut out = vec![0.0; 3 * scene.output_node_count()];
     scene
@@ -106,23 +106,13 @@ fn runtime_features_and_correction_match_the_host() {
 fn without_a_network_the_asset_behaves_as_before() {
     let f = fixture();
     let plain = f.plain.to_bytes().unwrap();
-    let need = deepwarp_runtime::required_storage(&plain).unwrap();
-    assert_eq!((need.i16s, need.i8s), (0, 0));
-    assert_eq!(need.bytes(), 4 * (need.reals + need.indices));
-    let (mut r, mut i) = (vec![0.0; need.reals], vec![0; need.indices]);
-    let mut a = Scene::load(&plain, &mut r, &mut i).unwrap();
+    let mut a = Sim::new(&plain);
     assert!(!a.has_net());
     let nets = networks();
     let bytes = with_net(&f, &nets[2]);
-    let mut s = storage(&bytes);
-    let mut b = Scene::load_with_net(
-        &bytes,
-        &mut s.reals,
-        &mut s.indices,
-        &mut s.i16s,
-        &mut s.i8s,
-    )
-    .unwrap();
+    let mut b = Sim::new(&bytes);
+    // The network adds its p, d cache and the batch scratch to the state, nothing else.
+    assert!(b.model().state_len() > a.model().state_len());
     let n = 3 * a.output_node_count();
     let (mut ua, mut ub, mut uc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for k in 0..20 {
@@ -139,10 +129,20 @@ fn without_a_network_the_asset_behaves_as_before() {
     assert_ne!(ua, uc);
 }
 
-/// Rewrites the outer CRC after a byte edit.
+/// Rewrites the CRC after a byte edit.
 fn reseal(bytes: &mut [u8]) {
-    let c = crc32(&bytes[16..]);
-    bytes[12..16].copy_from_slice(&c.to_le_bytes());
+    let c = model_crc(bytes);
+    bytes[CRC_FIELD].copy_from_slice(&c.to_le_bytes());
+}
+
+/// The byte range of the section of `kind` (from the section table after the 64-byte header).
+fn section(bytes: &[u8], kind: SectionKind) -> std::ops::Range<usize> {
+    let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    let entry = (0..word(40))
+        .map(|k| HEADER_LEN + k * SECTION_ENTRY_LEN)
+        .find(|&e| word(e) == kind as usize)
+        .expect("section present");
+    word(entry + 8)..word(entry + 8) + word(entry + 12)
 }
 
 #[test]
@@ -151,35 +151,37 @@ fn corrupted_network_section_is_rejected() {
     let nets = networks();
     let net_bytes = nets[0].to_bytes().unwrap();
     let good = with_net(&f, &nets[0]);
-    // No metadata: the embedded .dwn is the tail of the asset.
-    let start = good.len() - net_bytes.len();
-    assert_eq!(&good[start..], &net_bytes[..]);
-    for at in [0usize, 13, 40, net_bytes.len() - 1] {
-        let mut bad = good.clone();
-        bad[start + at] ^= 0x5a;
-        reseal(&mut bad);
-        let mut s = storage(&good);
-        let e = Scene::load_with_net(&bad, &mut s.reals, &mut s.indices, &mut s.i16s, &mut s.i8s)
-            .map(|_| ())
-            .unwrap_err();
-        assert!(
-            matches!(
-                e,
-                LoadError::BadNetwork | LoadError::BadCounts | LoadError::Truncated
-            ),
-            "byte {at}: {e:?}"
-        );
+    // Each network section, edited at its start, middle and end, resealed so the edit
+    // reaches the network's own checks: refused or, for a weight edit, accepted as another
+    // valid network — never a panic. A NaN anywhere is refused.
+    for kind in [
+        SectionKind::NetShape,
+        SectionKind::NetNormalisation,
+        SectionKind::NetWeights,
+        SectionKind::NetBiases,
+    ] {
+        let range = section(&good, kind);
+        for at in [
+            range.start,
+            (range.start + range.end) / 2 & !3,
+            range.end - 4,
+        ] {
+            let mut bad = good.clone();
+            bad[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+            reseal(&mut bad);
+            let e = Sim::try_new(&bad).map(|_| ()).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    LoadError::BadNetwork
+                        | LoadError::BadCounts
+                        | LoadError::BadSectionTable
+                        | LoadError::NonFinite(_)
+                ),
+                "{kind} at byte {at}: {e:?}"
+            );
+        }
     }
-    // i16 weights need i16 storage: plain `load` cannot hold them.
-    let i16 = with_net(&f, &nets[1]);
-    let mut s = storage(&i16);
-    assert!(!s.i16s.is_empty());
-    assert_eq!(
-        Scene::load(&i16, &mut s.reals, &mut s.indices)
-            .map(|_| ())
-            .unwrap_err(),
-        LoadError::StorageTooSmall
-    );
     // The host writer refuses a network without a stencil.
     let mut no_stencil = f.plain.clone();
     no_stencil.stencil = None;

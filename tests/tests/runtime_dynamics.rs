@@ -2,11 +2,13 @@
 //! 10⁶ steps for dt from 1e-5 s to 1 s and λ up to 1e9, refused inputs, and stiffness warping.
 
 mod runtime_support;
+mod sim;
 
 use deepwarp_learn::asset::Damping;
-use deepwarp_runtime::{Load, Scene, StepError};
+use deepwarp_runtime::{Load, StepError};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
-use runtime_support::{UNDAMPED, all, storage, system};
+use runtime_support::{UNDAMPED, all, system};
+use sim::Sim;
 
 /// Full-space Newmark (β = ¼, γ = ½) on M ü + C u̇ + K u = f, C = αM + βK, in f64, the
 /// textbook way: predict, solve the effective system for a_{n+1} with the load at t_{n+1},
@@ -66,8 +68,7 @@ fn all_modes_match_full_space_newmark() {
             false,
             false,
         );
-        let (mut reals, mut indices) = storage(&bytes);
-        let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+        let mut scene = Sim::new(&bytes);
         let mut full = FullNewmark::new(sys.mass_matrix(), sys.stiffness(), alpha, beta);
         let mut out = vec![0.0f32; dofs];
         let (mut worst, mut scale) = (0.0f64, 0.0f64);
@@ -108,8 +109,7 @@ fn zero_load_stays_exactly_at_rest() {
         true,
         true,
     );
-    let (mut reals, mut indices) = storage(&bytes);
-    let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+    let mut scene = Sim::new(&bytes);
     assert!(scene.uses_warping());
     let zeros = [0.0f32; 24];
     let mut out = [1.0f32; 24];
@@ -135,7 +135,7 @@ fn zero_load_stays_exactly_at_rest() {
     assert_eq!(scene.modal_energy(), 0.0);
 }
 
-fn energy(scene: &Scene<'_>) -> f64 {
+fn energy(scene: &Sim) -> f64 {
     scene
         .q()
         .iter()
@@ -152,8 +152,7 @@ fn energy(scene: &Scene<'_>) -> f64 {
 fn free_vibration(damping: Damping, dt: f32, steps: usize) -> (f64, f64, f64) {
     let sys = system([2, 1, 1], 1.0, 1e9, 8);
     let bytes = sys.asset(6, &all(2), damping, false, false);
-    let (mut reals, mut indices) = storage(&bytes);
-    let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+    let mut scene = Sim::new(&bytes);
     let mut out = [0.0f32; 6];
     let forces = [1e3, -2e3, 5e2, 3e3, 1e3, -1e3];
     for _ in 0..50 {
@@ -215,15 +214,14 @@ fn damped_energy_never_grows() {
 fn bad_inputs_are_refused_and_change_nothing() {
     let sys = system([2, 1, 1], 1.0, 1e3, 4);
     let bytes = sys.asset(4, &all(2), UNDAMPED, false, false);
-    let (mut reals, mut indices) = storage(&bytes);
-    let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+    let mut scene = Sim::new(&bytes);
     let mut out = [0.0f32; 6];
     for _ in 0..10 {
         scene
             .step(1e-2, Load::uniform([0.0, -9.81, 0.0]), &mut out)
             .unwrap();
     }
-    let snapshot = |s: &Scene<'_>| {
+    let snapshot = |s: &Sim| {
         (
             s.q().to_vec(),
             s.velocities().to_vec(),
@@ -346,8 +344,7 @@ fn warping_rotation_follows_rotation_fields() {
     let theta = Vector3::new(0.02, -0.03, 0.05);
     let rows = field_rows(&sys, |x| theta.cross(&x));
     let bytes = sys.asset_with_rows(&rows, &[1.0], &all(sys.nodes), UNDAMPED, true, true);
-    let (mut reals, mut indices) = storage(&bytes);
-    let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+    let mut scene = Sim::new(&bytes);
     let eye = Rotation3::identity();
     for i in 0..sys.nodes {
         assert_eq!(max_diff(&scene.node_rotation(i).unwrap(), &eye), 0.0);
@@ -363,8 +360,7 @@ fn warping_rotation_follows_rotation_fields() {
     let r0 = Rotation3::from_axis_angle(&Vector3::y_axis(), 0.05);
     let rows = field_rows(&sys, |x| r0 * x - x);
     let bytes = sys.asset_with_rows(&rows, &[1.0], &all(sys.nodes), UNDAMPED, true, true);
-    let (mut reals, mut indices) = storage(&bytes);
-    let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+    let mut scene = Sim::new(&bytes);
     scene.set_state(&[1.0], &[0.0], &[0.0]).unwrap();
     for i in 0..sys.nodes {
         let d = max_diff(&scene.node_rotation(i).unwrap(), &r0);
@@ -385,10 +381,8 @@ fn warping_at_rest_changes_nothing() {
     };
     let plain = sys.asset(r, &all(n), damping.clone(), true, false);
     let warped = sys.asset(r, &all(n), damping, true, true);
-    let (mut r1, mut i1) = storage(&plain);
-    let (mut r2, mut i2) = storage(&warped);
-    let mut a = Scene::load(&plain, &mut r1, &mut i1).unwrap();
-    let mut b = Scene::load(&warped, &mut r2, &mut i2).unwrap();
+    let mut a = Sim::new(&plain);
+    let mut b = Sim::new(&warped);
     assert!(!a.uses_warping() && b.uses_warping());
     let forces: Vec<f32> = (0..3 * n)
         .map(|k| ((k * 7 % 11) as f32 - 5.0) * 100.0)
@@ -401,10 +395,8 @@ fn warping_at_rest_changes_nothing() {
     assert_eq!(a.q(), b.q());
     // Uniform field alone goes through the O(r) path without warping and the per-node path
     // with it; from rest both are still identical.
-    let (mut c_r, mut c_i) = storage(&plain);
-    let (mut d_r, mut d_i) = storage(&warped);
-    let mut c = Scene::load(&plain, &mut c_r, &mut c_i).unwrap();
-    let mut d = Scene::load(&warped, &mut d_r, &mut d_i).unwrap();
+    let mut c = Sim::new(&plain);
+    let mut d = Sim::new(&warped);
     c.step(0.01, Load::uniform([1.0, -9.81, 0.0]), &mut oa)
         .unwrap();
     d.step(0.01, Load::uniform([1.0, -9.81, 0.0]), &mut ob)
@@ -433,10 +425,8 @@ fn warping_unrotates_forces_by_the_node_rotation() {
         .collect();
     let plain = sys.asset_with_rows(&rows, &[1.0, 50.0], &all(n), UNDAMPED, true, false);
     let warped = sys.asset_with_rows(&rows, &[1.0, 50.0], &all(n), UNDAMPED, true, true);
-    let (mut r1, mut i1) = storage(&plain);
-    let (mut r2, mut i2) = storage(&warped);
-    let mut a = Scene::load(&plain, &mut r1, &mut i1).unwrap();
-    let mut b = Scene::load(&warped, &mut r2, &mut i2).unwrap();
+    let mut a = Sim::new(&plain);
+    let mut b = Sim::new(&warped);
     for s in [&mut a, &mut b] {
         s.set_state(&[1.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]).unwrap();
     }
@@ -461,8 +451,7 @@ fn warping_unrotates_forces_by_the_node_rotation() {
         );
     }
     // And pushing the warped scene by f₀ itself gives a different step.
-    let (mut c_r, mut c_i) = storage(&warped);
-    let mut c = Scene::load(&warped, &mut c_r, &mut c_i).unwrap();
+    let mut c = Sim::new(&warped);
     c.set_state(&[1.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]).unwrap();
     c.step(0.05, Load::forces(&f0), &mut ob).unwrap();
     assert!((c.q()[1] - a.q()[1]).abs() > 1e-4 * a.q()[1].abs().max(1e-6));

@@ -68,7 +68,7 @@ fn net_load_and_forward_allocate_nothing() {
 
 mod correction_support;
 
-/// Loading a scene with an embedded network and stepping it with the correction on —
+/// `Model::from_bytes` and `State::new` of a model with an embedded network, and stepping it with the correction on —
 /// including load-direction changes and circular fields whose axis changes, which recompute
 /// p and d — allocates nothing.
 #[test]
@@ -76,20 +76,21 @@ fn corrected_steps_allocate_nothing() {
     let f = correction_support::fixture();
     for net in correction_support::networks() {
         let bytes = correction_support::with_net(&f, &net);
-        let mut s = correction_support::storage(&bytes);
         let mut out = vec![0.0f32; 3 * f.plain.output_nodes.len()];
         let forces = vec![0.01f32; 3 * f.plain.node_ids.len()];
         let axes = [[1.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.2, 1.0]];
         let point = f.data.anchor_centroid_mesh().map(|x| x as f32);
+        let mut aligned = vec![0u8; bytes.len() + 15];
+        let file = deepwarp_runtime::copy_aligned(&bytes, &mut aligned).unwrap();
+        let mut words = vec![
+            0.0f32;
+            deepwarp_runtime::Model::from_bytes(file)
+                .unwrap()
+                .state_len()
+        ];
         let n = allocations_in(|| {
-            let mut scene = deepwarp_runtime::Scene::load_with_net(
-                &bytes,
-                &mut s.reals,
-                &mut s.indices,
-                &mut s.i16s,
-                &mut s.i8s,
-            )
-            .unwrap();
+            let model = deepwarp_runtime::Model::from_bytes(file).unwrap();
+            let mut state = deepwarp_runtime::State::new(&model, &mut words).unwrap();
             for k in 0..200 {
                 let g = [(k % 7) as f32, -9.81, 0.5];
                 let load = if k % 3 == 0 {
@@ -100,7 +101,7 @@ fn corrected_steps_allocate_nothing() {
                 } else {
                     deepwarp_runtime::Load::uniform(g)
                 };
-                scene.step(0.01, load, &mut out).unwrap();
+                model.step(&mut state, 0.01, load, &mut out).unwrap();
             }
         });
         assert_eq!(n, 0, "{}: {n} allocations", net.kind());

@@ -10,13 +10,16 @@
 //! through the whole host pipeline, so a wrong row layout, mass, projection or damping mapping
 //! between `precompute` and the runtime shows up as a trajectory mismatch.
 
+mod sim;
+
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::generate;
 use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_fem::solver::{self, DynamicOptions, Integrator, NewtonOptions};
 use deepwarp_learn::asset::{Damping, ModelModes};
-use deepwarp_runtime::{Load, Scene};
+use deepwarp_runtime::Load;
+use sim::Sim;
 
 const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
 
@@ -55,11 +58,6 @@ fn asset(model: &Model, r: usize, alpha: f64, beta: f64, warping: bool) -> Vec<u
         .expect("asset selection")
         .to_bytes()
         .expect("asset export")
-}
-
-fn storage(bytes: &[u8]) -> (Vec<f32>, Vec<u32>) {
-    let need = deepwarp_runtime::required_storage(bytes).expect("required_storage");
-    (vec![0.0; need.reals], vec![0; need.indices])
 }
 
 /// Host full-space linear Newmark under gravity plus a total force `tip_force` shared by the
@@ -116,8 +114,7 @@ fn runtime_trajectory(
     dt: f64,
     steps: usize,
 ) -> Vec<Vec<f64>> {
-    let (mut reals, mut indices) = storage(bytes);
-    let mut scene = Scene::load(bytes, &mut reals, &mut indices).expect("asset loads");
+    let mut scene = Sim::new(bytes);
     let tip = tip_nodes(model);
     let mut forces = vec![0.0f32; 3 * scene.stored_node_count()];
     for (s, &id) in scene.node_ids().iter().enumerate() {
@@ -264,7 +261,7 @@ fn stiff_scene_bytes(alpha: f64, beta: f64, warping: bool) -> (Model, Vec<u8>) {
 }
 
 /// Modal energy in f64 from the f32 state (the runtime's own `modal_energy` sums in f32).
-fn energy(scene: &Scene<'_>) -> f64 {
+fn energy(scene: &Sim) -> f64 {
     scene
         .q()
         .iter()
@@ -282,8 +279,7 @@ fn energy(scene: &Scene<'_>) -> f64 {
 fn zero_load_stays_exactly_at_rest_on_a_real_asset() {
     for warping in [false, true] {
         let (_, bytes) = stiff_scene_bytes(0.3, 1e-6, warping);
-        let (mut reals, mut indices) = storage(&bytes);
-        let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+        let mut scene = Sim::new(&bytes);
         assert_eq!(scene.uses_warping(), warping);
         let zeros = vec![0.0f32; 3 * scene.stored_node_count()];
         let mut out = vec![1.0f32; 3];
@@ -314,8 +310,7 @@ fn zero_load_stays_exactly_at_rest_on_a_real_asset() {
 /// E at the end / E₀).
 fn free_vibration(alpha: f64, beta: f64, dt: f32, steps: usize) -> (f64, f64, f64, f64) {
     let (model, bytes) = stiff_scene_bytes(alpha, beta, false);
-    let (mut reals, mut indices) = storage(&bytes);
-    let mut scene = Scene::load(&bytes, &mut reals, &mut indices).unwrap();
+    let mut scene = Sim::new(&bytes);
     assert_eq!(scene.mode_count(), 48);
     let lambda = scene.eigenvalues();
     assert!(

@@ -4,7 +4,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use super::format::{self, Layout};
-use super::state::StateDims;
+use super::state::{STATE_HEADER_WORDS, StateDims};
 use super::{Model, State, copy_aligned};
 use crate::{LoadError, Real};
 
@@ -78,5 +78,41 @@ impl OwnedState {
     pub fn state(&mut self) -> State<'_> {
         // `words` was sized for `dims` in `new` and is never resized.
         State::view(self.dims, &mut self.words)
+    }
+
+    /// `len` words from `at` of the state's storage (the layout of [`State`]).
+    fn words(&self, at: usize, len: usize) -> &[Real] {
+        self.words.get(at..at + len).unwrap_or(&[])
+    }
+
+    /// Modal coordinates q (r).
+    pub fn q(&self) -> &[Real] {
+        self.words(STATE_HEADER_WORDS, self.dims.modes)
+    }
+
+    /// Modal velocities q̇ (r).
+    pub fn velocities(&self) -> &[Real] {
+        self.words(STATE_HEADER_WORDS + self.dims.modes, self.dims.modes)
+    }
+
+    /// Modal accelerations q̈ (r).
+    pub fn accelerations(&self) -> &[Real] {
+        self.words(STATE_HEADER_WORDS + 2 * self.dims.modes, self.dims.modes)
+    }
+
+    /// ũ of every stored node after the last step (3 each), kept with warping or a network;
+    /// empty otherwise ([`State::linear_displacements`]).
+    pub fn linear_displacements(&self) -> &[Real] {
+        let len = if self.dims.keep_u {
+            3 * self.dims.stored
+        } else {
+            0
+        };
+        self.words(STATE_HEADER_WORDS + 3 * self.dims.modes, len)
+    }
+
+    /// The state's size in bytes.
+    pub fn bytes(&self) -> usize {
+        core::mem::size_of_val(self.words.as_slice())
     }
 }

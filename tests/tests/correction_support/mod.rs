@@ -79,20 +79,3 @@ pub fn with_net(f: &Fixture, net: &NetFile) -> Vec<u8> {
         .to_bytes()
         .expect("asset bytes")
 }
-
-pub struct Storage {
-    pub reals: Vec<f32>,
-    pub indices: Vec<u32>,
-    pub i16s: Vec<i16>,
-    pub i8s: Vec<i8>,
-}
-
-pub fn storage(bytes: &[u8]) -> Storage {
-    let need = deepwarp_runtime::required_storage(bytes).expect("required_storage");
-    Storage {
-        reals: vec![0.0; need.reals],
-        indices: vec![0; need.indices],
-        i16s: vec![0; need.i16s],
-        i8s: vec![0; need.i8s],
-    }
-}

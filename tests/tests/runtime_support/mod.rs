@@ -166,12 +166,6 @@ impl System {
     }
 }
 
-/// Storage sized exactly for `bytes`.
-pub fn storage(bytes: &[u8]) -> (Vec<f32>, Vec<u32>) {
-    let need = deepwarp_runtime::required_storage(bytes).expect("required_storage");
-    (vec![0.0; need.reals], vec![0; need.indices])
-}
-
 /// Every node index 0..n.
 pub fn all(n: usize) -> Vec<usize> {
     (0..n).collect()

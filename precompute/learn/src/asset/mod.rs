@@ -601,12 +601,20 @@ mod tests {
         let a = tiny();
         let bytes = a.to_bytes().unwrap();
         let (modes, stored, warping, state) = inspect(&bytes, |m| {
-            (m.mode_count(), m.stored_node_count(), m.uses_warping(), m.state_len())
+            (
+                m.mode_count(),
+                m.stored_node_count(),
+                m.uses_warping(),
+                m.state_len(),
+            )
         })
         .unwrap();
         assert_eq!((modes, stored, warping), (2, 2, false));
         // State header + q, q̇, q̈ + a 3r scratch.
-        assert_eq!(state, deepwarp_runtime::model::STATE_HEADER_WORDS + 3 * 2 + 3 * 2);
+        assert_eq!(
+            state,
+            deepwarp_runtime::model::STATE_HEADER_WORDS + 3 * 2 + 3 * 2
+        );
         let sizes = a.runtime_sizes().unwrap();
         assert_eq!(sizes.model_bytes, bytes.len());
         assert_eq!(sizes.state_bytes, 4 * state);
