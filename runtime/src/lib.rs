@@ -1,35 +1,22 @@
 //! # deepwarp-runtime
 //!
 //! The target half of DeepWarp-rs: what a game engine or a fixed-budget embedded loop links.
-//! It loads one validated scene asset (written by the `deepwarp` precompute tool) into memory
-//! the caller owns and steps the reduced linear dynamics, warped node by node into the nonlinear
+//! It borrows one validated scene asset (written by the `deepwarp` precompute tool) in place —
+//! from flash, an mmap or `include_bytes!` — and steps any number of instances of it, each in
+//! memory the caller owns: the reduced linear dynamics, warped node by node into the nonlinear
 //! result by a small network (DeepWarp, Luo et al., paper §3 and §6).
 //!
-//! ## What a step does
-//! One step integrates `q̈ + C_r q̇ + Λ q = Φᵀ f` (C_r = diag(c_j), Rayleigh c_j = α + β λ_j)
-//! per mode with Newmark average acceleration (β = ¼, γ = ½) — unconditionally stable, and with
-//! every mode kept identical up to `f32` round-off to the host's full-space Newmark on
-//! M ü + C u̇ + K u = f — then writes ũ = Φ q for the output nodes into a caller buffer. See
-//! [`scene`] for the step and [`asset`] for the file format and its validation.
-//!
-//! ```no_run
-//! use deepwarp_runtime::{Load, LoadError, Scene, StepError, required_storage};
-//! # #[derive(Debug)] enum Error { Load(LoadError), Step(StepError) }
-//! # fn demo(bytes: &[u8], reals: &mut [f32], indices: &mut [u32], out: &mut [f32]) -> Result<(), Error> {
-//! let need = required_storage(bytes).map_err(Error::Load)?; // need.reals f32 + need.indices u32
-//! let mut scene = Scene::load(bytes, reals, indices).map_err(Error::Load)?;
-//! scene.step(1.0 / 60.0, Load::uniform([0.0, -9.81, 0.0]), out).map_err(Error::Step)?;
-//! # let _ = need; Ok(())
-//! # }
-//! ```
-//!
-//! ## Model and State: the asset borrowed in place
-//! [`Model`] is the replacement for [`Scene`]: [`Model::from_bytes`] validates a format-1
-//! asset (see [`model`] for the layout) and borrows every array where the bytes are — flash,
-//! an mmap, `include_bytes!` through [`Aligned`] — copying nothing. It is `Copy`, `Send` and
-//! `Sync`, shared by any number of instances; each instance is a [`State`] of
-//! [`Model::state_len`] f32 words in caller memory. [`AssetWriter`] writes such an asset into
-//! a caller buffer (no_std, no allocation), so host, tools and tests produce identical files.
+//! ## Model and State
+//! - [`Model`] is the read-only part: [`Model::from_bytes`] validates a format-1 asset (see
+//!   [`model`] for the layout) and borrows every array where the bytes are, copying nothing.
+//!   It is `Copy`, `Send` and `Sync`, shared by every instance. Bytes that are not 16-byte
+//!   aligned are refused ([`LoadError::Misaligned`]): copy them once with [`copy_aligned`],
+//!   or wrap an `include_bytes!` in [`Aligned`].
+//! - [`State`] is one instance: [`Model::state_len`] f32 words of caller memory holding q,
+//!   q̇, q̈, the warping ũ, the network's p/d cache and the batch scratch. It records its
+//!   model's CRC; stepping it with another model is refused ([`StepError::WrongModel`]).
+//! - [`AssetWriter`] writes an asset into a caller buffer (no_std, no allocation), so the host,
+//!   other tools and the tests produce identical files.
 //!
 //! ```
 //! # fn demo(bytes: &[u8], words: &mut [f32], out: &mut [f32]) -> Result<(), Box<dyn core::error::Error>> {
@@ -40,23 +27,29 @@
 //! # Ok(()) }
 //! ```
 //!
+//! ## What a step does
+//! One step integrates `q̈ + C_r q̇ + Λ q = Φᵀ f` (C_r = diag(c_j), Rayleigh c_j = α + β λ_j)
+//! per mode with Newmark average acceleration (β = ¼, γ = ½) — unconditionally stable, and with
+//! every mode kept identical up to `f32` round-off to the host's full-space Newmark on
+//! M ü + C u̇ + K u = f — then writes ũ = Φ q for the output nodes, or with a network the
+//! corrected u = ũ + δu, into a caller buffer ([`Model::step`]).
+//!
 //! ## Memory and time guarantees
 //! - `#![no_std]` and no `alloc`: the crate never allocates. The no_std check crate
 //!   (`runtime/nostd-check`) fails to link if anything pulls in `std` or needs an allocator, and
-//!   a counting-allocator test (`tests/tests/runtime_no_alloc.rs`) shows load and thousands of
-//!   steps allocate nothing.
-//! - Memory: [`required_storage`] reads the header and returns the exact `f32` and `u32` word
-//!   counts ([`StorageRequirement`]) before loading; [`Scene::load`] copies the asset into those
-//!   caller slices and holds nothing else (the `Scene` struct itself is a few hundred bytes).
-//! - Validation: [`Scene::load`] checks magic, version, exact length, CRC-32, counts, storage,
-//!   every index and every float before returning. After a successful load the step has no
-//!   panicking path: every index it uses was proven in range by load (slices are walked with
-//!   iterators and `get`).
+//!   a counting-allocator test (`tests/tests/runtime_no_alloc.rs`) shows `Model::from_bytes`,
+//!   `State::new` and 10⁴ steps allocate nothing.
+//! - Memory: the model is the asset's bytes, read in place; an instance is
+//!   [`Model::state_len`] words (≤ 3r + 3 N_s + 2 N_o + 1024 for r ≤ 336).
+//! - Validation: [`Model::from_bytes`] checks magic, version, exact length, CRC-32, the section
+//!   table, counts, every index and every float before returning. After a successful load the
+//!   step has no panicking path: every index it uses was proven in range by the load (slices
+//!   are walked with iterators and `get`).
 //! - Time: no data-dependent iteration counts. A step costs O(r) for a uniform field without
 //!   warping, plus O(N_s r) with per-node forces or warping, plus O(N_o r) for the output.
 //! - Bad input to a step (dt ≤ 0 or not finite, a NaN/inf load, wrong buffer lengths, a result
-//!   that would overflow `f32`) returns [`StepError`] and leaves the state unchanged, so no NaN
-//!   ever enters the state or the output.
+//!   that would overflow `f32`, a state of another model) returns [`StepError`] and leaves the
+//!   state unchanged, so no NaN ever enters the state or the output.
 //!
 //! ## Features
 //! - `warping` (off by default): stiffness warping, paper §6 — each stored node's force is
@@ -91,7 +84,6 @@
 #[cfg(feature = "alloc")]
 extern crate alloc;
 
-pub mod asset;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 mod correction;
 mod crc;
@@ -101,7 +93,6 @@ pub mod model;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 pub mod net;
 mod newmark;
-pub mod scene;
 #[cfg(any(
     feature = "warping",
     feature = "net-f32",
@@ -111,7 +102,6 @@ pub mod scene;
 ))]
 mod warping;
 
-pub use asset::{LoadError, StorageRequirement, inspect, metadata, required_storage};
 pub use crc::crc32;
 #[cfg(feature = "circular")]
 pub use load::Circular;
@@ -120,9 +110,9 @@ pub use model::{
     Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision,
     SectionKind, State, Stencil, WriteError, copy_aligned,
 };
+pub use model::{LoadError, Section};
 #[cfg(feature = "alloc")]
 pub use model::{OwnedModel, OwnedState};
-pub use scene::Scene;
 
 /// The runtime's one real type. The host computes in `f64` and narrows to `f32` only at asset
 /// export, so every number the runtime sees has already been checked finite in `f32`.
@@ -131,16 +121,5 @@ pub type Real = f32;
 /// Magic bytes that open every DeepWarp asset (`.dwa`).
 pub const ASSET_MAGIC: [u8; 4] = *b"DWA\0";
 
-/// The asset format version this runtime reads.
-pub const ASSET_FORMAT_VERSION: u16 = 0;
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn real_is_single_precision() {
-        assert_eq!(core::mem::size_of::<Real>(), 4);
-        assert_eq!(&ASSET_MAGIC[..3], b"DWA");
-    }
-}
+/// The asset format version this runtime reads ([`model`]).
+pub const ASSET_FORMAT_VERSION: u16 = model::MODEL_FORMAT_VERSION;

@@ -1,5 +1,4 @@
-//! The load of one step and why a step can be refused, shared by [`crate::Scene`] and
-//! [`crate::Model`]: `f = f_forces + m g + f_circular` on the stored nodes, applied at the end of
+//! The load of one step and why a step can be refused ([`crate::Model::step`]): `f = f_forces + m g + f_circular` on the stored nodes, applied at the end of
 //! the step (the host's Newmark convention).
 
 use core::fmt;

@@ -9,7 +9,7 @@ mod runtime_support;
 mod sim;
 
 use deepwarp_learn::asset::Damping;
-use deepwarp_runtime::asset::Section;
+use deepwarp_runtime::Section;
 use deepwarp_runtime::model::{CRC_FIELD, HEADER_LEN, SECTION_ENTRY_LEN, SectionKind, model_crc};
 use deepwarp_runtime::{Load, LoadError, Model, State, copy_aligned};
 use rand::{Rng, SeedableRng};

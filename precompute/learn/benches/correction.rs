@@ -8,8 +8,8 @@
 //! cost does not depend on the weights' values: `train::synthetic_correction_set`). The load is gravity along (0.3, −0.5, 0.2).
 //!
 //! Per kind and tanh, three numbers:
-//! - `linear`: `Scene::step_linear` (warping, no correction);
-//! - `corrected`: `Scene::step` (warping + the correction of every output node) — the
+//! - `linear`: `Model::step_linear` (warping, no correction);
+//! - `corrected`: `Model::step` (warping + the correction of every output node) — the
 //!   runtime's whole DeepWarp step, to compare with the paper's 1.5 ms for its 2,629-tet beam;
 //! - `correction`: per criterion iteration batch, the time of the corrected steps minus that of
 //!   as many linear steps, with throughput = output nodes, so criterion's time divided by the
@@ -28,7 +28,7 @@ use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
 use deepwarp_learn::train::{TrainConfig, synthetic_correction_set, train};
 use deepwarp_runtime::net::Tanh;
-use deepwarp_runtime::{Load, Scene, required_storage};
+use deepwarp_runtime::{Load, OwnedModel, State};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -104,41 +104,38 @@ fn correction(c: &mut Criterion) {
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(4));
     for (kind, bytes) in assets() {
-        let need = required_storage(&bytes).expect("valid asset");
-        let mut reals = vec![0.0f32; need.reals];
-        let mut indices = vec![0u32; need.indices];
-        let mut i16s = vec![0i16; need.i16s];
-        let mut i8s = vec![0i8; need.i8s];
-        let mut scene = Scene::load_with_net(&bytes, &mut reals, &mut indices, &mut i16s, &mut i8s)
-            .expect("load");
-        assert!(scene.has_net() && scene.uses_warping());
-        let nodes = scene.output_node_count();
+        let owned = OwnedModel::from_bytes(&bytes).expect("valid asset");
+        let model = owned.model();
+        let mut words = vec![0.0f32; model.state_len()];
+        let mut state = State::new(&model, &mut words).expect("state");
+        assert!(model.has_net() && model.uses_warping());
+        let nodes = model.output_node_count();
         let mut out = vec![0.0f32; 3 * nodes];
         for (name, tanh) in [("fast", Tanh::Fast), ("libm", Tanh::Libm)] {
-            scene.set_net_tanh(tanh);
-            scene.reset();
+            state.set_net_tanh(tanh);
+            state.reset(&model).expect("own state");
             // Settle the load direction (p, d are then cached) and the state.
             for _ in 0..50 {
-                scene.step(DT, load, &mut out).expect("step");
+                model.step(&mut state, DT, load, &mut out).expect("step");
             }
             group.throughput(Throughput::Elements(1));
             group.bench_function(format!("{kind}/{name}/linear"), |b| {
-                b.iter(|| scene.step_linear(DT, black_box(load), &mut out))
+                b.iter(|| model.step_linear(&mut state, DT, black_box(load), &mut out))
             });
             group.bench_function(format!("{kind}/{name}/corrected"), |b| {
-                b.iter(|| scene.step(DT, black_box(load), &mut out))
+                b.iter(|| model.step(&mut state, DT, black_box(load), &mut out))
             });
             group.throughput(Throughput::Elements(nodes as u64));
             group.bench_function(format!("{kind}/{name}/correction_{nodes}_nodes"), |b| {
                 b.iter_custom(|iters| {
                     let t = Instant::now();
                     for _ in 0..iters {
-                        let _ = scene.step(DT, black_box(load), &mut out);
+                        let _ = model.step(&mut state, DT, black_box(load), &mut out);
                     }
                     let corrected = t.elapsed();
                     let t = Instant::now();
                     for _ in 0..iters {
-                        let _ = scene.step_linear(DT, black_box(load), &mut out);
+                        let _ = model.step_linear(&mut state, DT, black_box(load), &mut out);
                     }
                     corrected.saturating_sub(t.elapsed())
                 })

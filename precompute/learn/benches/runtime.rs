@@ -1,4 +1,4 @@
-//! The runtime's step (`deepwarp_runtime::Scene::step`, uniform gravity, ũ = Φ q written for
+//! The runtime's step (`deepwarp_runtime::Model::step`, uniform gravity, ũ = Φ q written for
 //! every mesh node) for r = 10, 40, 100, beside the paper's runtime — one full-space linear
 //! Newmark step M ü + C u̇ + K u = f with S = K + (2/h) C + (4/h²) M factorized once (rhs with
 //! one K product, one sparse Cholesky solve, the state update) — on the same meshes:
@@ -24,7 +24,7 @@ use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::{self, generate};
 use deepwarp_fem::solver::LinearNewmark;
 use deepwarp_learn::asset::{Damping, FullModalData};
-use deepwarp_runtime::{Load, Scene};
+use deepwarp_runtime::{Load, OwnedModel, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -110,15 +110,16 @@ fn bench_mesh(c: &mut Criterion, name: &str, model: &Model) {
     let mut g = c.benchmark_group(format!("runtime_step/{name}"));
     for r in [10usize, 40, 100] {
         let bytes = synthetic_asset(model, r, r as u64);
-        let need = deepwarp_runtime::required_storage(&bytes).expect("valid asset");
-        let (mut reals, mut indices) = (vec![0.0f32; need.reals], vec![0u32; need.indices]);
-        let mut scene = Scene::load(&bytes, &mut reals, &mut indices).expect("asset loads");
-        let mut out = vec![0.0f32; 3 * scene.output_node_count()];
+        let owned = OwnedModel::from_bytes(&bytes).expect("asset loads");
+        let model = owned.model();
+        let mut words = vec![0.0f32; model.state_len()];
+        let mut state = State::new(&model, &mut words).expect("state");
+        let mut out = vec![0.0f32; model.output_len()];
         let load = Load::uniform([0.0, -9.81, 0.0]);
         g.bench_function(format!("r{r}"), |b| {
             b.iter(|| {
-                scene
-                    .step(DT as f32, black_box(load), black_box(&mut out))
+                model
+                    .step(&mut state, DT as f32, black_box(load), black_box(&mut out))
                     .expect("step")
             })
         });

@@ -3,8 +3,8 @@
 //! Built alone with `cargo build -p deepwarp-nostd-check --profile nostd` (and once more with
 //! `--features warping,net-f32,net-i16,net-i8,circular`). If the runtime (or anything it depends on) pulls in `std`, this fails
 //! with a duplicate `panic_impl` lang item; if it needs `alloc`, it fails for want of a global
-//! allocator. The exported functions call the real load and step (the copying `Scene` and the
-//! borrowed `Model` with its `State`) and the asset writer, so that they, and everything they
+//! allocator. The exported functions call the real load and step (the borrowed `Model` with its
+//! `State`, under every kind of load) and the asset writer, so that they, and everything they
 //! reach, are compiled and linked into the static library.
 #![no_std]
 #![no_main]
@@ -12,8 +12,7 @@
 use core::panic::PanicInfo;
 
 use deepwarp_runtime::{
-    Aligned, AssetWriter, Load, ModeSections, Model, NodeSections, Real, Scene, State,
-    required_storage,
+    Aligned, AssetWriter, Load, ModeSections, Model, NodeSections, Real, State,
 };
 
 #[panic_handler]
@@ -27,25 +26,36 @@ pub extern "C" fn deepwarp_check_real_size() -> usize {
     core::mem::size_of::<Real>() + deepwarp_runtime::ASSET_MAGIC.len()
 }
 
-/// The storage bytes the asset in `bytes` needs, or 0 if it is invalid. Takes a fixed-size
-/// array by reference so the check needs no raw pointers (and no `unsafe`).
+/// The state words the asset in `bytes[..len]` needs, or 0 if it is invalid. Takes a
+/// fixed-size array by reference so the check needs no raw pointers (and no `unsafe`).
 #[unsafe(no_mangle)]
-pub extern "C" fn deepwarp_check_required_bytes(bytes: &[u8; 256]) -> usize {
-    required_storage(bytes).map_or(0, |s| s.bytes())
+pub extern "C" fn deepwarp_check_state_len(bytes: &Aligned<[u8; 4096]>, len: usize) -> usize {
+    bytes
+        .0
+        .get(..len)
+        .and_then(|b| Model::from_bytes(b).ok())
+        .map_or(0, |m| m.state_len())
 }
 
-/// Loads an asset into fixed-size storage and runs `steps` steps of a uniform field, returning
-/// the first output component (or NaN if loading or a step failed).
+/// Runs `steps` steps of alternating uniform and per-node loads on the model in
+/// `bytes[..len]`, returning the first output component plus the modal energy (or NaN if
+/// loading or a step failed).
 #[unsafe(no_mangle)]
-pub extern "C" fn deepwarp_check_load_and_step(bytes: &[u8; 1024], steps: u32, dt: Real) -> Real {
-    let mut reals = [0.0 as Real; 256];
-    let mut indices = [0u32; 64];
-    let mut out = [0.0 as Real; 24];
-    let Ok(mut scene) = Scene::load(bytes, &mut reals, &mut indices) else {
+pub extern "C" fn deepwarp_check_forces_step(
+    bytes: &Aligned<[u8; 4096]>,
+    len: usize,
+    steps: u32,
+    dt: Real,
+) -> Real {
+    let Some(Ok(model)) = bytes.0.get(..len).map(Model::from_bytes) else {
         return Real::NAN;
     };
-    let n_out = 3 * scene.output_node_count();
-    let Some(out) = out.get_mut(..n_out) else {
+    let mut words = [0.0 as Real; 2048];
+    let Ok(mut state) = State::new(&model, &mut words) else {
+        return Real::NAN;
+    };
+    let mut out = [0.0 as Real; 24];
+    let Some(out) = out.get_mut(..model.output_len()) else {
         return Real::NAN;
     };
     let forces = [1.0 as Real; 12];
@@ -53,16 +63,16 @@ pub extern "C" fn deepwarp_check_load_and_step(bytes: &[u8; 1024], steps: u32, d
         let load = if k % 2 == 0 {
             Load::uniform([0.0, -9.81, 0.0])
         } else {
-            match forces.get(..3 * scene.stored_node_count()) {
+            match forces.get(..model.force_len()) {
                 Some(f) => Load::forces(f),
                 None => Load::NONE,
             }
         };
-        if scene.step(dt, load, out).is_err() {
+        if model.step(&mut state, dt, load, out).is_err() {
             return Real::NAN;
         }
     }
-    out.first().copied().unwrap_or(Real::NAN) + scene.modal_energy()
+    out.first().copied().unwrap_or(Real::NAN) + state.modal_energy(&model).unwrap_or(Real::NAN)
 }
 
 /// Loads a correction network into fixed-size storage and evaluates it once, returning the sum
@@ -84,30 +94,33 @@ pub extern "C" fn deepwarp_check_net_forward(bytes: &[u8; 4096], input: &[Real; 
     }
 }
 
-/// Loads an asset into fixed-size storage and runs `steps` steps of a circular field about
-/// `axis` through the origin, returning the first output component (or NaN on any error).
+/// Runs `steps` steps of a circular field about `axis` through the origin on the model in
+/// `bytes[..len]`, returning the first output component (or NaN on any error).
 #[cfg(feature = "circular")]
 #[unsafe(no_mangle)]
 pub extern "C" fn deepwarp_check_circular_step(
-    bytes: &[u8; 1024],
+    bytes: &Aligned<[u8; 4096]>,
+    len: usize,
     axis: &[Real; 3],
     steps: u32,
     dt: Real,
 ) -> Real {
-    let mut reals = [0.0 as Real; 256];
-    let mut indices = [0u32; 64];
-    let mut out = [0.0 as Real; 24];
-    let Ok(mut scene) = Scene::load(bytes, &mut reals, &mut indices) else {
+    let Some(Ok(model)) = bytes.0.get(..len).map(Model::from_bytes) else {
+        return Real::NAN;
+    };
+    let mut words = [0.0 as Real; 2048];
+    let Ok(mut state) = State::new(&model, &mut words) else {
         return Real::NAN;
     };
     let Ok(load) = Load::circular(*axis, [0.0; 3], 2.0) else {
         return Real::NAN;
     };
-    let Some(out) = out.get_mut(..3 * scene.output_node_count()) else {
+    let mut out = [0.0 as Real; 24];
+    let Some(out) = out.get_mut(..model.output_len()) else {
         return Real::NAN;
     };
     for _ in 0..steps {
-        if scene.step(dt, load, out).is_err() {
+        if model.step(&mut state, dt, load, out).is_err() {
             return Real::NAN;
         }
     }

@@ -9,7 +9,7 @@ use crate::LoadError;
 use crate::crc::crc32_update;
 
 /// The model asset format version this runtime reads (`.dwa` files start with
-/// [`crate::ASSET_MAGIC`]; version 0 is the copying [`crate::Scene`] format).
+/// [`crate::ASSET_MAGIC`]).
 pub const MODEL_FORMAT_VERSION: u16 = 1;
 
 /// Bytes of the fixed little-endian header; the section table follows it.

@@ -23,7 +23,7 @@
 //! # Layout (format version 1, all little-endian)
 //!
 //! A fixed 64-byte header, a section table, then the sections. A fixed little-endian header
-//! rather than postcard (as version 0 has): every field sits at a known offset, so a C tool,
+//! rather than a postcard-encoded one: every field sits at a known offset, so a C tool,
 //! a Python script or a hex dump writes and reads it without a varint decoder, and the reader
 //! can check it without copying it anywhere.
 //!
@@ -91,12 +91,10 @@
 //! viewed as `&[f32]`, `&[u32]`, `&[i16]` or `&[i8]` by `bytemuck::try_cast_slice` — a
 //! checked, safe reinterpretation, no decoding. The arrays are little-endian, so this is only
 //! possible on little-endian targets (every platform the runtime is built for); on a
-//! big-endian target [`Model::from_bytes`] returns [`LoadError::BigEndianTarget`] (the
-//! copying `Scene` decodes instead).
+//! big-endian target [`Model::from_bytes`] returns [`LoadError::BigEndianTarget`].
 //!
 //! # Validation
-//! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic, everything
-//! `Scene::load` rejects — short or long input, bad magic, other versions, nonzero reserved
+//! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic: short or long input, bad magic, other versions, nonzero reserved
 //! fields, a CRC mismatch, unknown flags, zero or inconsistent counts, a feature-gated flag
 //! whose cargo feature is off, any NaN or infinity, negative λ, c or m, Φ rows whose absolute
 //! sums overflow, an output or stencil index ≥ N_s, a stencil that is not a CSR partition or
@@ -107,6 +105,7 @@
 //! and an unknown Φ precision.
 
 mod align;
+mod error;
 mod format;
 #[cfg(feature = "alloc")]
 mod owned;
@@ -118,6 +117,7 @@ pub(crate) mod validate;
 mod writer;
 
 pub use align::{Aligned, copy_aligned};
+pub use error::{LoadError, Section};
 pub use format::{
     CRC_FIELD, Element, HEADER_LEN, MODEL_FORMAT_VERSION, NET_SCALARS, NET_SHAPE_WORDS,
     PhiPrecision, SECTION_ALIGN, SECTION_ENTRY_LEN, SectionKind, flags, model_crc,
@@ -127,8 +127,7 @@ pub use owned::{OwnedModel, OwnedState};
 pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 
-use crate::asset::Section;
-use crate::{LoadError, Real};
+use crate::Real;
 use format::{Layout, Span};
 use validate::{check_finite, check_indices, check_non_negative, row_bound, validate_stencil};
 
@@ -310,7 +309,8 @@ impl<'a> Model<'a> {
         Ok(bound)
     }
 
-    /// The network checks of `Scene::load_with_net`, on the borrowed sections.
+    /// The network's checks (as `net::Net::load` makes them on a `.dwn` file), on the
+    /// borrowed sections.
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     fn validate_net(&self, layout: &Layout) -> Result<(), LoadError> {
         let st = self.stencil.ok_or(LoadError::BadCounts)?;
@@ -323,7 +323,7 @@ impl<'a> Model<'a> {
             }
         }
         let parts = net_parts(self.bytes, layout).ok_or(LoadError::BadNetwork)?;
-        crate::net::Net::validate_parts(&parts).map_err(crate::asset::error_from_net)?;
+        crate::net::Net::validate_parts(&parts).map_err(error::from_net)?;
         let statics = net_static(self.bytes, layout);
         for xs in [statics.rest_unit, statics.geodesic, statics.nearest] {
             check_finite(xs, Section::NetStatic)?;

@@ -46,7 +46,7 @@ impl<'a> Model<'a> {
     /// O(N_o) network evaluations — fixed by the asset, never data-dependent.
     ///
     /// # Errors
-    /// [`StepError::WrongModel`] for a state of another model, and as `Scene::step`: a bad
+    /// [`StepError::WrongModel`] for a state of another model, a bad
     /// dt, a non-finite load, wrong buffer lengths or an overflowing result. On error the
     /// state is unchanged and `out` is left as it was.
     pub fn step(

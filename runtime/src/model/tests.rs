@@ -1,6 +1,5 @@
-//! Model, State and the writer: the same content written in the copying version-0 format and
-//! the borrowed version-1 format must step to the same numbers; every malformed file is a
-//! `LoadError`, never a panic.
+//! Model, State and the writer: exact lengths, determinism, borrowing in place, the state's
+//! budget and identity; every malformed file is a `LoadError`, never a panic.
 
 extern crate std;
 
@@ -8,8 +7,7 @@ use std::vec;
 use std::vec::Vec;
 
 use super::*;
-use crate::asset::{Header, NetExtension, preamble};
-use crate::{Load, Scene, StepError};
+use crate::{Load, StepError};
 
 /// A small deterministic generator (64-bit LCG, top bits).
 struct Rng(u64);
@@ -269,76 +267,6 @@ impl Content {
         assert_eq!(w.write(&mut out).unwrap(), out.len());
         out
     }
-
-    /// The same content as a version-0 (`Scene`) file.
-    fn v0(&self) -> Vec<u8> {
-        let mut fl = 0;
-        if self.stencil {
-            fl |= crate::asset::flags::STENCIL;
-        }
-        if self.warping {
-            fl |= crate::asset::flags::WARPING;
-        }
-        if self.net.is_some() {
-            fl |= crate::asset::flags::NET;
-        }
-        let header = Header {
-            flags: fl,
-            stored_nodes: self.masses.len() as u32,
-            output_nodes: self.output.len() as u32,
-            modes: self.eigenvalues.len() as u32,
-            stencil_entries: self.neighbours.len() as u32,
-            metadata_bytes: self.metadata.len() as u32,
-        };
-        let mut payload = vec![0u8; Header::MAX_ENCODED_LEN];
-        let n = header.encode(&mut payload).unwrap().len();
-        payload.truncate(n);
-        if self.net.is_some() {
-            let mut ext = [0u8; NetExtension::MAX_ENCODED_LEN];
-            let e = NetExtension {
-                network_bytes: self.dwn.len() as u32,
-            };
-            payload.extend_from_slice(e.encode(&mut ext).unwrap());
-        }
-        let reals = |p: &mut Vec<u8>, xs: &[f32]| {
-            xs.iter()
-                .for_each(|x| p.extend_from_slice(&x.to_le_bytes()))
-        };
-        let words = |p: &mut Vec<u8>, xs: &[u32]| {
-            xs.iter()
-                .for_each(|x| p.extend_from_slice(&x.to_le_bytes()))
-        };
-        for xs in [
-            &self.eigenvalues,
-            &self.damping,
-            &self.mode_rows,
-            &self.projection,
-            &self.masses,
-            &self.rest,
-            &self.weights,
-        ] {
-            reals(&mut payload, xs);
-        }
-        for xs in [
-            &self.node_ids,
-            &self.output,
-            &self.offsets,
-            &self.neighbours,
-        ] {
-            words(&mut payload, xs);
-        }
-        if self.net.is_some() {
-            reals(&mut payload, &self.net_scalars);
-            reals(&mut payload, &self.rest_unit);
-            reals(&mut payload, &self.geodesic);
-            reals(&mut payload, &self.nearest);
-            payload.extend_from_slice(&self.dwn);
-        }
-        payload.extend_from_slice(&self.metadata);
-        let mut file = preamble(&payload).unwrap().to_vec();
-        file.extend_from_slice(&payload);
-        file
-    }
 }
 
 /// Bytes copied to a 16-byte-aligned address (plus `shift`).
@@ -399,111 +327,6 @@ fn section_offset(bytes: &[u8], kind: SectionKind) -> usize {
     ) as usize
 }
 
-/// The load of step `k` of the comparison: gravity turning every 100 steps, per-node forces
-/// on some stretches, with `circular` a circular field on others.
-fn load_at<'f>(k: usize, forces: &'f [f32]) -> Load<'f> {
-    let t = (k / 100) as f32;
-    let g = [3.0 * libm::sinf(t), -9.81, 2.0 * libm::cosf(0.7 * t)];
-    let base = if (k / 50) % 3 == 1 {
-        Load::uniform(g).with_forces(forces)
-    } else {
-        Load::uniform(g)
-    };
-    #[cfg(feature = "circular")]
-    if (k / 150) % 4 == 2 {
-        let c = crate::Circular::new([0.2, 1.0, -0.3], [0.1, 0.0, 0.2], 6.0).unwrap();
-        return base.with_circular(c);
-    }
-    base
-}
-
-/// Steps `content` 1000 times through `Scene` (version 0) and `Model` (version 1) and
-/// compares outputs and modal states.
-fn compare_formats(content: &Content) {
-    let v0 = content.v0();
-    let need = crate::required_storage(&v0).unwrap();
-    let mut reals = vec![0.0f32; need.reals];
-    let mut indices = vec![0u32; need.indices];
-    let mut i16s = vec![0i16; need.i16s];
-    let mut i8s = vec![0i8; need.i8s];
-    let mut scene =
-        Scene::load_with_net(&v0, &mut reals, &mut indices, &mut i16s, &mut i8s).unwrap();
-
-    let placed = Placed::new(&content.v1(), 0);
-    let model = Model::from_bytes(placed.bytes()).unwrap();
-    assert_eq!(model.has_net(), scene.has_net());
-    assert_eq!(model.uses_warping(), scene.uses_warping());
-    assert_eq!(model.metadata(), &content.metadata[..]);
-    let mut words = vec![0.0f32; model.state_len()];
-    let mut state = State::new(&model, &mut words).unwrap();
-
-    let n = model.stored_node_count();
-    let forces: Vec<f32> = (0..3 * n).map(|i| 0.05 * libm::sinf(i as f32)).collect();
-    let mut out0 = vec![0.0f32; 3 * scene.output_node_count()];
-    let mut out1 = vec![0.0f32; model.output_len()];
-    let mut worst = 0.0f32;
-    for k in 0..1000 {
-        let load = load_at(k, &forces);
-        if k % 7 == 3 {
-            scene.step_linear(1e-3, load, &mut out0).unwrap();
-            model
-                .step_linear(&mut state, 1e-3, load, &mut out1)
-                .unwrap();
-        } else {
-            scene.step(1e-3, load, &mut out0).unwrap();
-            model.step(&mut state, 1e-3, load, &mut out1).unwrap();
-        }
-        let scale = out0.iter().fold(1e-12f32, |m, x| m.max(x.abs()));
-        for (a, b) in out0.iter().zip(&out1) {
-            worst = worst.max((a - b).abs() / scale);
-        }
-        for (a, b) in scene.q().iter().zip(state.q()) {
-            assert!(
-                (a - b).abs() <= 1e-5 * a.abs().max(1e-6),
-                "step {k}: q {a} vs {b}"
-            );
-        }
-    }
-    assert!(worst <= 1e-5, "worst relative output difference {worst}");
-    assert!(out1.iter().any(|&x| x != 0.0));
-    let e0 = scene.modal_energy();
-    let e1 = state.modal_energy(&model).unwrap();
-    assert!((e0 - e1).abs() <= 1e-5 * e0.abs());
-    assert_eq!(scene.linear_displacements(), state.linear_displacements());
-}
-
-#[test]
-fn linear_model_matches_scene() {
-    compare_formats(&Content::new(1, false, None));
-}
-
-#[cfg(feature = "warping")]
-#[test]
-fn warped_model_matches_scene() {
-    compare_formats(&Content::new(2, true, None));
-}
-
-#[cfg(feature = "net-f32")]
-#[test]
-fn corrected_model_matches_scene() {
-    compare_formats(&Content::new(3, false, Some(Kind::F32)));
-    #[cfg(feature = "warping")]
-    compare_formats(&Content::new(4, true, Some(Kind::F32)));
-}
-
-#[cfg(feature = "net-i16")]
-#[test]
-fn i16_model_matches_scene() {
-    compare_formats(&Content::new(5, cfg!(feature = "warping"), Some(Kind::I16)));
-}
-
-#[cfg(feature = "net-i8")]
-#[test]
-fn i8_model_matches_scene() {
-    compare_formats(&Content::new(6, cfg!(feature = "warping"), Some(Kind::I8)));
-}
-
-/// The richest content this build can load.
 fn rich(seed: u64) -> Content {
     let net = if cfg!(feature = "net-f32") {
         Some(Kind::F32)
@@ -775,37 +598,37 @@ fn value_errors() {
             SectionKind::ModeRows,
             5,
             f32::NAN,
-            LoadError::NonFinite(crate::asset::Section::ModeRows),
+            LoadError::NonFinite(crate::Section::ModeRows),
         ),
         (
             SectionKind::Masses,
             2,
             f32::INFINITY,
-            LoadError::NonFinite(crate::asset::Section::Masses),
+            LoadError::NonFinite(crate::Section::Masses),
         ),
         (
             SectionKind::Masses,
             2,
             -1.0,
-            LoadError::Negative(crate::asset::Section::Masses),
+            LoadError::Negative(crate::Section::Masses),
         ),
         (
             SectionKind::Eigenvalues,
             0,
             -1.0,
-            LoadError::Negative(crate::asset::Section::Eigenvalues),
+            LoadError::Negative(crate::Section::Eigenvalues),
         ),
         (
             SectionKind::ModeRows,
             0,
             3e38,
-            LoadError::NonFinite(crate::asset::Section::ModeRows),
+            LoadError::NonFinite(crate::Section::ModeRows),
         ),
         (
             SectionKind::OutputNodes,
             1,
             f32::from_bits(n),
-            LoadError::IndexOutOfRange(crate::asset::Section::OutputNodes),
+            LoadError::IndexOutOfRange(crate::Section::OutputNodes),
         ),
     ];
     for (kind, index, x, want) in cases {
@@ -824,7 +647,7 @@ fn value_errors() {
         write_reals(&mut b, SectionKind::StencilNeighbours, 0, f32::from_bits(n));
         assert_eq!(
             load(&b).unwrap_err(),
-            LoadError::IndexOutOfRange(crate::asset::Section::StencilNeighbours)
+            LoadError::IndexOutOfRange(crate::Section::StencilNeighbours)
         );
         let mut b = bytes.clone();
         let last = c.masses.len();
@@ -834,7 +657,7 @@ fn value_errors() {
         write_reals(&mut b, SectionKind::StencilWeights, 4, f32::NAN);
         assert_eq!(
             load(&b).unwrap_err(),
-            LoadError::NonFinite(crate::asset::Section::StencilWeights)
+            LoadError::NonFinite(crate::Section::StencilWeights)
         );
     }
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
@@ -843,7 +666,7 @@ fn value_errors() {
         write_reals(&mut b, SectionKind::NetGeodesic, 3, f32::NAN);
         assert_eq!(
             load(&b).unwrap_err(),
-            LoadError::NonFinite(crate::asset::Section::NetStatic)
+            LoadError::NonFinite(crate::Section::NetStatic)
         );
         let mut b = bytes.clone();
         write_reals(&mut b, SectionKind::NetScalars, 3, 0.0);

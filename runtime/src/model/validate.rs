@@ -1,7 +1,7 @@
-//! Value checks shared by the copying [`crate::Scene`] loader and the in-place [`crate::Model`]:
+//! Value checks of [`crate::Model::from_bytes`]:
 //! signs, finiteness, index ranges and the stencil's CSR structure.
 
-use crate::asset::Section;
+use super::Section;
 use crate::{LoadError, Real};
 
 /// Largest |ũ| component the bound check lets through; half of f32::MAX leaves room for the

@@ -77,7 +77,7 @@ pub enum LoadError {
     FeatureDisabled,
     /// A count is zero where it cannot be, inconsistent with another, or the sizes overflow.
     BadCounts,
-    /// The storage offered is smaller than [`crate::StorageRequirement`] says.
+    /// The storage offered is smaller than [`crate::Model::state_len`] words.
     StorageTooSmall,
     /// An index that must point at a stored node does not.
     IndexOutOfRange(Section),
