@@ -44,7 +44,6 @@ fn tip_nodes(model: &Model) -> Vec<usize> {
 /// the warping stencil.
 fn asset(model: &Model, r: usize, alpha: f64, beta: f64, warping: bool) -> Vec<u8> {
     let opts = ModalOptions {
-        progress: false,
         ..ModalOptions::default()
     };
     let modes = modal::compute(model, r, &opts).expect("modes");
@@ -248,7 +247,6 @@ fn stiff_scene_bytes(alpha: f64, beta: f64, warping: bool) -> (Model, Vec<u8>) {
     let model = beam([1.0, 0.2, 0.2], [4, 1, 1], 1e9, 1.0);
     let r = model.free_dof_count();
     let opts = ModalOptions {
-        progress: false,
         ..ModalOptions::default()
     };
     let modes = modal::compute(&model, r, &opts).expect("modes");

@@ -120,7 +120,6 @@ fn cantilever_frequencies_match_euler_bernoulli() {
     let mat = material::make(MaterialKind::Linear, young, 0.3).unwrap();
     let model = Model::new(mesh, mat, rho, fixed).unwrap();
     let opts = ModalOptions {
-        progress: false,
         ..ModalOptions::default()
     };
     let modes = modal::compute(&model, 24, &opts).unwrap();

@@ -53,7 +53,6 @@ fn beam() -> Model {
 fn assets() -> Vec<(WeightKind, Vec<u8>)> {
     let model = beam();
     let opts = ModalOptions {
-        progress: false,
         ..ModalOptions::default()
     };
     let modes = modal::compute(&model, 40, &opts).expect("modes");

@@ -31,7 +31,6 @@ pub fn fixture() -> Fixture {
     let law = material::make(MaterialKind::Linear, 1e5, POISSON).expect("constants");
     let model = Model::new(mesh, law, 1000.0, fixed).expect("model");
     let opts = ModalOptions {
-        progress: false,
         ..ModalOptions::default()
     };
     let modes = modal::compute(&model, 6, &opts).expect("modes");

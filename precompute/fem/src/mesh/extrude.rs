@@ -466,8 +466,8 @@ pub fn map_nodes(mesh: &TetMesh, f: impl Fn([f64; 3]) -> [f64; 3]) -> Result<Tet
 #[cfg(test)]
 mod tests {
     use super::super::generate::beam;
-    use super::super::quality::checks::check_conforming;
-    use super::super::quality::{FaceCensus, face_census};
+    use super::super::topology::checks::check_conforming;
+    use super::super::topology::{FaceCensus, face_census};
     use super::*;
 
     fn prism_of(section: Section, rings: usize, layers: usize) -> Prism {

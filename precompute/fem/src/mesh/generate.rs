@@ -229,8 +229,8 @@ pub fn l_beam(p: &JointBeam) -> Result<TetMesh, MeshError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::quality::checks::check_conforming;
-    use super::super::quality::{FaceCensus, edges, face_census};
+    use super::super::topology::checks::check_conforming;
+    use super::super::topology::{FaceCensus, edges, face_census};
     use super::super::{dot, sub};
     use super::*;
 

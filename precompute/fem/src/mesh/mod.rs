@@ -7,7 +7,7 @@
 //!
 //! Submodules: [`generate`] (structured boxes, T- and L-shaped beams), [`extrude`] (prisms
 //! along x with polygon or circle sections, cross-section profiles), [`quality`] (dihedral
-//! angles, boundary surface, edges), and one file per format — [`tetgen`] (`.node`/`.ele`),
+//! angles), [`topology`] (edges, node adjacency, boundary surface), and one file per format — [`tetgen`] (`.node`/`.ele`),
 //! [`msh`] (Gmsh 4.1 ASCII), [`medit`] (`.mesh`), [`vtu`] (VTK XML, for ParaView). [`read()`] and
 //! [`write()`] pick the format from the file extension. Readers report every problem as
 //! `file:line: message`; writers never leave a partial file behind.
@@ -18,9 +18,11 @@ pub mod medit;
 pub mod msh;
 pub mod quality;
 pub mod tetgen;
+pub mod topology;
 mod text;
 pub mod vtu;
 
+use crate::progress::Progress;
 use std::path::{Path, PathBuf};
 
 /// Relative volume below which a tet counts as degenerate: |V| < `DEGENERATE_REL` · h³, with
@@ -284,15 +286,24 @@ pub fn read_with_warnings(path: &Path) -> Result<ReadMesh, MeshError> {
     }
 }
 
-/// Read a tet mesh, choosing the format from the extension; warnings go to stderr as
-/// `warning: FILE: ...`. Use [`read_with_warnings`] to handle them yourself.
+/// Read a tet mesh, choosing the format from the extension, dropping the reader's warnings.
+/// Use [`read_with_progress`] to show them, or [`read_with_warnings`] to handle them yourself.
 ///
 /// # Errors
 /// As [`read_with_warnings`].
 pub fn read(path: &Path) -> Result<TetMesh, MeshError> {
+    read_with_warnings(path).map(|r| r.mesh)
+}
+
+/// Read a tet mesh, choosing the format from the extension; each warning goes to
+/// [`Progress::warn`] as `FILE: TEXT`.
+///
+/// # Errors
+/// As [`read_with_warnings`].
+pub fn read_with_progress(path: &Path, progress: &dyn Progress) -> Result<TetMesh, MeshError> {
     let ReadMesh { mesh, warnings } = read_with_warnings(path)?;
     for w in warnings {
-        eprintln!("warning: {}: {w}", path.display());
+        progress.warn(&format!("{}: {w}", path.display()));
     }
     Ok(mesh)
 }

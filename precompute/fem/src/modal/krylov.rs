@@ -30,6 +30,7 @@ use super::{
     orthonormality_error, residuals, sturm,
 };
 use crate::fem::{Model, SparseCholesky};
+use crate::progress::{Progress, Silent};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::mat::{MatMut, MatRef};
 use faer::matrix_free::LinOp;
@@ -37,10 +38,9 @@ use faer::matrix_free::eigen::{
     PartialEigenParams, partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch,
 };
 use faer::{Col, Mat, Par};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// σ = −SHIFT_RATIO · max K_ii/M_i (see the module doc).
 const SHIFT_RATIO: f64 = 1e-10;
@@ -49,21 +49,31 @@ const FAER_MIN_MAX_DIM: usize = 64;
 /// Restarts per attempt: generous (a restart costs max_dim − r' solves), but bounded so a
 /// stagnating run ends in an honest error rather than hours of work.
 const MAX_RESTARTS: usize = 300;
-/// Show the spinner only for solves that take a noticeable time.
+/// Report progress only for solves that take a noticeable time.
 const PROGRESS_MIN_DOFS: usize = 10_000;
 
+/// Ends the progress stage when dropped, whichever way the solve returns.
+struct StageEnd<'p>(&'p dyn Progress);
+
+impl Drop for StageEnd<'_> {
+    fn drop(&mut self) {
+        self.0.finish();
+    }
+}
+
 /// The shift-invert operator C = D (K − σM)⁻¹ D.
-struct ShiftInvert<'a> {
+struct ShiftInvert<'a, 'p> {
     /// The factor and one reusable RHS buffer (faer's `LinOp::apply` takes `&self`).
     inner: Mutex<(SparseCholesky<'a>, Vec<f64>)>,
     d: Vec<f64>,
     applications: AtomicUsize,
     /// Nanoseconds spent in applications.
     nanos: AtomicU64,
-    progress: ProgressBar,
+    /// Told of every application (one step each).
+    progress: &'p dyn Progress,
 }
 
-impl std::fmt::Debug for ShiftInvert<'_> {
+impl std::fmt::Debug for ShiftInvert<'_, '_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ShiftInvert")
             .field("n", &self.d.len())
@@ -72,7 +82,7 @@ impl std::fmt::Debug for ShiftInvert<'_> {
     }
 }
 
-impl ShiftInvert<'_> {
+impl ShiftInvert<'_, '_> {
     fn apply_into(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>) {
         let start = Instant::now();
         let mut guard = self.inner.lock().unwrap_or_else(|e| e.into_inner());
@@ -89,11 +99,11 @@ impl ShiftInvert<'_> {
         self.applications.fetch_add(rhs.ncols(), Ordering::Relaxed);
         let nanos = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
         self.nanos.fetch_add(nanos, Ordering::Relaxed);
-        self.progress.inc(rhs.ncols() as u64);
+        self.progress.advance(rhs.ncols() as u64);
     }
 }
 
-impl LinOp<f64> for ShiftInvert<'_> {
+impl LinOp<f64> for ShiftInvert<'_, '_> {
     fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
         StackReq::EMPTY
     }
@@ -150,6 +160,7 @@ pub fn lowest_modes(
     model: &Model,
     count: usize,
     opts: &ModalOptions,
+    progress: &dyn Progress,
 ) -> Result<(Vec<f64>, Mat<f64>, SolveInfo), ModalError> {
     let n = model.free_dof_count();
     let nev = (count + guard_count(count)).min(n);
@@ -167,17 +178,14 @@ pub fn lowest_modes(
     let factor_seconds = t.elapsed().as_secs_f64();
     drop(values);
 
-    let progress = if opts.progress && n >= PROGRESS_MIN_DOFS {
-        let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-        pb.set_style(
-            ProgressStyle::with_template("{spinner} modes: {msg} [{elapsed}] {pos} solves")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-        );
-        pb.enable_steady_tick(Duration::from_millis(200));
-        pb
+    let progress: &dyn Progress = if n >= PROGRESS_MIN_DOFS {
+        progress
     } else {
-        ProgressBar::hidden()
+        &Silent
     };
+    // One stage, "modes", counting operator applications (linear solves); over on every exit.
+    progress.start("modes", None);
+    let _stage = StageEnd(progress);
     let op = ShiftInvert {
         inner: Mutex::new((chol, vec![0.0; n])),
         d: model.free_mass().iter().map(|m| m.sqrt()).collect(),
@@ -218,7 +226,7 @@ pub fn lowest_modes(
         info.attempts = attempt + 1;
         info.max_dim = max_dim;
         op.progress
-            .set_message(format!("{n} DOFs, r = {count}, attempt {}", attempt + 1));
+            .message(&format!("{n} DOFs, r = {count}, attempt {}", attempt + 1));
         let params = PartialEigenParams {
             max_dim,
             max_restarts: MAX_RESTARTS,
@@ -311,13 +319,11 @@ pub fn lowest_modes(
         }
         info.operator_applications = op.applications.load(Ordering::Relaxed);
         info.solve_seconds = op.nanos.load(Ordering::Relaxed) as f64 * 1e-9;
-        op.progress.finish_and_clear();
         let keep = Mat::from_fn(n, count, |i, j| phi[(i, j)]);
         let mut lambdas = lambdas;
         lambdas.truncate(count);
         return Ok((lambdas, keep, info));
     }
-    op.progress.finish_and_clear();
     Err(ModalError::NotConverged {
         attempts: info.attempts,
         converged: last.0,

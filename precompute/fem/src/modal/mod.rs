@@ -31,6 +31,7 @@ pub mod sturm;
 #[cfg(test)]
 mod tests;
 
+use crate::progress::{Progress, Silent};
 use crate::fem::Model;
 use faer::Mat;
 use std::f64::consts::PI;
@@ -64,9 +65,6 @@ pub struct ModalOptions {
     pub attempts: usize,
     /// Seed of the Krylov start vector (default fixed, so results are reproducible).
     pub seed: u64,
-    /// Show a progress spinner on stderr for long solves (default true; it is hidden for
-    /// small problems anyway).
-    pub progress: bool,
 }
 
 impl Default for ModalOptions {
@@ -78,7 +76,6 @@ impl Default for ModalOptions {
             dense_max: 12_000,
             attempts: 3,
             seed: 0x5eed_d0d0,
-            progress: true,
         }
     }
 }
@@ -275,6 +272,21 @@ impl Modes {
 /// [`ModalError`]: `count` 0 or above the free DOFs, bad options, K not positive definite
 /// (too few anchors), out of memory, or no verified convergence.
 pub fn compute(model: &Model, count: usize, opts: &ModalOptions) -> Result<Modes, ModalError> {
+    compute_with_progress(model, count, opts, &Silent)
+}
+
+/// [`compute`], reporting the Krylov–Schur solve of a large model (10 000 free DOFs or more)
+/// to `progress` as one stage, `"modes"`, of unknown length: one step per linear solve, the
+/// attempt in the message. Small and dense solves report nothing.
+///
+/// # Errors
+/// As [`compute`].
+pub fn compute_with_progress(
+    model: &Model,
+    count: usize,
+    opts: &ModalOptions,
+    progress: &dyn Progress,
+) -> Result<Modes, ModalError> {
     let start = std::time::Instant::now();
     let n = model.free_dof_count();
     if count == 0 {
@@ -319,7 +331,7 @@ pub fn compute(model: &Model, count: usize, opts: &ModalOptions) -> Result<Modes
             };
             (l, v, info)
         }
-        _ => krylov::lowest_modes(model, count, opts)?,
+        _ => krylov::lowest_modes(model, count, opts, progress)?,
     };
     let mut modes = Modes {
         eigenvalues,

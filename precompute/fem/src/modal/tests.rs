@@ -14,7 +14,6 @@ fn clamped_beam(size: [f64; 3], cells: [usize; 3], young: f64, poisson: f64, rho
 fn opts(solver: Solver) -> ModalOptions {
     ModalOptions {
         solver,
-        progress: false,
         ..ModalOptions::default()
     }
 }
