@@ -4,6 +4,7 @@
 
 mod counting_alloc;
 
+use deepwarp_fem::progress::Silent;
 use counting_alloc::allocations_in;
 
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
@@ -39,7 +40,7 @@ fn net_load_and_forward_allocate_nothing() {
         epochs: 1,
         ..TrainConfig::default()
     };
-    let (mlp, _) = train(&data(2000, 0.0), &data(200, 1.0), &cfg, false).unwrap();
+    let (mlp, _) = train(&data(2000, 0.0), &data(200, 1.0), &cfg, &Silent).unwrap();
     for kind in [WeightKind::F32, WeightKind::I16, WeightKind::I8] {
         let bytes = NetFile::from_mlp(&mlp, kind, MaterialTag::Corotational)
             .unwrap()

@@ -18,6 +18,7 @@
 //! Run: `cargo bench --bench correction`. `cargo test --benches` runs every case once. Medians
 //! go in `docs/benchmarks.md`.
 
+use deepwarp_fem::progress::Silent;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
@@ -78,7 +79,7 @@ fn assets() -> Vec<(WeightKind, Vec<u8>)> {
         &synthetic_correction_set(3000, 0.0),
         &synthetic_correction_set(300, 1.0),
         &cfg,
-        false,
+        &Silent,
     )
     .expect("train");
     [WeightKind::F32, WeightKind::I16, WeightKind::I8]

@@ -5,6 +5,7 @@
 //! Run: `cargo bench --bench net`. Numbers go in `docs/training.md`; divide the batch time by
 //! 10,000 for ns per node (criterion also reports elements/s).
 
+use deepwarp_fem::progress::Silent;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
 use deepwarp_learn::train::{Dataset, Mlp, TrainConfig, train};
@@ -42,7 +43,7 @@ fn trained(hidden: Vec<usize>) -> Mlp {
         epochs: 1,
         ..TrainConfig::default()
     };
-    train(&data(5000, 0.0), &data(500, 1.0), &cfg, false)
+    train(&data(5000, 0.0), &data(500, 1.0), &cfg, &Silent)
         .expect("valid data")
         .0
 }
@@ -98,7 +99,7 @@ fn training(c: &mut Criterion) {
             ..TrainConfig::default()
         };
         group.bench_function(format!("{arch}/100k_samples"), |b| {
-            b.iter(|| black_box(train(&train_set, &val, &cfg, false).expect("valid data")))
+            b.iter(|| black_box(train(&train_set, &val, &cfg, &Silent).expect("valid data")))
         });
     }
     group.finish();

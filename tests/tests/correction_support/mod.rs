@@ -3,6 +3,7 @@
 //! stencil, the host's static feature data and a briefly trained network.
 #![allow(dead_code)]
 
+use deepwarp_fem::progress::Silent;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::generate;
@@ -61,7 +62,7 @@ pub fn networks() -> Vec<NetFile> {
         &synthetic_correction_set(3000, 0.0),
         &synthetic_correction_set(300, 1.0),
         &cfg,
-        false,
+        &Silent,
     )
     .expect("train");
     [WeightKind::F32, WeightKind::I16, WeightKind::I8]

@@ -10,8 +10,9 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::solver::LinearNewmark;
+use deepwarp_learn::asset::{Provenance, ProvenanceError};
 use deepwarp_runtime::{Load, Scene};
-use serde_json::json;
+use serde::Serialize;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -78,20 +79,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         check_output(p)?;
     }
     let (bytes, mut storage) = RuntimeStorage::read(&a.asset)?;
-    let meta = deepwarp_runtime::metadata(&bytes)
-        .map_err(|e| anyhow::anyhow!("{}: invalid asset: {e}", a.asset.display()))?;
-    let meta: serde_json::Value = serde_json::from_slice(meta).map_err(|_| {
-        anyhow::anyhow!(
-            "{}: the asset carries no build metadata (rebuild it with `deepwarp build`)",
+    let provenance = Provenance::from_asset(&bytes).map_err(|e| match e {
+        ProvenanceError::Missing => anyhow::anyhow!(
+            "{}: {e} (rebuild it with `deepwarp build`)",
             a.asset.display()
-        )
+        ),
+        e => anyhow::anyhow!("{}: {e}", a.asset.display()),
     })?;
-    let body = body_from_metadata(&meta)
-        .with_context(|| format!("{}: build metadata", a.asset.display()))?;
-    let rayleigh = [
-        meta["rayleigh"][0].as_f64().unwrap_or(0.0),
-        meta["rayleigh"][1].as_f64().unwrap_or(0.0),
-    ];
+    let body = BodyArgs::from_provenance(&provenance);
+    let rayleigh = provenance.rayleigh;
 
     let runtime_bytes = storage.bytes();
     let mut scene = storage
@@ -154,53 +150,64 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     let full_stats = stats(ns);
 
-    let result = json!({
-        "modes": r,
-        "output_nodes": n_out,
-        "stored_nodes": n_st,
-        "mesh_nodes": model.mesh().node_count(),
-        "free_dofs": model.free_dof_count(),
-        "dt": a.dt,
-        "steps": a.steps,
-        "runtime_ns_median": uniform.median,
-        "runtime_ns_p10": uniform.p10,
-        "runtime_ns_p90": uniform.p90,
-        "runtime_forces_ns_median": per_node.median,
-        "runtime_forces_ns_p10": per_node.p10,
-        "runtime_forces_ns_p90": per_node.p90,
-        "full_space_ns_median": full_stats.median,
-        "full_space_ns_p10": full_stats.p10,
-        "full_space_ns_p90": full_stats.p90,
-        "full_space_steps": full_steps,
-        "speedup_vs_full_space": full_stats.median / uniform.median,
-        "speedup_forces_vs_full_space": full_stats.median / per_node.median,
-        "bytes_touched": touched,
-        "copy_bandwidth_bytes_per_s": bw_working_set,
-        "dram_copy_bandwidth_bytes_per_s": bw_dram,
-        "bandwidth_bound_ns": bound_ns,
-        "ratio_to_bandwidth_bound": uniform.median / bound_ns,
-        "runtime_bytes": runtime_bytes,
-        "corrected": corrected,
-    });
+    let result = BenchReport {
+        modes: r,
+        output_nodes: n_out,
+        stored_nodes: n_st,
+        mesh_nodes: model.mesh().node_count(),
+        free_dofs: model.free_dof_count(),
+        dt: a.dt,
+        steps: a.steps,
+        runtime_ns_median: uniform.median,
+        runtime_ns_p10: uniform.p10,
+        runtime_ns_p90: uniform.p90,
+        runtime_forces_ns_median: per_node.median,
+        runtime_forces_ns_p10: per_node.p10,
+        runtime_forces_ns_p90: per_node.p90,
+        full_space_ns_median: full_stats.median,
+        full_space_ns_p10: full_stats.p10,
+        full_space_ns_p90: full_stats.p90,
+        full_space_steps: full_steps,
+        speedup_vs_full_space: full_stats.median / uniform.median,
+        speedup_forces_vs_full_space: full_stats.median / per_node.median,
+        bytes_touched: touched,
+        copy_bandwidth_bytes_per_s: bw_working_set,
+        dram_copy_bandwidth_bytes_per_s: bw_dram,
+        bandwidth_bound_ns: bound_ns,
+        ratio_to_bandwidth_bound: uniform.median / bound_ns,
+        runtime_bytes,
+        corrected,
+    };
     emit_json(a.json.as_deref(), &result)
 }
 
-fn body_from_metadata(meta: &serde_json::Value) -> Result<BodyArgs> {
-    let s = |k: &str| meta[k].as_str().map(str::to_string);
-    let num = |k: &str| meta[k].as_f64().with_context(|| format!("missing '{k}'"));
-    Ok(BodyArgs {
-        mesh: PathBuf::from(s("mesh").context("missing 'mesh'")?),
-        young: num("young")?,
-        poisson: num("poisson")?,
-        density: num("density")?,
-        fix: meta["fix"]
-            .as_array()
-            .map(|v| {
-                v.iter()
-                    .filter_map(|x| x.as_str().map(str::to_string))
-                    .collect()
-            })
-            .unwrap_or_default(),
-        fix_file: s("fix_file").map(PathBuf::from),
-    })
+/// What `deepwarp bench` reports (`--json`): times in ns per step.
+#[derive(Debug, Serialize)]
+struct BenchReport {
+    modes: usize,
+    output_nodes: usize,
+    stored_nodes: usize,
+    mesh_nodes: usize,
+    free_dofs: usize,
+    dt: f64,
+    steps: usize,
+    runtime_ns_median: f64,
+    runtime_ns_p10: f64,
+    runtime_ns_p90: f64,
+    runtime_forces_ns_median: f64,
+    runtime_forces_ns_p10: f64,
+    runtime_forces_ns_p90: f64,
+    full_space_ns_median: f64,
+    full_space_ns_p10: f64,
+    full_space_ns_p90: f64,
+    full_space_steps: usize,
+    speedup_vs_full_space: f64,
+    speedup_forces_vs_full_space: f64,
+    bytes_touched: usize,
+    copy_bandwidth_bytes_per_s: f64,
+    dram_copy_bandwidth_bytes_per_s: f64,
+    bandwidth_bound_ns: f64,
+    ratio_to_bandwidth_bound: f64,
+    runtime_bytes: usize,
+    corrected: bool,
 }

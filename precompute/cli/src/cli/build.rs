@@ -5,16 +5,17 @@
 //! damping) so that host tools such as `deepwarp bench` can rebuild the full-space system the
 //! runtime is compared against; the runtime never reads it.
 
-use super::common::{ModelArgs, check_output, emit_json, parse_list, write_atomic};
+use super::common::{ModelArgs, absolute, check_output, emit_json, parse_list, write_atomic};
+use super::progress::Bars;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_fem::mesh::quality;
+use deepwarp_fem::mesh::topology;
 use deepwarp_fem::modal::{self, ModalOptions};
-use deepwarp_learn::asset::{Damping, ModelModes};
+use deepwarp_learn::asset::{Damping, ModelModes, Provenance};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
-use serde_json::json;
+use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -37,6 +38,16 @@ pub enum Quantize {
     I16,
     /// i8 weights with per-channel scales.
     I8,
+}
+
+impl OutputNodes {
+    /// The name the provenance records.
+    fn name(self) -> &'static str {
+        match self {
+            OutputNodes::All => "all",
+            OutputNodes::Surface => "surface",
+        }
+    }
 }
 
 impl Quantize {
@@ -127,47 +138,66 @@ pub fn run(a: BuildArgs) -> Result<()> {
     // The modes come from the linear law with the body's constants; the scene's nonlinear
     // material is recorded for the network correction (a later stage).
     let model = a.model.body.build_with(MaterialKind::Linear, true)?;
-    let modes = modal::compute(&model, a.modes, &ModalOptions::default())?;
+    let modes =
+        modal::compute_with_progress(&model, a.modes, &ModalOptions::default(), &Bars::new())?;
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, a.warping || network.is_some());
     let outputs: Vec<usize> = match a.output_nodes {
         OutputNodes::All => (0..model.mesh().node_count()).collect(),
-        OutputNodes::Surface => quality::boundary_nodes(model.mesh()),
+        OutputNodes::Surface => topology::boundary_nodes(model.mesh()),
     };
     let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, a.warping)?;
     if let Some((_, bytes)) = &network {
         let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
         asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
     }
-    let mut provenance = a.model.body.describe();
-    provenance["material"] = json!(kind.name());
-    provenance["modes"] = json!(a.modes);
-    provenance["rayleigh"] = json!([alpha, beta]);
-    provenance["output_nodes"] = json!(match a.output_nodes {
-        OutputNodes::All => "all",
-        OutputNodes::Surface => "surface",
-    });
-    provenance["warping"] = json!(a.warping);
-    if let (Some(path), Some((kind, _))) = (&a.net, &network) {
-        provenance["net"] = json!(path.display().to_string());
-        provenance["net_kind"] = json!(kind.to_string());
-    }
-    provenance["max_residual"] = json!(modes.max_residual());
-    asset.metadata = serde_json::to_vec(&provenance)?;
+    let body = &a.model.body;
+    let provenance = Provenance {
+        density: body.density,
+        fix: body.fix.clone(),
+        fix_file: body.fix_file.as_deref().map(absolute),
+        material: kind.name().to_string(),
+        max_residual: modes.max_residual(),
+        mesh: absolute(&body.mesh),
+        modes: a.modes,
+        net: a.net.as_ref().map(|path| path.display().to_string()),
+        net_kind: network.as_ref().map(|(kind, _)| kind.to_string()),
+        output_nodes: a.output_nodes.name().to_string(),
+        poisson: body.poisson,
+        rayleigh: [alpha, beta],
+        warping: a.warping,
+        young: body.young,
+    };
+    asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes()?;
     let storage = asset.runtime_storage()?;
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
-    let out = json!({
-        "bytes": bytes.len(),
-        "runtime_bytes": storage.bytes(),
-        "modes": asset.mode_count(),
-        "output_nodes": asset.output_nodes.len(),
-        "stored_nodes": asset.stored_node_count(),
-        "warping": a.warping,
-        "net": network.as_ref().map(|(k, _)| k.to_string()),
-        "frequencies_hz": modes.frequencies_hz(),
-        "max_residual": modes.max_residual(),
-        "wall_seconds": started.elapsed().as_secs_f64(),
-    });
+    let out = BuildReport {
+        bytes: bytes.len(),
+        runtime_bytes: storage.bytes(),
+        modes: asset.mode_count(),
+        output_nodes: asset.output_nodes.len(),
+        stored_nodes: asset.stored_node_count(),
+        warping: a.warping,
+        net: network.as_ref().map(|(k, _)| k.to_string()),
+        frequencies_hz: modes.frequencies_hz(),
+        max_residual: modes.max_residual(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    };
     emit_json(a.json.as_deref(), &out)
+}
+
+/// What `deepwarp build` reports (`--json`).
+#[derive(Debug, Serialize)]
+struct BuildReport {
+    bytes: usize,
+    runtime_bytes: usize,
+    modes: usize,
+    output_nodes: usize,
+    stored_nodes: usize,
+    warping: bool,
+    net: Option<String>,
+    frequencies_hz: Vec<f64>,
+    max_residual: f64,
+    wall_seconds: f64,
 }

@@ -1,11 +1,14 @@
 //! Pieces shared by the subcommands: the model flags, anchors, atomic output.
 
+use super::progress::Bars;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::{self, TetMesh};
 use deepwarp_fem::region::Region;
+use deepwarp_learn::asset::Provenance;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// The flags that define a body: mesh, elastic constants, density, anchors.
@@ -36,7 +39,7 @@ impl BodyArgs {
     /// Read the mesh, validate the constants and anchors, build the FEM model with `kind`.
     pub fn build_with(&self, kind: MaterialKind, require_anchor: bool) -> Result<Model> {
         let law = material::make(kind, self.young, self.poisson)?;
-        let mesh = mesh::read(&self.mesh)?;
+        let mesh = mesh::read_with_progress(&self.mesh, &Bars::new())?;
         let fixed = fixed_dofs(&mesh, &self.fix, self.fix_file.as_deref())?;
         if require_anchor && !fixed.iter().any(|&f| f) {
             bail!(
@@ -46,23 +49,25 @@ impl BodyArgs {
         Ok(Model::new(mesh, law, self.density, fixed)?)
     }
 
-    /// The provenance of a body as JSON (for asset metadata and reports).
-    pub fn describe(&self) -> serde_json::Value {
-        let abs = |p: &Path| {
-            std::fs::canonicalize(p)
-                .unwrap_or_else(|_| p.to_path_buf())
-                .to_string_lossy()
-                .into_owned()
-        };
-        serde_json::json!({
-            "mesh": abs(&self.mesh),
-            "young": self.young,
-            "poisson": self.poisson,
-            "density": self.density,
-            "fix": self.fix,
-            "fix_file": self.fix_file.as_deref().map(abs),
-        })
+    /// The body an asset was built from, as its build provenance records it.
+    pub fn from_provenance(p: &Provenance) -> Self {
+        Self {
+            mesh: PathBuf::from(&p.mesh),
+            young: p.young,
+            poisson: p.poisson,
+            density: p.density,
+            fix: p.fix.clone(),
+            fix_file: p.fix_file.as_deref().map(PathBuf::from),
+        }
     }
+}
+
+/// A path made absolute (when it exists), as text: how provenance records name files.
+pub fn absolute(p: &Path) -> String {
+    std::fs::canonicalize(p)
+        .unwrap_or_else(|_| p.to_path_buf())
+        .to_string_lossy()
+        .into_owned()
 }
 
 /// A body plus its constitutive law.
@@ -182,19 +187,25 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// `value` as pretty JSON. It goes through a `serde_json::Value`, whose maps are sorted, so
+/// every object's keys come out in alphabetical order whatever the struct's field order.
+pub fn json_text<T: Serialize + ?Sized>(value: &T) -> Result<String> {
+    Ok(serde_json::to_string_pretty(&serde_json::to_value(value)?)?)
+}
+
 /// Write one JSON object atomically.
-pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(value)?;
+pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
+    let mut text = json_text(value)?;
     text.push('\n');
     write_atomic(path, text.as_bytes())
 }
 
 /// The command's result: written to `--json FILE` when given, else printed to stdout.
-pub fn emit_json(path: Option<&Path>, value: &serde_json::Value) -> Result<()> {
+pub fn emit_json<T: Serialize + ?Sized>(path: Option<&Path>, value: &T) -> Result<()> {
     match path {
         Some(p) => write_json(p, value),
         None => {
-            println!("{}", serde_json::to_string_pretty(value)?);
+            println!("{}", json_text(value)?);
             Ok(())
         }
     }

@@ -5,7 +5,8 @@ use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use deepwarp_fem::mesh::extrude::{self, Prism, Profile, Section};
 use deepwarp_fem::mesh::{self, TetMesh, generate};
-use serde_json::json;
+use super::progress::Bars;
+use serde::Serialize;
 use std::path::PathBuf;
 
 #[derive(Debug, Subcommand)]
@@ -158,15 +159,15 @@ pub fn run(c: MeshCommand) -> Result<()> {
             if let Some(p) = &a.json {
                 check_output(p)?;
             }
-            let m = mesh::read(&a.file)?;
+            let m = mesh::read_with_progress(&a.file, &Bars::new())?;
             let [lo, hi] = m.bbox();
-            let info = json!({
-                "nodes": m.node_count(),
-                "tets": m.tet_count(),
-                "volume": m.volume(),
-                "min_dihedral_deg": m.min_dihedral_deg(),
-                "bbox": [lo, hi],
-            });
+            let info = MeshInfo {
+                nodes: m.node_count(),
+                tets: m.tet_count(),
+                volume: m.volume(),
+                min_dihedral_deg: m.min_dihedral_deg(),
+                bbox: [lo, hi],
+            };
             emit_json(a.json.as_deref(), &info)
         }
     }
@@ -236,4 +237,14 @@ fn write_mesh(path: &std::path::Path, m: &TetMesh) -> Result<()> {
         m.tet_count()
     );
     Ok(())
+}
+
+/// What `deepwarp mesh info` reports (`--json`).
+#[derive(Debug, Serialize)]
+struct MeshInfo {
+    nodes: usize,
+    tets: usize,
+    volume: f64,
+    min_dihedral_deg: f64,
+    bbox: [[f64; 3]; 2],
 }

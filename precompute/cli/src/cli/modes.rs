@@ -7,7 +7,8 @@ use clap::Args;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh;
 use deepwarp_fem::modal::{self, ModalOptions};
-use serde_json::json;
+use super::progress::Bars;
+use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -35,7 +36,8 @@ pub fn run(a: ModesArgs) -> Result<()> {
         check_output(p)?;
     }
     let model = a.body.build_with(MaterialKind::Linear, true)?;
-    let modes = modal::compute(&model, a.count, &ModalOptions::default())?;
+    let modes =
+        modal::compute_with_progress(&model, a.count, &ModalOptions::default(), &Bars::new())?;
     if let Some(p) = &a.out {
         let shapes: Vec<Vec<[f64; 3]>> = (0..modes.count())
             .map(|j| per_node(&modes.expand(j)))
@@ -48,17 +50,32 @@ pub fn run(a: ModesArgs) -> Result<()> {
             .collect();
         mesh::vtu::write_fields(p, model.mesh(), &fields)?;
     }
-    let out = json!({
-        "nodes": model.mesh().node_count(),
-        "tets": model.mesh().tet_count(),
-        "free_dofs": model.free_dof_count(),
-        "count": modes.count(),
-        "frequencies_hz": modes.frequencies_hz(),
-        "eigenvalues": modes.eigenvalues,
-        "max_residual": modes.max_residual(),
-        "orthonormality_error": modes.orthonormality_error(),
-        "solver": format!("{:?}", modes.info.solver),
-        "wall_seconds": started.elapsed().as_secs_f64(),
-    });
+    let out = ModesReport {
+        nodes: model.mesh().node_count(),
+        tets: model.mesh().tet_count(),
+        free_dofs: model.free_dof_count(),
+        count: modes.count(),
+        frequencies_hz: modes.frequencies_hz(),
+        eigenvalues: &modes.eigenvalues,
+        max_residual: modes.max_residual(),
+        orthonormality_error: modes.orthonormality_error(),
+        solver: format!("{:?}", modes.info.solver),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    };
     emit_json(a.json.as_deref(), &out)
+}
+
+/// What `deepwarp modes` reports (`--json`).
+#[derive(Debug, Serialize)]
+struct ModesReport<'a> {
+    nodes: usize,
+    tets: usize,
+    free_dofs: usize,
+    count: usize,
+    frequencies_hz: Vec<f64>,
+    eigenvalues: &'a [f64],
+    max_residual: f64,
+    orthonormality_error: f64,
+    solver: String,
+    wall_seconds: f64,
 }

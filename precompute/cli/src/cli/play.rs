@@ -9,7 +9,7 @@ use clap::Args;
 use deepwarp_fem::load::Load as HostLoad;
 use deepwarp_fem::region::Region;
 use deepwarp_runtime::{Load, Scene};
-use serde_json::json;
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -213,18 +213,18 @@ pub fn run(a: PlayArgs) -> Result<()> {
     }
     times.sort_by(f64::total_cmp);
     let median = quantile(&times, 0.5);
-    let out = json!({
-        "steps": a.steps,
-        "dt": a.dt,
-        "modes": scene.mode_count(),
-        "output_nodes": scene.output_node_count(),
-        "warping": scene.uses_warping(),
-        "corrected": scene.has_net(),
-        "probe_trajectory": trajectory,
-        "max_displacement": max_disp,
-        "nan_count": nan_count,
-        "ns_per_step_median": median,
-    });
+    let out = PlayReport {
+        steps: a.steps,
+        dt: a.dt,
+        modes: scene.mode_count(),
+        output_nodes: scene.output_node_count(),
+        warping: scene.uses_warping(),
+        corrected: scene.has_net(),
+        probe_trajectory: trajectory,
+        max_displacement: max_disp,
+        nan_count,
+        ns_per_step_median: median,
+    };
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
         for (i, f) in frames.iter().enumerate() {
@@ -232,4 +232,19 @@ pub fn run(a: PlayArgs) -> Result<()> {
         }
     }
     emit_json(a.json.as_deref(), &out)
+}
+
+/// What `deepwarp play` reports (`--json`).
+#[derive(Debug, Serialize)]
+struct PlayReport {
+    steps: usize,
+    dt: f64,
+    modes: usize,
+    output_nodes: usize,
+    warping: bool,
+    corrected: bool,
+    probe_trajectory: Vec<[f64; 4]>,
+    max_displacement: f64,
+    nan_count: usize,
+    ns_per_step_median: f64,
 }

@@ -1,7 +1,8 @@
 //! `deepwarp solve`: static (load-stepped Newton) or dynamic (backward Euler / Newmark) FEM.
 
 use super::common::{
-    ModelArgs, check_output, max_displacement, mean_displacement, parse_list, per_node, write_json,
+    ModelArgs, check_output, json_text, max_displacement, mean_displacement, parse_list, per_node,
+    write_json,
 };
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
@@ -9,8 +10,9 @@ use deepwarp_fem::load::{self, Load};
 use deepwarp_fem::mesh;
 use deepwarp_fem::region::Region;
 use deepwarp_fem::solver::{self, DynamicOptions, Integrator, NewtonOptions};
-use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::json;
+use super::progress::Bars;
+use deepwarp_fem::progress::Progress;
+use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -126,36 +128,32 @@ pub fn run(a: SolveArgs) -> Result<()> {
     };
 
     let mut trajectory: Vec<[f64; 4]> = Vec::new();
-    // Progress on stderr (indicatif hides it when stderr is not a terminal).
-    let progress = match dynamic {
-        Some((_, steps)) => ProgressBar::new(steps as u64).with_style(
-            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} steps, eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    // Progress on stderr: a bar over the time steps, a spinner for a static solve.
+    let progress = Bars::new();
+    progress.start(
+        &format!(
+            "{} {} solve",
+            model.material().kind().name(),
+            if dynamic.is_some() {
+                "dynamic"
+            } else {
+                "static"
+            }
         ),
-        None => ProgressBar::new_spinner(),
-    };
-    progress.set_message(format!(
-        "{} {} solve",
-        model.material().kind().name(),
-        if dynamic.is_some() {
-            "dynamic"
-        } else {
-            "static"
-        }
-    ));
-    progress.enable_steady_tick(std::time::Duration::from_millis(200));
+        dynamic.map(|(_, steps)| steps as u64),
+    );
     let (u, converged, iterations, extra) = match dynamic {
         None => {
             let r = solver::solve_static(&model, &f_ext, &newton, None);
-            let extra = json!({
-                "residual": r.residual,
-                "tolerance": r.tolerance,
-                "converged_at_roundoff": r.converged_at_roundoff,
-                "roundoff_floor": r.roundoff_floor,
-                "load_scale": r.load_scale,
-                "rel_tol": a.rel_tol,
-                "load_steps": a.load_steps,
-            });
+            let extra = SolveDetails::Static {
+                residual: r.residual,
+                tolerance: r.tolerance,
+                converged_at_roundoff: r.converged_at_roundoff,
+                roundoff_floor: r.roundoff_floor,
+                load_scale: r.load_scale,
+                rel_tol: a.rel_tol,
+                load_steps: a.load_steps,
+            };
             (r.u, r.converged, r.newton_iterations, extra)
         }
         Some((dt, steps)) => {
@@ -171,50 +169,44 @@ pub fn run(a: SolveArgs) -> Result<()> {
             };
             let constant = |_t: f64, f: &mut [f64]| f.copy_from_slice(&f_ext);
             let mut on_step = |_step: usize, t: f64, u: &[f64]| {
-                progress.inc(1);
+                progress.advance(1);
                 if let Some(nodes) = &probe_nodes {
                     let m = mean_displacement(u, nodes);
                     trajectory.push([t, m[0], m[1], m[2]]);
                 }
             };
             let r = solver::simulate(&model, &constant, &opts, &mut on_step);
-            let extra = json!({
-                "dt": dt,
-                "steps": steps,
-                "steps_done": r.steps_done,
-                "integrator": match a.integrator {
+            let extra = SolveDetails::Dynamic {
+                dt,
+                steps,
+                steps_done: r.steps_done,
+                integrator: match a.integrator {
                     IntegratorArg::BackwardEuler => "backward-euler",
                     IntegratorArg::Newmark => "newmark",
                 },
-                "rayleigh": rayleigh,
-                "rel_tol": a.rel_tol,
-                "max_residual_ratio": r.max_residual_ratio,
-                "roundoff_steps": r.roundoff_steps,
-            });
+                rayleigh,
+                rel_tol: a.rel_tol,
+                max_residual_ratio: r.max_residual_ratio,
+                roundoff_steps: r.roundoff_steps,
+            };
             (r.u, r.converged, r.newton_iterations, extra)
         }
     };
 
-    progress.finish_and_clear();
+    progress.finish();
     let probe_displacement = probe_nodes.as_ref().map(|n| mean_displacement(&u, n));
-    let mut out = json!({
-        "nodes": model.mesh().node_count(),
-        "tets": model.mesh().tet_count(),
-        "material": model.material().kind().name(),
-        "converged": converged,
-        "newton_iterations": iterations,
-        "max_displacement": max_displacement(&u),
-        "probe_displacement": probe_displacement,
-        "wall_seconds": started.elapsed().as_secs_f64(),
-    });
-    if dynamic.is_some() {
-        out["probe_trajectory"] = json!(trajectory);
-    }
-    if let (Some(o), Some(e)) = (out.as_object_mut(), extra.as_object()) {
-        for (k, v) in e {
-            o.insert(k.clone(), v.clone());
-        }
-    }
+    let out = SolveReport {
+        nodes: model.mesh().node_count(),
+        tets: model.mesh().tet_count(),
+        material: model.material().kind().name(),
+        converged,
+        newton_iterations: iterations,
+        max_displacement: max_displacement(&u),
+        probe_displacement,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        probe_trajectory: dynamic.is_some().then_some(trajectory),
+        details: extra,
+    };
     // A failed solve still gets its JSON (it says "converged": false: that is the report) but
     // no .vtu of an unconverged state. The .vtu goes first so a failure writing it leaves
     // nothing behind.
@@ -230,7 +222,50 @@ pub fn run(a: SolveArgs) -> Result<()> {
         );
     }
     if a.json.is_none() {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        println!("{}", json_text(&out)?);
     }
     Ok(())
+}
+
+/// What `deepwarp solve` reports (`--json`): the common fields and those of the solve kind.
+#[derive(Debug, Serialize)]
+struct SolveReport {
+    nodes: usize,
+    tets: usize,
+    material: &'static str,
+    converged: bool,
+    newton_iterations: usize,
+    max_displacement: f64,
+    probe_displacement: Option<[f64; 3]>,
+    wall_seconds: f64,
+    /// Dynamic solves only: `[t, mean u_x, u_y, u_z]` over the probe per step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    probe_trajectory: Option<Vec<[f64; 4]>>,
+    #[serde(flatten)]
+    details: SolveDetails,
+}
+
+/// The fields only one kind of solve reports.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+enum SolveDetails {
+    Static {
+        residual: f64,
+        tolerance: f64,
+        converged_at_roundoff: bool,
+        roundoff_floor: f64,
+        load_scale: f64,
+        rel_tol: f64,
+        load_steps: usize,
+    },
+    Dynamic {
+        dt: f64,
+        steps: usize,
+        steps_done: usize,
+        integrator: &'static str,
+        rayleigh: [f64; 2],
+        rel_tol: f64,
+        max_residual_ratio: f64,
+        roundoff_steps: usize,
+    },
 }

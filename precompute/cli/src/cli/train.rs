@@ -8,7 +8,9 @@ use deepwarp_fem::material::MaterialKind;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
 use deepwarp_learn::npy;
 use deepwarp_learn::train::{self, Dataset, Mlp, SetError, TrainConfig};
-use serde_json::json;
+use super::progress::Bars;
+use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -101,8 +103,64 @@ fn file_error(file: &NetFile, data: &Dataset) -> f64 {
     (num / den.max(f64::MIN_POSITIVE)).sqrt()
 }
 
-fn set_json(e: &SetError) -> serde_json::Value {
-    json!({"relative": e.relative, "mse": e.mse})
+/// One set's error, as the report gives it.
+#[derive(Debug, Serialize)]
+struct SetReport {
+    relative: f64,
+    mse: f64,
+}
+
+impl From<&SetError> for SetReport {
+    fn from(e: &SetError) -> Self {
+        Self {
+            relative: e.relative,
+            mse: e.mse,
+        }
+    }
+}
+
+/// The three splits' errors.
+#[derive(Debug, Serialize)]
+struct ErrorsReport {
+    train: SetReport,
+    validation: SetReport,
+    test: SetReport,
+}
+
+/// One written network file.
+#[derive(Debug, Serialize)]
+struct FileReport<'a> {
+    path: &'a Path,
+    bytes: usize,
+    weights: &'a str,
+}
+
+/// What `deepwarp train` reports (`--json`).
+#[derive(Debug, Serialize)]
+struct TrainReport<'a> {
+    train_error: f64,
+    validation_error: f64,
+    test_error: f64,
+    test_error_by_weights: BTreeMap<&'a str, f64>,
+    errors: ErrorsReport,
+    epochs: usize,
+    hidden: &'a [usize],
+    history: &'a [train::EpochRecord],
+    train_samples: usize,
+    files: Vec<FileReport<'a>>,
+    wall_seconds: f64,
+}
+
+/// The training provenance a `.dwn` file carries as metadata. Fields in alphabetical order,
+/// the order of the keys in the encoded JSON.
+#[derive(Debug, Serialize)]
+struct NetProvenance<'a> {
+    data: PathBuf,
+    epochs: usize,
+    hidden: &'a [usize],
+    material: &'a str,
+    seed: u64,
+    weights: &'a str,
 }
 
 pub fn run(a: TrainArgs) -> Result<()> {
@@ -134,7 +192,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     let val_set = load_set(&a.data, "validation")?;
     let test_set = load_set(&a.data, "test")?;
 
-    let (mlp, history): (Mlp, _) = train::train(&train_set, &val_set, &cfg, true)?;
+    let (mlp, history): (Mlp, _) = train::train(&train_set, &val_set, &cfg, &Bars::new())?;
     let train_err = train::evaluate(&mlp, &train_set);
     let val_err = train::evaluate(&mlp, &val_set);
     let test_err = train::evaluate(&mlp, &test_set);
@@ -151,19 +209,19 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     // Encode (and runtime-validate) every file before writing any.
     let mut files = Vec::new();
-    let mut test_by_kind = serde_json::Map::new();
+    let mut test_by_kind = BTreeMap::new();
     for (wk, path, name) in &kinds {
         let mut file = NetFile::from_mlp(&mlp, *wk, tag)?;
-        file.metadata = serde_json::to_vec(&json!({
-            "material": kind.name(),
-            "hidden": cfg.hidden,
-            "epochs": cfg.epochs,
-            "seed": cfg.seed,
-            "data": std::fs::canonicalize(&a.data).unwrap_or_else(|_| a.data.clone()),
-            "weights": name,
-        }))?;
+        file.metadata = serde_json::to_vec(&NetProvenance {
+            data: std::fs::canonicalize(&a.data).unwrap_or_else(|_| a.data.clone()),
+            epochs: cfg.epochs,
+            hidden: &cfg.hidden,
+            material: kind.name(),
+            seed: cfg.seed,
+            weights: name,
+        })?;
         let bytes = file.to_bytes()?;
-        test_by_kind.insert((*name).to_string(), json!(file_error(&file, &test_set)));
+        test_by_kind.insert(*name, file_error(&file, &test_set));
         files.push((path.clone(), bytes, *name));
     }
     let svg = a.plot.as_ref().map(|_| train::plot::history_svg(&history));
@@ -173,18 +231,29 @@ pub fn run(a: TrainArgs) -> Result<()> {
     if let (Some(p), Some(svg)) = (&a.plot, svg) {
         write_atomic(p, svg.as_bytes())?;
     }
-    let out = json!({
-        "train_error": train_err.relative,
-        "validation_error": val_err.relative,
-        "test_error": test_err.relative,
-        "test_error_by_weights": test_by_kind,
-        "errors": {"train": set_json(&train_err), "validation": set_json(&val_err), "test": set_json(&test_err)},
-        "epochs": cfg.epochs,
-        "hidden": cfg.hidden,
-        "history": history.epochs,
-        "train_samples": train_set.len(),
-        "files": files.iter().map(|(p, b, n)| json!({"path": p, "bytes": b.len(), "weights": n})).collect::<Vec<_>>(),
-        "wall_seconds": started.elapsed().as_secs_f64(),
-    });
+    let out = TrainReport {
+        train_error: train_err.relative,
+        validation_error: val_err.relative,
+        test_error: test_err.relative,
+        test_error_by_weights: test_by_kind,
+        errors: ErrorsReport {
+            train: (&train_err).into(),
+            validation: (&val_err).into(),
+            test: (&test_err).into(),
+        },
+        epochs: cfg.epochs,
+        hidden: &cfg.hidden,
+        history: &history.epochs,
+        train_samples: train_set.len(),
+        files: files
+            .iter()
+            .map(|(path, bytes, weights)| FileReport {
+                path,
+                bytes: bytes.len(),
+                weights,
+            })
+            .collect(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    };
     emit_json(a.json.as_deref(), &out)
 }

@@ -1,17 +1,17 @@
 //! `deepwarp train-data`: registered linear/nonlinear training pairs (paper §3.2, §5) as
 //! `.npy` files plus `meta.json` (see `deepwarp_learn::traindata`).
 
-use super::common::{check_output, fixed_dofs, write_json};
+use super::common::{absolute, check_output, emit_json, fixed_dofs};
+use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::Args;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh;
 use deepwarp_fem::solver::NewtonOptions;
-use deepwarp_learn::features::FEATURE_NAMES;
+use deepwarp_learn::features::{FEATURE_COUNT, FEATURE_NAMES};
 use deepwarp_learn::traindata::{self, Body, TrainDataConfig};
-use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::json;
-use std::path::{Path, PathBuf};
+use serde::Serialize;
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Debug, Args)]
@@ -93,13 +93,6 @@ fn parse_poisson(text: &str) -> Result<Vec<f64>> {
     Ok(out)
 }
 
-fn absolute(p: &Path) -> String {
-    std::fs::canonicalize(p)
-        .unwrap_or_else(|_| p.to_path_buf())
-        .to_string_lossy()
-        .into_owned()
-}
-
 pub fn run(a: TrainDataArgs) -> Result<()> {
     let started = Instant::now();
     // Everything is validated before any work, so a bad flag costs nothing and writes nothing.
@@ -145,7 +138,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         check_output(p)?;
     }
     traindata::check_output_dir(&a.output)?;
-    let mesh = mesh::read(&a.mesh)?;
+    let mesh = mesh::read_with_progress(&a.mesh, &Bars::new())?;
     let fixed = fixed_dofs(&mesh, &a.fix, a.fix_file.as_deref())?;
     if !fixed.iter().any(|&f| f) {
         bail!("no anchored node: pass --fix REGION or --fix-file FILE");
@@ -176,71 +169,114 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         },
     };
 
-    // Progress on stderr (indicatif hides it when stderr is not a terminal).
-    let progress = ProgressBar::new((a.poses + a.circular) as u64).with_style(
-        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} poses, {per_sec}, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    progress.set_message(format!("{kind} registration"));
-    let set = traindata::generate(&body, &config, &|n| progress.inc(n))?;
-    progress.finish_and_clear();
+    let set = traindata::generate(&body, &config, &Bars::new())?;
     let generation_seconds = started.elapsed().as_secs_f64();
 
     let s = &set.stats;
     let pairs = set.train.rows() + set.validation.rows() + set.test.rows();
-    let extra = json!({
-        "generator": "deepwarp train-data",
-        "mesh": absolute(&a.mesh),
-        "nodes": nodes,
-        "tets": tets,
-        "material": kind.name(),
-        "young": a.young,
-        "poisson": poisson,
-        "density": a.density,
-        "fix": a.fix,
-        "fix_file": a.fix_file.as_deref().map(absolute),
-        "seed": a.seed,
-        "poses_requested": a.poses,
-        "circular_requested": a.circular,
-        "steps_per_field": a.steps,
-        "max_displacement": a.max_displacement,
-        "max_rotation": a.max_rotation,
-        "full_sphere": a.full_sphere,
-        "surface_only": a.surface_only,
-        "rel_tol": a.rel_tol,
-        "max_iterations": a.max_iterations,
-        "min_relative_change": a.min_relative_change,
-    });
-    set.write_dir(&a.output, &extra)?;
+    let extra = GenerationRecord {
+        generator: "deepwarp train-data",
+        mesh: absolute(&a.mesh),
+        nodes,
+        tets,
+        material: kind.name(),
+        young: a.young,
+        poisson: &poisson,
+        density: a.density,
+        fix: &a.fix,
+        fix_file: a.fix_file.as_deref().map(absolute),
+        seed: a.seed,
+        poses_requested: a.poses,
+        circular_requested: a.circular,
+        steps_per_field: a.steps,
+        max_displacement: a.max_displacement,
+        max_rotation: a.max_rotation,
+        full_sphere: a.full_sphere,
+        surface_only: a.surface_only,
+        rel_tol: a.rel_tol,
+        max_iterations: a.max_iterations,
+        min_relative_change: a.min_relative_change,
+    };
+    set.write_dir(&a.output, &serde_json::to_value(&extra)?)?;
     let wall = started.elapsed().as_secs_f64();
-    let out = json!({
-        "poses": s.poses,
-        "pairs": pairs,
-        "feature_names": FEATURE_NAMES,
-        "feature_min": set.feature_min,
-        "feature_max": set.feature_max,
-        "wall_seconds": wall,
-        "generation_seconds": generation_seconds,
-        "poses_per_second": s.poses as f64 / generation_seconds,
-        "registration_solves": s.solves,
-        "registration_solves_per_second": s.solves as f64 / generation_seconds,
-        "newton_iterations": s.newton_iterations,
-        "attempted_poses": s.attempted,
-        "skipped_poses": s.skipped,
-        "failed_registrations": s.failed_registrations,
-        "fields": s.fields,
-        "nodes_per_pose": s.nodes_per_pose,
-        "train_pairs": set.train.rows(),
-        "validation_pairs": set.validation.rows(),
-        "test_pairs": set.test.rows(),
-        "material": kind.name(),
-        "poisson": poisson,
-        "seed": a.seed,
-        "output": absolute(&a.output),
-    });
-    match &a.json {
-        Some(p) => write_json(p, &out)?,
-        None => println!("{}", serde_json::to_string_pretty(&out)?),
-    }
-    Ok(())
+    let out = TrainDataReport {
+        poses: s.poses,
+        pairs,
+        feature_names: FEATURE_NAMES,
+        feature_min: set.feature_min,
+        feature_max: set.feature_max,
+        wall_seconds: wall,
+        generation_seconds,
+        poses_per_second: s.poses as f64 / generation_seconds,
+        registration_solves: s.solves,
+        registration_solves_per_second: s.solves as f64 / generation_seconds,
+        newton_iterations: s.newton_iterations,
+        attempted_poses: s.attempted,
+        skipped_poses: s.skipped,
+        failed_registrations: s.failed_registrations,
+        fields: s.fields,
+        nodes_per_pose: s.nodes_per_pose,
+        train_pairs: set.train.rows(),
+        validation_pairs: set.validation.rows(),
+        test_pairs: set.test.rows(),
+        material: kind.name(),
+        poisson: &poisson,
+        seed: a.seed,
+        output: absolute(&a.output),
+    };
+    emit_json(a.json.as_deref(), &out)
+}
+
+/// How the data set was generated: merged into its `meta.json`.
+#[derive(Debug, Serialize)]
+struct GenerationRecord<'a> {
+    generator: &'static str,
+    mesh: String,
+    nodes: usize,
+    tets: usize,
+    material: &'static str,
+    young: f64,
+    poisson: &'a [f64],
+    density: f64,
+    fix: &'a [String],
+    fix_file: Option<String>,
+    seed: u64,
+    poses_requested: usize,
+    circular_requested: usize,
+    steps_per_field: usize,
+    max_displacement: f64,
+    max_rotation: f64,
+    full_sphere: bool,
+    surface_only: bool,
+    rel_tol: f64,
+    max_iterations: usize,
+    min_relative_change: f64,
+}
+
+/// What `deepwarp train-data` reports (`--json`).
+#[derive(Debug, Serialize)]
+struct TrainDataReport<'a> {
+    poses: usize,
+    pairs: usize,
+    feature_names: [&'static str; FEATURE_COUNT],
+    feature_min: [f32; FEATURE_COUNT],
+    feature_max: [f32; FEATURE_COUNT],
+    wall_seconds: f64,
+    generation_seconds: f64,
+    poses_per_second: f64,
+    registration_solves: usize,
+    registration_solves_per_second: f64,
+    newton_iterations: usize,
+    attempted_poses: usize,
+    skipped_poses: usize,
+    failed_registrations: usize,
+    fields: usize,
+    nodes_per_pose: usize,
+    train_pairs: usize,
+    validation_pairs: usize,
+    test_pairs: usize,
+    material: &'static str,
+    poisson: &'a [f64],
+    seed: u64,
+    output: String,
 }

@@ -4,7 +4,7 @@
 //! Shared by `deepwarp build` and by tests and benches that build assets without the CLI.
 
 use deepwarp_fem::fem::Model;
-use deepwarp_fem::mesh::quality;
+use deepwarp_fem::mesh::topology;
 use deepwarp_fem::modal::Modes;
 
 /// Φ over all mesh nodes in the asset layout: entry `(3 i + a) r + j` is mode j's axis-a
@@ -22,31 +22,6 @@ pub fn full_mode_rows(model: &Model, modes: &Modes) -> Vec<f64> {
     rows
 }
 
-/// Node adjacency over the mesh's edges, CSR: node i's neighbours are
-/// `neighbours[offsets[i]..offsets[i + 1]]` (the 1-ring the least-squares stencil uses).
-pub fn mesh_adjacency(model: &Model) -> (Vec<usize>, Vec<usize>) {
-    let n = model.mesh().node_count();
-    let edges = quality::edges(model.mesh());
-    let mut degree = vec![0usize; n];
-    for [a, b] in &edges {
-        degree[*a] += 1;
-        degree[*b] += 1;
-    }
-    let mut offsets = vec![0usize; n + 1];
-    for i in 0..n {
-        offsets[i + 1] = offsets[i] + degree[i];
-    }
-    let mut fill = offsets.clone();
-    let mut neighbours = vec![0usize; offsets[n]];
-    for [a, b] in &edges {
-        neighbours[fill[*a]] = *b;
-        fill[*a] += 1;
-        neighbours[fill[*b]] = *a;
-        fill[*b] += 1;
-    }
-    (offsets, neighbours)
-}
-
 /// The owned buffers behind a [`super::FullModalData`] for one model: Φ rows over all nodes,
 /// λ, and the mesh adjacency. Build once, then [`ModelModes::view`] (or cut to fewer modes
 /// with [`ModelModes::truncated`]) for each asset.
@@ -56,7 +31,7 @@ pub struct ModelModes {
     pub rows: Vec<f64>,
     /// λ_j, ascending.
     pub eigenvalues: Vec<f64>,
-    /// [`mesh_adjacency`] of the model.
+    /// The mesh's node adjacency ([`topology::node_adjacency`]), the stencil's 1-rings.
     pub adjacency: (Vec<usize>, Vec<usize>),
 }
 
@@ -66,7 +41,7 @@ impl ModelModes {
         Self {
             rows: full_mode_rows(model, modes),
             eigenvalues: modes.eigenvalues.clone(),
-            adjacency: mesh_adjacency(model),
+            adjacency: topology::node_adjacency(model.mesh()),
         }
     }
 

@@ -8,12 +8,15 @@
 //! - [`ModalAsset`] is the plain description of one asset, already restricted to the stored
 //!   nodes; [`ModalAsset::to_bytes`] validates it as strictly as the runtime will and encodes it.
 //! - [`select`] builds a [`ModalAsset`] from full-mesh data and a list of output nodes (adding
-//!   the stencil neighbours they need) and computes the least-squares gradient stencil.
+//!   the stencil neighbours they need), with their rows of the least-squares gradient stencil
+//!   ([`crate::features::stencil`]).
 //! - [`ModalAsset::from_bytes`] (`decode.rs`) reads an asset back, for host tools that derive
 //!   variants of one.
+//! - [`Provenance`] is the build record in an asset's host-only metadata tail.
 
 mod decode;
 pub mod full;
+pub mod provenance;
 pub mod select;
 
 use std::io::Write;
@@ -23,9 +26,13 @@ use deepwarp_runtime::asset::{
 };
 
 use crate::features::StaticNodeData;
+use crate::features::stencil::StencilError;
 
-pub use full::{ModelModes, full_mode_rows, mesh_adjacency};
-pub use select::{FullModalData, least_squares_stencil};
+/// The gradient stencil an asset stores, over its stored nodes.
+pub use crate::features::stencil::StencilData;
+pub use full::{ModelModes, full_mode_rows};
+pub use provenance::{Provenance, ProvenanceError};
+pub use select::FullModalData;
 
 /// Damping of the modal equations, `q̈_j + c_j q̇_j + λ_j q_j = f_j`.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,19 +46,6 @@ pub enum Damping {
     },
     /// c_j given per mode directly (e.g. 2 ζ_j ω_j for modal damping ratios).
     PerMode(Vec<f64>),
-}
-
-/// The least-squares gradient stencil over the stored nodes, CSR: node i's neighbours are
-/// `neighbours[offsets[i]..offsets[i + 1]]`, with one weight 3-vector each, such that
-/// `G_i = Σ_k (ũ_k − ũ_i) w_ikᵀ` (paper eq. 6). An empty row means "no rotation" (R_i = I).
-#[derive(Clone, Debug, PartialEq)]
-pub struct StencilData {
-    /// Row starts, N_s + 1 entries from 0 to E.
-    pub offsets: Vec<usize>,
-    /// Stored-node index of each entry (≠ the row's own node).
-    pub neighbours: Vec<usize>,
-    /// w_ik = (P_i P_iᵀ)⁻¹ (x̄_k − x̄_i) for each entry.
-    pub weights: Vec<[f64; 3]>,
 }
 
 /// One scene's asset contents, restricted to the N_s stored nodes.
@@ -82,8 +76,8 @@ pub struct ModalAsset {
     /// The correction network and its static per-node data (needs `stencil` with a row for
     /// every output node); `None` for a linear (or warped) scene.
     pub net: Option<NetSection>,
-    /// Host-only metadata appended to the payload (the build's provenance); the runtime
-    /// never reads it. Empty for none.
+    /// Host-only metadata appended to the payload (the build's [`Provenance`], as
+    /// [`Provenance::to_json`]); the runtime never reads it. Empty for none.
     pub metadata: Vec<u8>,
 }
 
@@ -219,6 +213,20 @@ pub enum AssetError {
     /// Writing the bytes failed.
     #[error("writing the asset: {0}")]
     Io(#[from] std::io::Error),
+}
+
+impl From<StencilError> for AssetError {
+    fn from(e: StencilError) -> Self {
+        match e {
+            StencilError::OffsetsLength { got, expected } => AssetError::Length {
+                what: "adjacency offsets",
+                got,
+                expected,
+            },
+            StencilError::BadAdjacency(why) => AssetError::BadStencil(why),
+            StencilError::Degenerate { node } => AssetError::DegenerateStencil { node },
+        }
+    }
 }
 
 /// `x` as f32, or an error naming where it came from.

@@ -3,6 +3,7 @@
 //! largest such length so that g ∈ [0, 1] (anchors have g = 0).
 
 use super::FeatureError;
+use deepwarp_fem::mesh::topology::adjacency_from_edges;
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
@@ -36,7 +37,7 @@ pub fn path_lengths(
         return Err(FeatureError::NoAnchor);
     }
     let n = positions.len();
-    let (offsets, adjacency) = super::adjacency(n, edges);
+    let (offsets, adjacency) = adjacency_from_edges(n, edges);
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = BinaryHeap::new();
     for &a in anchors {

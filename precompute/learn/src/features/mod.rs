@@ -11,7 +11,8 @@
 //! - |ũ_i| in unit-bounding-sphere units (the mesh scaled so that its bounding sphere has
 //!   radius 1), |w_i| and the angle from the alignment of §5 ([`align`]);
 //! - g_i the geodesic ([`geodesic`]), p_i the potential and d_i the digression (eq. 9)
-//!   ([`field`]), ν Poisson's ratio.
+//!   ([`field`]), ν Poisson's ratio;
+//! - w_i from G_i, the eq. 6 least-squares gradient over the 1-ring ([`stencil`], [`rotation`]).
 //!
 //! The network's output is δu_i = u_i − ũ_i, in unit-sphere units, expressed in the aligned
 //! frame ([`align::Alignment`]); it is rotated back by Qᵀ and scaled back by the radius.
@@ -29,12 +30,13 @@ pub mod align;
 pub mod field;
 pub mod geodesic;
 pub mod rotation;
+pub mod stencil;
 
-use crate::asset::{AssetError, StencilData, least_squares_stencil};
 pub use align::Alignment;
 use deepwarp_fem::mesh::TetMesh;
-use deepwarp_fem::mesh::quality::edges;
+use deepwarp_fem::mesh::topology::{adjacency_from_edges, edges};
 pub use field::FieldShape;
+use stencil::{StencilData, StencilError, least_squares_stencil};
 use nalgebra::{Matrix3, Vector3};
 
 /// Number of network inputs.
@@ -76,7 +78,7 @@ pub enum FeatureError {
     ZeroExtent,
     /// A node's 1-ring does not span 3D (cannot happen for a valid tet mesh).
     #[error("gradient stencil: {0}")]
-    Stencil(#[from] AssetError),
+    Stencil(#[from] StencilError),
 }
 
 /// Per-node data that depends only on the rest shape and the anchors (DESIGN.md step 5).
@@ -175,7 +177,7 @@ impl StaticNodeData {
                 rest_unit[best.1]
             })
             .collect();
-        let (offsets, neighbours) = adjacency(n, &edge_list);
+        let (offsets, neighbours) = adjacency_from_edges(n, &edge_list);
         let stencil = least_squares_stencil(nodes, &offsets, &neighbours)?;
         Ok(StaticNodeData {
             sphere_center: center.into(),
@@ -275,32 +277,6 @@ impl StaticNodeData {
     pub fn correction(&self, alignment: &Alignment, du_aligned: Vector3<f64>) -> Vector3<f64> {
         alignment.to_world(&du_aligned) * self.sphere_radius
     }
-}
-
-/// CSR adjacency (both directions, neighbours ascending) from an edge list.
-pub(crate) fn adjacency(n: usize, edges: &[[usize; 2]]) -> (Vec<usize>, Vec<usize>) {
-    let mut degree = vec![0usize; n];
-    for &[a, b] in edges {
-        degree[a] += 1;
-        degree[b] += 1;
-    }
-    let mut offsets = Vec::with_capacity(n + 1);
-    offsets.push(0);
-    for d in &degree {
-        offsets.push(offsets[offsets.len() - 1] + d);
-    }
-    let mut fill = offsets[..n].to_vec();
-    let mut nb = vec![0usize; offsets[n]];
-    for &[a, b] in edges {
-        nb[fill[a]] = b;
-        fill[a] += 1;
-        nb[fill[b]] = a;
-        fill[b] += 1;
-    }
-    for i in 0..n {
-        nb[offsets[i]..offsets[i + 1]].sort_unstable();
-    }
-    (offsets, nb)
 }
 
 #[cfg(test)]

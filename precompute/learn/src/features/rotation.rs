@@ -7,7 +7,7 @@
 //! the stencil (it needs it for warping anyway), so training and run time compute w_i the
 //! same way.
 
-use crate::asset::StencilData;
+use super::stencil::StencilData;
 use nalgebra::{Matrix3, Vector3};
 
 /// G_i = Σ_k (ũ_k − ũ_i) w_ikᵀ for node `i` (G_ab = ∂ũ_a/∂x_b); `u` is the full displacement

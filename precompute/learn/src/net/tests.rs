@@ -1,5 +1,6 @@
 use std::sync::OnceLock;
 
+use deepwarp_fem::progress::Silent;
 use deepwarp_runtime::crc32;
 use deepwarp_runtime::net::{ForwardError, Net, NetSection, required_storage};
 use rand::{Rng, SeedableRng};
@@ -23,7 +24,7 @@ fn trained() -> &'static Mlp {
             &synthetic_set(8000, 21),
             &synthetic_set(500, 22),
             &cfg,
-            false,
+            &Silent,
         )
         .unwrap()
         .0

@@ -24,13 +24,13 @@ pub mod plot;
 
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 pub use adam::Adam;
+use deepwarp_fem::progress::Progress;
 use deepwarp_fem::material::MaterialKind;
 pub use mlp::{BatchCache, Dense, Grads, Mlp, Normalisation};
 pub use plot::plot_history_svg;
@@ -297,7 +297,9 @@ pub fn evaluate(mlp: &Mlp, data: &Dataset) -> SetError {
     }
 }
 
-/// Trains a network on `train`, reporting the error on `val` after every epoch.
+/// Trains a network on `train`, reporting the error on `val` after every epoch: to `progress`
+/// as one stage, `"training"`, with one step per minibatch and the epoch's errors as the
+/// message.
 ///
 /// # Errors
 /// [`TrainError`] for an empty or non-finite data set or an invalid configuration.
@@ -305,7 +307,7 @@ pub fn train(
     train: &Dataset,
     val: &Dataset,
     cfg: &TrainConfig,
-    progress: bool,
+    progress: &dyn Progress,
 ) -> Result<(Mlp, TrainHistory), TrainError> {
     cfg.check()?;
     train.check("training")?;
@@ -333,17 +335,7 @@ pub fn train(
     };
 
     let batches_per_epoch = train.len().div_ceil(cfg.batch_size);
-    let bar = if progress {
-        let bar = ProgressBar::new((batches_per_epoch * cfg.epochs) as u64);
-        if let Ok(style) = ProgressStyle::with_template(
-            "training {bar:40} {pos}/{len} batches, {elapsed} (eta {eta}) {msg}",
-        ) {
-            bar.set_style(style);
-        }
-        bar
-    } else {
-        ProgressBar::hidden()
-    };
+    progress.start("training", Some((batches_per_epoch * cfg.epochs) as u64));
 
     let mut order: Vec<usize> = (0..train.len()).collect();
     let mut grads = Grads::zeros_like(&mlp);
@@ -370,17 +362,17 @@ pub fn train(
                 grads.add(g);
             }
             adam.step(&mut mlp, &grads);
-            bar.inc(1);
+            progress.advance(1);
         }
         let seconds = start.elapsed().as_secs_f64();
         let rec = record(&mlp, epoch, seconds);
-        bar.set_message(format!(
+        progress.message(&format!(
             "epoch {epoch}: train {:.3e}, validation {:.3e}",
             rec.train.mse, rec.validation.mse
         ));
         history.epochs.push(rec);
     }
-    bar.finish_and_clear();
+    progress.finish();
     Ok((mlp, history))
 }
 

@@ -1,4 +1,5 @@
 use rand::{Rng, SeedableRng};
+use deepwarp_fem::progress::Silent;
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
@@ -110,8 +111,8 @@ fn training_is_bit_identical_for_a_seed_and_differs_across_seeds() {
         seed: 42,
         ..TrainConfig::default()
     };
-    let (a, ha) = train(&train_set, &val, &cfg, false).unwrap();
-    let (b, hb) = train(&train_set, &val, &cfg, false).unwrap();
+    let (a, ha) = train(&train_set, &val, &cfg, &Silent).unwrap();
+    let (b, hb) = train(&train_set, &val, &cfg, &Silent).unwrap();
     // Bit-identical: compare the raw bits, not a tolerance.
     let bits = |m: &Mlp| -> Vec<u64> {
         m.layers
@@ -126,9 +127,9 @@ fn training_is_bit_identical_for_a_seed_and_differs_across_seeds() {
         .num_threads(1)
         .build()
         .unwrap();
-    let (c, _) = pool.install(|| train(&train_set, &val, &cfg, false).unwrap());
+    let (c, _) = pool.install(|| train(&train_set, &val, &cfg, &Silent).unwrap());
     assert_eq!(bits(&a), bits(&c));
-    let (d, _) = train(&train_set, &val, &TrainConfig { seed: 43, ..cfg }, false).unwrap();
+    let (d, _) = train(&train_set, &val, &TrainConfig { seed: 43, ..cfg }, &Silent).unwrap();
     assert_ne!(bits(&a), bits(&d));
 }
 
@@ -142,7 +143,7 @@ fn training_fits_a_smooth_function_far_better_than_zero() {
         seed: 5,
         ..TrainConfig::default()
     };
-    let (mlp, hist) = train(&train_set, &val, &cfg, false).unwrap();
+    let (mlp, hist) = train(&train_set, &val, &cfg, &Silent).unwrap();
     assert_eq!(mlp.sizes(), vec![7, 16, 16, 3]);
     assert_eq!(hist.epochs.len(), 10);
     let zero = val
@@ -172,7 +173,7 @@ fn stvk_architecture_has_three_hidden_layers() {
         &synthetic_set(300, 1),
         &synthetic_set(50, 2),
         &TrainConfig { epochs: 1, ..cfg },
-        false,
+        &Silent,
     )
     .unwrap();
     assert_eq!(mlp.sizes(), vec![7, 16, 16, 16, 3]);
@@ -187,13 +188,13 @@ fn bad_inputs_are_errors_not_panics() {
     let good = synthetic_set(10, 1);
     let cfg = TrainConfig::default();
     assert_eq!(
-        train(&Dataset::default(), &good, &cfg, false).unwrap_err(),
+        train(&Dataset::default(), &good, &cfg, &Silent).unwrap_err(),
         TrainError::Empty("training")
     );
     let mut nan = good.clone();
     nan.features[3][2] = f32::NAN;
     assert_eq!(
-        train(&good, &nan, &cfg, false).unwrap_err(),
+        train(&good, &nan, &cfg, &Silent).unwrap_err(),
         TrainError::NonFinite {
             set: "validation",
             index: 3
@@ -202,7 +203,7 @@ fn bad_inputs_are_errors_not_panics() {
     let mut short = good.clone();
     short.targets.pop();
     assert!(matches!(
-        train(&short, &good, &cfg, false),
+        train(&short, &good, &cfg, &Silent),
         Err(TrainError::LengthMismatch { .. })
     ));
     for bad in [
@@ -228,7 +229,7 @@ fn bad_inputs_are_errors_not_panics() {
         },
     ] {
         assert!(matches!(
-            train(&good, &good, &bad, false),
+            train(&good, &good, &bad, &Silent),
             Err(TrainError::BadConfig(_))
         ));
     }
@@ -261,7 +262,7 @@ fn normalisation_handles_constant_features_and_the_guard_bounds_output() {
             epochs: 1,
             ..TrainConfig::default()
         },
-        false,
+        &Silent,
     )
     .unwrap();
     for scale in [1.0f32, 1e3, 1e6, -1e6, f32::MAX] {
@@ -286,7 +287,7 @@ fn training_curve_svg_has_both_series_on_a_log_axis() {
             batch_size: 64,
             ..TrainConfig::default()
         },
-        false,
+        &Silent,
     )
     .unwrap();
     let svg = plot::history_svg(&hist);

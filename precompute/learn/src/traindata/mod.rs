@@ -58,13 +58,13 @@
 pub mod fields;
 mod output;
 
-use crate::asset::AssetError;
 use crate::features::{FEATURE_COUNT, FeatureError, FieldShape, StaticNodeData};
 use crate::npy::NpyError;
 use deepwarp_fem::fem::{FemError, Model, SparseCholesky};
 use deepwarp_fem::material::{self, MaterialError, MaterialKind};
 use deepwarp_fem::mesh::TetMesh;
-use deepwarp_fem::mesh::quality::boundary_nodes;
+use deepwarp_fem::mesh::topology::boundary_nodes;
+use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{NewtonOptions, StaticResult, solve_static};
 use nalgebra::{Matrix3, Vector3};
 pub use output::{OUTPUT_FILES, check_output_dir};
@@ -114,12 +114,6 @@ pub enum TrainDataError {
         /// What went wrong.
         message: String,
     },
-}
-
-impl From<AssetError> for TrainDataError {
-    fn from(e: AssetError) -> Self {
-        TrainDataError::Features(FeatureError::Stencil(e))
-    }
 }
 
 /// The body the data is generated on.
@@ -377,7 +371,7 @@ pub struct Context<'a> {
 }
 
 /// Run one field's ramp: linear solve, then per pose eq. 6, eq. 7 and the pairs.
-/// `progress` is called once per attempted pose.
+/// `progress` advances by one per attempted pose.
 ///
 /// # Errors
 /// [`TrainDataError::NoForce`] if the field does not load any free node;
@@ -386,7 +380,7 @@ pub fn run_field(
     ctx: &Context<'_>,
     index: usize,
     plan: &FieldPlan,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<FieldOutput, TrainDataError> {
     let model = &ctx.models[plan.poisson_index];
     let nu = ctx.poisson[plan.poisson_index];
@@ -437,7 +431,7 @@ pub fn run_field(
             let den: f64 = u_lin.iter().map(|a| a * a).sum();
             if num.sqrt() < ctx.config.min_relative_change * den.sqrt() {
                 out.skipped += 1;
-                progress(1);
+                progress.advance(1);
                 continue;
             }
         }
@@ -485,7 +479,7 @@ pub fn run_field(
             }
             _ => out.failed += 1,
         }
-        progress(1);
+        progress.advance(1);
     }
     Ok(out)
 }
@@ -579,8 +573,9 @@ pub struct TrainingSet {
     pub sphere_center: [f64; 3],
 }
 
-/// Generate the data set (see the module doc). `progress(n)` is called as poses complete;
-/// the total is [`TrainDataConfig::directional_poses`] + [`TrainDataConfig::circular_poses`].
+/// Generate the data set (see the module doc), reported to `progress` as one stage,
+/// `"MATERIAL registration"`, of [`TrainDataConfig::directional_poses`] +
+/// [`TrainDataConfig::circular_poses`] steps, one per attempted pose.
 ///
 /// # Errors
 /// [`TrainDataError`]: invalid configuration or material, a model or static data that cannot
@@ -588,7 +583,7 @@ pub struct TrainingSet {
 pub fn generate(
     body: &Body,
     config: &TrainDataConfig,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<TrainingSet, TrainDataError> {
     validate(body, config)?;
     let data = StaticNodeData::from_fixed_dofs(&body.mesh, &body.fixed_dofs)?;
@@ -625,12 +620,18 @@ pub fn generate(
         nodes: &nodes,
         config,
     };
+    progress.start(
+        &format!("{} registration", body.material),
+        Some((config.directional_poses + config.circular_poses) as u64),
+    );
     // One rayon task per field; results are collected in plan order (deterministic).
     let outputs = plan
         .par_iter()
         .enumerate()
         .map(|(j, p)| run_field(&ctx, j, p, progress))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, _>>();
+    progress.finish();
+    let outputs = outputs?;
     let mut set = TrainingSet {
         train: Split::default(),
         validation: Split::default(),

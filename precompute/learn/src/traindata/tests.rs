@@ -1,5 +1,17 @@
 use super::*;
 use deepwarp_fem::mesh::generate::beam;
+use deepwarp_fem::progress::Silent;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Counts the steps a run reports.
+#[derive(Debug, Default)]
+struct Steps(AtomicU64);
+
+impl Progress for Steps {
+    fn advance(&self, steps: u64) {
+        self.0.fetch_add(steps, Ordering::Relaxed);
+    }
+}
 
 fn body(kind: MaterialKind, poisson: Vec<f64>) -> Body {
     let mesh = beam([2.0, 0.5, 0.5], [8, 2, 2]);
@@ -184,13 +196,10 @@ fn generate_is_deterministic_and_consistent() {
         seed: 5,
         ..TrainDataConfig::default()
     };
-    let calls = std::sync::atomic::AtomicU64::new(0);
-    let count = |n: u64| {
-        calls.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
-    };
-    let a = generate(&b, &cfg, &count).unwrap();
-    assert_eq!(calls.into_inner(), 9);
-    let again = generate(&b, &cfg, &|_| {}).unwrap();
+    let calls = Steps::default();
+    let a = generate(&b, &cfg, &calls).unwrap();
+    assert_eq!(calls.0.into_inner(), 9);
+    let again = generate(&b, &cfg, &Silent).unwrap();
     assert_eq!(a, again, "same seed, same data");
     let other = generate(
         &b,
@@ -198,7 +207,7 @@ fn generate_is_deterministic_and_consistent() {
             seed: 6,
             ..cfg.clone()
         },
-        &|_| {},
+        &Silent,
     )
     .unwrap();
     assert_ne!(a.train.features, other.train.features);
@@ -264,7 +273,7 @@ fn bad_configurations_are_errors() {
         ..TrainDataConfig::default()
     };
     assert!(matches!(
-        generate(&b, &none, &|_| {}),
+        generate(&b, &none, &Silent),
         Err(TrainDataError::Config(_))
     ));
     let nan = TrainDataConfig {
@@ -272,7 +281,7 @@ fn bad_configurations_are_errors() {
         ..TrainDataConfig::default()
     };
     assert!(matches!(
-        generate(&b, &nan, &|_| {}),
+        generate(&b, &nan, &Silent),
         Err(TrainDataError::Config(_))
     ));
     let bad_nu = Body {
@@ -280,7 +289,7 @@ fn bad_configurations_are_errors() {
         ..b.clone()
     };
     assert!(matches!(
-        generate(&bad_nu, &TrainDataConfig::default(), &|_| {}),
+        generate(&bad_nu, &TrainDataConfig::default(), &Silent),
         Err(TrainDataError::Material(_))
     ));
     let floating = Body {
@@ -288,7 +297,7 @@ fn bad_configurations_are_errors() {
         ..b
     };
     assert!(matches!(
-        generate(&floating, &TrainDataConfig::default(), &|_| {}),
+        generate(&floating, &TrainDataConfig::default(), &Silent),
         Err(TrainDataError::Features(FeatureError::NoAnchor))
     ));
 }
@@ -301,7 +310,7 @@ fn written_files_round_trip() {
         steps_per_field: 2,
         ..TrainDataConfig::default()
     };
-    let set = generate(&b, &cfg, &|_| {}).unwrap();
+    let set = generate(&b, &cfg, &Silent).unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("data");
     set.write_dir(&dir, &serde_json::json!({"material": "corotational"}))
