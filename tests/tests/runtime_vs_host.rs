@@ -43,9 +43,7 @@ fn tip_nodes(model: &Model) -> Vec<usize> {
 /// The asset of the lowest `r` modes, every mesh node output (in mesh order), optionally with
 /// the warping stencil.
 fn asset(model: &Model, r: usize, alpha: f64, beta: f64, warping: bool) -> Vec<u8> {
-    let opts = ModalOptions {
-        ..ModalOptions::default()
-    };
+    let opts = ModalOptions::default();
     let modes = modal::compute(model, r, &opts).expect("modes");
     let buffers = ModelModes::new(model, &modes);
     let full = buffers.view(model, warping);
@@ -246,9 +244,7 @@ fn truncation_error_falls_as_modes_are_added() {
 fn stiff_scene_bytes(alpha: f64, beta: f64, warping: bool) -> (Model, Vec<u8>) {
     let model = beam([1.0, 0.2, 0.2], [4, 1, 1], 1e9, 1.0);
     let r = model.free_dof_count();
-    let opts = ModalOptions {
-        ..ModalOptions::default()
-    };
+    let opts = ModalOptions::default();
     let modes = modal::compute(&model, r, &opts).expect("modes");
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, warping);

@@ -159,4 +159,62 @@ mod tests {
             assert!(e.to_string().contains("invalid region"), "{bad}: {e}");
         }
     }
+
+    mod properties {
+        use super::super::*;
+        use proptest::prelude::*;
+
+        /// One bound as text, with how it judges a coordinate.
+        fn term() -> impl Strategy<Value = (String, usize, &'static str, f64)> {
+            (
+                0usize..3,
+                prop::sample::select(vec!["<=", "<", ">=", ">"]),
+                prop::num::f64::NORMAL | prop::num::f64::ZERO | prop::num::f64::SUBNORMAL,
+                prop::sample::select(vec!["", " "]),
+            )
+                .prop_map(|(axis, op, value, pad)| {
+                    let name = ["x", "y", "z"][axis];
+                    (format!("{pad}{name}{pad}{op}{pad}{value}{pad}"), axis, op, value)
+                })
+        }
+
+        fn holds(op: &str, x: f64, value: f64) -> bool {
+            match op {
+                "<=" => x <= value,
+                "<" => x < value,
+                ">=" => x >= value,
+                _ => x > value,
+            }
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(256))]
+
+            /// Any text parses or is refused with an error naming the whole input; nothing panics.
+            #[test]
+            fn any_text_parses_or_is_refused(s in "\\PC{0,24}|[xyzXYZ<>=&.0-9eE+ -]{0,24}") {
+                match s.parse::<Region>() {
+                    Ok(r) => prop_assert_eq!(r.as_str(), s.as_str()),
+                    Err(e) => prop_assert_eq!(e.input, s),
+                }
+            }
+
+            /// A conjunction of printed bounds parses back to itself (the same text) and
+            /// selects exactly the points every bound admits.
+            #[test]
+            fn printed_bounds_round_trip(
+                terms in prop::collection::vec(term(), 1..5),
+                points in prop::collection::vec(prop::array::uniform3(-1e3f64..1e3), 1..8),
+            ) {
+                let text = terms.iter().map(|t| t.0.as_str()).collect::<Vec<_>>().join("&");
+                let region: Region = text.parse().unwrap();
+                prop_assert_eq!(region.to_string(), text.clone());
+                prop_assert_eq!(&region, &region.to_string().parse::<Region>().unwrap());
+                for p in &points {
+                    let want = terms.iter().all(|(_, axis, op, value)| holds(op, p[*axis], *value));
+                    prop_assert_eq!(region.contains(*p), want, "{} at {:?}", text, p);
+                }
+            }
+        }
+    }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use deepwarp_fem::mesh::generate::{JointBeam, beam, t_beam};
-use deepwarp_fem::mesh::{self, MeshError, TetMesh, quality, vtu};
+use deepwarp_fem::mesh::{self, MeshError, TetMesh, topology, vtu};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -338,7 +338,7 @@ fn paper_dummybar_counts_and_volume() {
     assert_eq!(lo, [-3.0, -0.5, -0.5]);
     assert_eq!(hi, [3.0, 0.5, 0.5]);
     assert!((m.volume() - 6.0).abs() < 1e-9, "{}", m.volume());
-    let c = quality::face_census(&m);
+    let c = topology::face_census(&m);
     assert_eq!((c.mismatched, c.nonmanifold), (0, 0));
     // TetGen's -q bounds the radius-edge ratio, not dihedral angles: this mesh's worst tet
     // has 4.2° (measured here; pinned to catch a change in the angle code or the reader).
@@ -361,7 +361,7 @@ fn paper_dragon_and_armadillo_counts() {
         eprintln!("read {name}: {:.1} ms", took.as_secs_f64() * 1e3);
         assert_eq!((m.node_count(), m.tet_count()), (nodes, tets), "{name}");
         // A tetrahedralized closed surface: consistently oriented and manifold.
-        let c = quality::face_census(&m);
+        let c = topology::face_census(&m);
         assert_eq!((c.mismatched, c.nonmanifold), (0, 0), "{name}");
         assert_eq!(4 * m.tet_count(), c.boundary + 2 * c.interior, "{name}");
     }

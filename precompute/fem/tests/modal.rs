@@ -119,9 +119,7 @@ fn cantilever_frequencies_match_euler_bernoulli() {
     let fixed: Vec<bool> = mesh.nodes().iter().flat_map(|p| [p[0] == 0.0; 3]).collect();
     let mat = material::make(MaterialKind::Linear, young, 0.3).unwrap();
     let model = Model::new(mesh, mat, rho, fixed).unwrap();
-    let opts = ModalOptions {
-        ..ModalOptions::default()
-    };
+    let opts = ModalOptions::default();
     let modes = modal::compute(&model, 24, &opts).unwrap();
     assert!(modes.max_residual() < 1e-8);
     let f = modes.frequencies_hz();

@@ -53,9 +53,7 @@ fn beam() -> Model {
 /// The beam asset with warping and the network of each kind.
 fn assets() -> Vec<(WeightKind, Vec<u8>)> {
     let model = beam();
-    let opts = ModalOptions {
-        ..ModalOptions::default()
-    };
+    let opts = ModalOptions::default();
     let modes = modal::compute(&model, 40, &opts).expect("modes");
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, true);

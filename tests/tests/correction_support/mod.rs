@@ -31,10 +31,7 @@ pub fn fixture() -> Fixture {
         .collect();
     let law = material::make(MaterialKind::Linear, 1e5, POISSON).expect("constants");
     let model = Model::new(mesh, law, 1000.0, fixed).expect("model");
-    let opts = ModalOptions {
-        ..ModalOptions::default()
-    };
-    let modes = modal::compute(&model, 6, &opts).expect("modes");
+    let modes = modal::compute(&model, 6, &ModalOptions::default()).expect("modes");
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, true);
     let outputs: Vec<usize> = (0..model.mesh().node_count()).collect();
