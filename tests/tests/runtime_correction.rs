@@ -37,6 +37,10 @@ fn run(bytes: &[u8]) -> (Vec<f32>, Vec<f32>, Vec<Option<[f32; 7]>>) {
     (scene.linear_displacements().to_vec(), out, feats)
 }
 
+/// Measured on this fixture (all three weight kinds alike): feature error 7.3e-8 (relative,
+/// floored at 1), corrected-u error ≤ 7.4e-10 with max |u| 1.1e-2 (6.5e-8 relative), max |δu|
+/// 2.2e-3 — f32 round-off. Asserted, as for the circular fields (`runtime_circular.rs`): 1e-6
+/// for the features and 1e-6 max |u| for u, a margin of about 14× and 15×.
 #[test]
 fn runtime_features_and_correction_match_the_host() {
     let f = fixture();
@@ -88,14 +92,17 @@ fn runtime_features_and_correction_match_the_host() {
             "{}: feature err {worst_f:.2e}, |u| err {worst_u:.2e}, max|u| {umax:.3e}, max|δu| {dmax:.3e}",
             net.kind()
         );
-        assert!(dmax > 1e-6, "the correction must not be trivial");
         assert!(
-            worst_f < 1e-5,
+            dmax > 100.0 * worst_u,
+            "the correction must be visible: {dmax}"
+        );
+        assert!(
+            worst_f < 1e-6,
             "{}: features differ by {worst_f}",
             net.kind()
         );
         assert!(
-            worst_u < 1e-4 * umax,
+            worst_u < 1e-6 * umax,
             "{}: corrected u differs by {worst_u} (max |u| {umax})",
             net.kind()
         );
