@@ -99,19 +99,8 @@ fn section_translation(model: &Model, modes: &Modes, j: usize) -> (f64, [f64; 2]
 /// is large at this resolution, ≈ 7 %, and equals √(EI_h+ / EI_h−) from the static
 /// compliances to < 0.5 % (asserted < 1 %).
 ///
-/// Measured (f in Hz; % against EB(EI), EB(EI_h), EB(EI_h) × Timoshenko factor):
-///
-/// | direction   | EI_h/EI | n | f       | vs EI    | vs EI_h  | + Timoshenko |
-/// |-------------|---------|---|---------|----------|----------|--------------|
-/// | (0,1,1)/√2  | 1.3589  | 1 | 0.47054 | +16.51 % | −0.05 %  | +0.10 %      |
-/// |             |         | 2 | 2.90736 | +14.88 % | −1.46 %  | −0.52 %      |
-/// |             |         | 3 | 7.96691 | +12.42 % | −3.56 %  | −0.94 %      |
-/// | (0,1,−1)/√2 | 1.1789  | 1 | 0.43838 | +8.55 %  | −0.03 %  | +0.12 %      |
-/// |             |         | 2 | 2.71304 | +7.20 %  | −1.27 %  | −0.33 %      |
-/// |             |         | 3 | 7.45259 | +5.17 %  | −3.14 %  | −0.51 %      |
-///
-/// Pair ratios f+/f−: 1.0734, 1.0716, 1.0690 (splits 7.08 %, 6.91 %, 6.67 %) against
-/// √(EI_h+/EI_h−) = 1.0736.
+/// The measured frequencies and errors, with the command that prints them, are in
+/// `docs/modal.md`.
 #[test]
 fn cantilever_frequencies_match_euler_bernoulli() {
     let (l, h, young, rho) = (20.0, 1.0, 1e6, 1.0);
@@ -217,7 +206,8 @@ fn read_fixed(path: &Path, dofs: usize) -> Vec<bool> {
 }
 
 /// Eigensolve timing on the paper's dragon (13 749 nodes, 51 850 tets); release only:
-/// `cargo test --release -p deepwarp-cli --test modal -- --ignored --nocapture`.
+/// `cargo test --release -p deepwarp-fem --test modal -- --ignored --nocapture` (results in
+/// `docs/benchmarks.md`, the command in `docs/modal.md`).
 #[test]
 #[ignore = "multi-second timing on the paper's dragon; run in release with --ignored"]
 fn dragon_eigensolve_timing() {
