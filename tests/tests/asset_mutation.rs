@@ -29,8 +29,7 @@ fn assets() -> &'static [Vec<u8>] {
 /// plus that a refused load leaves nothing half-built to step.
 fn exercise(bytes: &[u8], original: &[u8]) {
     let mut s = storage(original);
-    let loaded =
-        Scene::load_with_net(bytes, &mut s.reals, &mut s.indices, &mut s.i16s, &mut s.i8s);
+    let loaded = Scene::load_with_net(bytes, &mut s.reals, &mut s.indices, &mut s.i16s, &mut s.i8s);
     if let Ok(mut scene) = loaded {
         let mut out = vec![0.0; 3 * scene.output_node_count()];
         for dt in [0.01, 0.01, 1.0] {

@@ -4,8 +4,8 @@
 
 mod counting_alloc;
 
-use deepwarp_fem::progress::Silent;
 use counting_alloc::allocations_in;
+use deepwarp_fem::progress::Silent;
 
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
 use deepwarp_learn::train::{Dataset, TrainConfig, train};

@@ -174,7 +174,12 @@ mod tests {
             )
                 .prop_map(|(axis, op, value, pad)| {
                     let name = ["x", "y", "z"][axis];
-                    (format!("{pad}{name}{pad}{op}{pad}{value}{pad}"), axis, op, value)
+                    (
+                        format!("{pad}{name}{pad}{op}{pad}{value}{pad}"),
+                        axis,
+                        op,
+                        value,
+                    )
                 })
         }
 

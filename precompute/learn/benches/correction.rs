@@ -18,12 +18,12 @@
 //! Run: `cargo bench --bench correction`. `cargo test --benches` runs every case once. Medians
 //! go in `docs/benchmarks.md`.
 
-use deepwarp_fem::progress::Silent;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::{self, quality};
 use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_fem::progress::Silent;
 use deepwarp_learn::asset::{Damping, ModelModes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};

@@ -5,8 +5,8 @@
 //! Run: `cargo bench --bench net`. Numbers go in `docs/training.md`; divide the batch time by
 //! 10,000 for ns per node (criterion also reports elements/s).
 
-use deepwarp_fem::progress::Silent;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use deepwarp_fem::progress::Silent;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
 use deepwarp_learn::train::{Dataset, Mlp, TrainConfig, train};
 use deepwarp_runtime::net::{Net, required_storage};

@@ -3,11 +3,11 @@
 //! stencil, the host's static feature data and a briefly trained network.
 #![allow(dead_code)]
 
-use deepwarp_fem::progress::Silent;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::generate;
 use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_fem::progress::Silent;
 use deepwarp_learn::asset::{Damping, ModalAsset, ModelModes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};

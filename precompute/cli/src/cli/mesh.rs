@@ -1,11 +1,11 @@
 //! `deepwarp mesh`: generate structured meshes and report on mesh files.
 
 use super::common::{check_output, emit_json, parse_list};
+use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use deepwarp_fem::mesh::extrude::{self, Prism, Profile, Section};
 use deepwarp_fem::mesh::{self, TetMesh, generate};
-use super::progress::Bars;
 use serde::Serialize;
 use std::path::PathBuf;
 

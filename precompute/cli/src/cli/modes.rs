@@ -2,12 +2,12 @@
 //! (anchors removed, Φᵀ M Φ = I), with their quality measures.
 
 use super::common::{BodyArgs, check_output, emit_json, per_node};
+use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::Args;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh;
 use deepwarp_fem::modal::{self, ModalOptions};
-use super::progress::Bars;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;

@@ -4,14 +4,14 @@ use super::common::{
     ModelArgs, check_output, json_text, max_displacement, mean_displacement, parse_list, per_node,
     write_json,
 };
+use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::load::{self, Load};
 use deepwarp_fem::mesh;
+use deepwarp_fem::progress::Progress;
 use deepwarp_fem::region::Region;
 use deepwarp_fem::solver::{self, DynamicOptions, Integrator, NewtonOptions};
-use super::progress::Bars;
-use deepwarp_fem::progress::Progress;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;

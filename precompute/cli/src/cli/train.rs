@@ -2,13 +2,13 @@
 //! step 8), its training curve, and the f32 / i16 / i8 network files the runtime loads.
 
 use super::common::{check_output, emit_json, write_atomic};
+use super::progress::Bars;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
 use deepwarp_learn::npy;
 use deepwarp_learn::train::{self, Dataset, Mlp, SetError, TrainConfig};
-use super::progress::Bars;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

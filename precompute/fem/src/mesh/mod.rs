@@ -18,8 +18,8 @@ pub mod medit;
 pub mod msh;
 pub mod quality;
 pub mod tetgen;
-pub mod topology;
 mod text;
+pub mod topology;
 pub mod vtu;
 
 use crate::progress::Progress;

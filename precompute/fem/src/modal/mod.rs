@@ -31,8 +31,8 @@ pub mod sturm;
 #[cfg(test)]
 mod tests;
 
-use crate::progress::{Progress, Silent};
 use crate::fem::Model;
+use crate::progress::{Progress, Silent};
 use faer::Mat;
 use std::f64::consts::PI;
 

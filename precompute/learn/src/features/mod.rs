@@ -36,8 +36,8 @@ pub use align::Alignment;
 use deepwarp_fem::mesh::TetMesh;
 use deepwarp_fem::mesh::topology::{adjacency_from_edges, edges};
 pub use field::FieldShape;
-use stencil::{StencilData, StencilError, least_squares_stencil};
 use nalgebra::{Matrix3, Vector3};
+use stencil::{StencilData, StencilError, least_squares_stencil};
 
 /// Number of network inputs.
 pub const FEATURE_COUNT: usize = 7;

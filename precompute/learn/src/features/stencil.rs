@@ -73,9 +73,7 @@ pub(crate) fn stencil_row(
     if !(hi > 0.0 && lo > 1e-10 * hi) {
         return Err(StencilError::Degenerate { node });
     }
-    let inv = ppt
-        .try_inverse()
-        .ok_or(StencilError::Degenerate { node })?;
+    let inv = ppt.try_inverse().ok_or(StencilError::Degenerate { node })?;
     Ok(d.iter().map(|dk| (inv * dk).into()).collect())
 }
 

@@ -30,8 +30,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 pub use adam::Adam;
-use deepwarp_fem::progress::Progress;
 use deepwarp_fem::material::MaterialKind;
+use deepwarp_fem::progress::Progress;
 pub use mlp::{BatchCache, Dense, Grads, Mlp, Normalisation};
 pub use plot::plot_history_svg;
 

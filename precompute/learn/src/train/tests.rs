@@ -1,5 +1,5 @@
-use rand::{Rng, SeedableRng};
 use deepwarp_fem::progress::Silent;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
