@@ -21,7 +21,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
-use deepwarp_fem::mesh::{self, quality};
+use deepwarp_fem::mesh::{self, topology};
 use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_fem::progress::Silent;
 use deepwarp_learn::asset::{Damping, ModelModes};
@@ -57,7 +57,7 @@ fn assets() -> Vec<(WeightKind, Vec<u8>)> {
     let modes = modal::compute(&model, 40, &opts).expect("modes");
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, true);
-    let outputs = quality::boundary_nodes(model.mesh());
+    let outputs = topology::boundary_nodes(model.mesh());
     let plain = full
         .asset_for(
             &outputs,
