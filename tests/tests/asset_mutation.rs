@@ -1,6 +1,6 @@
-//! Assets with bytes changed, loaded by the runtime (`Scene::load_with_net`) and decoded by the
-//! host (`ModalAsset::from_bytes`): each is an error or a valid load, never a panic, and a
-//! scene that does load steps without panicking. Two kinds of damage: raw edits, which the
+//! Assets with bytes changed, loaded by the runtime (`Scene::load_with_net`, `Scene::load`) and
+//! decoded by the host (`ModalAsset::from_bytes`): each is an error or a valid load, never a
+//! panic, and a scene that does load steps without panicking. Two kinds of damage: raw edits, which the
 //! CRC catches, and edits resealed with a fresh preamble (magic, length, CRC), which reach the
 //! header, count, index, float and network checks behind it.
 
@@ -35,6 +35,12 @@ fn exercise(bytes: &[u8], original: &[u8]) {
         for dt in [0.01, 0.01, 1.0] {
             let _ = scene.step(dt, Load::uniform([0.0, -9.81, 0.0]), &mut out);
         }
+    }
+    // The plain entry point, with no integer storage for a network.
+    let mut s = storage(original);
+    if let Ok(mut scene) = Scene::load(bytes, &mut s.reals, &mut s.indices) {
+        let mut out = vec![0.0; 3 * scene.output_node_count()];
+        let _ = scene.step(0.01, Load::uniform([0.0, -9.81, 0.0]), &mut out);
     }
     let _ = ModalAsset::from_bytes(bytes);
 }
