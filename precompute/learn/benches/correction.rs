@@ -21,8 +21,9 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
-use deepwarp_fem::mesh::{self, quality};
+use deepwarp_fem::mesh::{self, topology};
 use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_fem::progress::Silent;
 use deepwarp_learn::asset::{Damping, ModelModes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
@@ -52,14 +53,11 @@ fn beam() -> Model {
 /// The beam asset with warping and the network of each kind.
 fn assets() -> Vec<(WeightKind, Vec<u8>)> {
     let model = beam();
-    let opts = ModalOptions {
-        progress: false,
-        ..ModalOptions::default()
-    };
+    let opts = ModalOptions::default();
     let modes = modal::compute(&model, 40, &opts).expect("modes");
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, true);
-    let outputs = quality::boundary_nodes(model.mesh());
+    let outputs = topology::boundary_nodes(model.mesh());
     let plain = full
         .asset_for(
             &outputs,
@@ -79,7 +77,7 @@ fn assets() -> Vec<(WeightKind, Vec<u8>)> {
         &synthetic_correction_set(3000, 0.0),
         &synthetic_correction_set(300, 1.0),
         &cfg,
-        false,
+        &Silent,
     )
     .expect("train");
     [WeightKind::F32, WeightKind::I16, WeightKind::I8]

@@ -7,6 +7,7 @@ use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::generate;
 use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_fem::progress::Silent;
 use deepwarp_learn::asset::{Damping, ModalAsset, ModelModes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
@@ -30,11 +31,7 @@ pub fn fixture() -> Fixture {
         .collect();
     let law = material::make(MaterialKind::Linear, 1e5, POISSON).expect("constants");
     let model = Model::new(mesh, law, 1000.0, fixed).expect("model");
-    let opts = ModalOptions {
-        progress: false,
-        ..ModalOptions::default()
-    };
-    let modes = modal::compute(&model, 6, &opts).expect("modes");
+    let modes = modal::compute(&model, 6, &ModalOptions::default()).expect("modes");
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, true);
     let outputs: Vec<usize> = (0..model.mesh().node_count()).collect();
@@ -62,7 +59,7 @@ pub fn networks() -> Vec<NetFile> {
         &synthetic_correction_set(3000, 0.0),
         &synthetic_correction_set(300, 1.0),
         &cfg,
-        false,
+        &Silent,
     )
     .expect("train");
     [WeightKind::F32, WeightKind::I16, WeightKind::I8]
