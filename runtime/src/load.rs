@@ -147,7 +147,8 @@ impl<'l> Load<'l> {
     /// A uniform field given as a direction (any nonzero length) and a magnitude.
     ///
     /// # Errors
-    /// [`StepError::NonFiniteLoad`] if an input is not finite, [`StepError::ZeroDirection`]
+    /// [`StepError::NonFiniteLoad`] if an input is not finite or the acceleration overflows
+    /// `f32`, [`StepError::ZeroDirection`]
     /// if the direction has zero length.
     pub fn directional(direction: [Real; 3], magnitude: Real) -> Result<Self, StepError> {
         if !direction.iter().all(|x| x.is_finite()) || !magnitude.is_finite() {
@@ -157,8 +158,13 @@ impl<'l> Load<'l> {
         if len == 0.0 || !len.is_finite() {
             return Err(StepError::ZeroDirection);
         }
-        let s = magnitude / len;
-        Ok(Self::uniform(direction.map(|x| x * s)))
+        // Scale by the unit direction: a tiny direction with a huge magnitude would overflow
+        // magnitude / len (and 0 · inf is NaN), so the product is checked, not assumed.
+        let g = direction.map(|x| (x / len) * magnitude);
+        if !g.iter().all(|x| x.is_finite()) {
+            return Err(StepError::NonFiniteLoad);
+        }
+        Ok(Self::uniform(g))
     }
 
     /// Per-node forces on the stored nodes (3 per stored node).

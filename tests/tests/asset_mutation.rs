@@ -1,15 +1,15 @@
-//! Assets with bytes changed, loaded by the runtime (`Scene::load_with_net`, `Scene::load`) and
-//! decoded by the host (`ModalAsset::from_bytes`): each is an error or a valid load, never a
-//! panic, and a scene that does load steps without panicking. Two kinds of damage: raw edits, which the
-//! CRC catches, and edits resealed with a fresh preamble (magic, length, CRC), which reach the
-//! header, count, index, float and network checks behind it.
+//! Assets with bytes changed, loaded by the runtime (`Model::from_bytes`) and decoded by the
+//! host (`ModalAsset::from_bytes`): each is an error or a valid load, never a panic, and a
+//! model that does load steps without panicking. Two kinds of damage: raw edits, which the CRC
+//! catches, and edits resealed with a fresh length and CRC, which reach the header, section
+//! table, count, index, float and network checks behind it.
 
 mod correction_support;
 
-use correction_support::{fixture, networks, storage, with_net};
+use correction_support::{fixture, networks, with_net};
 use deepwarp_learn::asset::ModalAsset;
-use deepwarp_runtime::asset::{PREAMBLE_LEN, preamble};
-use deepwarp_runtime::{Load, Scene};
+use deepwarp_runtime::model::{CRC_FIELD, model_crc};
+use deepwarp_runtime::{Load, Model, State, copy_aligned};
 use proptest::prelude::*;
 use std::sync::OnceLock;
 
@@ -24,25 +24,36 @@ fn assets() -> &'static [Vec<u8>] {
     })
 }
 
-/// Loads `bytes` into storage sized for `original` (a caller's fixed budget), steps a loaded
-/// scene a few times, and decodes `bytes` on the host; only the absence of a panic is asserted,
-/// plus that a refused load leaves nothing half-built to step.
+/// Loads `bytes` from aligned storage, steps a loaded model a few times in a state sized for
+/// `original` (a caller's fixed budget), and decodes `bytes` on the host; only the absence of
+/// a panic is asserted, plus that a model which loads either gets a state or refuses one.
 fn exercise(bytes: &[u8], original: &[u8]) {
-    let mut s = storage(original);
-    let loaded = Scene::load_with_net(bytes, &mut s.reals, &mut s.indices, &mut s.i16s, &mut s.i8s);
-    if let Ok(mut scene) = loaded {
-        let mut out = vec![0.0; 3 * scene.output_node_count()];
-        for dt in [0.01, 0.01, 1.0] {
-            let _ = scene.step(dt, Load::uniform([0.0, -9.81, 0.0]), &mut out);
+    let mut aligned = vec![0u8; bytes.len() + 15];
+    let Ok(file) = copy_aligned(bytes, &mut aligned) else {
+        return;
+    };
+    if let Ok(model) = Model::from_bytes(file) {
+        let budget =
+            Model::from_bytes(copy_aligned(original, &mut vec![0u8; original.len() + 15]).unwrap())
+                .unwrap()
+                .state_len();
+        let mut words = vec![0.0f32; budget.max(model.state_len())];
+        if let Ok(mut state) = State::new(&model, &mut words) {
+            let mut out = vec![0.0; model.output_len()];
+            for dt in [0.01, 0.01, 1.0] {
+                let _ = model.step(&mut state, dt, Load::uniform([0.0, -9.81, 0.0]), &mut out);
+            }
         }
     }
-    // The plain entry point, with no integer storage for a network.
-    let mut s = storage(original);
-    if let Ok(mut scene) = Scene::load(bytes, &mut s.reals, &mut s.indices) {
-        let mut out = vec![0.0; 3 * scene.output_node_count()];
-        let _ = scene.step(0.01, Load::uniform([0.0, -9.81, 0.0]), &mut out);
-    }
     let _ = ModalAsset::from_bytes(bytes);
+}
+
+/// Writes the file length and CRC for the edited bytes.
+fn reseal(bytes: &mut [u8]) {
+    let len = bytes.len() as u32;
+    bytes[8..12].copy_from_slice(&len.to_le_bytes());
+    let crc = model_crc(bytes);
+    bytes[CRC_FIELD].copy_from_slice(&crc.to_le_bytes());
 }
 
 fn edits() -> impl Strategy<Value = Vec<(usize, u8)>> {
@@ -66,13 +77,13 @@ proptest! {
     #[test]
     fn resealed_edits_are_refused_or_load(which in 0usize..4, flips in edits()) {
         let original = &assets()[which];
-        let mut payload = original[PREAMBLE_LEN..].to_vec();
+        let mut bytes = original.clone();
         for &(at, x) in &flips {
-            let i = at % payload.len();
-            payload[i] ^= x;
+            // Everything after the CRC field: the header's counts, the table, the sections.
+            let i = CRC_FIELD.end + at % (bytes.len() - CRC_FIELD.end);
+            bytes[i] ^= x;
         }
-        let mut bytes = preamble(&payload).expect("preamble").to_vec();
-        bytes.extend_from_slice(&payload);
+        reseal(&mut bytes);
         exercise(&bytes, original);
     }
 
@@ -80,11 +91,9 @@ proptest! {
     fn truncated_assets_are_refused(which in 0usize..4, keep in any::<usize>()) {
         let original = &assets()[which];
         let keep = keep % original.len();
-        let mut s = storage(original);
-        prop_assert!(
-            Scene::load_with_net(&original[..keep], &mut s.reals, &mut s.indices, &mut s.i16s, &mut s.i8s)
-                .is_err()
-        );
+        let mut aligned = vec![0u8; keep + 15];
+        let file = copy_aligned(&original[..keep], &mut aligned).unwrap();
+        prop_assert!(Model::from_bytes(file).is_err());
         prop_assert!(ModalAsset::from_bytes(&original[..keep]).is_err());
     }
 }

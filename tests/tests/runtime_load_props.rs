@@ -39,10 +39,13 @@ proptest! {
     #[test]
     fn directional_accepts_finite_or_refuses_cleanly(d in finite3(), m in finite()) {
         match Load::directional(d, m) {
-            // The acceleration is not checked here: see
-            // `directional_never_accepts_an_overflowing_quotient`.
-            Ok(load) => prop_assert!(load.forces.is_none()),
-            Err(e) => prop_assert_eq!(e, StepError::ZeroDirection),
+            Ok(load) => prop_assert!(
+                load.forces.is_none() && load.acceleration.iter().all(|x| x.is_finite())
+            ),
+            Err(e) => prop_assert!(
+                e == StepError::ZeroDirection || e == StepError::NonFiniteLoad,
+                "{e:?}"
+            ),
         }
     }
 
@@ -82,11 +85,10 @@ proptest! {
 
 /// `Load::directional` divides the magnitude by the direction's length: a tiny direction with
 /// a huge magnitude (here 1.1e-11 and 1.06e38, both finite) overflows the quotient, and the
-/// load it accepts holds `[NaN, inf, NaN]` (0 · inf in the unused axes). A finite input must
+/// load it accepted held `[NaN, inf, NaN]` (0 · inf in the unused axes). A finite input must
 /// give a finite load or a refusal. Found by `directional_accepts_finite_or_refuses_cleanly`;
-/// ignored until the constructor checks its result.
+/// fixed by scaling with the unit direction and checking the product.
 #[test]
-#[ignore = "Load::directional accepts a direction/magnitude whose quotient overflows"]
 fn directional_never_accepts_an_overflowing_quotient() {
     match Load::directional([0.0, 1.124_657_5e-11, 0.0], 1.055_916_6e38) {
         Ok(load) => assert!(

@@ -82,7 +82,7 @@ pub struct ModalAsset {
 }
 
 /// What the runtime's network correction needs beyond the modal data, per **stored** node
-/// (layout: `deepwarp_runtime::asset`, section "network static"). Built from the host's
+/// (layout: `deepwarp_runtime::model`, the `Net*` sections). Built from the host's
 /// [`StaticNodeData`] by [`NetSection::new`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct NetSection {

@@ -63,14 +63,15 @@ pub enum ProvenanceError {
 }
 
 impl Provenance {
-    /// The provenance in the metadata tail of the asset `bytes`.
+    /// The provenance in the metadata section of the asset `bytes`.
     ///
     /// # Errors
     /// [`ProvenanceError::Asset`] if the runtime rejects the bytes, otherwise as
     /// [`Provenance::from_json`].
     pub fn from_asset(bytes: &[u8]) -> Result<Self, ProvenanceError> {
-        let tail = deepwarp_runtime::metadata(bytes).map_err(ProvenanceError::Asset)?;
-        Self::from_json(tail)
+        let owned =
+            deepwarp_runtime::OwnedModel::from_bytes(bytes).map_err(ProvenanceError::Asset)?;
+        Self::from_json(owned.model().metadata())
     }
 
     /// The provenance encoded in `json`.
