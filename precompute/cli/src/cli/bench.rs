@@ -5,13 +5,13 @@
 //! Timings are medians over individually timed steps (spread as the 10th–90th percentile).
 //! The machines are shared and noisy: read the ratios, not the absolute times.
 
-use super::common::{BodyArgs, RuntimeStorage, check_output, emit_json, quantile};
+use super::common::{BodyArgs, check_output, emit_json, model_of, new_state, quantile};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::solver::LinearNewmark;
-use deepwarp_learn::asset::{Provenance, ProvenanceError};
-use deepwarp_runtime::{Load, Scene};
+use deepwarp_learn::asset::{ModalAsset, Provenance, ProvenanceError};
+use deepwarp_runtime::{Load, Model, State};
 use serde::Serialize;
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -68,6 +68,77 @@ fn copy_bandwidth(bytes: usize) -> f64 {
     (2 * 8 * n) as f64 / best
 }
 
+/// Median and spread of `steps` timed steps (after a warm-up) of the model in `bytes` under
+/// gravity: `Model::step` if `corrected`, else `Model::step_linear`.
+fn time_steps(bytes: &[u8], corrected: bool, steps: usize, dt: f32) -> Result<Stats> {
+    let owned = model_of(bytes)?;
+    let model = owned.model();
+    let mut instance = new_state(&model)?;
+    let mut state = instance.state();
+    let mut out = vec![0.0f32; model.output_len()];
+    let load = Load::uniform([0.0, -9.81, 0.0]);
+    let warm = (steps / 10).max(5);
+    let mut ns = Vec::with_capacity(steps);
+    for i in 0..warm + steps {
+        let t = Instant::now();
+        let r = if corrected {
+            model.step(&mut state, dt, black_box(load), black_box(&mut out))
+        } else {
+            model.step_linear(&mut state, dt, black_box(load), black_box(&mut out))
+        };
+        r.map_err(|e| anyhow::anyhow!("runtime step: {e}"))?;
+        if i >= warm {
+            ns.push(t.elapsed().as_nanos() as f64);
+        }
+    }
+    Ok(stats(ns))
+}
+
+/// The step kinds of one asset: the plain modal step, with stiffness warping, and with the
+/// correction network. Each is timed on the asset's own arrays (variants re-encoded without
+/// the parts a kind leaves out), so they differ only in what the step does.
+fn step_kinds(bytes: &[u8], steps: usize, dt: f32) -> Result<(StepUs, Option<f64>)> {
+    let asset = ModalAsset::from_bytes(bytes).map_err(|e| anyhow::anyhow!("invalid asset: {e}"))?;
+    let mut plain = asset.clone();
+    plain.net = None;
+    plain.warping = false;
+    let linear = time_steps(&plain.to_bytes()?, false, steps, dt)?;
+    let warped = if asset.stencil.is_some() {
+        let mut w = plain.clone();
+        w.warping = true;
+        Some(time_steps(&w.to_bytes()?, false, steps, dt)?)
+    } else {
+        None
+    };
+    let (corrected, per_node) = if asset.net.is_some() {
+        let with = time_steps(bytes, true, steps, dt)?;
+        let without = time_steps(bytes, false, steps, dt)?;
+        let nodes = asset.output_nodes.len().max(1) as f64;
+        (Some(with), Some((with.median - without.median) / nodes))
+    } else {
+        (None, None)
+    };
+    Ok((
+        StepUs {
+            linear: linear.median / 1e3,
+            warped: warped.map(|s| s.median / 1e3),
+            corrected: corrected.map(|s| s.median / 1e3),
+        },
+        per_node,
+    ))
+}
+
+/// Median µs per step of each step kind (`null` for a kind the asset cannot run).
+#[derive(Debug, Serialize)]
+struct StepUs {
+    /// The modal step alone (`Model::step_linear` without warping).
+    linear: f64,
+    /// With stiffness warping (needs the asset's stencil).
+    warped: Option<f64>,
+    /// The asset as built, with its correction network (`Model::step`).
+    corrected: Option<f64>,
+}
+
 pub fn run(a: BenchArgs) -> Result<()> {
     if a.steps < 10 {
         bail!("--steps must be at least 10");
@@ -78,7 +149,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(p) = &a.json {
         check_output(p)?;
     }
-    let (bytes, mut storage) = RuntimeStorage::read(&a.asset)?;
+    let bytes = std::fs::read(&a.asset).with_context(|| format!("{}", a.asset.display()))?;
     let provenance = Provenance::from_asset(&bytes).map_err(|e| match e {
         ProvenanceError::Missing => anyhow::anyhow!(
             "{}: {e} (rebuild it with `deepwarp build`)",
@@ -89,10 +160,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let body = BodyArgs::from_provenance(&provenance);
     let rayleigh = provenance.rayleigh;
 
-    let runtime_bytes = storage.bytes();
-    let mut scene = storage
-        .scene(&bytes)
-        .with_context(|| format!("{}", a.asset.display()))?;
+    let owned = model_of(&bytes).with_context(|| format!("{}", a.asset.display()))?;
+    let scene = owned.model();
+    let mut instance = new_state(&scene)?;
+    let model_bytes = bytes.len();
+    let state_bytes = instance.bytes();
+    let runtime_bytes = model_bytes + state_bytes;
     let corrected = scene.has_net();
     let (r, n_out, n_st) = (
         scene.mode_count(),
@@ -103,13 +176,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let dt = a.dt as f32;
     let g = Load::uniform([0.0, -9.81, 0.0]);
     let warm = (a.steps / 10).max(5);
-    let mut time_runtime = |load: Load<'_>, scene: &mut Scene<'_>| -> Result<Stats> {
-        scene.reset();
+    let mut time_runtime = |load: Load<'_>, scene: &Model<'_>, state: &mut State<'_>| -> Result<Stats> {
+        state
+            .reset(scene)
+            .map_err(|e| anyhow::anyhow!("runtime state: {e}"))?;
         let mut ns = Vec::with_capacity(a.steps);
         for i in 0..warm + a.steps {
             let t = Instant::now();
             scene
-                .step(dt, load, black_box(&mut out))
+                .step(state, dt, load, black_box(&mut out))
                 .map_err(|e| anyhow::anyhow!("runtime step: {e}"))?;
             if i >= warm {
                 ns.push(t.elapsed().as_nanos() as f64);
@@ -117,11 +192,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
         Ok(stats(ns))
     };
-    let uniform = time_runtime(g, &mut scene)?;
+    let uniform = time_runtime(g, &scene, &mut instance.state())?;
     let forces: Vec<f32> = (0..3 * n_st)
         .map(|i| if i % 3 == 1 { -1.0 } else { 0.0 })
         .collect();
-    let per_node = time_runtime(Load::forces(&forces), &mut scene)?;
+    let per_node = time_runtime(Load::forces(&forces), &scene, &mut instance.state())?;
+
+    let (step_us, correction_ns_per_node) = step_kinds(&bytes, a.steps, dt)?;
 
     // Bytes one uniform-field step reads and writes: the output nodes' Φ rows, the per-mode
     // arrays (λ, c, projection 3r, state q, q̇, q̈, force), and the output buffer.
@@ -176,7 +253,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         bandwidth_bound_ns: bound_ns,
         ratio_to_bandwidth_bound: uniform.median / bound_ns,
         runtime_bytes,
+        model_bytes,
+        state_bytes,
         corrected,
+        step_us,
+        correction_ns_per_node,
+        bandwidth_bound_us: bound_ns / 1e3,
     };
     emit_json(a.json.as_deref(), &result)
 }
@@ -208,6 +290,17 @@ struct BenchReport {
     dram_copy_bandwidth_bytes_per_s: f64,
     bandwidth_bound_ns: f64,
     ratio_to_bandwidth_bound: f64,
+    /// Memory one instance needs: the model (the asset, read in place) plus one state.
     runtime_bytes: usize,
+    /// The read-only model shared by every instance (the asset's bytes).
+    model_bytes: usize,
+    /// One instance's state.
+    state_bytes: usize,
     corrected: bool,
+    /// Median µs per step of each step kind.
+    step_us: StepUs,
+    /// The network's cost per output node: (`step` − `step_linear`) / N_o, ns.
+    correction_ns_per_node: Option<f64>,
+    /// The uniform-field step's memory-bandwidth bound, µs (`bandwidth_bound_ns` / 1000).
+    bandwidth_bound_us: f64,
 }

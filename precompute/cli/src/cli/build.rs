@@ -170,11 +170,13 @@ pub fn run(a: BuildArgs) -> Result<()> {
     };
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes()?;
-    let storage = asset.runtime_storage()?;
+    let sizes = asset.runtime_sizes()?;
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     let out = BuildReport {
         bytes: bytes.len(),
-        runtime_bytes: storage.bytes(),
+        runtime_bytes: sizes.model_bytes + sizes.state_bytes,
+        model_bytes: sizes.model_bytes,
+        state_bytes: sizes.state_bytes,
         modes: asset.mode_count(),
         output_nodes: asset.output_nodes.len(),
         stored_nodes: asset.stored_node_count(),
@@ -191,7 +193,12 @@ pub fn run(a: BuildArgs) -> Result<()> {
 #[derive(Debug, Serialize)]
 struct BuildReport {
     bytes: usize,
+    /// Memory one instance needs: the model (the asset, read in place) plus one state.
     runtime_bytes: usize,
+    /// The read-only model, shared by every instance: the asset's bytes.
+    model_bytes: usize,
+    /// One instance's state.
+    state_bytes: usize,
     modes: usize,
     output_nodes: usize,
     stored_nodes: usize,

@@ -1,6 +1,7 @@
 //! Pieces shared by the subcommands: the model flags, anchors, atomic output.
 
 use super::progress::Bars;
+use deepwarp_runtime::{Model as RuntimeModel, OwnedModel, OwnedState};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_fem::fem::Model;
@@ -251,53 +252,21 @@ pub fn mean_displacement(u: &[f64], nodes: &[usize]) -> [f64; 3] {
     m.map(|x| x / nodes.len().max(1) as f64)
 }
 
-/// Caller-owned storage for one runtime asset, sized from its header: what the no_std runtime
-/// borrows while it steps a scene.
-#[derive(Debug)]
-pub struct RuntimeStorage {
-    pub reals: Vec<f32>,
-    pub indices: Vec<u32>,
-    /// Integer weights of an embedded i16 / i8 network (empty otherwise).
-    pub i16s: Vec<i16>,
-    pub i8s: Vec<i8>,
+/// The runtime model of an asset file: its bytes copied once into aligned memory and
+/// validated (`Model::from_bytes`).
+pub fn read_model(path: &Path) -> Result<OwnedModel> {
+    let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
+    model_of(&bytes).with_context(|| format!("{}", path.display()))
 }
 
-impl RuntimeStorage {
-    /// Storage exactly as large as `bytes` needs.
-    pub fn for_bytes(bytes: &[u8]) -> Result<Self> {
-        let need = deepwarp_runtime::required_storage(bytes)
-            .map_err(|e| anyhow::anyhow!("invalid asset: {e}"))?;
-        Ok(Self {
-            reals: vec![0.0; need.reals],
-            indices: vec![0; need.indices],
-            i16s: vec![0; need.i16s],
-            i8s: vec![0; need.i8s],
-        })
-    }
+/// The runtime model of asset bytes.
+pub fn model_of(bytes: &[u8]) -> Result<OwnedModel> {
+    OwnedModel::from_bytes(bytes).map_err(|e| anyhow::anyhow!("invalid asset: {e}"))
+}
 
-    /// Reads an asset file and sizes its storage.
-    pub fn read(path: &Path) -> Result<(Vec<u8>, Self)> {
-        let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
-        let storage = Self::for_bytes(&bytes).with_context(|| format!("{}", path.display()))?;
-        Ok((bytes, storage))
-    }
-
-    /// The runtime scene of `bytes` in this storage.
-    pub fn scene<'s>(&'s mut self, bytes: &[u8]) -> Result<deepwarp_runtime::Scene<'s>> {
-        deepwarp_runtime::Scene::load_with_net(
-            bytes,
-            &mut self.reals,
-            &mut self.indices,
-            &mut self.i16s,
-            &mut self.i8s,
-        )
-        .map_err(|e| anyhow::anyhow!("invalid asset: {e}"))
-    }
-
-    /// The storage's size in bytes.
-    pub fn bytes(&self) -> usize {
-        4 * (self.reals.len() + self.indices.len()) + 2 * self.i16s.len() + self.i8s.len()
-    }
+/// A new instance of `model`, at rest.
+pub fn new_state(model: &RuntimeModel<'_>) -> Result<OwnedState> {
+    OwnedState::new(model).map_err(|e| anyhow::anyhow!("invalid asset: {e}"))
 }
 
 /// The q-quantile (nearest rank) of values sorted ascending; NaN for none.

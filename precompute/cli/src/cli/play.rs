@@ -1,14 +1,14 @@
 //! `deepwarp play`: steps an asset with the **runtime crate** (not the host solver), exactly as
-//! an engine would: caller-owned storage sized from the asset header, one `Scene::step` per
+//! an engine would: caller-owned storage sized from the asset header, one `Model::step` per
 //! frame, ũ of the output nodes into a caller buffer — or, for an asset built with `--net`,
 //! the corrected u = ũ + δu (JSON `"corrected": true`).
 
-use super::common::{RuntimeStorage, check_output, emit_json, quantile, write_atomic};
+use super::common::{check_output, emit_json, new_state, quantile, read_model, write_atomic};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_fem::load::Load as HostLoad;
 use deepwarp_fem::region::Region;
-use deepwarp_runtime::{Load, Scene};
+use deepwarp_runtime::{Load, Model};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -44,7 +44,7 @@ pub struct PlayArgs {
 /// The runtime load for host load specs: a uniform field and/or forces on stored nodes.
 pub fn runtime_forces(
     loads: &[HostLoad],
-    scene: &Scene<'_>,
+    scene: &Model<'_>,
 ) -> Result<([f32; 3], Option<Vec<f32>>)> {
     let mut g = [0.0f32; 3];
     let mut forces: Option<Vec<f32>> = None;
@@ -75,7 +75,7 @@ pub fn runtime_forces(
 }
 
 /// Rest position of stored node `i` (in range: callers iterate the scene's own indices).
-fn rest_of(scene: &Scene<'_>, i: usize) -> [f64; 3] {
+fn rest_of(scene: &Model<'_>, i: usize) -> [f64; 3] {
     let rest = scene.rest_positions();
     [
         f64::from(rest[3 * i]),
@@ -85,7 +85,7 @@ fn rest_of(scene: &Scene<'_>, i: usize) -> [f64; 3] {
 }
 
 /// Output-node indices whose rest positions lie in `region`.
-pub fn probe_outputs(region: &Region, scene: &Scene<'_>) -> Vec<usize> {
+pub fn probe_outputs(region: &Region, scene: &Model<'_>) -> Vec<usize> {
     scene
         .output_nodes()
         .iter()
@@ -95,7 +95,7 @@ pub fn probe_outputs(region: &Region, scene: &Scene<'_>) -> Vec<usize> {
         .collect()
 }
 
-fn frame_vtu(scene: &Scene<'_>, u: &[f32]) -> String {
+fn frame_vtu(scene: &Model<'_>, u: &[f32]) -> String {
     let rest = scene.rest_positions();
     let n = scene.output_node_count();
     let mut s = String::new();
@@ -160,10 +160,10 @@ pub fn run(a: PlayArgs) -> Result<()> {
     if let Some(p) = &a.json {
         check_output(p)?;
     }
-    let (bytes, mut storage) = RuntimeStorage::read(&a.asset)?;
-    let mut scene = storage
-        .scene(&bytes)
-        .with_context(|| format!("{}", a.asset.display()))?;
+    let owned = read_model(&a.asset)?;
+    let scene = owned.model();
+    let mut instance = new_state(&scene)?;
+    let mut state = instance.state();
     let (g, forces) = runtime_forces(&loads, &scene)?;
     let probe_nodes = match &probe {
         Some(r) => {
@@ -188,7 +188,7 @@ pub fn run(a: PlayArgs) -> Result<()> {
     for step in 0..a.steps {
         let t0 = Instant::now();
         scene
-            .step(dt, load, &mut u)
+            .step(&mut state, dt, load, &mut u)
             .map_err(|e| anyhow::anyhow!("step {step}: {e}"))?;
         times.push(t0.elapsed().as_nanos() as f64);
         nan_count += u.iter().filter(|v| !v.is_finite()).count();
