@@ -101,7 +101,9 @@ fn eval_reproduces_the_committed_golden_figures() {
     let err = |name: &str| {
         got_m
             .iter()
-            .find(|m| m["name"] == name && m["modes"] == 6 && m["quant"] != "i16" && m["quant"] != "i8")
+            .find(|m| {
+                m["name"] == name && m["modes"] == 6 && m["quant"] != "i16" && m["quant"] != "i8"
+            })
             .unwrap()["relative_error"]
             .as_f64()
             .unwrap()
@@ -115,8 +117,18 @@ fn eval_reproduces_the_committed_golden_figures() {
 fn eval_is_deterministic_across_runs() {
     let t = Tmp::new();
     let (a, b) = (run_golden(&t, "a.json"), run_golden(&t, "b.json"));
-    for (x, y) in a["methods"].as_array().unwrap().iter().zip(b["methods"].as_array().unwrap()) {
-        for key in ["relative_error", "max_node_error", "probe_error", "probe_log_decrement"] {
+    for (x, y) in a["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(b["methods"].as_array().unwrap())
+    {
+        for key in [
+            "relative_error",
+            "max_node_error",
+            "probe_error",
+            "probe_log_decrement",
+        ] {
             assert_eq!(x[key], y[key], "{} {key}", x["name"]);
         }
     }

@@ -1,7 +1,13 @@
-//! Small hand-written SVG charts for reports: line and scatter series on linear or log axes,
-//! with a legend. Text is SVG `<text>` in the generic `sans-serif` family, so the files need no
-//! fonts and render in any browser.
+//! Small hand-written SVG charts for reports and training curves: line and scatter series on
+//! linear or log axes, with a legend. Text is SVG `<text>` in the generic `sans-serif` family,
+//! so the files need no fonts and render in any browser.
+//!
+//! - [`Chart`]: the general chart (`deepwarp eval`'s error against run time and probe
+//!   trajectory);
+//! - [`training_curve`]: a network's training and validation error per epoch on a log axis,
+//!   the picture of paper Fig. 14 (`deepwarp train --plot`).
 
+use deepwarp_learn::train::{EpochRecord, TrainHistory};
 use std::fmt::Write as _;
 
 const W: f64 = 760.0;
@@ -26,6 +32,72 @@ pub enum Scale {
     Log,
 }
 
+/// The shape of a series' dots ([`Mark::Points`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Marker {
+    /// A disc.
+    #[default]
+    Circle,
+    /// A square.
+    Square,
+    /// A triangle, point up.
+    Triangle,
+    /// A diamond.
+    Diamond,
+    /// A plus sign.
+    Plus,
+}
+
+impl Marker {
+    /// Every marker, in the order callers cycle through them.
+    pub const ALL: [Marker; 5] = [
+        Marker::Circle,
+        Marker::Square,
+        Marker::Triangle,
+        Marker::Diamond,
+        Marker::Plus,
+    ];
+
+    /// The SVG element of this marker centred at (x, y).
+    fn svg(self, x: f64, y: f64, colour: &str, hollow: bool) -> String {
+        let paint = if hollow {
+            format!("fill=\"white\" stroke=\"{colour}\" stroke-width=\"1.5\"")
+        } else {
+            format!("fill=\"{colour}\"")
+        };
+        match self {
+            Marker::Circle => format!("<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"4\" {paint}/>"),
+            Marker::Square => format!(
+                "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\" {paint}/>",
+                x - 4.0,
+                y - 4.0
+            ),
+            Marker::Triangle => format!(
+                "<polygon points=\"{x:.1},{:.1} {:.1},{:.1} {:.1},{:.1}\" {paint}/>",
+                y - 5.0,
+                x - 4.5,
+                y + 3.5,
+                x + 4.5,
+                y + 3.5
+            ),
+            Marker::Diamond => format!(
+                "<polygon points=\"{x:.1},{:.1} {:.1},{y:.1} {x:.1},{:.1} {:.1},{y:.1}\" {paint}/>",
+                y - 5.0,
+                x + 5.0,
+                y + 5.0,
+                x - 5.0
+            ),
+            Marker::Plus => format!(
+                "<path d=\"M{:.1},{y:.1}H{:.1}M{x:.1},{:.1}V{:.1}\" stroke=\"{colour}\" stroke-width=\"2.5\"/>",
+                x - 5.0,
+                x + 5.0,
+                y - 5.0,
+                y + 5.0
+            ),
+        }
+    }
+}
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mark {
@@ -48,6 +120,29 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Drawing style.
     pub mark: Mark,
+    /// Its colour (`#rrggbb`); `None` takes the palette's next one.
+    pub colour: Option<String>,
+    /// The dots' shape ([`Mark::Points`]).
+    pub marker: Marker,
+    /// Dots drawn as outlines (white inside) rather than filled.
+    pub hollow: bool,
+    /// Text written beside each dot ([`Mark::Points`]).
+    pub note: Option<String>,
+}
+
+impl Series {
+    /// A series in the palette's next colour, round filled dots, no note.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, mark: Mark) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            mark,
+            colour: None,
+            marker: Marker::Circle,
+            hollow: false,
+            note: None,
+        }
+    }
 }
 
 /// A chart: axes, labels and series.
@@ -63,7 +158,7 @@ pub struct Chart {
     pub x_scale: Scale,
     /// y scale.
     pub y_scale: Scale,
-    /// The series, drawn in order (colours cycle).
+    /// The series, drawn in order (colours not given cycle through the palette).
     pub series: Vec<Series>,
 }
 
@@ -244,7 +339,10 @@ impl Chart {
             escape(&self.y_label)
         );
         for (k, series) in self.series.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
+            let colour = series
+                .colour
+                .as_deref()
+                .unwrap_or(COLOURS[k % COLOURS.len()]);
             let pts: Vec<(f64, f64)> = series
                 .points
                 .iter()
@@ -252,11 +350,17 @@ impl Chart {
                 .collect();
             match series.mark {
                 Mark::Points => {
-                    for (x, y) in &pts {
-                        let _ = writeln!(
-                            s,
-                            "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"4\" fill=\"{colour}\"/>"
-                        );
+                    for &(x, y) in &pts {
+                        let _ = writeln!(s, "{}", series.marker.svg(x, y, colour, series.hollow));
+                        if let Some(note) = &series.note {
+                            let _ = writeln!(
+                                s,
+                                "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"{colour}\">{}</text>",
+                                x + 7.0,
+                                y - 6.0,
+                                escape(note)
+                            );
+                        }
                     }
                 }
                 mark => {
@@ -280,8 +384,8 @@ impl Chart {
                 Mark::Points => {
                     let _ = writeln!(
                         s,
-                        "<circle cx=\"{:.1}\" cy=\"{ly:.1}\" r=\"4\" fill=\"{colour}\"/>",
-                        lx + 9.0
+                        "{}",
+                        series.marker.svg(lx + 9.0, ly, colour, series.hollow)
                     );
                 }
                 _ => {
@@ -302,6 +406,31 @@ impl Chart {
         }
         s.push_str("</svg>\n");
         s
+    }
+}
+
+/// A network's training curve: the mean squared error of δu on the training and validation
+/// sets (log scale) against the epoch, from the error before the first update (epoch 0) on.
+pub fn training_curve(history: &TrainHistory) -> Chart {
+    let records: Vec<_> = history.initial.iter().chain(&history.epochs).collect();
+    let curve = |label: &str, colour: &str, pick: fn(&EpochRecord) -> f64| Series {
+        colour: Some(colour.into()),
+        ..Series::new(
+            label,
+            records.iter().map(|r| (r.epoch as f64, pick(r))).collect(),
+            Mark::Line,
+        )
+    };
+    Chart {
+        title: "training curve".into(),
+        x_label: "epoch".into(),
+        y_label: "mean squared error of δu".into(),
+        x_scale: Scale::Linear,
+        y_scale: Scale::Log,
+        series: vec![
+            curve("training", "#0072b2", |r| r.train.mse),
+            curve("validation", "#d55e00", |r| r.validation.mse),
+        ],
     }
 }
 
@@ -336,16 +465,8 @@ mod tests {
             x_scale: Scale::Log,
             y_scale: Scale::Linear,
             series: vec![
-                Series {
-                    label: "truth".into(),
-                    points: vec![(1.0, 0.0), (10.0, 1.0)],
-                    mark: Mark::ThickLine,
-                },
-                Series {
-                    label: "m&m".into(),
-                    points: vec![(2.0, 0.5)],
-                    mark: Mark::Points,
-                },
+                Series::new("truth", vec![(1.0, 0.0), (10.0, 1.0)], Mark::ThickLine),
+                Series::new("m&m", vec![(2.0, 0.5)], Mark::Points),
             ],
         };
         let svg = c.to_svg();
@@ -354,5 +475,72 @@ mod tests {
         assert!(svg.contains("a &lt; b") && svg.contains("m&amp;m"));
         // One data dot plus one legend dot.
         assert_eq!(svg.matches("<circle").count(), 2);
+    }
+
+    #[test]
+    fn markers_colours_and_notes() {
+        let dot = |marker, hollow| Series {
+            colour: Some("#123456".into()),
+            marker,
+            hollow,
+            note: Some("DeepWarp".into()),
+            ..Series::new("d", vec![(1.0, 1.0)], Mark::Points)
+        };
+        let c = Chart {
+            title: String::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
+            series: vec![dot(Marker::Square, false), dot(Marker::Triangle, true)],
+        };
+        let svg = c.to_svg();
+        // Each series: one data marker and one legend marker, in its own colour.
+        assert_eq!(svg.matches("width=\"8\" height=\"8\"").count(), 2);
+        assert_eq!(svg.matches("<polygon").count(), 2);
+        assert_eq!(
+            svg.matches("stroke=\"#123456\" stroke-width=\"1.5\"")
+                .count(),
+            2
+        );
+        assert_eq!(svg.matches(">DeepWarp<").count(), 2);
+    }
+
+    fn record(epoch: usize, train: f64, validation: f64) -> EpochRecord {
+        let set = |mse| deepwarp_learn::train::SetError {
+            mse,
+            relative: mse.sqrt(),
+        };
+        EpochRecord {
+            epoch,
+            train: set(train),
+            validation: set(validation),
+            seconds: 0.0,
+            samples_per_second: 0.0,
+        }
+    }
+
+    #[test]
+    fn training_curve_svg_has_both_series_on_a_log_axis() {
+        let hist = TrainHistory {
+            initial: Some(record(0, 0.3, 0.31)),
+            epochs: vec![
+                record(1, 0.02, 0.025),
+                record(2, 0.008, 0.01),
+                record(3, 0.004, 0.006),
+            ],
+        };
+        let svg = training_curve(&hist).to_svg();
+        assert!(svg.starts_with("<svg"));
+        assert!(svg.trim_end().ends_with("</svg>"));
+        assert_eq!(svg.matches("<polyline").count(), 2); // the two series
+        assert!(svg.contains(">training<") && svg.contains(">validation<"));
+        assert!(svg.contains(">1e-"), "decade labels");
+        // Each series has one point per epoch plus the initial one.
+        for line in svg.lines().filter(|l| l.starts_with("<polyline")) {
+            let pts = line.split("points=\"").nth(1).unwrap();
+            let pts = pts.split('"').next().unwrap();
+            assert_eq!(pts.split_whitespace().count(), 4, "{line}");
+        }
     }
 }

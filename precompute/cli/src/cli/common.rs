@@ -1,12 +1,20 @@
 //! Pieces shared by the subcommands: the model flags, anchors, atomic output.
+//!
+//! Building a body, the anchored-DOF file, atomic writes, the runtime's storage and the
+//! displacement helpers live in `deepwarp-eval` (one of each); they are re-exported here
+//! under the names the subcommands use.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::Args;
+use deepwarp_eval::body::Body;
 use deepwarp_fem::fem::Model;
-use deepwarp_fem::material::{self, MaterialKind};
-use deepwarp_fem::mesh::{self, TetMesh};
-use deepwarp_fem::region::Region;
+use deepwarp_fem::material::MaterialKind;
 use std::path::{Path, PathBuf};
+
+pub use deepwarp_eval::body::fixed_dofs;
+pub use deepwarp_eval::metrics::{max_displacement, mean_displacement, quantile};
+pub use deepwarp_eval::output::write_atomic;
+pub use deepwarp_eval::storage::RuntimeStorage;
 
 /// The flags that define a body: mesh, elastic constants, density, anchors.
 #[derive(Debug, Args, Clone)]
@@ -33,17 +41,21 @@ pub struct BodyArgs {
 }
 
 impl BodyArgs {
+    /// The body these flags describe.
+    pub fn body(&self) -> Body {
+        Body {
+            mesh: self.mesh.clone(),
+            young: self.young,
+            poisson: self.poisson,
+            density: self.density,
+            fix: self.fix.clone(),
+            fix_file: self.fix_file.clone(),
+        }
+    }
+
     /// Read the mesh, validate the constants and anchors, build the FEM model with `kind`.
     pub fn build_with(&self, kind: MaterialKind, require_anchor: bool) -> Result<Model> {
-        let law = material::make(kind, self.young, self.poisson)?;
-        let mesh = mesh::read(&self.mesh)?;
-        let fixed = fixed_dofs(&mesh, &self.fix, self.fix_file.as_deref())?;
-        if require_anchor && !fixed.iter().any(|&f| f) {
-            bail!(
-                "no anchored node: pass --fix REGION or --fix-file FILE (a free body's static problem is singular)"
-            );
-        }
-        Ok(Model::new(mesh, law, self.density, fixed)?)
+        Ok(self.body().build(kind, require_anchor)?)
     }
 
     /// The provenance of a body as JSON (for asset metadata and reports).
@@ -88,70 +100,6 @@ impl ModelArgs {
     }
 }
 
-/// The anchored-DOF mask (length 3N) from `--fix` regions and a `--fix-file`.
-pub fn fixed_dofs(mesh: &TetMesh, regions: &[String], file: Option<&Path>) -> Result<Vec<bool>> {
-    let mut fixed = vec![false; 3 * mesh.node_count()];
-    for r in regions {
-        let region: Region = r.parse()?;
-        let sel = region.select(mesh.nodes());
-        if sel.is_empty() {
-            bail!("--fix region '{region}' matches no node of the mesh");
-        }
-        for i in sel {
-            fixed[3 * i..3 * i + 3].fill(true);
-        }
-    }
-    if let Some(path) = file {
-        for dof in read_fix_file(path, fixed.len())? {
-            fixed[dof] = true;
-        }
-    }
-    Ok(fixed)
-}
-
-/// Read an anchored-DOF file: the count on the first line, then one 0-based DOF per line.
-pub fn read_fix_file(path: &Path, dof_count: usize) -> Result<Vec<usize>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((line, first)) = lines.next() else {
-        bail!("{}: empty anchored-DOF file", path.display());
-    };
-    let count: usize = first.parse().map_err(|_| {
-        anyhow::anyhow!(
-            "{}:{line}: expected the DOF count, got '{first}'",
-            path.display()
-        )
-    })?;
-    let mut dofs = Vec::with_capacity(count);
-    for (line, l) in lines {
-        let dof: usize = l.parse().map_err(|_| {
-            anyhow::anyhow!("{}:{line}: expected a DOF index, got '{l}'", path.display())
-        })?;
-        if dof >= dof_count {
-            bail!(
-                "{}:{line}: DOF {dof} out of range (the mesh has {dof_count} DOFs)",
-                path.display()
-            );
-        }
-        dofs.push(dof);
-    }
-    if dofs.len() != count {
-        bail!(
-            "{}: header says {count} DOFs but the file lists {}",
-            path.display(),
-            dofs.len()
-        );
-    }
-    if dofs.is_empty() {
-        bail!("{}: lists no anchored DOF", path.display());
-    }
-    Ok(dofs)
-}
-
 /// Parse `A,B`-style lists of numbers.
 pub fn parse_list<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
@@ -170,23 +118,11 @@ pub fn parse_list<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
     Ok(out)
 }
 
-/// Write a file atomically: a temporary file beside it, renamed into place on success, so a
-/// failure never leaves a partial file under the final name.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file path", path.display()))?;
-    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("{}", path.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}", path.display()))?;
-    Ok(())
-}
-
 /// Write one JSON object atomically.
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     let mut text = serde_json::to_string_pretty(value)?;
     text.push('\n');
-    write_atomic(path, text.as_bytes())
+    Ok(write_atomic(path, text.as_bytes())?)
 }
 
 /// The command's result: written to `--json FILE` when given, else printed to stdout.
@@ -220,79 +156,4 @@ pub fn check_output(path: &Path) -> Result<()> {
 /// Node displacements (length-3N vector) as one `[x, y, z]` per node.
 pub fn per_node(u: &[f64]) -> Vec<[f64; 3]> {
     u.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
-}
-
-/// The largest nodal displacement magnitude.
-pub fn max_displacement(u: &[f64]) -> f64 {
-    u.chunks_exact(3)
-        .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
-        .fold(0.0, f64::max)
-}
-
-/// The mean displacement over a set of nodes.
-pub fn mean_displacement(u: &[f64], nodes: &[usize]) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for &i in nodes {
-        for k in 0..3 {
-            m[k] += u[3 * i + k];
-        }
-    }
-    m.map(|x| x / nodes.len().max(1) as f64)
-}
-
-/// Caller-owned storage for one runtime asset, sized from its header: what the no_std runtime
-/// borrows while it steps a scene.
-#[derive(Debug)]
-pub struct RuntimeStorage {
-    pub reals: Vec<f32>,
-    pub indices: Vec<u32>,
-    /// Integer weights of an embedded i16 / i8 network (empty otherwise).
-    pub i16s: Vec<i16>,
-    pub i8s: Vec<i8>,
-}
-
-impl RuntimeStorage {
-    /// Storage exactly as large as `bytes` needs.
-    pub fn for_bytes(bytes: &[u8]) -> Result<Self> {
-        let need = deepwarp_runtime::required_storage(bytes)
-            .map_err(|e| anyhow::anyhow!("invalid asset: {e}"))?;
-        Ok(Self {
-            reals: vec![0.0; need.reals],
-            indices: vec![0; need.indices],
-            i16s: vec![0; need.i16s],
-            i8s: vec![0; need.i8s],
-        })
-    }
-
-    /// Reads an asset file and sizes its storage.
-    pub fn read(path: &Path) -> Result<(Vec<u8>, Self)> {
-        let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
-        let storage = Self::for_bytes(&bytes).with_context(|| format!("{}", path.display()))?;
-        Ok((bytes, storage))
-    }
-
-    /// The runtime scene of `bytes` in this storage.
-    pub fn scene<'s>(&'s mut self, bytes: &[u8]) -> Result<deepwarp_runtime::Scene<'s>> {
-        deepwarp_runtime::Scene::load_with_net(
-            bytes,
-            &mut self.reals,
-            &mut self.indices,
-            &mut self.i16s,
-            &mut self.i8s,
-        )
-        .map_err(|e| anyhow::anyhow!("invalid asset: {e}"))
-    }
-
-    /// The storage's size in bytes.
-    pub fn bytes(&self) -> usize {
-        4 * (self.reals.len() + self.indices.len()) + 2 * self.i16s.len() + self.i8s.len()
-    }
-}
-
-/// The q-quantile (nearest rank) of values sorted ascending; NaN for none.
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
-    match sorted.len() {
-        0 => f64::NAN,
-        n => sorted[((n - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize],
-    }
 }

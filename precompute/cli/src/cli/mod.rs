@@ -10,6 +10,7 @@ mod eval;
 mod mesh;
 mod modes;
 mod play;
+mod progress;
 mod solve;
 mod stress;
 mod train;

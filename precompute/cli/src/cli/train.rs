@@ -166,7 +166,10 @@ pub fn run(a: TrainArgs) -> Result<()> {
         test_by_kind.insert((*name).to_string(), json!(file_error(&file, &test_set)));
         files.push((path.clone(), bytes, *name));
     }
-    let svg = a.plot.as_ref().map(|_| train::plot::history_svg(&history));
+    let svg = a
+        .plot
+        .as_ref()
+        .map(|_| deepwarp_eval::plot::training_curve(&history).to_svg());
     for (path, bytes, _) in &files {
         write_atomic(path, bytes)?;
     }

@@ -10,7 +10,8 @@
 //!   Hand-written rather than a framework because at this size the framework is all overhead
 //!   (`DEPENDENCIES.md`: faster than candle and burn, builds instantly, no dependencies).
 //! - [`adam`]: the optimiser.
-//! - [`plot`]: the training curve (train and validation error per epoch) as an SVG.
+//!
+//! [`TrainHistory`] is the training curve's data; `deepwarp_eval::plot::training_curve` draws it.
 //!
 //! **Determinism.** The only randomness is a `ChaCha8Rng` seeded from [`TrainConfig::seed`]
 //! (Glorot initialisation, then one shuffle per epoch). Minibatches are split into fixed
@@ -20,7 +21,6 @@
 
 pub mod adam;
 pub mod mlp;
-pub mod plot;
 
 use std::time::Instant;
 
@@ -33,7 +33,6 @@ use rayon::prelude::*;
 pub use adam::Adam;
 use deepwarp_fem::material::MaterialKind;
 pub use mlp::{BatchCache, Dense, Grads, Mlp, Normalisation};
-pub use plot::plot_history_svg;
 
 /// Input features per sample (paper §3.3).
 pub const FEATURES: usize = 7;

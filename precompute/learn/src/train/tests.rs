@@ -275,36 +275,3 @@ fn normalisation_handles_constant_features_and_the_guard_bounds_output() {
     assert_eq!(mlp.predict(&[1e6; 7]), mlp.predict(&[1e9; 7]));
     assert_eq!(mlp.predict(&[0.0, f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]), None);
 }
-
-#[test]
-fn training_curve_svg_has_both_series_on_a_log_axis() {
-    let (_, hist) = train(
-        &synthetic_set(2000, 1),
-        &synthetic_set(200, 2),
-        &TrainConfig {
-            epochs: 3,
-            batch_size: 64,
-            ..TrainConfig::default()
-        },
-        false,
-    )
-    .unwrap();
-    let svg = plot::history_svg(&hist);
-    assert!(svg.starts_with("<svg"));
-    assert!(svg.trim_end().ends_with("</svg>"));
-    assert_eq!(svg.matches("<polyline").count(), 3); // axes + two series
-    assert!(svg.contains(">training<") && svg.contains(">validation<"));
-    assert!(svg.contains(">1e-"), "decade labels");
-    // Each series has one point per epoch plus the initial one.
-    for line in svg
-        .lines()
-        .filter(|l| l.contains("stroke-width=\"2\"/>") && l.starts_with("<polyline"))
-    {
-        let pts = line.split('"').nth(1).unwrap();
-        assert_eq!(pts.split_whitespace().count(), 4, "{line}");
-    }
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("curve.svg");
-    plot_history_svg(&hist, &path).unwrap();
-    assert_eq!(std::fs::read_to_string(&path).unwrap(), svg);
-}

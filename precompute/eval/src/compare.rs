@@ -1,0 +1,426 @@
+//! One quasi-static case, every method side by side against the nonlinear truth (DESIGN.md
+//! "Numbers the project reports about itself"); what `deepwarp compare` runs.
+//!
+//! - `truth`: the nonlinear static equilibrium f_int(u) = f (load-stepped Newton).
+//! - `linear`: the full linear static solution K ũ = f.
+//! - `deepwarp`: stiffness warping driven to its static equilibrium, K ũ = Rᵀ(ũ) f (paper §6;
+//!   a relaxed fixed point, R_i = exp([w_i]×) from the eq. 6 stencil), then the network
+//!   correction u = ũ + δu(features(ũ)) on every free node. This is the **host** evaluation of
+//!   the method (f64 features, the `.dwn` file's guarded forward); the runtime's own
+//!   correction path is compared against it in its tests.
+//! - `modal_warping`, `rotation_strain`: the geometric-warp baselines of paper eqs. 4 and 5
+//!   ([`crate::baselines`]) applied to the full linear ũ (not to the warped one: they are the
+//!   alternatives to stiffness warping plus the network).
+//! - with modes r: `linear_modal` (ũ = Φ Λ⁻¹ Φᵀ f) and `deepwarp_modal` (the same warping
+//!   fixed point and correction in the r-mode subspace), `modal_warping_modal` and
+//!   `rotation_strain_modal` (the baselines applied to the r-mode ũ), and `deepwarp_runtime`,
+//!   `deepwarp_runtime_i16`, `deepwarp_runtime_i8`: the no_std runtime itself (an r-mode asset
+//!   with warping and the network) stepped to its static equilibrium; `deepwarp_i16` and
+//!   `deepwarp_i8` are the same two runtime results under the evaluation's names.
+//!
+//! Errors: relative nodal L2 error ‖u − u_truth‖ / ‖u_truth‖ over all nodes
+//! ([`crate::metrics::RelativeL2`]), and the worst node's error over the bounding-box diagonal.
+//!
+//! Times (`ms`): each method's own work after the linear solve it starts from — the
+//! baselines' entries are one evaluation; `rotation_strain_setup` is the one-off assembly and
+//! factorization of its Laplacian (shared by the full and modal variants).
+
+use crate::baselines::{RotationStrain, modal_warping};
+use crate::error::{EvalError, invalid};
+use crate::metrics::{RelativeL2, diagonal, max_displacement};
+use crate::storage::RuntimeStorage;
+use deepwarp_fem::fem::{Model, SparseCholesky};
+use deepwarp_fem::load::{self, Load};
+use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_fem::progress::Progress;
+use deepwarp_fem::solver::{self, NewtonOptions};
+use deepwarp_learn::asset::{Damping, FullModalData, ModelModes};
+use deepwarp_learn::features::{FieldShape, StaticNodeData};
+use deepwarp_learn::net::{self, NetFile, WeightKind};
+use deepwarp_runtime::Load as RuntimeLoad;
+use nalgebra::Vector3;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Solves K x = b on the free DOFs: either the factorized full K or r modes.
+enum LinearSolve<'m> {
+    Full(SparseCholesky<'m>),
+    Modal {
+        phi: faer::Mat<f64>,
+        lambda: Vec<f64>,
+    },
+}
+
+impl LinearSolve<'_> {
+    fn solve(&mut self, b: &mut [f64]) {
+        match self {
+            LinearSolve::Full(c) => c.solve_in_place(b),
+            LinearSolve::Modal { phi, lambda } => {
+                let r = lambda.len();
+                let mut q = vec![0.0; r];
+                for (j, qj) in q.iter_mut().enumerate() {
+                    let col = phi.col(j);
+                    let s: f64 = (0..b.len()).map(|k| col[k] * b[k]).sum();
+                    *qj = s / lambda[j];
+                }
+                for (k, bk) in b.iter_mut().enumerate() {
+                    *bk = (0..r).map(|j| phi[(k, j)] * q[j]).sum();
+                }
+            }
+        }
+    }
+}
+
+/// ũ (full length) for a free-DOF load.
+fn linear_response(model: &Model, solver: &mut LinearSolve<'_>, f: &[f64]) -> Vec<f64> {
+    let mut b = vec![0.0; model.free_dof_count()];
+    model.restrict(f, &mut b);
+    solver.solve(&mut b);
+    let mut u = vec![0.0; model.dof_count()];
+    model.extend(&b, &mut u);
+    u
+}
+
+/// Stiffness warping at static equilibrium: ũ = K⁻¹ Rᵀ(ũ) f, by a relaxed fixed point.
+fn warped_equilibrium(
+    model: &Model,
+    data: &StaticNodeData,
+    solver: &mut LinearSolve<'_>,
+    f: &[f64],
+) -> (Vec<f64>, usize) {
+    let mut u = linear_response(model, solver, f);
+    let scale = u
+        .iter()
+        .map(|x| x * x)
+        .sum::<f64>()
+        .sqrt()
+        .max(f64::MIN_POSITIVE);
+    let mut iterations = 0;
+    for _ in 0..200 {
+        iterations += 1;
+        let rot = data.rotations(&u);
+        let mut fw = vec![0.0; f.len()];
+        for (i, r) in rot.iter().enumerate() {
+            let fi = Vector3::new(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
+            let w = r.transpose() * fi;
+            fw[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
+        }
+        let next = linear_response(model, solver, &fw);
+        let change = next
+            .iter()
+            .zip(&u)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        // Under-relaxed: large rotations make the plain iteration overshoot.
+        for (ui, ni) in u.iter_mut().zip(&next) {
+            *ui = 0.5 * *ui + 0.5 * ni;
+        }
+        if change <= 1e-9 * scale {
+            break;
+        }
+    }
+    (u, iterations)
+}
+
+/// u = ũ + δu on every free node.
+fn corrected(
+    model: &Model,
+    data: &StaticNodeData,
+    net: &NetFile,
+    u_lin: &[f64],
+    shape: &FieldShape,
+    poisson: f64,
+) -> Vec<f64> {
+    let p = data.potential(shape);
+    let d = data.digression(shape);
+    let mut u = u_lin.to_vec();
+    for i in 0..model.mesh().node_count() {
+        if data.anchored[i] {
+            continue;
+        }
+        let (x, align) = data.node_features(i, u_lin, p[i], d[i], poisson);
+        let x32 = x.map(|v| v as f32);
+        let Some(du) = net.forward(&x32) else {
+            continue;
+        };
+        let du = data.correction(&align, Vector3::new(du[0], du[1], du[2]));
+        for k in 0..3 {
+            u[3 * i + k] += du[k];
+        }
+    }
+    u
+}
+
+/// The runtime's corrected static answer: every mode critically damped (c_j = 2ω_j) and
+/// stepped with h = 2/ω_max — where Newmark's trapezoidal map sends the stiffest mode's
+/// transient to zero in one step — until the slowest mode has decayed (≈ 30 ω_max/ω_1
+/// steps). Returns u over all nodes and the number of steps.
+fn runtime_static(
+    full: &FullModalData<'_>,
+    outputs: &[usize],
+    data: &StaticNodeData,
+    net_file: &NetFile,
+    kind: WeightKind,
+    f: &[f64],
+    poisson: f64,
+) -> Result<(Vec<f64>, usize), EvalError> {
+    let omega: Vec<f64> = full.eigenvalues.iter().map(|l| l.max(0.0).sqrt()).collect();
+    let (w1, wmax) = (omega[0].max(f64::MIN_POSITIVE), omega[omega.len() - 1]);
+    let damping = Damping::PerMode(omega.iter().map(|w| 2.0 * w).collect());
+    let file = net::requantize(net_file.clone(), kind)?;
+    let asset =
+        full.asset_for(outputs, damping, true)?
+            .with_net(data, poisson, file.to_bytes()?)?;
+    let bytes = asset.to_bytes()?;
+    let mut storage = RuntimeStorage::for_bytes(&bytes)?;
+    let mut scene = storage.scene(&bytes)?;
+    // All nodes are output and stored in mesh order, so the stored-node forces are f itself.
+    let forces: Vec<f32> = f.iter().map(|&x| x as f32).collect();
+    let h = (2.0 / wmax) as f32;
+    let steps = ((30.0 * wmax / w1).ceil() as usize).clamp(50, 20_000);
+    let mut out = vec![0.0f32; 3 * outputs.len()];
+    for _ in 0..steps {
+        scene
+            .step(h, RuntimeLoad::forces(&forces), &mut out)
+            .map_err(EvalError::step("runtime step"))?;
+    }
+    Ok((out.iter().map(|&x| f64::from(x)).collect(), steps))
+}
+
+/// Modal warping and rotation-strain warping of `u_lin`, timed into `ms` as
+/// `modal_warping{suffix}` and `rotation_strain{suffix}`.
+fn baselines(
+    data: &StaticNodeData,
+    rsw: &mut RotationStrain,
+    u_lin: &[f64],
+    suffix: &str,
+    ms: &mut BTreeMap<String, f64>,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut u_mw = vec![0.0; u_lin.len()];
+    let t = Instant::now();
+    modal_warping(data, u_lin, &mut u_mw);
+    ms.insert(
+        format!("modal_warping{suffix}"),
+        t.elapsed().as_secs_f64() * 1e3,
+    );
+    let mut u_rsw = vec![0.0; u_lin.len()];
+    let t = Instant::now();
+    rsw.apply(u_lin, &mut u_rsw);
+    ms.insert(
+        format!("rotation_strain{suffix}"),
+        t.elapsed().as_secs_f64() * 1e3,
+    );
+    (u_mw, u_rsw)
+}
+
+/// The case to compare: the truth's model (a nonlinear law) and the linear model of the same
+/// body, the loads, the network and the options.
+pub struct CompareCase<'a> {
+    /// The body with the nonlinear law.
+    pub truth_model: &'a Model,
+    /// The same body, linear.
+    pub lin_model: &'a Model,
+    /// The loads (they add up).
+    pub loads: &'a [Load],
+    /// The network for the material.
+    pub net: &'a NetFile,
+    /// The network file's path (reported).
+    pub net_path: PathBuf,
+    /// Poisson's ratio (a feature of the network).
+    pub poisson: f64,
+    /// Also the r-mode variants and the runtime.
+    pub modes: Option<usize>,
+    /// Load increments of the nonlinear truth solve.
+    pub load_steps: usize,
+}
+
+impl std::fmt::Debug for CompareCase<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CompareCase")
+            .field("nodes", &self.lin_model.mesh().node_count())
+            .field("loads", &self.loads)
+            .field("net_path", &self.net_path)
+            .field("poisson", &self.poisson)
+            .field("modes", &self.modes)
+            .field("load_steps", &self.load_steps)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The comparison as the one JSON object `deepwarp compare --json` writes. Fields are declared
+/// in alphabetical order, the order the keys are written in; names are a contract.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareReport {
+    /// The truth's material law.
+    pub material: &'static str,
+    /// The truth's largest nodal displacement.
+    pub max_displacement_truth: f64,
+    /// Each method's worst node error over the bounding-box diagonal.
+    pub max_node_error: BTreeMap<String, f64>,
+    /// Modes r of the modal variants.
+    pub modes: Option<usize>,
+    /// Each method's own work, ms.
+    pub ms: BTreeMap<String, f64>,
+    /// The network file.
+    pub net: PathBuf,
+    /// Each method's relative L2 error.
+    pub relative_error: BTreeMap<String, f64>,
+    /// Whether the truth converged.
+    pub truth_converged: bool,
+    /// The truth's Newton iterations.
+    pub truth_newton_iterations: usize,
+    /// Fixed-point iterations of the warped equilibria, and runtime steps of the runtime runs.
+    pub warping_fixed_point_iterations: BTreeMap<String, usize>,
+}
+
+/// Solves the case with every method and scores each against the nonlinear truth.
+///
+/// # Errors
+/// [`EvalError`] for a linear truth material, zero modes, a load with zero resultant, a
+/// stiffness that is not positive definite, the eigensolve, or a refused runtime step.
+pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareReport, EvalError> {
+    let (lin_model, net) = (c.lin_model, c.net);
+    let kind = c.truth_model.material().kind();
+    if c.modes == Some(0) {
+        invalid!("--modes must be at least 1");
+    }
+    let f = load::assemble(c.loads, lin_model.mesh().nodes(), lin_model.lumped_mass())?;
+    let total: Vector3<f64> = f
+        .chunks_exact(3)
+        .map(|c| Vector3::new(c[0], c[1], c[2]))
+        .sum();
+    if total.norm() == 0.0 {
+        invalid!("the load has zero resultant: no field direction for the features");
+    }
+    let shape = FieldShape::Directional {
+        direction: total.normalize().into(),
+    };
+    let data = StaticNodeData::from_fixed_dofs(lin_model.mesh(), lin_model.fixed_dofs())?;
+    let diagonal = diagonal(lin_model.mesh().bbox());
+
+    let mut ms = BTreeMap::new();
+    let mut results: Vec<(&str, Vec<f64>)> = Vec::new();
+    let t = Instant::now();
+    progress.start("truth (nonlinear static)", None);
+    let truth = solver::solve_static(
+        c.truth_model,
+        &f,
+        &NewtonOptions {
+            load_steps: c.load_steps.max(1),
+            ..NewtonOptions::default()
+        },
+        None,
+    );
+    progress.finish();
+    ms.insert("truth".into(), t.elapsed().as_secs_f64() * 1e3);
+
+    let t = Instant::now();
+    let mut full = LinearSolve::Full(
+        SparseCholesky::new(lin_model)
+            .ok_or_else(|| EvalError::Invalid("symbolic factorization failed".into()))?,
+    );
+    if let LinearSolve::Full(ch) = &mut full {
+        ch.factorize(lin_model, lin_model.rest_stiffness().val())
+            .map_err(|_| EvalError::Invalid("the stiffness is not positive definite".into()))?;
+    }
+    let u_lin = linear_response(lin_model, &mut full, &f);
+    ms.insert("linear".into(), t.elapsed().as_secs_f64() * 1e3);
+
+    let t = Instant::now();
+    let mut rsw = RotationStrain::new(lin_model, &data.anchored)?;
+    ms.insert(
+        "rotation_strain_setup".into(),
+        t.elapsed().as_secs_f64() * 1e3,
+    );
+    let (u_mw, u_rsw) = baselines(&data, &mut rsw, &u_lin, "", &mut ms);
+    results.push(("linear", u_lin));
+    results.push(("modal_warping", u_mw));
+    results.push(("rotation_strain", u_rsw));
+
+    let t = Instant::now();
+    let (u_w, it_full) = warped_equilibrium(lin_model, &data, &mut full, &f);
+    let u_dw = corrected(lin_model, &data, net, &u_w, &shape, c.poisson);
+    ms.insert("deepwarp".into(), t.elapsed().as_secs_f64() * 1e3);
+    results.push(("warped_linear", u_w));
+    results.push(("deepwarp", u_dw));
+    let mut fixed_point = BTreeMap::from([("deepwarp".to_string(), it_full)]);
+
+    if let Some(r) = c.modes {
+        let t = Instant::now();
+        progress.start(&format!("{r} linear modes"), None);
+        let modes = modal::compute(lin_model, r, &ModalOptions::default())?;
+        progress.finish();
+        let mut reduced = LinearSolve::Modal {
+            phi: modes.vectors.clone(),
+            lambda: modes.eigenvalues.clone(),
+        };
+        let u_m = linear_response(lin_model, &mut reduced, &f);
+        ms.insert("linear_modal".into(), t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        let (u_mw, it_m) = warped_equilibrium(lin_model, &data, &mut reduced, &f);
+        let u_mdw = corrected(lin_model, &data, net, &u_mw, &shape, c.poisson);
+        ms.insert("deepwarp_modal".into(), t.elapsed().as_secs_f64() * 1e3);
+        let (u_mmw, u_mrsw) = baselines(&data, &mut rsw, &u_m, "_modal", &mut ms);
+        results.push(("linear_modal", u_m));
+        results.push(("deepwarp_modal", u_mdw));
+        results.push(("modal_warping_modal", u_mmw));
+        results.push(("rotation_strain_modal", u_mrsw));
+        fixed_point.insert("deepwarp_modal".into(), it_m);
+
+        // The runtime itself (f32, i16, i8 weights): an r-mode asset with warping and the
+        // network, stepped to its static equilibrium.
+        let buffers = ModelModes::new(lin_model, &modes);
+        let full = buffers.view(lin_model, true);
+        let outputs: Vec<usize> = (0..lin_model.mesh().node_count()).collect();
+        // The quantized results also under the names `deepwarp eval` gives them.
+        for (name, kind, alias) in [
+            ("deepwarp_runtime", WeightKind::F32, None),
+            (
+                "deepwarp_runtime_i16",
+                WeightKind::I16,
+                Some("deepwarp_i16"),
+            ),
+            ("deepwarp_runtime_i8", WeightKind::I8, Some("deepwarp_i8")),
+        ] {
+            if net.kind() != WeightKind::F32 && net.kind() != kind {
+                continue;
+            }
+            let t = Instant::now();
+            progress.start(name, None);
+            let (u, steps) = runtime_static(&full, &outputs, &data, net, kind, &f, c.poisson)?;
+            progress.finish();
+            let elapsed = t.elapsed().as_secs_f64() * 1e3;
+            fixed_point.insert(name.into(), steps);
+            if let Some(alias) = alias {
+                ms.insert(alias.into(), elapsed);
+                results.push((alias, u.clone()));
+            }
+            ms.insert(name.into(), elapsed);
+            results.push((name, u));
+        }
+    }
+
+    let mut rel = BTreeMap::new();
+    let mut worst = BTreeMap::new();
+    for (name, u) in &results {
+        let mut e = RelativeL2::new();
+        e.add(u, &truth.u);
+        rel.insert((*name).into(), e.relative());
+        worst.insert((*name).into(), e.worst() / diagonal);
+    }
+    Ok(CompareReport {
+        material: kind.name(),
+        max_displacement_truth: max_displacement(&truth.u),
+        max_node_error: worst,
+        modes: c.modes,
+        ms,
+        net: c.net_path.clone(),
+        relative_error: rel,
+        truth_converged: truth.converged,
+        truth_newton_iterations: truth.newton_iterations,
+        warping_fixed_point_iterations: fixed_point,
+    })
+}

@@ -1,0 +1,17 @@
+//! Stability of the runtime (and, with the host section, of the host's nonlinear solver) on
+//! stiff and extreme cases: what `deepwarp stress` runs.
+//!
+//! - [`monitor`]: what "stable" means for one run of the modal step — energy drift, growth,
+//!   the network guard — measured step by step ([`Monitor`]).
+//! - [`cases`]: the case table (stiffness up to 10⁹, ν = 0.49, dt = 1 s and 10⁻⁵ s, loads far
+//!   beyond the network's training range, zero load, 10⁶ steps), the asset variants they
+//!   step, and [`run`], which runs them all into one [`StressReport`].
+//! - [`host`]: the same stiff and extreme cases on the host's nonlinear solver (Newton +
+//!   Wolfe, static, backward Euler and Newmark).
+
+pub mod cases;
+pub mod host;
+pub mod monitor;
+
+pub use cases::{CaseJson, StressOptions, StressReport, run};
+pub use monitor::{CaseReport, EnergyMeasure, Monitor, Tolerances};
