@@ -1,12 +1,13 @@
 //! `deepwarp eval` as a user runs it: a tiny scene produces every method with the contract
 //! fields; with a linear material the truth is linear and `linear` matches it to round-off; with
-//! a network the DeepWarp f32/i16/i8 entries appear; bad scenes fail cleanly.
+//! a network the DeepWarp f32/i16/i8 entries appear and beat linear modal; bad scenes fail
+//! cleanly.
 
 mod common;
 
 use common::*;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn scene(t: &Tmp, mesh: &str, material: &str, net: Option<&str>, extra: &str) -> String {
     let net_line = net.map_or_else(String::new, |n| format!("net = \"{n}\"\n"));
@@ -41,7 +42,7 @@ fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
     let mesh = small_beam(&t);
     let s = scene(&t, &mesh, "linear", None, "");
     let (json, report) = (t.path("e.json"), t.path("report"));
-    assert_ok(&deepwarp(&[
+    let out = deepwarp(&[
         "eval",
         "--scene",
         &s,
@@ -51,7 +52,13 @@ fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
         report.to_str().unwrap(),
         "--frames",
         "3",
-    ]));
+    ]);
+    assert_ok(&out);
+    // The terminal gets a table and the report's path; the JSON goes to the file only.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.starts_with("method"), "{stdout}");
+    assert!(!stdout.contains('{'), "{stdout}");
+    assert!(stdout.contains("linear_modal") && stdout.contains("report.md"));
     let v = common::json(&json);
     assert_eq!(v["truth_converged"], true);
     let names: Vec<(String, Option<u64>)> = v["methods"]
@@ -120,12 +127,21 @@ fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
     assert!(svg.contains("linear_modal r=8"));
 }
 
+/// The scene's network is the shipped tiny Neo-Hookean net, trained on this same beam
+/// (`fixtures/nets/tiny-neo-hookean.dwn`, see `fixtures/README.md`), and the load is strong
+/// enough (gravity 2 along −y, max deflection ≈ 1.7 of the 6-long beam) for the nonlinearity
+/// to matter: there DeepWarp must beat linear modal at every r and in every weight kind. (A
+/// net trained in the test on 8 poses for 3 epochs does not: its error was 0.26 against
+/// linear modal's 0.06 at gravity 0.3.)
 #[test]
 fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
     let t = Tmp::new();
     let mesh = small_beam(&t);
-    let net = tiny_net(&t, &mesh, "8");
-    let s = scene(&t, &mesh, "neo-hookean", Some(&net), "");
+    let net =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/nets/tiny-neo-hookean.dwn");
+    let s = scene(&t, &mesh, "neo-hookean", Some(net.to_str().unwrap()), "");
+    let text = std::fs::read_to_string(&s).unwrap();
+    std::fs::write(&s, text.replace("[0.0, -0.3, 0.0]", "[0.0, -2.0, 0.0]")).unwrap();
     let json = t.path("e.json");
     assert_ok(&deepwarp(&[
         "eval",
@@ -156,6 +172,9 @@ fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
         "the factor changes the run"
     );
     for r in [4u64, 8] {
+        let modal = method(&v, "linear_modal", Some(r))["relative_error"]
+            .as_f64()
+            .unwrap();
         for q in ["f32", "i16", "i8"] {
             let m = v["methods"]
                 .as_array()
@@ -166,6 +185,11 @@ fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
             let e = m["relative_error"].as_f64().unwrap();
             assert!(e.is_finite() && e > 0.0, "deepwarp r={r} {q}: {e}");
             assert_eq!(m["non_finite"], 0);
+            // Measured: 0.17 against 0.38 at r = 4, 0.13 against 0.38 at r = 8.
+            assert!(
+                e < 0.6 * modal,
+                "deepwarp r={r} {q}: {e} against linear modal's {modal}"
+            );
         }
     }
     // A nonlinear truth: the linear trajectory is no longer exact.

@@ -10,10 +10,14 @@
 use deepwarp_learn::train::{EpochRecord, TrainHistory};
 use std::fmt::Write as _;
 
-const W: f64 = 760.0;
+/// Width of the plot area; the legend's column is added to its right.
+const PLOT_W: f64 = 450.0;
 const H: f64 = 460.0;
 const LEFT: f64 = 80.0;
+/// The narrowest legend column.
 const RIGHT: f64 = 230.0;
+/// Approximate advance of one character of 12 px sans-serif, for sizing the legend.
+const CHAR_W: f64 = 6.8;
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 55.0;
 
@@ -267,6 +271,34 @@ fn nice_step(raw: f64) -> f64 {
     k * p
 }
 
+/// Where a 10 px note beside the dot at (x, y) goes: right of it, above or below, then left,
+/// stepping further out until it overlaps no note already placed (recorded in `placed`).
+fn place_note(placed: &mut Vec<[f64; 4]>, x: f64, y: f64, text: &str) -> (f64, f64) {
+    let (w, h) = (CHAR_W * 10.0 / 12.0 * text.chars().count() as f64, 10.0);
+    let overlaps = |b: &[f64; 4]| {
+        placed
+            .iter()
+            .any(|p| b[0] < p[2] && p[0] < b[2] && b[1] < p[3] && p[1] < b[3])
+    };
+    let mut best = (x + 7.0, y - 6.0);
+    'search: for step in 0..6 {
+        let dy = 11.0 * step as f64;
+        for (tx, ty) in [
+            (x + 7.0, y - 6.0 - dy),
+            (x + 7.0, y + 12.0 + dy),
+            (x - 7.0 - w, y - 6.0 - dy),
+            (x - 7.0 - w, y + 12.0 + dy),
+        ] {
+            if !overlaps(&[tx, ty - h, tx + w, ty + 2.0]) {
+                best = (tx, ty);
+                break 'search;
+            }
+        }
+    }
+    placed.push([best.0, best.1 - h, best.0 + w, best.1 + 2.0]);
+    best
+}
+
 impl Chart {
     /// The SVG text.
     pub fn to_svg(&self) -> String {
@@ -282,7 +314,19 @@ impl Chart {
                 .iter()
                 .flat_map(|s| s.points.iter().map(|p| p.1)),
         );
-        let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+        // The legend column is as wide as its longest label needs.
+        let longest = self
+            .series
+            .iter()
+            .map(|s| s.label.chars().count())
+            .max()
+            .unwrap_or(0);
+        let right = RIGHT.max(40.0 + CHAR_W * longest as f64).ceil();
+        let (pw, ph) = (PLOT_W, H - TOP - BOTTOM);
+        #[allow(non_snake_case)]
+        let W = LEFT + pw + right;
+        // Notes already written, as boxes (x0, y0, x1, y1), so a new one can avoid them.
+        let mut notes: Vec<[f64; 4]> = Vec::new();
         let px = |f: f64| LEFT + f * pw;
         let py = |f: f64| TOP + (1.0 - f) * ph;
         let mut s = String::new();
@@ -353,11 +397,10 @@ impl Chart {
                     for &(x, y) in &pts {
                         let _ = writeln!(s, "{}", series.marker.svg(x, y, colour, series.hollow));
                         if let Some(note) = &series.note {
+                            let (tx, ty) = place_note(&mut notes, x, y, note);
                             let _ = writeln!(
                                 s,
-                                "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"{colour}\">{}</text>",
-                                x + 7.0,
-                                y - 6.0,
+                                "<text x=\"{tx:.1}\" y=\"{ty:.1}\" font-size=\"10\" fill=\"{colour}\">{}</text>",
                                 escape(note)
                             );
                         }

@@ -180,6 +180,11 @@ impl Evaluation {
                         if let Some(q) = m.quant {
                             n.push_str(&format!(" {q}"));
                         }
+                        if m.name.ends_with("_damping_scaled") {
+                            n.push_str(&format!(", damping ×{}", m.damping_scale));
+                        } else if m.name.ends_with("_damping_matched") {
+                            n.push_str(&format!(", damping matched ×{:.2}", m.damping_scale));
+                        }
                         n
                     }),
                     ..Series::new(
