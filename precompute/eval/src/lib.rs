@@ -20,7 +20,7 @@
 //! - [`plot`]: SVG charts for reports and training curves.
 //! - [`body`], [`storage`], [`output`]: building a model from a mesh and anchors, the
 //!   runtime's caller-owned storage, atomic file output.
-//! - [`error`]: [`EvalError`].
+//! - [`error`] holds [`EvalError`], the crate's one error type.
 //!
 //! # Example
 //!

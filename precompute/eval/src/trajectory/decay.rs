@@ -8,7 +8,7 @@ use super::setup::Setup;
 use crate::error::EvalError;
 use crate::scene::TimeShape;
 use deepwarp_fem::progress::Progress;
-use deepwarp_learn::net::{NetFile, WeightKind};
+use deepwarp_learn::net::WeightKind;
 
 /// Where the probe's free decay is measured: along the truth's dominant axis from the first
 /// step after the last load change, the same way for every method.
@@ -113,16 +113,15 @@ pub(crate) fn calibrate_damping(
     s: &Setup,
     truth: &[Vec<f64>],
     modal: &ModalRun<'_>,
-    net: Option<&NetFile>,
     decay: &Decay,
     progress: &dyn Progress,
 ) -> Result<Option<MethodResult>, EvalError> {
-    let (Some(net), Some(target)) = (net, decay.truth) else {
+    let (Some(_), Some(target)) = (modal.net, decay.truth) else {
         return Ok(None);
     };
     let run = |c: f64| -> Result<(MethodResult, Option<f64>), EvalError> {
         let variant = Variant::DeepWarp(WeightKind::F32);
-        let mut m = run_modal(s, truth, modal, variant, Some(net), None, c, progress)?
+        let mut m = run_modal(s, truth, modal, variant, None, c, progress)?
             .pop()
             .ok_or_else(|| EvalError::Invalid("no DeepWarp run".into()))?;
         m.damping_scale = c;

@@ -229,12 +229,13 @@ pub(crate) fn quant_name(k: WeightKind) -> &'static str {
     }
 }
 
-/// The r modes a runtime run is built from: the full-space view and its mode rows (3N × r,
-/// row-major), which the baselines expand ũ from.
+/// What a runtime run is built from: the r modes' full-space view and mode rows (3N × r,
+/// row-major, which the baselines expand ũ from), and the scene's network.
 pub(crate) struct ModalRun<'a> {
     pub full: &'a FullModalData<'a>,
     pub rows: &'a [f64],
     pub r: usize,
+    pub net: Option<&'a NetFile>,
 }
 
 /// One runtime run of `variant` with the scene's Rayleigh coefficients times `damping_scale`.
@@ -243,12 +244,11 @@ pub(crate) fn run_modal(
     truth: &[Vec<f64>],
     m: &ModalRun<'_>,
     variant: Variant,
-    net_file: Option<&NetFile>,
     frames: Option<usize>,
     damping_scale: f64,
     progress: &dyn Progress,
 ) -> Result<Vec<MethodResult>, EvalError> {
-    let (full, rows, r) = (m.full, m.rows, m.r);
+    let (full, rows, r, net_file) = (m.full, m.rows, m.r, m.net);
     let [alpha, beta] = s.scene.rayleigh;
     let damping = Damping::Rayleigh {
         alpha: alpha * damping_scale,

@@ -235,16 +235,17 @@ pub fn evaluate(
             for &r in &s.scene.modes {
                 let buffers = all.truncated(r);
                 let full = buffers.view(&s.lin, true);
+                let net = net_file.as_ref();
                 let m = ModalRun {
                     full: &full,
                     rows: buffers.rows.as_slice(),
                     r,
+                    net,
                 };
-                let net = net_file.as_ref();
                 let mut variants = vec![Variant::Linear, Variant::Warped];
                 variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
                 for v in variants {
-                    methods.extend(run_modal(&s, traj, &m, v, net, frames, 1.0, progress)?);
+                    methods.extend(run_modal(&s, traj, &m, v, frames, 1.0, progress)?);
                 }
                 if let (Some(c), true) = (opts.damping_scale, r == r_max) {
                     // The same factor on every modal method, so the comparison stays fair.
@@ -253,7 +254,7 @@ pub fn evaluate(
                         variants.push(Variant::DeepWarp(WeightKind::F32));
                     }
                     for v in variants {
-                        for mut m in run_modal(&s, traj, &m, v, net, None, c, progress)? {
+                        for mut m in run_modal(&s, traj, &m, v, None, c, progress)? {
                             m.name = format!("{}_damping_scaled", m.name);
                             m.damping_scale = c;
                             methods.push(m);
@@ -261,8 +262,7 @@ pub fn evaluate(
                     }
                 }
                 if opts.calibrate_damping && r == r_max {
-                    if let Some(m) = decay::calibrate_damping(&s, traj, &m, net, &decay, progress)?
-                    {
+                    if let Some(m) = decay::calibrate_damping(&s, traj, &m, &decay, progress)? {
                         methods.push(m);
                     }
                 }
