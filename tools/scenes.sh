@@ -9,7 +9,8 @@ cd "$(dirname "$0")/.."
 cargo build --release -q
 D=target/release/deepwarp
 SCENES=("$@")
-[ ${#SCENES[@]} -eq 0 ] && SCENES=(fixtures/scenes/cylinder-dt50.toml $(ls fixtures/scenes/*.toml | grep -v cylinder-dt50))
+# golden-*.toml are the golden tests' scenes (fixtures/golden/), not reported here.
+[ ${#SCENES[@]} -eq 0 ] && SCENES=(fixtures/scenes/cylinder-dt50.toml $(ls fixtures/scenes/*.toml | grep -v -e cylinder-dt50 -e /golden-))
 mkdir -p docs/scenes
 # Damping: one factor on the Rayleigh coefficients is fitted on the trajectory scene
 # cylinder-dt50 (--calibrate-damping) and then checked, unchanged, on every other scene

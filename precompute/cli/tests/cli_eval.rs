@@ -129,10 +129,9 @@ fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
 
 /// The scene's network is the shipped tiny Neo-Hookean net, trained on this same beam
 /// (`fixtures/nets/tiny-neo-hookean.dwn`, see `fixtures/README.md`), and the load is strong
-/// enough (gravity 2 along −y, max deflection ≈ 1.7 of the 6-long beam) for the nonlinearity
-/// to matter: there DeepWarp must beat linear modal at every r and in every weight kind. (A
-/// net trained in the test on 8 poses for 3 epochs does not: its error was 0.26 against
-/// linear modal's 0.06 at gravity 0.3.)
+/// enough (gravity 2 along −y, against 0.3 in the other tests) for the nonlinearity
+/// to matter: there DeepWarp must beat linear modal at every r and in every weight kind. A net
+/// trained in the test on a few poses for a few epochs is not good enough for that claim.
 #[test]
 fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
     let t = Tmp::new();

@@ -9,8 +9,7 @@
 //! runtime's modal step, stiffness warping and network in f32/i16/i8, both geometric-warp
 //! baselines, the trajectory and probe scoring, the log decrement and the damping
 //! calibration — and any method appearing, disappearing or being renamed. Timings are not
-//! compared. The fixture was produced by the code before the evaluation moved into
-//! `deepwarp-eval`; regenerate it (only for an intended change of the numbers, and say why)
+//! compared. Regenerate the fixture only for an intended change of the numbers, saying why,
 //! with `bash tools/golden.sh`.
 
 mod common;

@@ -111,6 +111,8 @@ pub enum Mark {
     ThickLine,
     /// A dashed polyline.
     Dashed,
+    /// A dotted polyline.
+    Dotted,
     /// Dots, each labelled with the series label.
     Points,
 }
@@ -410,6 +412,7 @@ impl Chart {
                     let (width, dash) = match mark {
                         Mark::ThickLine => (2.5, ""),
                         Mark::Dashed => (1.5, " stroke-dasharray=\"6 3\""),
+                        Mark::Dotted => (1.5, " stroke-dasharray=\"2 3\""),
                         _ => (1.5, ""),
                     };
                     let path: Vec<String> =
@@ -431,10 +434,15 @@ impl Chart {
                         series.marker.svg(lx + 9.0, ly, colour, series.hollow)
                     );
                 }
-                _ => {
+                mark => {
+                    let dash = match mark {
+                        Mark::Dashed => " stroke-dasharray=\"6 3\"",
+                        Mark::Dotted => " stroke-dasharray=\"2 3\"",
+                        _ => "",
+                    };
                     let _ = writeln!(
                         s,
-                        "<line x1=\"{lx:.1}\" y1=\"{ly:.1}\" x2=\"{:.1}\" y2=\"{ly:.1}\" stroke=\"{colour}\" stroke-width=\"2.5\"/>",
+                        "<line x1=\"{lx:.1}\" y1=\"{ly:.1}\" x2=\"{:.1}\" y2=\"{ly:.1}\" stroke=\"{colour}\" stroke-width=\"2.5\"{dash}/>",
                         lx + 18.0
                     );
                 }

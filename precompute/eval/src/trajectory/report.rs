@@ -10,14 +10,15 @@ use deepwarp_fem::mesh::vtu;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Each method family's colour in the error-against-run-time chart (Okabe–Ito, then greys);
-/// the damping-scaled and -matched runs share their family's colour, drawn hollow.
+/// Each method family's colour in both charts (Okabe–Ito, then greys); the damping-scaled
+/// and -matched runs share their family's colour (hollow dots, dotted lines).
 fn family_colour(name: &str) -> &'static str {
     let family = name
         .trim_end_matches("_damping_scaled")
         .trim_end_matches("_damping_matched");
     match family {
-        "linear" => "#000000",
+        "truth" => "#000000",
+        "linear" => "#666666",
         "linear_modal" => "#0072b2",
         "modal_warping" => "#e69f00",
         "rotation_strain" => "#009e73",
@@ -198,7 +199,8 @@ impl Evaluation {
     }
 
     /// The probe's displacement along the truth's dominant direction, against time: the
-    /// truth, full linear and the largest r's methods (f32 weights).
+    /// truth, full linear and the largest r's methods (f32 weights), in their families'
+    /// colours.
     pub fn trajectory(&self) -> Chart {
         let s = &self.setup;
         let axis = self.decay.axis;
@@ -235,10 +237,15 @@ impl Evaluation {
                         Mark::ThickLine
                     } else if m.name == "deepwarp" {
                         Mark::Line
+                    } else if m.name.contains("_damping_") {
+                        Mark::Dotted
                     } else {
                         Mark::Dashed
                     };
-                    Series::new(m.label(), points, mark)
+                    Series {
+                        colour: Some(family_colour(&m.name).into()),
+                        ..Series::new(m.label(), points, mark)
+                    }
                 })
                 .collect(),
         }
