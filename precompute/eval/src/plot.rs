@@ -325,8 +325,7 @@ impl Chart {
             .unwrap_or(0);
         let right = RIGHT.max(40.0 + CHAR_W * longest as f64).ceil();
         let (pw, ph) = (PLOT_W, H - TOP - BOTTOM);
-        #[allow(non_snake_case)]
-        let W = LEFT + pw + right;
+        let svg_w = LEFT + pw + right;
         // Notes already written, as boxes (x0, y0, x1, y1), so a new one can avoid them.
         let mut notes: Vec<[f64; 4]> = Vec::new();
         let px = |f: f64| LEFT + f * pw;
@@ -334,10 +333,10 @@ impl Chart {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" \
-             viewBox=\"0 0 {W} {H}\" font-family=\"sans-serif\" font-size=\"12\">"
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{svg_w}\" height=\"{H}\" \
+             viewBox=\"0 0 {svg_w} {H}\" font-family=\"sans-serif\" font-size=\"12\">"
         );
-        let _ = writeln!(s, "<rect width=\"{W}\" height=\"{H}\" fill=\"white\"/>");
+        let _ = writeln!(s, "<rect width=\"{svg_w}\" height=\"{H}\" fill=\"white\"/>");
         let _ = writeln!(
             s,
             "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">{}</text>",

@@ -21,6 +21,7 @@
 
 use super::host::{HostSection, host_section};
 use super::monitor::{EnergyMeasure, Monitor, Tolerances};
+use super::table::{CaseSpec, Start, Variant, cases};
 use crate::body::Body;
 use crate::error::{EvalError, invalid};
 use crate::storage::RuntimeStorage;
@@ -121,47 +122,16 @@ fn read_provenance(bytes: &[u8]) -> Provenance {
     }
 }
 
-/// How a case starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Start {
-    Rest,
-    /// At the static linear pose of this load (×g_ref), at rest; then released.
-    StaticPose(f64),
-}
-
-/// Which asset a case steps.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Variant {
-    Asset,
-    Stiffness(f64),
-    Poisson(f64),
-}
-
-struct CaseSpec {
-    name: String,
-    variant: Variant,
-    dt: f64,
-    steps: usize,
-    /// Load as a multiple of g_ref (along −y).
-    load: f64,
-    start: Start,
-    undamped: bool,
-    long: bool,
-    /// With a network: raise the load until the run's max |ũ| is at least this multiple of
-    /// the training maximum (warping rotates the force, so ũ is not linear in the load).
-    target_multiple: Option<f64>,
-}
-
 /// The decoded asset and the numbers every case needs.
 pub(crate) struct Base {
     pub asset: ModalAsset,
     pub prov: Provenance,
     /// ρ · `Net::correction_bound` (= ρ B u_max) with a network.
-    guard_bound: Option<f64>,
+    pub guard_bound: Option<f64>,
     /// Training maximum of |ũ| (mesh units) with a network.
-    training_max_u: Option<f64>,
+    pub training_max_u: Option<f64>,
     /// Max |ũ| of the static linear response to a unit g along −y.
-    unit_static_u: f64,
+    pub unit_static_u: f64,
     pub g_ref: f64,
 }
 
@@ -581,140 +551,6 @@ fn run_case(
     out.wall_seconds = started.elapsed().as_secs_f64();
     Ok(out)
 }
-fn cases(base: &Base, steps: usize, case_steps: usize) -> Vec<CaseSpec> {
-    let c = |name: &str, variant, dt, load, start, undamped, long| CaseSpec {
-        name: name.to_string(),
-        variant,
-        dt,
-        steps: if long { steps } else { case_steps },
-        load,
-        start,
-        undamped,
-        long,
-        target_multiple: None,
-    };
-    let beyond = if base.training_max_u.is_some() {
-        "training range"
-    } else {
-        "reference"
-    };
-    let frame = 1.0 / 30.0;
-    vec![
-        c(
-            "reference",
-            Variant::Asset,
-            frame,
-            1.0,
-            Start::Rest,
-            false,
-            false,
-        ),
-        c(
-            "stiff k=1e7",
-            Variant::Stiffness(1e7),
-            frame,
-            1.0,
-            Start::Rest,
-            false,
-            false,
-        ),
-        c(
-            "stiff k=1e9",
-            Variant::Stiffness(1e9),
-            frame,
-            1.0,
-            Start::Rest,
-            false,
-            false,
-        ),
-        c(
-            "stiff k=1e9 undamped",
-            Variant::Stiffness(1e9),
-            frame,
-            1.0,
-            Start::Rest,
-            true,
-            false,
-        ),
-        c(
-            "poisson 0.49",
-            Variant::Poisson(0.49),
-            frame,
-            1.0,
-            Start::Rest,
-            false,
-            false,
-        ),
-        c("dt=1", Variant::Asset, 1.0, 1.0, Start::Rest, false, false),
-        c(
-            "dt=1e-5",
-            Variant::Asset,
-            1e-5,
-            1.0,
-            Start::Rest,
-            false,
-            false,
-        ),
-        CaseSpec {
-            target_multiple: Some(10.0),
-            ..c(
-                &format!("load 10x {beyond}"),
-                Variant::Asset,
-                frame,
-                10.0,
-                Start::Rest,
-                false,
-                false,
-            )
-        },
-        c(
-            &format!("load 1000x {beyond}"),
-            Variant::Asset,
-            frame,
-            1000.0,
-            Start::Rest,
-            false,
-            false,
-        ),
-        c(
-            "zero load",
-            Variant::Asset,
-            frame,
-            0.0,
-            Start::Rest,
-            false,
-            false,
-        ),
-        c(
-            "free vibration undamped",
-            Variant::Asset,
-            frame,
-            0.0,
-            Start::StaticPose(1.0),
-            true,
-            false,
-        ),
-        c(
-            "long undamped free vibration",
-            Variant::Asset,
-            frame,
-            0.0,
-            Start::StaticPose(1.0),
-            true,
-            true,
-        ),
-        c(
-            "long damped loaded",
-            Variant::Asset,
-            frame,
-            1.0,
-            Start::Rest,
-            false,
-            true,
-        ),
-    ]
-}
-
 /// The tolerances the cases are judged with.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct TolerancesJson {

@@ -3,15 +3,17 @@
 //!
 //! - [`monitor`]: what "stable" means for one run of the modal step — energy drift, growth,
 //!   the network guard — measured step by step ([`Monitor`]).
-//! - [`cases`]: the case table (stiffness up to 10⁹, ν = 0.49, dt = 1 s and 10⁻⁵ s, loads far
-//!   beyond the network's training range, zero load, 10⁶ steps), the asset variants they
-//!   step, and [`run`], which runs them all into one [`StressReport`].
+//! - [`cases`]: the asset variants the cases step, the reference load, and [`run`], which
+//!   runs the case table (stiffness up to 10⁹, ν = 0.49, dt = 1 s and 10⁻⁵ s, loads far
+//!   beyond the network's training range, zero load, 10⁶ steps; `table.rs`) into one
+//!   [`StressReport`].
 //! - [`host`]: the same stiff and extreme cases on the host's nonlinear solver (Newton +
 //!   Wolfe, static, backward Euler and Newmark).
 
 pub mod cases;
 pub mod host;
 pub mod monitor;
+mod table;
 
 pub use cases::{CaseJson, StressOptions, StressReport, run};
 pub use monitor::{CaseReport, EnergyMeasure, Monitor, Tolerances};
