@@ -176,22 +176,23 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let dt = a.dt as f32;
     let g = Load::uniform([0.0, -9.81, 0.0]);
     let warm = (a.steps / 10).max(5);
-    let mut time_runtime = |load: Load<'_>, scene: &Model<'_>, state: &mut State<'_>| -> Result<Stats> {
-        state
-            .reset(scene)
-            .map_err(|e| anyhow::anyhow!("runtime state: {e}"))?;
-        let mut ns = Vec::with_capacity(a.steps);
-        for i in 0..warm + a.steps {
-            let t = Instant::now();
-            scene
-                .step(state, dt, load, black_box(&mut out))
-                .map_err(|e| anyhow::anyhow!("runtime step: {e}"))?;
-            if i >= warm {
-                ns.push(t.elapsed().as_nanos() as f64);
+    let mut time_runtime =
+        |load: Load<'_>, scene: &Model<'_>, state: &mut State<'_>| -> Result<Stats> {
+            state
+                .reset(scene)
+                .map_err(|e| anyhow::anyhow!("runtime state: {e}"))?;
+            let mut ns = Vec::with_capacity(a.steps);
+            for i in 0..warm + a.steps {
+                let t = Instant::now();
+                scene
+                    .step(state, dt, load, black_box(&mut out))
+                    .map_err(|e| anyhow::anyhow!("runtime step: {e}"))?;
+                if i >= warm {
+                    ns.push(t.elapsed().as_nanos() as f64);
+                }
             }
-        }
-        Ok(stats(ns))
-    };
+            Ok(stats(ns))
+        };
     let uniform = time_runtime(g, &scene, &mut instance.state())?;
     let forces: Vec<f32> = (0..3 * n_st)
         .map(|i| if i % 3 == 1 { -1.0 } else { 0.0 })
