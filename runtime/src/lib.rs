@@ -66,6 +66,8 @@
 
 pub mod asset;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+pub mod batch;
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 mod correction;
 mod crc;
 mod kernels;

@@ -472,6 +472,56 @@ impl<'a> Net<'a> {
         self.tanh = tanh;
     }
 
+    /// μ_in, σ_in, μ_out, σ_out: the affine maps around the layers, for the batched forward
+    /// (`crate::batch`).
+    pub(crate) fn standardisation(
+        &self,
+    ) -> ([f32; INPUTS], [f32; INPUTS], [f32; OUTPUTS], [f32; OUTPUTS]) {
+        (
+            self.input_mean,
+            self.input_std,
+            self.output_mean,
+            self.output_std,
+        )
+    }
+
+    /// Layer `l`'s weight from input `j` to output `o`, widened to f32 (0 outside the shape).
+    pub(crate) fn weight(&self, l: usize, o: usize, j: usize) -> f32 {
+        let Some(layer) = self.layer.get(l).filter(|_| l < self.layers) else {
+            return 0.0;
+        };
+        if o >= layer.n_out {
+            return 0.0;
+        }
+        let at = j * layer.n_out + o;
+        match layer.weights {
+            Weights::Empty => 0.0,
+            #[cfg(feature = "net-f32")]
+            Weights::F32(w) => w.get(at).copied().unwrap_or(0.0),
+            #[cfg(feature = "net-i16")]
+            Weights::I16(w) => w.get(at).copied().map_or(0.0, f32::from),
+            #[cfg(feature = "net-i8")]
+            Weights::I8(w) => w.get(at).copied().map_or(0.0, f32::from),
+        }
+    }
+
+    /// Layer `l`'s output `o` scale (1 for f32 weights, whose rows are `W x + b`: `1 · a` is
+    /// exactly `a`) and bias; (0, 0) outside the shape.
+    pub(crate) fn scale_bias(&self, l: usize, o: usize) -> (f32, f32) {
+        let Some(layer) = self.layer.get(l).filter(|_| l < self.layers) else {
+            return (0.0, 0.0);
+        };
+        let Some(&b) = layer.biases.get(o) else {
+            return (0.0, 0.0);
+        };
+        let s = if layer.scales.is_empty() {
+            1.0
+        } else {
+            layer.scales.get(o).copied().unwrap_or(0.0)
+        };
+        (s, b)
+    }
+
     /// Evaluates δu for one node's features into `out`, with the guard applied (features
     /// clamped to the training range, |δu| saturated at [`Self::output_bound`]).
     ///

@@ -1,0 +1,471 @@
+//! Eight-lane f32 arithmetic for the batched correction: a lane vector [`F8`], lane masks
+//! [`M8`] with a bitwise select, and two branch-free functions the alignment needs, written so
+//! that a loop over the eight lanes vectorises (the same style as [`crate::net::tanh`]):
+//!
+//! - [`sqrt`]: `√d` in f64 from the reciprocal square root
+//!   `y₀ = bits⁻¹(0x5fe6eb50c7b537a9 − bits(d)/2)`, three Newton steps `y ← y (3/2 − d y²/2)`
+//!   (relative error 3.4e-3 → 1.7e-5 → 4e-10 → 3e-19 after the last), `s = d y` and one Newton
+//!   step on s, `s ← s + y (d − s²)/2`, then rounded to f32. The f64 result is within 1e-18 of
+//!   √d, and √d of an f32 is never closer than 2^-51 (relative) to a midpoint between f32s, so
+//!   the rounding is the correct one: the result equals `libm::sqrtf` (hardware `sqrtss`) for
+//!   every f32, which the ignored `sqrt_every_f32` test checks over all 2^31 non-negative
+//!   inputs and a sweep asserts by default. Bit-equal square roots keep the batched frame
+//!   bit-equal to the scalar one, whose ê_x is ill-conditioned when w is nearly parallel to u.
+//!   `sqrt(+∞) = +∞`, `sqrt(±0) = ±0`, NaN → NaN.
+//! - [`atan2`]: octant reduction `t = min(|x|, |y|) / max(|x|, |y|) ∈ [0, 1]`, then
+//!   `t > tan(π/8)` folds to `π/4 + atan((t − 1)/(t + 1))`, and atan on [−tan(π/8), tan(π/8)]
+//!   is Cephes' `atanf` polynomial `r + r z p(z)`, z = r² (degree 4 in z, relative error
+//!   ≈ 1e-7), unfolded with `π/2 − a`, `π − a` and the sign of y. Every quadrant, signed zero,
+//!   infinity and NaN gives libm's `atan2f` result class (atan2(±0, −0) = ±π,
+//!   atan2(±∞, ±∞) = ±π/4 or ±3π/4). Measured maximum absolute error against f64 `atan2`:
+//!   2.4e-7 rad (the `atan2_dense_sweep` ignored test; < 3e-7 is asserted by the fast one).
+//!
+//! Why not libm: `libm::sqrtf` is an inline-assembly `sqrtss` on x86-64, which nothing can
+//! vectorise, and `atan2f` branches on its arguments; here every lane runs the same
+//! instructions whatever the data.
+
+use core::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+/// Lanes per batch.
+pub const LANES: usize = 8;
+
+/// Eight f32 lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct F8(pub [f32; LANES]);
+
+/// Eight lane masks: all bits set (true) or clear (false).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct M8(pub [u32; LANES]);
+
+#[inline(always)]
+fn mask(c: bool) -> u32 {
+    u32::from(c).wrapping_neg()
+}
+
+impl F8 {
+    /// Every lane `v`.
+    #[inline(always)]
+    pub const fn splat(v: f32) -> Self {
+        Self([v; LANES])
+    }
+
+    /// `f` applied lane-wise.
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f32) -> f32) -> Self {
+        let mut r = self.0;
+        for x in r.iter_mut() {
+            *x = f(*x);
+        }
+        Self(r)
+    }
+
+    /// `f` applied lane-wise to two vectors.
+    #[inline(always)]
+    pub fn zip(self, b: Self, f: impl Fn(f32, f32) -> f32) -> Self {
+        let mut r = self.0;
+        for (x, y) in r.iter_mut().zip(b.0) {
+            *x = f(*x, y);
+        }
+        Self(r)
+    }
+
+    /// Lane-wise predicate as a mask.
+    #[inline(always)]
+    pub fn test(self, b: Self, f: impl Fn(f32, f32) -> bool) -> M8 {
+        let mut r = [0u32; LANES];
+        for ((m, x), y) in r.iter_mut().zip(self.0).zip(b.0) {
+            *m = mask(f(x, y));
+        }
+        M8(r)
+    }
+
+    /// `|x|` per lane.
+    #[inline(always)]
+    pub fn abs(self) -> Self {
+        self.map(f32::abs)
+    }
+
+    /// `f32::min` per lane (NaN-ignoring, as the scalar path's).
+    #[inline(always)]
+    pub fn min(self, b: Self) -> Self {
+        self.zip(b, f32::min)
+    }
+
+    /// `f32::max` per lane (NaN-ignoring, as the scalar path's).
+    #[inline(always)]
+    pub fn max(self, b: Self) -> Self {
+        self.zip(b, f32::max)
+    }
+
+    /// `self < b` per lane.
+    #[inline(always)]
+    pub fn lt(self, b: Self) -> M8 {
+        self.test(b, |x, y| x < y)
+    }
+
+    /// `self > b` per lane.
+    #[inline(always)]
+    pub fn gt(self, b: Self) -> M8 {
+        self.test(b, |x, y| x > y)
+    }
+
+    /// `self >= b` per lane.
+    #[inline(always)]
+    pub fn ge(self, b: Self) -> M8 {
+        self.test(b, |x, y| x >= y)
+    }
+
+    /// Finite lanes.
+    #[inline(always)]
+    pub fn finite(self) -> M8 {
+        self.test(self, |x, _| x.is_finite())
+    }
+
+    /// `√x` per lane ([`sqrt`]).
+    #[inline(always)]
+    pub fn sqrt(self) -> Self {
+        self.map(sqrt)
+    }
+}
+
+impl M8 {
+    /// `if self { a } else { b }` per lane, bitwise.
+    #[inline(always)]
+    pub fn select(self, a: F8, b: F8) -> F8 {
+        let mut r = b.0;
+        for ((x, m), y) in r.iter_mut().zip(self.0).zip(a.0) {
+            *x = f32::from_bits((m & y.to_bits()) | (!m & x.to_bits()));
+        }
+        F8(r)
+    }
+}
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F8 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, b: F8) -> F8 {
+                self.zip(b, |x, y| x $op y)
+            }
+        }
+        impl $tr<f32> for F8 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, b: f32) -> F8 {
+                self.map(|x| x $op b)
+            }
+        }
+        impl $tr<F8> for f32 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, b: F8) -> F8 {
+                b.map(|y| self $op y)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+
+macro_rules! mask_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for M8 {
+            type Output = M8;
+            #[inline(always)]
+            fn $f(self, b: M8) -> M8 {
+                let mut r = self.0;
+                for (x, y) in r.iter_mut().zip(b.0) {
+                    *x = *x $op y;
+                }
+                M8(r)
+            }
+        }
+    };
+}
+mask_op!(BitAnd, bitand, &);
+mask_op!(BitOr, bitor, |);
+
+impl Not for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn not(self) -> M8 {
+        M8(self.0.map(|x| !x))
+    }
+}
+
+/// Three lane vectors: the x, y and z components of eight 3-vectors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct V3(pub [F8; 3]);
+
+impl V3 {
+    /// `a · b`, in the scalar path's order `(a₀b₀ + a₁b₁) + a₂b₂`.
+    #[inline(always)]
+    pub fn dot(self, b: Self) -> F8 {
+        let [a0, a1, a2] = self.0;
+        let [b0, b1, b2] = b.0;
+        a0 * b0 + a1 * b1 + a2 * b2
+    }
+
+    /// `|a|` as `√(a · a)`.
+    #[inline(always)]
+    pub fn norm(self) -> F8 {
+        self.dot(self).sqrt()
+    }
+
+    /// `a × b`.
+    #[inline(always)]
+    pub fn cross(self, b: Self) -> Self {
+        let [a0, a1, a2] = self.0;
+        let [b0, b1, b2] = b.0;
+        Self([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    }
+
+    /// Each component divided by `s`.
+    #[inline(always)]
+    pub fn div(self, s: F8) -> Self {
+        Self(self.0.map(|c| c / s))
+    }
+
+    /// `a − b s`.
+    #[inline(always)]
+    pub fn sub_scaled(self, b: Self, s: F8) -> Self {
+        let [a0, a1, a2] = self.0;
+        let [b0, b1, b2] = b.0;
+        Self([a0 - b0 * s, a1 - b1 * s, a2 - b2 * s])
+    }
+
+    /// `if m { a } else { b }` per lane and component.
+    #[inline(always)]
+    pub fn select(m: M8, a: Self, b: Self) -> Self {
+        let [a0, a1, a2] = a.0;
+        let [b0, b1, b2] = b.0;
+        Self([m.select(a0, b0), m.select(a1, b1), m.select(a2, b2)])
+    }
+}
+
+/// Branch-free, correctly rounded f32 square root (module doc): equals `libm::sqrtf`.
+#[inline(always)]
+pub(crate) fn sqrt(d: f32) -> f32 {
+    let x = f64::from(d);
+    let h = 0.5 * x;
+    // `h * y * y` is `(h y) y`: at d = 0 the start y ≈ 1.9e154 would overflow y².
+    let y = f64::from_bits(0x5fe6_eb50_c7b5_37a9u64.wrapping_sub(x.to_bits() >> 1));
+    let y = y * (1.5 - h * y * y);
+    let y = y * (1.5 - h * y * y);
+    let y = y * (1.5 - h * y * y);
+    let s = x * y;
+    let s = s + 0.5 * y * (x - s * s);
+    let m = mask(d == f32::INFINITY);
+    let r = s as f32;
+    f32::from_bits((m & f32::INFINITY.to_bits()) | (!m & r.to_bits()))
+}
+
+/// tan(π/8).
+const TAN_PI_8: f32 = 0.414_213_57;
+/// Cephes `atanf`: atan r ≈ r + r z (P0 z³ + P1 z² + P2 z + P3), z = r², |r| ≤ tan(π/8).
+const P0: f32 = 8.053_744_5e-2;
+const P1: f32 = -1.387_768_6e-1;
+const P2: f32 = 1.997_771_1e-1;
+const P3: f32 = -3.333_294_9e-1;
+
+/// Branch-free f32 `atan2(y, x)` (module doc): max abs error 2.4e-7 rad.
+#[inline(always)]
+pub(crate) fn atan2(y: f32, x: f32) -> f32 {
+    use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let pick = |c: bool, a: f32, b: f32| {
+        let m = mask(c);
+        f32::from_bits((m & a.to_bits()) | (!m & b.to_bits()))
+    };
+    let (ax, ay) = (x.abs(), y.abs());
+    // A select, not min/max, so that a NaN in either argument reaches t.
+    let swap = ay > ax;
+    let (lo, hi) = (pick(swap, ax, ay), pick(swap, ay, ax));
+    // 0/0 and ∞/∞ would be NaN: atan2 defines them as 0 and π/4 before unfolding.
+    let t = pick(hi == 0.0, 0.0, pick(ax == ay, 1.0, lo / hi));
+    let fold = t > TAN_PI_8;
+    let r = pick(fold, (t - 1.0) / (t + 1.0), t);
+    let z = r * r;
+    let p = ((P0 * z + P1) * z + P2) * z + P3;
+    let a = p * z * r + r;
+    let a = pick(fold, FRAC_PI_4 + a, a);
+    let a = pick(swap, FRAC_PI_2 - a, a);
+    let a = pick(x.is_sign_negative(), PI - a, a);
+    a.copysign(y)
+}
+
+/// `atan2` per lane.
+#[inline(always)]
+pub(crate) fn atan2_8(y: F8, x: F8) -> F8 {
+    y.zip(x, atan2)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::println;
+
+    /// ulps between two non-negative finite f32 (or equal specials).
+    fn ulps(a: f32, b: f32) -> u32 {
+        if a == b || (a.is_nan() && b.is_nan()) {
+            return 0;
+        }
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    fn sqrt_worst(bits: impl Iterator<Item = u32>) -> (u32, f32, u64, u64) {
+        let (mut worst, mut at, mut exact, mut n) = (0u32, 0.0f32, 0u64, 0u64);
+        for b in bits {
+            let d = f32::from_bits(b);
+            let e = ulps(sqrt(d), libm::sqrtf(d));
+            n += 1;
+            if e == 0 {
+                exact += 1;
+            }
+            if e > worst {
+                (worst, at) = (e, d);
+            }
+        }
+        (worst, at, exact, n)
+    }
+
+    /// Every 251st non-negative f32 bit pattern (subnormals to +∞): equal to the correctly
+    /// rounded square root.
+    #[test]
+    fn sqrt_correctly_rounded_over_a_sweep() {
+        let (worst, at, _, n) = sqrt_worst((0..=0x7f80_0000u32).step_by(251));
+        assert!(n > 8_000_000);
+        assert!(worst == 0, "{worst} ulp at {at:e}");
+    }
+
+    /// Every non-negative f32 (2^31 inputs; run with `--release -- --ignored --nocapture`).
+    #[test]
+    #[ignore = "exhaustive: 2^31 inputs"]
+    fn sqrt_every_f32() {
+        let (worst, at, exact, n) = sqrt_worst(0..=0x7f80_0000u32);
+        println!(
+            "sqrt: max {worst} ulp at {at:e}; exact for {exact} of {n} ({:.1} %)",
+            100.0 * exact as f64 / n as f64
+        );
+        assert!(worst == 0, "{worst} ulp at {at:e}");
+    }
+
+    #[test]
+    fn sqrt_special_values() {
+        assert_eq!(sqrt(0.0).to_bits(), 0.0f32.to_bits());
+        assert_eq!(sqrt(-0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!(sqrt(f32::INFINITY), f32::INFINITY);
+        assert!(sqrt(f32::NAN).is_nan());
+        assert_eq!(sqrt(1.0), 1.0);
+        assert_eq!(sqrt(4.0), 2.0);
+        assert_eq!(sqrt(f32::MAX), libm::sqrtf(f32::MAX));
+        assert_eq!(sqrt(f32::from_bits(1)), libm::sqrtf(f32::from_bits(1)));
+    }
+
+    fn atan2_err(y: f32, x: f32) -> f64 {
+        let r = f64::from(atan2(y, x));
+        let t = libm::atan2(f64::from(y), f64::from(x));
+        (r - t).abs()
+    }
+
+    /// Worst error over every ratio t = m / 2^23 (m ≤ 2^23) in each octant and quadrant.
+    fn atan2_octants(step: usize) -> (f64, f32, f32) {
+        let (mut worst, mut wy, mut wx) = (0.0f64, 0.0f32, 0.0f32);
+        // Every f32 t in (0, 1] as atan2(t, 1), then the other octants by symmetry of the inputs.
+        for b in (0..=1.0f32.to_bits()).step_by(step) {
+            let t = f32::from_bits(b);
+            for (y, x) in [
+                (t, 1.0),
+                (1.0, t),
+                (t, -1.0),
+                (1.0, -t),
+                (-t, 1.0),
+                (-1.0, t),
+                (-t, -1.0),
+                (-1.0, -t),
+            ] {
+                let e = atan2_err(y, x);
+                if e > worst {
+                    (worst, wy, wx) = (e, y, x);
+                }
+            }
+        }
+        (worst, wy, wx)
+    }
+
+    /// A sweep over the reduced argument in all eight octants (4 million points) and a
+    /// seeded random set of (y, x) pairs over 40 decades: abs error < 3e-7.
+    #[test]
+    fn atan2_error_over_a_sweep() {
+        let (worst, y, x) = atan2_octants(2_129);
+        assert!(worst < 3e-7, "{worst:e} at ({y:e}, {x:e})");
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut worst = 0.0f64;
+        for _ in 0..1_000_000 {
+            let y = (next() - 0.5) * libm::exp10f(40.0 * next() - 20.0);
+            let x = (next() - 0.5) * libm::exp10f(40.0 * next() - 20.0);
+            worst = worst.max(atan2_err(y, x));
+        }
+        assert!(worst < 3e-7, "random pairs: {worst:e}");
+    }
+
+    /// Every f32 ratio in (0, 1] in all eight octants (8 × 2^30 evaluations; run with
+    /// `--release -- --ignored --nocapture`).
+    #[test]
+    #[ignore = "dense: 8.6e9 evaluations"]
+    fn atan2_dense_sweep() {
+        let (worst, y, x) = atan2_octants(1);
+        println!("atan2: max abs error {worst:e} rad at ({y:e}, {x:e})");
+        assert!(worst < 3e-7, "{worst:e} at ({y:e}, {x:e})");
+    }
+
+    /// Signed zeros, infinities and NaN give libm's answers.
+    #[test]
+    fn atan2_special_values() {
+        let s = [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-45,
+            3e38,
+        ];
+        for &y in &s {
+            for &x in &s {
+                let (a, b) = (atan2(y, x), libm::atan2f(y, x));
+                assert!(
+                    (a - b).abs() <= 3e-7 && a.is_sign_negative() == b.is_sign_negative(),
+                    "atan2({y}, {x}) = {a}, libm {b}"
+                );
+            }
+        }
+        assert!(atan2(f32::NAN, 1.0).is_nan());
+        assert!(atan2(1.0, f32::NAN).is_nan());
+        assert!(atan2(f32::NAN, f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn select_and_masks() {
+        let a = F8([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]);
+        let b = F8::splat(4.5);
+        let m = a.lt(b);
+        assert_eq!(m.select(a, b).0, [1.0, 2.0, 3.0, 4.0, 4.5, 4.5, 4.5, 4.5]);
+        assert_eq!(
+            (!m).select(a, b).0,
+            [4.5, 4.5, 4.5, 4.5, 5.0, 6.0, 7.0, 8.0]
+        );
+        assert_eq!((m & a.gt(F8::splat(2.0))).0[2], u32::MAX);
+        assert_eq!((m | a.gt(F8::splat(7.5))).0[7], u32::MAX);
+    }
+}

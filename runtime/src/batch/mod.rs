@@ -1,0 +1,254 @@
+//! The network correction δu of paper §3.3 and §5 for many nodes, eight at a time in
+//! structure-of-arrays form, so that each step of it is one vector instruction over eight
+//! nodes (DESIGN.md step 11e; the scalar `crate::correction::correct_node` is its oracle).
+//!
+//! Per node, with ũ its linear displacement (mesh units), w the axial vector of its eq. 6
+//! stencil, g, p, d its static and load features, ν Poisson's ratio and ρ the unit-sphere
+//! radius:
+//!
+//! ```text
+//! u = ũ / ρ,   Q = rows(ŵ_⊥, û, ŵ_⊥ × û),   f = [|u|, |w|, atan2(|u × w|, u · w), g, p, d, ν]
+//! δu = ρ Qᵀ N(f)       (N the guarded network of `crate::net`, output already × s = |u| capped)
+//! ```
+//!
+//! with the scalar path's degenerate cases as lane masks: |u| < 1e-14 (or not finite) gives
+//! Q = I, |u| or |w| < 1e-14 gives ∠ = π/2, w parallel to u (|w_⊥| < 1e-6 |w|) takes ê_x from
+//! the world axis least aligned with û, and a node with any non-finite feature or frame entry
+//! gets δu = 0 (the linear ũ stands). Every lane runs the same instructions whatever its data:
+//! the time per batch is fixed by the network's shape.
+//!
+//! The network's weights (f32, i16 or i8) are widened once into an f32 buffer the caller owns
+//! ([`widened_len`], [`widen_weights`]), laid out for the batched matvec: per layer, outputs in
+//! blocks of four, and within a block input-major (`W[4b + i][j]` at `(b n_in + j) 4 + i`),
+//! then four scales and four biases per block (scale 1 for f32 weights), padding rows zero.
+//! The batched forward reads only f32. The hidden units always use the fast [`tanh`]
+//! (`crate::net::tanh`), whatever [`Net::tanh_kind`] says.
+//!
+//! The batched path agrees with the scalar one to round-off: the network arithmetic is the
+//! same per lane in the same order; the differences are the angle's [`math::atan2`] (2.4e-7
+//! rad from the true value, libm's `atan2f` ≈ 1e-7) and the square roots ([`math::sqrt`],
+//! ≤ 1 ulp from libm's). See `docs/batched-correction.md` for its cost.
+//!
+//! [`tanh`]: crate::net::tanh
+
+mod forward;
+mod frame;
+pub(crate) mod math;
+
+use core::fmt;
+
+use crate::Real;
+use crate::net::{INPUTS, MAX_LAYERS, Net, OUTPUTS};
+use math::{F8, V3};
+
+pub use math::LANES;
+
+/// Outputs per matvec block.
+const BLOCK: usize = 4;
+
+/// `n` rounded up to a multiple of [`BLOCK`].
+const fn pad(n: usize) -> usize {
+    n.div_ceil(BLOCK) * BLOCK
+}
+
+/// Floats of one widened layer: weights, scales and biases of `pad(n_out)` rows.
+const fn layer_len(n_in: usize, n_out: usize) -> usize {
+    pad(n_out) * (n_in + 2)
+}
+
+/// Why a batched call refused its arguments (nothing was written).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum BatchError {
+    /// The widened-weight buffer is shorter than [`widened_len`].
+    StorageTooSmall,
+    /// The per-node slices disagree in length (3 per node for ũ, w and δu, 2 for p and d,
+    /// 1 for g).
+    Length,
+}
+
+impl fmt::Display for BatchError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::StorageTooSmall => "widened-weight buffer too small for the network",
+            Self::Length => "per-node slices of different lengths",
+        })
+    }
+}
+
+impl core::error::Error for BatchError {}
+
+/// A network with its weights widened to f32 in caller storage, ready for [`correct`].
+#[derive(Clone, Copy, Debug)]
+pub struct WideNet<'a> {
+    layers: usize,
+    sizes: [usize; MAX_LAYERS + 1],
+    input_mean: [f32; INPUTS],
+    input_std: [f32; INPUTS],
+    feature_min: [f32; INPUTS],
+    feature_max: [f32; INPUTS],
+    output_mean: [f32; OUTPUTS],
+    output_std: [f32; OUTPUTS],
+    output_bound: f32,
+    weights: &'a [f32],
+}
+
+/// The f32 words [`widen_weights`] needs for `net`: Σ over layers of
+/// `⌈n_out / 4⌉ · 4 · (n_in + 2)` (88 + 288 + 72 = 448 for 7-16-16-3; at most 8 · 64 · 66).
+pub fn widened_len(net: &Net<'_>) -> usize {
+    net.layer_sizes()
+        .windows(2)
+        .map(|w| layer_len(w[0], w[1]))
+        .sum()
+}
+
+/// Widens `net`'s weights (f32, i16 or i8) once into `dst` (at least [`widened_len`] long)
+/// in the batched layout (module doc) and copies its normalisation and guard.
+///
+/// # Errors
+/// [`BatchError::StorageTooSmall`] if `dst` is too short; `dst` is then untouched.
+pub fn widen_weights<'a>(net: &Net<'_>, dst: &'a mut [f32]) -> Result<WideNet<'a>, BatchError> {
+    let need = widened_len(net);
+    let dst = dst.get_mut(..need).ok_or(BatchError::StorageTooSmall)?;
+    let sizes_in = net.layer_sizes();
+    let mut sizes = [0usize; MAX_LAYERS + 1];
+    for (d, &s) in sizes.iter_mut().zip(sizes_in) {
+        *d = s;
+    }
+    let mut rest = &mut *dst;
+    for (l, w) in sizes_in.windows(2).enumerate() {
+        let (n_in, n_out) = (w[0], w[1]);
+        let (block, tail) = core::mem::take(&mut rest).split_at_mut(layer_len(n_in, n_out));
+        rest = tail;
+        let (weights, sb) = block.split_at_mut(pad(n_out) * n_in);
+        for (b, rows) in weights.chunks_exact_mut(BLOCK * n_in).enumerate() {
+            for (j, four) in rows.chunks_exact_mut(BLOCK).enumerate() {
+                for (i, v) in four.iter_mut().enumerate() {
+                    *v = net.weight(l, BLOCK * b + i, j);
+                }
+            }
+        }
+        let (scales, biases) = sb.split_at_mut(pad(n_out));
+        for (o, (s, b)) in scales.iter_mut().zip(biases.iter_mut()).enumerate() {
+            (*s, *b) = net.scale_bias(l, o);
+        }
+    }
+    let (input_mean, input_std, output_mean, output_std) = net.standardisation();
+    let (feature_min, feature_max) = net.feature_range();
+    Ok(WideNet {
+        layers: sizes_in.len().saturating_sub(1),
+        sizes,
+        input_mean,
+        input_std,
+        feature_min: *feature_min,
+        feature_max: *feature_max,
+        output_mean,
+        output_std,
+        output_bound: net.output_bound(),
+        weights: dst,
+    })
+}
+
+/// Loads up to eight 3-vectors (AoS) into lanes; missing lanes are zero.
+#[inline(always)]
+fn gather3(s: &[Real]) -> V3 {
+    let mut v = [[0.0; LANES]; 3];
+    let [x, y, z] = &mut v;
+    for (((x, y), z), c) in x
+        .iter_mut()
+        .zip(y.iter_mut())
+        .zip(z.iter_mut())
+        .zip(s.chunks_exact(3))
+    {
+        (*x, *y, *z) = (c[0], c[1], c[2]);
+    }
+    V3(v.map(F8))
+}
+
+/// One batch of at most eight nodes (fewer lanes are padded with zeros and discarded).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn batch(
+    net: &WideNet<'_>,
+    radius: Real,
+    poisson: Real,
+    u: &[Real],
+    w: &[Real],
+    g: &[Real],
+    pd: &[Real],
+    du: &mut [Real],
+) {
+    let ut = gather3(u);
+    let u = V3(ut.0.map(|c| c / radius));
+    let w = gather3(w);
+    let mut gl = [0.0; LANES];
+    let (mut pl, mut dl) = ([0.0; LANES], [0.0; LANES]);
+    for (d, &s) in gl.iter_mut().zip(g) {
+        *d = s;
+    }
+    for ((p, d), s) in pl.iter_mut().zip(dl.iter_mut()).zip(pd.chunks_exact(2)) {
+        (*p, *d) = (s[0], s[1]);
+    }
+    let (q, [un, wn, angle]) = frame::align(u, w);
+    let mut f = [un, wn, angle, F8(gl), F8(pl), F8(dl), F8::splat(poisson)];
+    let ok = frame::finite(&f, &q);
+    // A non-finite lane computes on zeros (no NaN or infinity in the network) and gets δu = 0.
+    let zero = F8::splat(0.0);
+    for x in f.iter_mut() {
+        *x = ok.select(*x, zero);
+    }
+    let y = forward::forward(net, &f);
+    // δu = ρ Qᵀ y, in the scalar `to_world`'s order.
+    let [r0, r1, r2] = q;
+    let world: [F8; 3] = core::array::from_fn(|a| {
+        let (q0, q1, q2) = (r0.0[a], r1.0[a], r2.0[a]);
+        ok.select(radius * (q0 * y[0] + q1 * y[1] + q2 * y[2]), zero)
+    });
+    let [x, y, z] = world;
+    for (((o, x), y), z) in du.chunks_exact_mut(3).zip(x.0).zip(y.0).zip(z.0) {
+        o.copy_from_slice(&[x, y, z]);
+    }
+}
+
+/// δu for every node, eight at a time (module doc). Per node i: `u[3i..3i+3]` its ũ (mesh
+/// units), `w[3i..3i+3]` its stencil axial vector, `geodesic[i]` its g, `pd[2i]`, `pd[2i+1]`
+/// its p and d; the correction goes to `du[3i..3i+3]` (0 for a node with a non-finite
+/// feature), to be added to ũ. `radius` is ρ (> 0), `poisson` ν. A last batch of fewer than
+/// eight nodes is padded.
+///
+/// Costs per node one eighth of a batch: about 30 lane operations for the frame, three fast
+/// square roots and an atan2, then Σ ⌈n_out/4⌉ 4 n_in multiply-adds and one [`tanh`] per hidden
+/// unit; uses 4 KiB of stack; allocates nothing.
+///
+/// # Errors
+/// [`BatchError::Length`] if the slices disagree in node count; `du` is then untouched.
+///
+/// [`tanh`]: crate::net::tanh
+#[allow(clippy::too_many_arguments)]
+pub fn correct(
+    net: &WideNet<'_>,
+    radius: Real,
+    poisson: Real,
+    u: &[Real],
+    w: &[Real],
+    geodesic: &[Real],
+    pd: &[Real],
+    du: &mut [Real],
+) -> Result<(), BatchError> {
+    let n = geodesic.len();
+    if u.len() != 3 * n || w.len() != 3 * n || pd.len() != 2 * n || du.len() != 3 * n {
+        return Err(BatchError::Length);
+    }
+    let nodes = u
+        .chunks(3 * LANES)
+        .zip(w.chunks(3 * LANES))
+        .zip(geodesic.chunks(LANES))
+        .zip(pd.chunks(2 * LANES));
+    for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
+        batch(net, radius, poisson, u, w, g, pd, du);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;
