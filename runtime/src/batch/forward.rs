@@ -9,9 +9,9 @@
 //! four broadcast weights feed four accumulators of eight lanes, which keeps 32 accumulators in
 //! registers on SSE and AVX alike.
 
-use super::math::{F8, LANES};
+use super::math::{F8, LANES, tanh};
 use super::{BLOCK, WideNet};
-use crate::net::{INPUTS, MAX_WIDTH, OUTPUTS, tanh};
+use crate::net::{INPUTS, MAX_WIDTH, OUTPUTS};
 
 /// Activations of one layer: one lane vector per unit.
 type Acts = [[f32; LANES]; MAX_WIDTH];

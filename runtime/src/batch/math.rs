@@ -263,6 +263,28 @@ pub(crate) fn sqrt(d: f32) -> f32 {
     f32::from_bits((m & f32::INFINITY.to_bits()) | (!m & r.to_bits()))
 }
 
+/// 2^23: adding and subtracting it rounds a float in [0, 2^23) to an integer.
+const SHIFT: f32 = 8_388_608.0;
+
+/// [`crate::net::tanh`] bit for bit, for a lane loop: the float→int cast `z as i32` (a
+/// saturating conversion, which the compiler scalarises on SSE2) is replaced by
+/// `⌊z⌋ = r − [r > z]`, `r = (z + 2^23) − 2^23`, exact for z ∈ [0, 26], and the integer k read
+/// off the mantissa of `⌊z⌋ + 2^23`.
+#[inline(always)]
+pub(crate) fn tanh(x: f32) -> f32 {
+    use crate::net::{C1, C2, C3, C4, C5, SATURATE, TWO_LOG2_E};
+    let a = x.abs().clamp(0.0, SATURATE);
+    let z = a * TWO_LOG2_E;
+    let r = (z + SHIFT) - SHIFT;
+    let k = r - f32::from_bits(mask(r > z) & 1.0f32.to_bits());
+    let f = z - k;
+    let p = 1.0 + f * (C1 + f * (C2 + f * (C3 + f * (C4 + f * C5))));
+    let ki = (k + SHIFT).to_bits().wrapping_sub(SHIFT.to_bits());
+    let e = f32::from_bits(p.to_bits().wrapping_add(ki.wrapping_shl(23)));
+    let t = 1.0 - 2.0 / (e + 1.0);
+    t.copysign(x)
+}
+
 /// tan(π/8).
 const TAN_PI_8: f32 = 0.414_213_57;
 /// Cephes `atanf`: atan r ≈ r + r z (P0 z³ + P1 z² + P2 z + P3), z = r², |r| ≤ tan(π/8).
@@ -453,6 +475,25 @@ mod tests {
         assert!(atan2(f32::NAN, 1.0).is_nan());
         assert!(atan2(1.0, f32::NAN).is_nan());
         assert!(atan2(f32::NAN, f32::NAN).is_nan());
+    }
+
+    fn tanh_mismatch(bits: impl Iterator<Item = u32>) -> Option<f32> {
+        bits.map(f32::from_bits)
+            .find(|&x| tanh(x).to_bits() != crate::net::tanh(x).to_bits() && !x.is_nan())
+    }
+
+    /// The lane tanh equals `net::tanh` bit for bit: every 97th f32 (both signs), and NaN.
+    #[test]
+    fn tanh_equals_the_scalar_one_over_a_sweep() {
+        assert_eq!(tanh_mismatch((0..=u32::MAX).step_by(97)), None);
+        assert!(tanh(f32::NAN).is_nan() && tanh(-f32::NAN).is_nan());
+    }
+
+    /// Every f32 (run with `--release -- --ignored`).
+    #[test]
+    #[ignore = "exhaustive: 2^32 inputs"]
+    fn tanh_equals_the_scalar_one_for_every_f32() {
+        assert_eq!(tanh_mismatch(0..=u32::MAX), None);
     }
 
     #[test]

@@ -34,6 +34,7 @@
 mod forward;
 mod frame;
 pub(crate) mod math;
+mod scalar;
 
 use core::fmt;
 
@@ -42,6 +43,7 @@ use crate::net::{INPUTS, MAX_LAYERS, Net, OUTPUTS};
 use math::{F8, V3};
 
 pub use math::LANES;
+pub use scalar::correct_scalar;
 
 /// Outputs per matvec block.
 const BLOCK: usize = 4;
@@ -165,6 +167,21 @@ fn gather3(s: &[Real]) -> V3 {
     V3(v.map(F8))
 }
 
+/// 3 per node in `u`, `w`, `du`, 2 in `pd`, 1 in `geodesic`.
+fn check_lengths(
+    u: &[Real],
+    w: &[Real],
+    geodesic: &[Real],
+    pd: &[Real],
+    du: &[Real],
+) -> Result<(), BatchError> {
+    let n = geodesic.len();
+    if u.len() != 3 * n || w.len() != 3 * n || pd.len() != 2 * n || du.len() != 3 * n {
+        return Err(BatchError::Length);
+    }
+    Ok(())
+}
+
 /// One batch of at most eight nodes (fewer lanes are padded with zeros and discarded).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -235,10 +252,7 @@ pub fn correct(
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
-    let n = geodesic.len();
-    if u.len() != 3 * n || w.len() != 3 * n || pd.len() != 2 * n || du.len() != 3 * n {
-        return Err(BatchError::Length);
-    }
+    check_lengths(u, w, geodesic, pd, du)?;
     let nodes = u
         .chunks(3 * LANES)
         .zip(w.chunks(3 * LANES))

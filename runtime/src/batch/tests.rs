@@ -4,7 +4,7 @@
 extern crate std;
 
 use super::*;
-use crate::correction::{NetStatic, align, correct_node, to_world};
+use crate::correction::{NetStatic, correct_node};
 use crate::net::{NetHeader, WeightKind, net_preamble, required_storage};
 use crate::warping::axial_vector;
 use std::vec::Vec;
@@ -115,31 +115,6 @@ impl Store {
     }
 }
 
-/// The scalar path for given ũ and w: `node_features` + `Net::forward` + `to_world`, which
-/// is `correct_node` less its stencil gradient and the final `ũ +`.
-fn scalar_du(
-    net: &Net<'_>,
-    radius: f32,
-    poisson: f32,
-    ut: [f32; 3],
-    w: [f32; 3],
-    g: f32,
-    p: f32,
-    d: f32,
-) -> [f32; 3] {
-    let u = ut.map(|x| x / radius);
-    let (q, [un, wn, angle]) = align(u, w);
-    let f = [un, wn, angle, g, p, d, poisson];
-    if !(f.iter().all(|x| x.is_finite()) && q.iter().flatten().all(|x| x.is_finite())) {
-        return [0.0; 3];
-    }
-    let mut delta = [0.0; OUTPUTS];
-    if net.forward(&f, &mut delta).is_err() {
-        return [0.0; 3];
-    }
-    to_world(radius, &q, delta)
-}
-
 /// Random nodes, one in five degenerate: ũ = 0, ũ below the 1e-14 threshold, w = 0, w
 /// parallel or antiparallel to ũ, ũ ∥ a world axis with w ∥ ũ, ũ that overflows |ũ|²,
 /// NaN in w or in ũ.
@@ -191,6 +166,8 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
     let wide = widen_weights(net, &mut wide_buf).unwrap();
     let mut du = std::vec![f32::NAN; 3 * n];
     correct(&wide, radius, poisson, &u, &w, &g, &pd, &mut du).unwrap();
+    let mut reference = std::vec![f32::NAN; 3 * n];
+    correct_scalar(net, radius, poisson, &u, &w, &g, &pd, &mut reference).unwrap();
     let sigma = net
         .standardisation()
         .3
@@ -201,8 +178,7 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
     for i in 0..n {
         let t = |s: &[f32]| [s[3 * i], s[3 * i + 1], s[3 * i + 2]];
         let (ui, wi) = (t(&u), t(&w));
-        let want = scalar_du(net, radius, poisson, ui, wi, g[i], pd[2 * i], pd[2 * i + 1]);
-        let got = t(&du);
+        let (want, got) = (t(&reference), t(&du));
         let norm = |v: [f32; 3]| v.iter().map(|x| f64::from(*x).powi(2)).sum::<f64>().sqrt();
         let diff = norm(core::array::from_fn(|a| got[a] - want[a]));
         let s = norm(ui.map(|x| x / radius)).min(f64::from(net.feature_range().1[0]));
@@ -298,8 +274,24 @@ fn batched_matches_correct_node_on_a_stencil_mesh() {
     let wide = widen_weights(&net, &mut wide_buf).unwrap();
     let mut du = std::vec![0.0; 3 * n];
     correct(&wide, radius, poisson, &disp, &w, &geodesic, &pd, &mut du).unwrap();
+    let mut reference = std::vec![0.0; 3 * n];
+    correct_scalar(
+        &net,
+        radius,
+        poisson,
+        &disp,
+        &w,
+        &geodesic,
+        &pd,
+        &mut reference,
+    )
+    .unwrap();
     for (k, (nb, wt)) in stencils.iter().enumerate() {
         let want = correct_node(&net, &st, k, nb, wt, &disp, pd[2 * k], pd[2 * k + 1]).unwrap();
+        // The scalar reference is correct_node less the stencil gradient, bit for bit.
+        for a in 0..3 {
+            assert_eq!(disp[3 * k + a] + reference[3 * k + a], want[a], "node {k}");
+        }
         let ut = [disp[3 * k], disp[3 * k + 1], disp[3 * k + 2]];
         let dn = libm::sqrtf((0..3).map(|a| du[3 * k + a].powi(2)).sum());
         let un = libm::sqrtf(ut.iter().map(|x| x * x).sum());

@@ -26,17 +26,17 @@
 //! branches on |x| and calls `expm1f`.
 
 /// |x| beyond which tanh x is taken as tanh 9.
-const SATURATE: f32 = 9.0;
+pub(crate) const SATURATE: f32 = 9.0;
 
 /// 2 log₂ e.
-const TWO_LOG2_E: f32 = 2.0 * core::f32::consts::LOG2_E;
+pub(crate) const TWO_LOG2_E: f32 = 2.0 * core::f32::consts::LOG2_E;
 
 /// p(f) = 1 + f (C1 + f (C2 + f (C3 + f (C4 + f C5)))) ≈ 2^f on [0, 1) (module doc).
-const C1: f32 = 0.693_151_7;
-const C2: f32 = 0.240_159_27;
-const C3: f32 = 0.055_818_677;
-const C4: f32 = 0.008_990_995;
-const C5: f32 = 0.001_879_318_6;
+pub(crate) const C1: f32 = 0.693_151_7;
+pub(crate) const C2: f32 = 0.240_159_27;
+pub(crate) const C3: f32 = 0.055_818_677;
+pub(crate) const C4: f32 = 0.008_990_995;
+pub(crate) const C5: f32 = 0.001_879_318_6;
 
 /// Which tanh the hidden layers use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
