@@ -59,7 +59,7 @@
 //!   O(N_s), only when the axis changes.
 //!
 //! ## MSRV
-//! Rust 1.85 (edition 2024).
+//! Rust 1.90 (edition 2024; `wide`, behind the optional `batch-nalgebra` feature, needs 1.89).
 
 #![no_std]
 #![deny(missing_docs)]

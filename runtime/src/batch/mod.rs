@@ -35,6 +35,8 @@ mod forward;
 mod frame;
 pub(crate) mod math;
 mod scalar;
+#[cfg(feature = "batch-nalgebra")]
+mod simd;
 
 use core::fmt;
 
@@ -252,6 +254,27 @@ pub fn correct(
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
+    #[cfg(not(feature = "batch-nalgebra"))]
+    let lanes = batch;
+    #[cfg(feature = "batch-nalgebra")]
+    let lanes = simd::batch;
+    correct_with(lanes, net, radius, poisson, u, w, geodesic, pd, du)
+}
+
+/// [`correct`] with the batch implementation `lanes`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn correct_with(
+    lanes: impl Fn(&WideNet<'_>, Real, Real, &[Real], &[Real], &[Real], &[Real], &mut [Real]),
+    net: &WideNet<'_>,
+    radius: Real,
+    poisson: Real,
+    u: &[Real],
+    w: &[Real],
+    geodesic: &[Real],
+    pd: &[Real],
+    du: &mut [Real],
+) -> Result<(), BatchError> {
     check_lengths(u, w, geodesic, pd, du)?;
     let nodes = u
         .chunks(3 * LANES)
@@ -259,7 +282,7 @@ pub fn correct(
         .zip(geodesic.chunks(LANES))
         .zip(pd.chunks(2 * LANES));
     for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
-        batch(net, radius, poisson, u, w, g, pd, du);
+        lanes(net, radius, poisson, u, w, g, pd, du);
     }
     Ok(())
 }

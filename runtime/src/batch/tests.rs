@@ -164,10 +164,30 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
     let (u, w, g, pd) = nodes(n, radius, seed);
     let mut wide_buf = std::vec![f32::NAN; widened_len(net)];
     let wide = widen_weights(net, &mut wide_buf).unwrap();
-    let mut du = std::vec![f32::NAN; 3 * n];
-    correct(&wide, radius, poisson, &u, &w, &g, &pd, &mut du).unwrap();
     let mut reference = std::vec![f32::NAN; 3 * n];
     correct_scalar(net, radius, poisson, &u, &w, &g, &pd, &mut reference).unwrap();
+    // The production path, then every other lane implementation compiled in.
+    let mut outputs = Vec::new();
+    let mut du = std::vec![f32::NAN; 3 * n];
+    correct(&wide, radius, poisson, &u, &w, &g, &pd, &mut du).unwrap();
+    outputs.push(du);
+    #[cfg(feature = "batch-nalgebra")]
+    {
+        let mut du = std::vec![f32::NAN; 3 * n];
+        correct_with(
+            super::batch,
+            &wide,
+            radius,
+            poisson,
+            &u,
+            &w,
+            &g,
+            &pd,
+            &mut du,
+        )
+        .unwrap();
+        outputs.push(du);
+    }
     let sigma = net
         .standardisation()
         .3
@@ -175,10 +195,10 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
         .fold(0.0f32, |m, s| m.max(*s));
     let mut worst = 0.0f64;
     let mut corrected = 0;
-    for i in 0..n {
+    for (i, du) in (0..n).flat_map(|i| outputs.iter().map(move |d| (i, d))) {
         let t = |s: &[f32]| [s[3 * i], s[3 * i + 1], s[3 * i + 2]];
         let (ui, wi) = (t(&u), t(&w));
-        let (want, got) = (t(&reference), t(&du));
+        let (want, got) = (t(&reference), t(du));
         let norm = |v: [f32; 3]| v.iter().map(|x| f64::from(*x).powi(2)).sum::<f64>().sqrt();
         let diff = norm(core::array::from_fn(|a| got[a] - want[a]));
         let s = norm(ui.map(|x| x / radius)).min(f64::from(net.feature_range().1[0]));
@@ -198,7 +218,7 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
         worst = worst.max(r);
     }
     assert!(
-        corrected > n / 2,
+        corrected > n / 2 * outputs.len(),
         "too few corrected nodes: {corrected} of {n}"
     );
     worst

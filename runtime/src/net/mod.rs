@@ -68,9 +68,9 @@ mod activation;
 mod error;
 mod format;
 
-pub use activation::{Tanh, tanh};
 /// The fast tanh's constants, for the batched copy in `crate::batch::math`.
 pub(crate) use activation::{C1, C2, C3, C4, C5, SATURATE, TWO_LOG2_E};
+pub use activation::{Tanh, tanh};
 pub use error::{ForwardError, NetError, NetSection};
 pub use format::{NET_PREAMBLE_LEN, NetHeader, NetStorage, net_preamble};
 

@@ -1,0 +1,223 @@
+//! The same batch as `super::batch`, written with nalgebra's `Vector3<simba::simd::WideF32x8>`
+//! (eight nodes per vector, `wide::f32x8` lanes: two SSE registers, one AVX register) instead of
+//! `[f32; 8]` arrays left to the auto-vectoriser. Built with the `batch-nalgebra` feature, which
+//! makes it the production path, to measure the two against each other
+//! (`docs/batched-correction.md`). The square roots are wide's `sqrt` (the hardware's,
+//! correctly rounded like [`super::math::sqrt`]); atan2 and tanh are the lane functions of
+//! [`super::math`], applied to the eight lanes of a vector.
+
+use nalgebra::Vector3;
+use simba::simd::{SimdComplexField, SimdPartialOrd, SimdValue, WideBoolF32x8, WideF32x8};
+
+use super::math::{LANES, atan2, tanh};
+use super::{BLOCK, WideNet};
+use crate::Real;
+use crate::net::{INPUTS, MAX_WIDTH, OUTPUTS};
+use core::f32::consts::FRAC_PI_2;
+
+type W = WideF32x8;
+type B = WideBoolF32x8;
+type V = Vector3<W>;
+
+const TINY: f32 = 1e-14;
+const PARALLEL: f32 = 1e-6;
+
+#[inline(always)]
+fn splat(v: f32) -> W {
+    W::splat(v)
+}
+
+#[inline(always)]
+fn lanes(v: W, f: impl Fn(f32) -> f32) -> W {
+    let a: [f32; LANES] = v.into();
+    W::from(a.map(f))
+}
+
+#[inline(always)]
+fn finite(v: W) -> B {
+    v.simd_abs().simd_lt(splat(f32::INFINITY))
+}
+
+#[inline(always)]
+fn select3(m: B, a: V, b: V) -> V {
+    V::new(a.x.select(m, b.x), a.y.select(m, b.y), a.z.select(m, b.z))
+}
+
+#[inline(always)]
+fn gather3(s: &[Real]) -> V {
+    let mut v = [[0.0; LANES]; 3];
+    let [x, y, z] = &mut v;
+    let cols = x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut());
+    for (((x, y), z), c) in cols.zip(s.chunks_exact(3)) {
+        (*x, *y, *z) = (c[0], c[1], c[2]);
+    }
+    let [x, y, z] = v;
+    V::new(W::from(x), W::from(y), W::from(z))
+}
+
+/// `crate::correction::align` for eight lanes.
+#[inline(always)]
+fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
+    let (zero, one, tiny) = (splat(0.0), splat(1.0), splat(TINY));
+    let un = u.norm();
+    let wn = w.norm();
+    let short = un.simd_lt(tiny) | wn.simd_lt(tiny);
+    let y: [f32; LANES] = u.cross(w).norm().into();
+    let x: [f32; LANES] = u.dot(w).into();
+    let mut a = y;
+    for (a, x) in a.iter_mut().zip(x) {
+        *a = atan2(*a, x);
+    }
+    let angle = splat(FRAC_PI_2).select(short, W::from(a));
+    let identity = un.simd_lt(tiny) | !finite(un);
+
+    let ey = u.unscale(un);
+    let along = ey.dot(w);
+    let wp = w - ey * along;
+    let wpn = wp.norm();
+    let general = wpn.simd_ge((splat(PARALLEL) * wn).simd_max(tiny));
+    let ex_general = wp.unscale(wpn);
+
+    let (a0, a1, a2) = (ey.x.simd_abs(), ey.y.simd_abs(), ey.z.simd_abs());
+    let pick1 = a1.simd_lt(a0);
+    let best = a1.select(pick1, a0);
+    let pick2 = a2.simd_lt(best);
+    let on1 = pick1 & !pick2;
+    let on0 = !pick1 & !pick2;
+    let e = V::new(
+        one.select(on0, zero),
+        one.select(on1, zero),
+        one.select(pick2, zero),
+    );
+    let t = ey.z.select(pick2, ey.y.select(on1, ey.x));
+    let v = e - ey * t;
+    let ex_parallel = v.unscale(v.norm());
+
+    let ex = select3(general, ex_general, ex_parallel);
+    let ez = ex.cross(&ey);
+    let q = [
+        select3(identity, V::new(one, zero, zero), ex),
+        select3(identity, V::new(zero, one, zero), ey),
+        select3(identity, V::new(zero, zero, one), ez),
+    ];
+    (q, [un, wn, angle])
+}
+
+/// `super::forward::forward` over wide lanes.
+#[inline(always)]
+fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
+    let zero = splat(0.0);
+    let mut a = [zero; MAX_WIDTH];
+    let mut b = [zero; MAX_WIDTH];
+    for (k, (x, fk)) in a.iter_mut().zip(f).enumerate() {
+        let (lo, hi) = (splat(net.feature_min[k]), splat(net.feature_max[k]));
+        let (mu, sd) = (splat(net.input_mean[k]), splat(net.input_std[k]));
+        *x = (fk.simd_max(lo).simd_min(hi) - mu) / sd;
+    }
+    let (mut cur, mut next) = (&mut a, &mut b);
+    let last = net.layers.saturating_sub(1);
+    let mut rest = net.weights;
+    for l in 0..net.layers {
+        let n_in = net.sizes.get(l).copied().unwrap_or(0);
+        let n_out = net.sizes.get(l + 1).copied().unwrap_or(0);
+        let n_pad = super::pad(n_out);
+        let (block, tail) = rest.split_at(rest.len().min(super::layer_len(n_in, n_out)));
+        rest = tail;
+        let (weights, sb) = block.split_at(block.len().min(n_pad * n_in));
+        let (scales, biases) = sb.split_at(sb.len().min(n_pad));
+        let outs = next.chunks_exact_mut(BLOCK);
+        let rows = weights.chunks_exact(BLOCK * n_in.max(1));
+        let sbs = scales.chunks_exact(BLOCK).zip(biases.chunks_exact(BLOCK));
+        for ((out, w), (s, b)) in outs.zip(rows).zip(sbs) {
+            let mut acc = [zero; BLOCK];
+            for (wj, xj) in w.chunks_exact(BLOCK).zip(cur.iter()) {
+                for (a, &wo) in acc.iter_mut().zip(wj) {
+                    *a += splat(wo) * *xj;
+                }
+            }
+            for (((o, a), &s), &b) in out.iter_mut().zip(acc).zip(s).zip(b) {
+                *o = splat(s) * a + splat(b);
+                if l < last {
+                    *o = lanes(*o, tanh);
+                }
+            }
+        }
+        core::mem::swap(&mut cur, &mut next);
+    }
+    let mut y = [zero; OUTPUTS];
+    for (c, (v, z)) in y.iter_mut().zip(cur.iter()).enumerate() {
+        *v = splat(net.output_mean[c]) + splat(net.output_std[c]) * *z;
+    }
+    let m = y.iter().fold(zero, |m, v| m.simd_max(v.simd_abs()));
+    let positive = m.simd_gt(zero);
+    let safe_m = m.select(positive, splat(1.0));
+    let sum = y.iter().fold(zero, |acc, v| {
+        let r = *v / safe_m;
+        acc + r * r
+    });
+    let norm = safe_m * sum.simd_sqrt();
+    let bound = splat(net.output_bound);
+    let cap = positive & norm.simd_gt(bound);
+    let k = (bound / norm).select(cap, splat(1.0));
+    let scale = f[0].simd_min(splat(net.feature_max[0])).simd_max(zero);
+    y.map(|v| v * k * scale)
+}
+
+/// One batch of at most eight nodes, as `super::batch`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn batch(
+    net: &WideNet<'_>,
+    radius: Real,
+    poisson: Real,
+    u: &[Real],
+    w: &[Real],
+    g: &[Real],
+    pd: &[Real],
+    du: &mut [Real],
+) {
+    let u = gather3(u).unscale(splat(radius));
+    let w = gather3(w);
+    let mut gl = [0.0; LANES];
+    let (mut pl, mut dl) = ([0.0; LANES], [0.0; LANES]);
+    for (d, &s) in gl.iter_mut().zip(g) {
+        *d = s;
+    }
+    for ((p, d), s) in pl.iter_mut().zip(dl.iter_mut()).zip(pd.chunks_exact(2)) {
+        (*p, *d) = (s[0], s[1]);
+    }
+    let (q, [un, wn, angle]) = align(&u, &w);
+    let mut f = [
+        un,
+        wn,
+        angle,
+        W::from(gl),
+        W::from(pl),
+        W::from(dl),
+        splat(poisson),
+    ];
+    let mut ok = B::splat(true);
+    for x in &f {
+        ok = ok & finite(*x);
+    }
+    for row in &q {
+        for x in row.iter() {
+            ok = ok & finite(*x);
+        }
+    }
+    let zero = splat(0.0);
+    for x in f.iter_mut() {
+        *x = x.select(ok, zero);
+    }
+    let y = forward(net, &f);
+    let r = splat(radius);
+    let world = (q[0] * y[0] + q[1] * y[1] + q[2] * y[2]) * r;
+    let [x, y, z]: [[f32; LANES]; 3] = [
+        world.x.select(ok, zero).into(),
+        world.y.select(ok, zero).into(),
+        world.z.select(ok, zero).into(),
+    ];
+    for (((o, x), y), z) in du.chunks_exact_mut(3).zip(x).zip(y).zip(z) {
+        o.copy_from_slice(&[x, y, z]);
+    }
+}
