@@ -8,8 +8,8 @@
 //! - `batched`: `batch::correct` over the widened f32 weights, eight nodes per batch.
 //!
 //! Throughput is the node count, so criterion's time divided by 4,096 (or 1 / its elements/s)
-//! is the ns per node. Time is the benchmark thread's on-CPU time (`/proc/thread-self/schedstat`,
-//! Linux) where it can be read, wall time elsewhere: on a shared machine wall time also counts
+//! is the ns per node. Time is the benchmark thread's on-CPU time (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`)
+//! where the OS has it, wall time elsewhere: on a shared machine wall time also counts
 //! the time other processes hold the core, on-CPU time does not (it still includes their cache
 //! and hyper-thread interference). Run: `cargo bench -p deepwarp-runtime --bench correction_batch
 //! --features net-f32,net-i16,net-i8`; `cargo test --benches` runs each case once. Medians go
@@ -25,10 +25,22 @@ use std::hint::black_box;
 
 const NODES: usize = 4096;
 
-/// On-CPU time of the calling thread in ns, if the kernel reports it.
+/// On-CPU time of the calling thread in ns (`CLOCK_THREAD_CPUTIME_ID`), if the OS reports it.
+#[cfg(unix)]
+#[allow(unsafe_code)]
 fn cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec for the duration of the call.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    (rc == 0).then(|| t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64)
+}
+
+#[cfg(not(unix))]
+fn cpu_ns() -> Option<u64> {
+    None
 }
 
 /// Criterion measurement: on-CPU ns of the benchmark thread (wall ns if unavailable).

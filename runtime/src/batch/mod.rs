@@ -31,18 +31,16 @@
 //!
 //! [`tanh`]: crate::net::tanh
 
-mod forward;
-mod frame;
+#[cfg(any(test, feature = "batch-arrays"))]
+mod arrays;
 pub(crate) mod math;
 mod scalar;
-#[cfg(feature = "batch-nalgebra")]
 mod simd;
 
 use core::fmt;
 
 use crate::Real;
 use crate::net::{INPUTS, MAX_LAYERS, Net, OUTPUTS};
-use math::{F8, V3};
 
 pub use math::LANES;
 pub use scalar::correct_scalar;
@@ -153,22 +151,6 @@ pub fn widen_weights<'a>(net: &Net<'_>, dst: &'a mut [f32]) -> Result<WideNet<'a
     })
 }
 
-/// Loads up to eight 3-vectors (AoS) into lanes; missing lanes are zero.
-#[inline(always)]
-fn gather3(s: &[Real]) -> V3 {
-    let mut v = [[0.0; LANES]; 3];
-    let [x, y, z] = &mut v;
-    for (((x, y), z), c) in x
-        .iter_mut()
-        .zip(y.iter_mut())
-        .zip(z.iter_mut())
-        .zip(s.chunks_exact(3))
-    {
-        (*x, *y, *z) = (c[0], c[1], c[2]);
-    }
-    V3(v.map(F8))
-}
-
 /// 3 per node in `u`, `w`, `du`, 2 in `pd`, 1 in `geodesic`.
 fn check_lengths(
     u: &[Real],
@@ -182,51 +164,6 @@ fn check_lengths(
         return Err(BatchError::Length);
     }
     Ok(())
-}
-
-/// One batch of at most eight nodes (fewer lanes are padded with zeros and discarded).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn batch(
-    net: &WideNet<'_>,
-    radius: Real,
-    poisson: Real,
-    u: &[Real],
-    w: &[Real],
-    g: &[Real],
-    pd: &[Real],
-    du: &mut [Real],
-) {
-    let ut = gather3(u);
-    let u = V3(ut.0.map(|c| c / radius));
-    let w = gather3(w);
-    let mut gl = [0.0; LANES];
-    let (mut pl, mut dl) = ([0.0; LANES], [0.0; LANES]);
-    for (d, &s) in gl.iter_mut().zip(g) {
-        *d = s;
-    }
-    for ((p, d), s) in pl.iter_mut().zip(dl.iter_mut()).zip(pd.chunks_exact(2)) {
-        (*p, *d) = (s[0], s[1]);
-    }
-    let (q, [un, wn, angle]) = frame::align(u, w);
-    let mut f = [un, wn, angle, F8(gl), F8(pl), F8(dl), F8::splat(poisson)];
-    let ok = frame::finite(&f, &q);
-    // A non-finite lane computes on zeros (no NaN or infinity in the network) and gets δu = 0.
-    let zero = F8::splat(0.0);
-    for x in f.iter_mut() {
-        *x = ok.select(*x, zero);
-    }
-    let y = forward::forward(net, &f);
-    // δu = ρ Qᵀ y, in the scalar `to_world`'s order.
-    let [r0, r1, r2] = q;
-    let world: [F8; 3] = core::array::from_fn(|a| {
-        let (q0, q1, q2) = (r0.0[a], r1.0[a], r2.0[a]);
-        ok.select(radius * (q0 * y[0] + q1 * y[1] + q2 * y[2]), zero)
-    });
-    let [x, y, z] = world;
-    for (((o, x), y), z) in du.chunks_exact_mut(3).zip(x.0).zip(y.0).zip(z.0) {
-        o.copy_from_slice(&[x, y, z]);
-    }
 }
 
 /// δu for every node, eight at a time (module doc). Per node i: `u[3i..3i+3]` its ũ (mesh
@@ -254,10 +191,10 @@ pub fn correct(
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
-    #[cfg(not(feature = "batch-nalgebra"))]
-    let lanes = batch;
-    #[cfg(feature = "batch-nalgebra")]
+    #[cfg(not(feature = "batch-arrays"))]
     let lanes = simd::batch;
+    #[cfg(feature = "batch-arrays")]
+    let lanes = arrays::batch;
     correct_with(lanes, net, radius, poisson, u, w, geodesic, pd, du)
 }
 

@@ -1,10 +1,10 @@
-//! The same batch as `super::batch`, written with nalgebra's `Vector3<simba::simd::WideF32x8>`
-//! (eight nodes per vector, `wide::f32x8` lanes: two SSE registers, one AVX register) instead of
-//! `[f32; 8]` arrays left to the auto-vectoriser. Built with the `batch-nalgebra` feature, which
-//! makes it the production path, to measure the two against each other
-//! (`docs/batched-correction.md`). The square roots are wide's `sqrt` (the hardware's,
-//! correctly rounded like [`super::math::sqrt`]); atan2 and tanh are the lane functions of
-//! [`super::math`], applied to the eight lanes of a vector.
+//! The production batch: eight nodes per nalgebra `Vector3<simba::simd::WideF32x8>`
+//! (`wide::f32x8` lanes: two SSE registers, or one AVX register with `target-cpu` flags), with
+//! simba's lane-wise compare and select. It measured faster than the same batch on plain
+//! `[f32; 8]` arrays ([`super::arrays`], feature `batch-arrays`) with default and native flags
+//! alike (`docs/batched-correction.md`). The square roots are wide's `sqrt` (the hardware's,
+//! correctly rounded, so equal to the scalar path's `libm::sqrtf`); atan2 and tanh are the
+//! lane functions of [`super::math`], applied to the eight lanes of a vector.
 
 use nalgebra::Vector3;
 use simba::simd::{SimdComplexField, SimdPartialOrd, SimdValue, WideBoolF32x8, WideF32x8};
@@ -103,7 +103,9 @@ fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
     (q, [un, wn, angle])
 }
 
-/// `super::forward::forward` over wide lanes.
+/// The guarded forward of [`crate::net::Net::forward`] for eight lanes of finite features, per
+/// lane the same operations in the same order (module doc of `super`): δ in the aligned
+/// frame, already multiplied by the relative scale.
 #[inline(always)]
 fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
     let zero = splat(0.0);
@@ -163,7 +165,7 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
     y.map(|v| v * k * scale)
 }
 
-/// One batch of at most eight nodes, as `super::batch`.
+/// One batch of at most eight nodes (fewer lanes are padded with zeros and discarded).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn batch(

@@ -166,26 +166,18 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
     let wide = widen_weights(net, &mut wide_buf).unwrap();
     let mut reference = std::vec![f32::NAN; 3 * n];
     correct_scalar(net, radius, poisson, &u, &w, &g, &pd, &mut reference).unwrap();
-    // The production path, then every other lane implementation compiled in.
+    // The production path, then the other lane implementation.
     let mut outputs = Vec::new();
     let mut du = std::vec![f32::NAN; 3 * n];
     correct(&wide, radius, poisson, &u, &w, &g, &pd, &mut du).unwrap();
     outputs.push(du);
-    #[cfg(feature = "batch-nalgebra")]
     {
+        #[cfg(feature = "batch-arrays")]
+        let other = simd::batch;
+        #[cfg(not(feature = "batch-arrays"))]
+        let other = arrays::batch;
         let mut du = std::vec![f32::NAN; 3 * n];
-        correct_with(
-            super::batch,
-            &wide,
-            radius,
-            poisson,
-            &u,
-            &w,
-            &g,
-            &pd,
-            &mut du,
-        )
-        .unwrap();
+        correct_with(other, &wide, radius, poisson, &u, &w, &g, &pd, &mut du).unwrap();
         outputs.push(du);
     }
     let sigma = net

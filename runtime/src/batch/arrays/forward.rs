@@ -1,16 +1,16 @@
 //! The guarded network forward of `crate::net` for eight nodes at once, over the widened f32
-//! weights of [`super::WideNet`]: per lane the same operations in the same order as
+//! weights of [`crate::batch::WideNet`]: per lane the same operations in the same order as
 //! [`crate::net::Net::forward`] (clamp, normalise, `s_o Σ_j W_oj x_j + b_o` summed over j in
 //! order, [`crate::net::tanh`], the output map, the max-abs-prescaled saturation and the
-//! relative scale), so the two agree to the last bit except for the saturation's square root
-//! ([`super::math::sqrt`], within 1 ulp of libm's).
+//! relative scale), so the two agree to the last bit.
 //!
 //! The matvec runs over blocks of four outputs: per input j one load of x_j (eight lanes) and
 //! four broadcast weights feed four accumulators of eight lanes, which keeps 32 accumulators in
 //! registers on SSE and AVX alike.
 
-use super::math::{F8, LANES, tanh};
-use super::{BLOCK, WideNet};
+use super::lanes::F8;
+use crate::batch::math::{LANES, tanh};
+use crate::batch::{BLOCK, WideNet};
 use crate::net::{INPUTS, MAX_WIDTH, OUTPUTS};
 
 /// Activations of one layer: one lane vector per unit.
@@ -67,10 +67,10 @@ pub(crate) fn forward(net: &WideNet<'_>, f: &[F8; INPUTS]) -> [F8; OUTPUTS] {
     for l in 0..net.layers {
         let n_in = net.sizes.get(l).copied().unwrap_or(0);
         let n_out = net.sizes.get(l + 1).copied().unwrap_or(0);
-        let len = super::layer_len(n_in, n_out);
+        let len = crate::batch::layer_len(n_in, n_out);
         let (block, tail) = rest.split_at(rest.len().min(len));
         rest = tail;
-        layer(block, n_in, super::pad(n_out), cur, next, l < last);
+        layer(block, n_in, crate::batch::pad(n_out), cur, next, l < last);
         core::mem::swap(&mut cur, &mut next);
     }
     let mut y = [F8::splat(0.0); OUTPUTS];

@@ -2,7 +2,8 @@
 //! arithmetic as `crate::correction::align`, with each branch computed for every lane and
 //! chosen by a mask, so the time does not depend on the data.
 
-use super::math::{F8, M8, V3, atan2_8};
+use super::lanes::{F8, M8, V3, atan2_8};
+use crate::batch::math::LANES;
 use core::f32::consts::FRAC_PI_2;
 
 /// Norms below this count as zero (as `crate::correction`'s `TINY`).
@@ -62,7 +63,7 @@ pub(crate) fn align(u: V3, w: V3) -> ([V3; 3], [F8; 3]) {
 /// Lanes whose every feature and frame entry is finite.
 #[inline(always)]
 pub(crate) fn finite(f: &[F8], q: &[V3; 3]) -> M8 {
-    let mut ok = M8([u32::MAX; super::math::LANES]);
+    let mut ok = M8([u32::MAX; LANES]);
     for x in f {
         ok = ok & x.finite();
     }
