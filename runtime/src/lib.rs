@@ -64,6 +64,9 @@
 #![no_std]
 #![deny(missing_docs)]
 
+// With the MSRV at 1.90 clippy asks for let-chains in place of the nested `if let` in
+// `asset::format`; that module is outside the batched-correction change, so the lint waits there.
+#[allow(clippy::collapsible_if)]
 pub mod asset;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 pub mod batch;

@@ -80,7 +80,7 @@ const TAN_PI_8: f32 = 0.414_213_57;
 const P0: f32 = 8.053_744_5e-2;
 const P1: f32 = -1.387_768_6e-1;
 const P2: f32 = 1.997_771_1e-1;
-const P3: f32 = -3.333_294_9e-1;
+const P3: f32 = -3.333_295e-1;
 
 /// Branch-free f32 `atan2(y, x)` (module doc): max abs error 2.4e-7 rad.
 #[inline(always)]

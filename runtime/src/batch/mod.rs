@@ -35,6 +35,7 @@
 mod arrays;
 pub(crate) mod math;
 mod scalar;
+#[cfg(any(test, not(feature = "batch-arrays")))]
 mod simd;
 
 use core::fmt;

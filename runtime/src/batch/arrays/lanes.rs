@@ -150,15 +150,15 @@ macro_rules! mask_op {
             fn $f(self, b: M8) -> M8 {
                 let mut r = self.0;
                 for (x, y) in r.iter_mut().zip(b.0) {
-                    *x = *x $op y;
+                    *x $op y;
                 }
                 M8(r)
             }
         }
     };
 }
-mask_op!(BitAnd, bitand, &);
-mask_op!(BitOr, bitor, |);
+mask_op!(BitAnd, bitand, &=);
+mask_op!(BitOr, bitor, |=);
 
 impl Not for M8 {
     type Output = M8;
