@@ -80,6 +80,36 @@ pub extern "C" fn deepwarp_check_net_forward(bytes: &[u8; 4096], input: &[Real; 
     }
 }
 
+/// Loads a correction network, widens its weights and runs the batched correction over 13
+/// nodes (one batch and a tail), returning the sum of δu (or NaN on any error).
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+#[unsafe(no_mangle)]
+pub extern "C" fn deepwarp_check_batch_correct(
+    bytes: &[u8; 4096],
+    u: &[Real; 39],
+    w: &[Real; 39],
+    geodesic: &[Real; 13],
+    pd: &[Real; 26],
+) -> Real {
+    use deepwarp_runtime::batch::{correct, widen_weights};
+    use deepwarp_runtime::net::Net;
+    let mut reals = [0.0 as Real; 1024];
+    let mut i16s = [0i16; 1024];
+    let mut i8s = [0i8; 1024];
+    let Ok(net) = Net::load(bytes, &mut reals, &mut i16s, &mut i8s) else {
+        return Real::NAN;
+    };
+    let mut wide = [0.0 as Real; 2048];
+    let Ok(wide) = widen_weights(&net, &mut wide) else {
+        return Real::NAN;
+    };
+    let mut du = [0.0 as Real; 39];
+    match correct(&wide, 0.5, 0.3, u, w, geodesic, pd, &mut du) {
+        Ok(()) => du.iter().sum(),
+        Err(_) => Real::NAN,
+    }
+}
+
 /// Loads an asset into fixed-size storage and runs `steps` steps of a circular field about
 /// `axis` through the origin, returning the first output component (or NaN on any error).
 #[cfg(feature = "circular")]
