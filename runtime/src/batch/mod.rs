@@ -19,15 +19,20 @@
 //!
 //! The network's weights (f32, i16 or i8) are widened once into an f32 buffer the caller owns
 //! ([`widened_len`], [`widen_weights`]), laid out for the batched matvec: per layer, outputs in
-//! blocks of four, and within a block input-major (`W[4b + i][j]` at `(b n_in + j) 4 + i`),
-//! then four scales and four biases per block (scale 1 for f32 weights), padding rows zero.
-//! The batched forward reads only f32. The hidden units always use the fast [`tanh`]
-//! (`crate::net::tanh`), whatever [`Net::tanh_kind`] says.
+//! blocks of four, and within a block input-major (`W[4b + i][j]` at `4 (b n_in + j) + i`), so
+//! the matvec's inner loop broadcasts four weights onto eight lanes of one input; then the
+//! layer's ⌈n_out/4⌉·4 scales (1 for f32 weights, whose `1 · a` is exactly `a`) and as many
+//! biases, padding rows zero. The batched forward reads only f32. The hidden units always use
+//! the fast [`tanh`] (`crate::net::tanh`), whatever [`Net::tanh_kind`] says.
 //!
-//! The batched path agrees with the scalar one to round-off: the network arithmetic is the
-//! same per lane in the same order; the differences are the angle's [`math::atan2`] (2.4e-7
-//! rad from the true value, libm's `atan2f` ≈ 1e-7) and the square roots ([`math::sqrt`],
-//! ≤ 1 ulp from libm's). See `docs/batched-correction.md` for its cost.
+//! The lanes are nalgebra `Vector3<simba::simd::WideF32x8>` (`simd.rs`); the same batch on
+//! plain `[f32; 8]` arrays (`arrays/`, feature `batch-arrays`) measured slower, and both are
+//! tested against the scalar path ([`correct_scalar`]). Per lane the operations and their
+//! order are the scalar path's — frame, features, clamps, `s Σ W x + b`, tanh, saturation,
+//! rotation back — and the square roots are correctly rounded on both sides, so the two agree
+//! to the last bit except through the angle feature: the batched [`math::atan2`] is
+//! branch-free (max error 2.4e-7 rad against the exact value; libm's `atan2f` ≈ 1e-7). See
+//! `docs/batched-correction.md` for the cost.
 //!
 //! [`tanh`]: crate::net::tanh
 
