@@ -30,7 +30,7 @@
 //! tested against the scalar path ([`correct_scalar`]). Per lane the operations and their
 //! order are the scalar path's — frame, features, clamps, `s Σ W x + b`, tanh, saturation,
 //! rotation back — and the square roots are correctly rounded on both sides, so the two agree
-//! to the last bit except through the angle feature: the batched [`math::atan2`] is
+//! to the last bit except through the angle feature: the batched `math::atan2` is
 //! branch-free (max error 2.4e-7 rad against the exact value; libm's `atan2f` ≈ 1e-7). See
 //! `docs/batched-correction.md` for the cost.
 //!
@@ -102,7 +102,8 @@ pub struct WideNet<'a> {
 }
 
 /// The f32 words [`widen_weights`] needs for `net`: Σ over layers of
-/// `⌈n_out / 4⌉ · 4 · (n_in + 2)` (88 + 288 + 72 = 448 for 7-16-16-3; at most 8 · 64 · 66).
+/// `⌈n_out / 4⌉ · 4 · (n_in + 2)`: 144 + 288 + 72 = 504 for 7-16-16-3, 792 for 7-16-16-16-3,
+/// at most 8 · 64 · 66 = 33,792.
 pub fn widened_len(net: &Net<'_>) -> usize {
     net.layer_sizes()
         .windows(2)
