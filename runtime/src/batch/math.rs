@@ -18,7 +18,8 @@
 //!   ≈ 1e-7), unfolded with `π/2 − a`, `π − a` and the sign of y. Every quadrant, signed zero,
 //!   infinity and NaN gives libm's `atan2f` result class (atan2(±0, −0) = ±π,
 //!   atan2(±∞, ±∞) = ±π/4 or ±3π/4). Measured maximum absolute error against f64 `atan2`:
-//!   2.4e-7 rad (the `atan2_dense_sweep` ignored test; < 3e-7 is asserted by the fast one).
+//!   2.68e-7 rad, at (y, x) = (1, −0.4584) (the ignored `atan2_dense_sweep` test over every
+//!   f32 ratio in all eight octants; < 3e-7 is asserted by the default one).
 //!
 //! Why not libm: `libm::sqrtf` is an inline-assembly `sqrtss` on x86-64, which nothing can
 //! vectorise, and `atan2f` branches on its arguments; here every lane runs the same
@@ -82,7 +83,7 @@ const P1: f32 = -1.387_768_6e-1;
 const P2: f32 = 1.997_771_1e-1;
 const P3: f32 = -3.333_295e-1;
 
-/// Branch-free f32 `atan2(y, x)` (module doc): max abs error 2.4e-7 rad.
+/// Branch-free f32 `atan2(y, x)` (module doc): max abs error 2.68e-7 rad.
 #[inline(always)]
 pub(crate) fn atan2(y: f32, x: f32) -> f32 {
     use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};

@@ -31,7 +31,7 @@
 //! order are the scalar path's — frame, features, clamps, `s Σ W x + b`, tanh, saturation,
 //! rotation back — and the square roots are correctly rounded on both sides, so the two agree
 //! to the last bit except through the angle feature: the batched `math::atan2` is
-//! branch-free (max error 2.4e-7 rad against the exact value; libm's `atan2f` ≈ 1e-7). See
+//! branch-free (max error 2.68e-7 rad against the exact value; libm's `atan2f` ≈ 1e-7). See
 //! `docs/batched-correction.md` for the cost.
 //!
 //! [`tanh`]: crate::net::tanh
