@@ -9,6 +9,7 @@
 //! | 3 N_s | ũ of every stored node after the last step (warping or a network; 0 otherwise) |
 //! | 2 N_o | p, d per output node (network only) |
 //! | max(3 r, [`BATCH_SCRATCH_WORDS`]) with a network, 3 r without | scratch: the modal force and the staged Newmark update, then the batched correction's lanes |
+//! | `batch::widened_len` (network only) | the network's weights widened once to f32 in the batched layout, at [`State::new`] and [`State::resume`] (504 words for 7-16-16-3, 792 for 7-16-16-16-3) |
 //!
 //! Everything a step needs between calls lives in the storage (the header included), so a
 //! `State` is only a typed view: the same words can be viewed again later without a reset.
@@ -25,9 +26,9 @@ use crate::{LoadError, Real, StepError};
 /// Words at the start of a state's storage: model identity, tanh choice, cached field.
 pub const STATE_HEADER_WORDS: usize = 16;
 
-/// Scratch words reserved for the batched per-node correction (8 lanes × 126 words) in the
-/// state of a model with a network.
-pub const BATCH_SCRATCH_WORDS: usize = 8 * 126;
+/// Scratch words of the batched per-node correction in the state of a model with a network:
+/// 8 lanes × (ũ 3, w 3, g 1, p and d 2, δu 3).
+pub const BATCH_SCRATCH_WORDS: usize = 8 * 12;
 
 const CRC_LO: usize = 0;
 const CRC_HI: usize = 1;
@@ -55,6 +56,8 @@ pub(crate) struct StateDims {
     pub output: usize,
     pub keep_u: bool,
     pub net: bool,
+    /// Words of the widened network weights (0 without a network).
+    pub wide: usize,
 }
 
 impl StateDims {
@@ -67,6 +70,7 @@ impl StateDims {
             output: model.output_node_count(),
             keep_u: model.uses_warping() || net,
             net,
+            wide: widened_len(model),
         }
     }
 
@@ -89,7 +93,12 @@ impl StateDims {
     /// Total words. The model's counts come from a validated asset whose arrays are that
     /// large, so these sums do not overflow.
     pub fn len(&self) -> usize {
-        STATE_HEADER_WORDS + 3 * self.modes + self.u_len() + self.pd_len() + self.scratch_len()
+        STATE_HEADER_WORDS
+            + 3 * self.modes
+            + self.u_len()
+            + self.pd_len()
+            + self.scratch_len()
+            + self.wide
     }
 }
 
@@ -107,6 +116,8 @@ pub struct State<'s> {
     /// (p, d) per output node (network only).
     pub(crate) pd: &'s mut [Real],
     pub(crate) scratch: &'s mut [Real],
+    /// The network's weights widened to f32 for the batched correction (network only).
+    pub(crate) wide: &'s mut [Real],
 }
 
 /// Splits up to `n` words off `buf` (fewer only if `buf` is shorter, which the callers
@@ -118,7 +129,28 @@ fn take<'s>(buf: &mut &'s mut [Real], n: usize) -> &'s mut [Real] {
     head
 }
 
+/// Words of `model`'s widened network weights (0 without a network).
+fn widened_len(model: &Model<'_>) -> usize {
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    if let Some(net) = model.net() {
+        return crate::batch::widened_len(net);
+    }
+    let _ = model;
+    0
+}
+
 impl<'s> State<'s> {
+    /// Widens the model's network weights into the state (once per `new` or `resume`).
+    fn widen(&mut self, model: &Model<'_>) {
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        if let Some(net) = model.net() {
+            // `wide` was sized by `widened_len`, so this cannot fail; if it ever did, the
+            // step falls back to the scalar correction (`WideNet::view` refuses the words).
+            let _ = crate::batch::widen_weights(net, self.wide);
+        }
+        let _ = model;
+    }
+
     /// A state of `model` at rest (q = q̇ = q̈ = 0, ũ = 0), in the first
     /// [`Model::state_len`] words of `storage` (any further words are left untouched).
     ///
@@ -136,6 +168,7 @@ impl<'s> State<'s> {
             h[1] = (dims.crc >> 16) as Real;
         }
         state.clear(model);
+        state.widen(model);
         Ok(state)
     }
 
@@ -174,6 +207,9 @@ impl<'s> State<'s> {
         {
             return Err(LoadError::BadState);
         }
+        // The widened weights are the model's, whatever the words held.
+        let mut state = state;
+        state.widen(model);
         Ok(state)
     }
 
@@ -189,6 +225,7 @@ impl<'s> State<'s> {
             u: take(&mut rest, dims.u_len()),
             pd: take(&mut rest, dims.pd_len()),
             scratch: take(&mut rest, dims.scratch_len()),
+            wide: take(&mut rest, dims.wide),
         }
     }
 

@@ -256,7 +256,7 @@ impl<'a> Model<'a> {
 
     /// Brings the state's p, d cache up to date for `load`'s field.
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-    fn update_field(&self, n: &super::ModelNet<'_>, s: &mut State<'_>, load: &Load<'_>) {
+    pub(super) fn update_field(&self, n: &super::ModelNet<'_>, s: &mut State<'_>, load: &Load<'_>) {
         use crate::correction::{potential_digression, unit_direction};
         #[cfg(feature = "circular")]
         if let Some(cf) = load.circular.filter(|cf| cf.magnitude() != 0.0) {
@@ -302,15 +302,38 @@ impl<'a> Model<'a> {
             return;
         };
         self.update_field(n, s, &load);
-        let mut net = n.net;
-        net.set_tanh(s.net_tanh());
-        // The per-node correction over the output nodes. This loop is the one place a
-        // batched (structure-of-arrays, 8-lane) correction replaces, using `s.scratch` as its
-        // lanes; it must produce the same u per node as `correct_node` below.
+        let tanh = s.net_tanh();
+        let wide = crate::batch::WideNet::view(&n.net, s.wide);
+        match wide {
+            // The batched path evaluates the fast tanh; a state that chose libm's (to measure
+            // against it) takes the scalar path, as does one whose widened words are missing.
+            Some(wide) if tanh == crate::net::Tanh::Fast => {
+                self.correct_batched(&wide, n, st, s.u, s.pd, s.scratch, out)
+            }
+            _ => {
+                let mut net = n.net;
+                net.set_tanh(tanh);
+                self.correct_scalar(&net, n, st, s.u, s.pd, out);
+            }
+        }
+    }
+
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    /// The correction one node at a time (`crate::correction::correct_node`): the oracle the
+    /// batched path is tested against, and the path of a state that chose `Tanh::Libm`.
+    pub(super) fn correct_scalar(
+        &self,
+        net: &crate::net::Net<'_>,
+        n: &super::ModelNet<'_>,
+        st: super::Stencil<'_>,
+        u_all: &[Real],
+        pd_all: &[Real],
+        out: &mut [Real],
+    ) {
         for ((o, &k), pd) in out
             .chunks_exact_mut(3)
             .zip(self.output_nodes)
-            .zip(s.pd.chunks_exact(2))
+            .zip(pd_all.chunks_exact(2))
         {
             let k = k as usize;
             let (Some(&lo), Some(&hi)) = (st.offsets.get(k), st.offsets.get(k + 1)) else {
@@ -320,9 +343,81 @@ impl<'a> Model<'a> {
             let nb = st.neighbours.get(lo..hi).unwrap_or(&[]);
             let wt = st.weights.get(3 * lo..3 * hi).unwrap_or(&[]);
             if let Some(u) =
-                crate::correction::correct_node(&net, &n.st, k, nb, wt, s.u, pd[0], pd[1])
+                crate::correction::correct_node(net, &n.st, k, nb, wt, u_all, pd[0], pd[1])
             {
                 o.copy_from_slice(&u);
+            }
+        }
+    }
+
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    /// The correction over batches of [`crate::batch::LANES`] output nodes in
+    /// structure-of-arrays form (`crate::batch::correct`): per batch, gather ũ, w (from the
+    /// stencil), g and p, d into the scratch lanes, correct, and add δu to `out`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn correct_batched(
+        &self,
+        wide: &crate::batch::WideNet<'_>,
+        n: &super::ModelNet<'_>,
+        st: super::Stencil<'_>,
+        u_all: &[Real],
+        pd_all: &[Real],
+        scratch: &mut [Real],
+        out: &mut [Real],
+    ) {
+        use crate::batch::LANES;
+        let (u, rest) = scratch.split_at_mut((3 * LANES).min(scratch.len()));
+        let (w, rest) = rest.split_at_mut((3 * LANES).min(rest.len()));
+        let (g, rest) = rest.split_at_mut(LANES.min(rest.len()));
+        let (pd, rest) = rest.split_at_mut((2 * LANES).min(rest.len()));
+        let (du, _) = rest.split_at_mut((3 * LANES).min(rest.len()));
+        let batches = out
+            .chunks_mut(3 * LANES)
+            .zip(self.output_nodes.chunks(LANES))
+            .zip(pd_all.chunks(2 * LANES));
+        for ((out, nodes), pd_in) in batches {
+            let m = nodes.len();
+            // A lane without a stencil row keeps ũ = 0, so its δu = s · y is exactly 0 (the
+            // scalar path leaves such a node uncorrected too).
+            u.fill(0.0);
+            w.fill(0.0);
+            g.fill(0.0);
+            for (i, &k) in nodes.iter().enumerate() {
+                let k = k as usize;
+                let (Some(&lo), Some(&hi)) = (st.offsets.get(k), st.offsets.get(k + 1)) else {
+                    continue;
+                };
+                let (lo, hi) = (lo as usize, hi as usize);
+                let nb = st.neighbours.get(lo..hi).unwrap_or(&[]);
+                let wt = st.weights.get(3 * lo..3 * hi).unwrap_or(&[]);
+                let wk = crate::warping::axial_vector(k, nb, wt, u_all);
+                let uk = u_all.get(3 * k..3 * k + 3).unwrap_or(&[0.0; 3]);
+                if let (Some(ud), Some(wd)) =
+                    (u.get_mut(3 * i..3 * i + 3), w.get_mut(3 * i..3 * i + 3))
+                {
+                    ud.copy_from_slice(uk);
+                    wd.copy_from_slice(&wk);
+                }
+                if let Some(gd) = g.get_mut(i) {
+                    *gd = n.st.geodesic.get(k).copied().unwrap_or(0.0);
+                }
+            }
+            if let Some(p) = pd.get_mut(..2 * m) {
+                p.copy_from_slice(pd_in);
+            }
+            let (Some(ub), Some(wb), Some(gb), Some(pb), Some(db)) = (
+                u.get(..3 * m),
+                w.get(..3 * m),
+                g.get(..m),
+                pd.get(..2 * m),
+                du.get_mut(..3 * m),
+            ) else {
+                continue;
+            };
+            if crate::batch::correct(wide, n.st.radius, n.st.poisson, ub, wb, gb, pb, db).is_ok() {
+                for (o, d) in out.iter_mut().zip(db.iter()) {
+                    *o += *d;
+                }
             }
         }
     }

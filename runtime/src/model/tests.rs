@@ -544,7 +544,7 @@ fn section_table_errors() {
     // Nonzero padding.
     let mut b = bytes.clone();
     let end = get_word(&b, e(0) + 8) + get_word(&b, e(0) + 12);
-    if end % 16 != 0 {
+    if !end.is_multiple_of(16) {
         b[end as usize] = 1;
         recrc(&mut b);
         assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
@@ -990,4 +990,50 @@ fn resume_views_the_same_words_again() {
     let mut zero = vec![0.0; m.state_len()];
     let r = State::resume(&m, &mut zero);
     assert!(m.crc() == 0 || r.unwrap_err() == LoadError::BadState);
+}
+
+/// The batched correction (what `Model::step` runs) against the scalar one node at a time
+/// (`correction::correct_node`), from the same ũ, for every weight kind built: equal to
+/// 1e-6 of the largest |u|. The two differ only by the batched atan2 (≤ 2.7e-7 rad) fed
+/// through the network.
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+#[test]
+fn batched_correction_matches_the_scalar_one() {
+    let kinds = [
+        (cfg!(feature = "net-f32"), Kind::F32),
+        (cfg!(feature = "net-i16"), Kind::I16),
+        (cfg!(feature = "net-i8"), Kind::I8),
+    ];
+    for (_, kind) in kinds.into_iter().filter(|(on, _)| *on) {
+        let c = Content::new(21, cfg!(feature = "warping"), Some(kind));
+        let placed = Placed::new(&c.v1(), 0);
+        let m = Model::from_bytes(placed.bytes()).unwrap();
+        let mut words = vec![0.0f32; m.state_len()];
+        let mut s = State::new(&m, &mut words).unwrap();
+        let mut lin = vec![0.0f32; m.output_len()];
+        let mut worst = 0.0f32;
+        let mut scale = 0.0f32;
+        for k in 0..40 {
+            let g = [0.5 * (k % 5) as f32, -9.81, 0.2 * (k % 3) as f32];
+            m.step_linear(&mut s, 0.01, Load::uniform(g), &mut lin)
+                .unwrap();
+            let (Some(n), Some(st)) = (&m.net, m.stencil) else {
+                panic!("the content has a network and a stencil");
+            };
+            m.update_field(n, &mut s, &Load::uniform(g));
+            let (mut a, mut b) = (lin.clone(), lin.clone());
+            m.correct_scalar(&n.net, n, st, s.u, s.pd, &mut a);
+            let wide = crate::batch::WideNet::view(&n.net, s.wide).unwrap();
+            m.correct_batched(&wide, n, st, s.u, s.pd, s.scratch, &mut b);
+            for (x, y) in a.iter().zip(&b) {
+                worst = worst.max((x - y).abs());
+                scale = scale.max(x.abs());
+            }
+            assert_ne!(a, lin, "the correction does something");
+        }
+        assert!(
+            worst <= 1e-6 * scale,
+            "{kind:?}: {worst:e} vs max |u| {scale:e}"
+        );
+    }
 }

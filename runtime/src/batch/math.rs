@@ -1,0 +1,282 @@
+//! Branch-free scalar functions for the batched correction, applied lane by lane so that a
+//! loop over the eight lanes vectorises (the same style as [`crate::net::tanh`]):
+//!
+//! - [`tanh`]: [`crate::net::tanh`] bit for bit, without its saturating float→int cast.
+//! - [`sqrt`]: `√d` in f64 from the reciprocal square root
+//!   `y₀ = bits⁻¹(0x5fe6eb50c7b537a9 − bits(d)/2)`, three Newton steps `y ← y (3/2 − d y²/2)`
+//!   (relative error 3.4e-3 → 1.7e-5 → 4e-10 → 3e-19 after the last), `s = d y` and one Newton
+//!   step on s, `s ← s + y (d − s²)/2`, then rounded to f32. The f64 result is within 1e-18 of
+//!   √d, and √d of an f32 is never closer than 2^-51 (relative) to a midpoint between f32s, so
+//!   the rounding is the correct one: the result equals `libm::sqrtf` (hardware `sqrtss`) for
+//!   every f32, which the ignored `sqrt_every_f32` test checks over all 2^31 non-negative
+//!   inputs and a sweep asserts by default. Bit-equal square roots keep the batched frame
+//!   bit-equal to the scalar one, whose ê_x is ill-conditioned when w is nearly parallel to u.
+//!   `sqrt(+∞) = +∞`, `sqrt(±0) = ±0`, NaN → NaN.
+//! - [`atan2`]: octant reduction `t = min(|x|, |y|) / max(|x|, |y|) ∈ [0, 1]`, then
+//!   `t > tan(π/8)` folds to `π/4 + atan((t − 1)/(t + 1))`, and atan on [−tan(π/8), tan(π/8)]
+//!   is Cephes' `atanf` polynomial `r + r z p(z)`, z = r² (degree 4 in z, relative error
+//!   ≈ 1e-7), unfolded with `π/2 − a`, `π − a` and the sign of y. Every quadrant, signed zero,
+//!   infinity and NaN gives libm's `atan2f` result class (atan2(±0, −0) = ±π,
+//!   atan2(±∞, ±∞) = ±π/4 or ±3π/4). Measured maximum absolute error against f64 `atan2`:
+//!   2.68e-7 rad, at (y, x) = (1, −0.4584) (the ignored `atan2_dense_sweep` test over every
+//!   f32 ratio in all eight octants; < 3e-7 is asserted by the default one).
+//!
+//! Why not libm: `libm::sqrtf` is an inline-assembly `sqrtss` on x86-64, which nothing can
+//! vectorise, and `atan2f` branches on its arguments; here every lane runs the same
+//! instructions whatever the data. (The production lanes, `wide::f32x8`, have a hardware
+//! square root; [`sqrt`] serves the plain-array lanes, which have none in `core`.)
+
+/// Lanes per batch.
+pub const LANES: usize = 8;
+
+/// All bits set for `true`, clear for `false`.
+#[inline(always)]
+pub(crate) fn mask(c: bool) -> u32 {
+    u32::from(c).wrapping_neg()
+}
+
+/// Branch-free, correctly rounded f32 square root (module doc): equals `libm::sqrtf`.
+#[cfg_attr(not(any(test, feature = "batch-arrays")), allow(dead_code))]
+#[inline(always)]
+pub(crate) fn sqrt(d: f32) -> f32 {
+    let x = f64::from(d);
+    let h = 0.5 * x;
+    // `h * y * y` is `(h y) y`: at d = 0 the start y ≈ 1.9e154 would overflow y².
+    let y = f64::from_bits(0x5fe6_eb50_c7b5_37a9u64.wrapping_sub(x.to_bits() >> 1));
+    let y = y * (1.5 - h * y * y);
+    let y = y * (1.5 - h * y * y);
+    let y = y * (1.5 - h * y * y);
+    let s = x * y;
+    let s = s + 0.5 * y * (x - s * s);
+    let m = mask(d == f32::INFINITY);
+    let r = s as f32;
+    f32::from_bits((m & f32::INFINITY.to_bits()) | (!m & r.to_bits()))
+}
+
+/// 2^23: adding and subtracting it rounds a float in [0, 2^23) to an integer.
+const SHIFT: f32 = 8_388_608.0;
+
+/// [`crate::net::tanh`] bit for bit, for a lane loop: the float→int cast `z as i32` (a
+/// saturating conversion, which the compiler scalarises on SSE2) is replaced by
+/// `⌊z⌋ = r − [r > z]`, `r = (z + 2^23) − 2^23`, exact for z ∈ [0, 26], and the integer k read
+/// off the mantissa of `⌊z⌋ + 2^23`.
+#[inline(always)]
+pub(crate) fn tanh(x: f32) -> f32 {
+    use crate::net::{C1, C2, C3, C4, C5, SATURATE, TWO_LOG2_E};
+    let a = x.abs().clamp(0.0, SATURATE);
+    let z = a * TWO_LOG2_E;
+    let r = (z + SHIFT) - SHIFT;
+    let k = r - f32::from_bits(mask(r > z) & 1.0f32.to_bits());
+    let f = z - k;
+    let p = 1.0 + f * (C1 + f * (C2 + f * (C3 + f * (C4 + f * C5))));
+    let ki = (k + SHIFT).to_bits().wrapping_sub(SHIFT.to_bits());
+    let e = f32::from_bits(p.to_bits().wrapping_add(ki.wrapping_shl(23)));
+    let t = 1.0 - 2.0 / (e + 1.0);
+    t.copysign(x)
+}
+
+/// tan(π/8).
+const TAN_PI_8: f32 = 0.414_213_57;
+/// Cephes `atanf`: atan r ≈ r + r z (P0 z³ + P1 z² + P2 z + P3), z = r², |r| ≤ tan(π/8).
+const P0: f32 = 8.053_744_5e-2;
+const P1: f32 = -1.387_768_6e-1;
+const P2: f32 = 1.997_771_1e-1;
+const P3: f32 = -3.333_295e-1;
+
+/// Branch-free f32 `atan2(y, x)` (module doc): max abs error 2.68e-7 rad.
+#[inline(always)]
+pub(crate) fn atan2(y: f32, x: f32) -> f32 {
+    use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let pick = |c: bool, a: f32, b: f32| {
+        let m = mask(c);
+        f32::from_bits((m & a.to_bits()) | (!m & b.to_bits()))
+    };
+    let (ax, ay) = (x.abs(), y.abs());
+    // A select, not min/max, so that a NaN in either argument reaches t.
+    let swap = ay > ax;
+    let (lo, hi) = (pick(swap, ax, ay), pick(swap, ay, ax));
+    // 0/0 and ∞/∞ would be NaN: atan2 defines them as 0 and π/4 before unfolding.
+    let t = pick(hi == 0.0, 0.0, pick(ax == ay, 1.0, lo / hi));
+    let fold = t > TAN_PI_8;
+    let r = pick(fold, (t - 1.0) / (t + 1.0), t);
+    let z = r * r;
+    let p = ((P0 * z + P1) * z + P2) * z + P3;
+    let a = p * z * r + r;
+    let a = pick(fold, FRAC_PI_4 + a, a);
+    let a = pick(swap, FRAC_PI_2 - a, a);
+    let a = pick(x.is_sign_negative(), PI - a, a);
+    a.copysign(y)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::println;
+
+    /// ulps between two non-negative finite f32 (or equal specials).
+    fn ulps(a: f32, b: f32) -> u32 {
+        if a == b || (a.is_nan() && b.is_nan()) {
+            return 0;
+        }
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    fn sqrt_worst(bits: impl Iterator<Item = u32>) -> (u32, f32, u64, u64) {
+        let (mut worst, mut at, mut exact, mut n) = (0u32, 0.0f32, 0u64, 0u64);
+        for b in bits {
+            let d = f32::from_bits(b);
+            let e = ulps(sqrt(d), libm::sqrtf(d));
+            n += 1;
+            if e == 0 {
+                exact += 1;
+            }
+            if e > worst {
+                (worst, at) = (e, d);
+            }
+        }
+        (worst, at, exact, n)
+    }
+
+    /// Every 251st non-negative f32 bit pattern (subnormals to +∞): equal to the correctly
+    /// rounded square root.
+    #[test]
+    fn sqrt_correctly_rounded_over_a_sweep() {
+        let (worst, at, _, n) = sqrt_worst((0..=0x7f80_0000u32).step_by(251));
+        assert!(n > 8_000_000);
+        assert!(worst == 0, "{worst} ulp at {at:e}");
+    }
+
+    /// Every non-negative f32 (2^31 inputs; run with `--release -- --ignored --nocapture`).
+    #[test]
+    #[ignore = "exhaustive: 2^31 inputs"]
+    fn sqrt_every_f32() {
+        let (worst, at, exact, n) = sqrt_worst(0..=0x7f80_0000u32);
+        println!(
+            "sqrt: max {worst} ulp at {at:e}; exact for {exact} of {n} ({:.1} %)",
+            100.0 * exact as f64 / n as f64
+        );
+        assert!(worst == 0, "{worst} ulp at {at:e}");
+    }
+
+    #[test]
+    fn sqrt_special_values() {
+        assert_eq!(sqrt(0.0).to_bits(), 0.0f32.to_bits());
+        assert_eq!(sqrt(-0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!(sqrt(f32::INFINITY), f32::INFINITY);
+        assert!(sqrt(f32::NAN).is_nan());
+        assert_eq!(sqrt(1.0), 1.0);
+        assert_eq!(sqrt(4.0), 2.0);
+        assert_eq!(sqrt(f32::MAX), libm::sqrtf(f32::MAX));
+        assert_eq!(sqrt(f32::from_bits(1)), libm::sqrtf(f32::from_bits(1)));
+    }
+
+    fn atan2_err(y: f32, x: f32) -> f64 {
+        let r = f64::from(atan2(y, x));
+        let t = libm::atan2(f64::from(y), f64::from(x));
+        (r - t).abs()
+    }
+
+    /// Worst error over every ratio t = m / 2^23 (m ≤ 2^23) in each octant and quadrant.
+    fn atan2_octants(step: usize) -> (f64, f32, f32) {
+        let (mut worst, mut wy, mut wx) = (0.0f64, 0.0f32, 0.0f32);
+        // Every f32 t in (0, 1] as atan2(t, 1), then the other octants by symmetry of the inputs.
+        for b in (0..=1.0f32.to_bits()).step_by(step) {
+            let t = f32::from_bits(b);
+            for (y, x) in [
+                (t, 1.0),
+                (1.0, t),
+                (t, -1.0),
+                (1.0, -t),
+                (-t, 1.0),
+                (-1.0, t),
+                (-t, -1.0),
+                (-1.0, -t),
+            ] {
+                let e = atan2_err(y, x);
+                if e > worst {
+                    (worst, wy, wx) = (e, y, x);
+                }
+            }
+        }
+        (worst, wy, wx)
+    }
+
+    /// A sweep over the reduced argument in all eight octants (4 million points) and a
+    /// seeded random set of (y, x) pairs over 40 decades: abs error < 3e-7.
+    #[test]
+    fn atan2_error_over_a_sweep() {
+        let (worst, y, x) = atan2_octants(2_129);
+        assert!(worst < 3e-7, "{worst:e} at ({y:e}, {x:e})");
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut worst = 0.0f64;
+        for _ in 0..1_000_000 {
+            let y = (next() - 0.5) * libm::exp10f(40.0 * next() - 20.0);
+            let x = (next() - 0.5) * libm::exp10f(40.0 * next() - 20.0);
+            worst = worst.max(atan2_err(y, x));
+        }
+        assert!(worst < 3e-7, "random pairs: {worst:e}");
+    }
+
+    /// Every f32 ratio in (0, 1] in all eight octants (8 × 2^30 evaluations; run with
+    /// `--release -- --ignored --nocapture`).
+    #[test]
+    #[ignore = "dense: 8.6e9 evaluations"]
+    fn atan2_dense_sweep() {
+        let (worst, y, x) = atan2_octants(1);
+        println!("atan2: max abs error {worst:e} rad at ({y:e}, {x:e})");
+        assert!(worst < 3e-7, "{worst:e} at ({y:e}, {x:e})");
+    }
+
+    /// Signed zeros, infinities and NaN give libm's answers.
+    #[test]
+    fn atan2_special_values() {
+        let s = [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-45,
+            3e38,
+        ];
+        for &y in &s {
+            for &x in &s {
+                let (a, b) = (atan2(y, x), libm::atan2f(y, x));
+                assert!(
+                    (a - b).abs() <= 3e-7 && a.is_sign_negative() == b.is_sign_negative(),
+                    "atan2({y}, {x}) = {a}, libm {b}"
+                );
+            }
+        }
+        assert!(atan2(f32::NAN, 1.0).is_nan());
+        assert!(atan2(1.0, f32::NAN).is_nan());
+        assert!(atan2(f32::NAN, f32::NAN).is_nan());
+    }
+
+    fn tanh_mismatch(bits: impl Iterator<Item = u32>) -> Option<f32> {
+        bits.map(f32::from_bits)
+            .find(|&x| tanh(x).to_bits() != crate::net::tanh(x).to_bits() && !x.is_nan())
+    }
+
+    /// The lane tanh equals `net::tanh` bit for bit: every 97th f32 (both signs), and NaN.
+    #[test]
+    fn tanh_equals_the_scalar_one_over_a_sweep() {
+        assert_eq!(tanh_mismatch((0..=u32::MAX).step_by(97)), None);
+        assert!(tanh(f32::NAN).is_nan() && tanh(-f32::NAN).is_nan());
+    }
+
+    /// Every f32 (run with `--release -- --ignored`).
+    #[test]
+    #[ignore = "exhaustive: 2^32 inputs"]
+    fn tanh_equals_the_scalar_one_for_every_f32() {
+        assert_eq!(tanh_mismatch(0..=u32::MAX), None);
+    }
+}
