@@ -259,12 +259,12 @@ fn resealed_bad_values_are_rejected_by_their_own_checks() {
         Err(LoadError::NonFinite(Section::Eigenvalues))
     );
     assert_eq!(
-        poke(weights + 4 * 1, nan),
+        poke(weights + 4, nan),
         Err(LoadError::NonFinite(Section::StencilWeights))
     );
     assert_eq!(poke(mass, nan), Err(LoadError::NonFinite(Section::Masses)));
     assert_eq!(
-        poke(lam + 4 * 1, (-1.0f32).to_le_bytes()),
+        poke(lam + 4, (-1.0f32).to_le_bytes()),
         Err(LoadError::Negative(Section::Eigenvalues))
     );
     assert_eq!(
@@ -285,7 +285,7 @@ fn resealed_bad_values_are_rejected_by_their_own_checks() {
     assert_eq!(load(&b), Err(LoadError::NonFinite(Section::ModeRows)));
     let n = (ns as u32).to_le_bytes();
     assert_eq!(
-        poke(outputs + 4 * 1, n),
+        poke(outputs + 4, n),
         Err(LoadError::IndexOutOfRange(Section::OutputNodes))
     );
     assert_eq!(

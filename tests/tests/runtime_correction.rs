@@ -170,7 +170,7 @@ fn corrupted_network_section_is_rejected() {
         let range = section(&good, kind);
         for at in [
             range.start,
-            (range.start + range.end) / 2 & !3,
+            ((range.start + range.end) / 2) & !3,
             range.end - 4,
         ] {
             let mut bad = good.clone();

@@ -290,10 +290,10 @@ impl Scene {
             if l.point.is_some() && l.kind != LoadKind::Circular {
                 return Err(format!("{at}: point is only for kind = \"circular\""));
             }
-            if let Some(p) = l.point {
-                if !p.iter().all(|x| x.is_finite()) {
-                    return Err(format!("{at}: point must be finite"));
-                }
+            if let Some(p) = l.point
+                && !p.iter().all(|x| x.is_finite())
+            {
+                return Err(format!("{at}: point must be finite"));
             }
             if l.kind == LoadKind::Circular && l.vector.iter().all(|&x| x == 0.0) {
                 return Err(format!(

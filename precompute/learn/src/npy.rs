@@ -332,7 +332,7 @@ mod tests {
         let dict = "{'shape': (2, 1), 'fortran_order': False, 'descr': '<f4'}";
         let mut b = b"\x93NUMPY\x02\x00".to_vec();
         let mut d = dict.as_bytes().to_vec();
-        while (12 + d.len() + 1) % 64 != 0 {
+        while !(12 + d.len() + 1).is_multiple_of(64) {
             d.push(b' ');
         }
         d.push(b'\n');

@@ -175,5 +175,5 @@ pub fn per_node(u: &[f64]) -> Vec<[f64; 3]> {
 /// validated (`Model::from_bytes`).
 pub fn read_model(path: &Path) -> Result<OwnedModel> {
     let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
-    Ok(model_of(&bytes).with_context(|| format!("{}", path.display()))?)
+    model_of(&bytes).with_context(|| format!("{}", path.display()))
 }

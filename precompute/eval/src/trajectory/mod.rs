@@ -62,10 +62,10 @@ impl EvalOptions {
     /// [`EvalError::Invalid`] for a damping factor that is not finite and positive, or
     /// frames every 0 steps.
     pub fn validate(&self) -> Result<(), EvalError> {
-        if let Some(c) = self.damping_scale {
-            if !(c.is_finite() && c > 0.0) {
-                invalid!("--damping-scale {c}: must be finite and > 0");
-            }
+        if let Some(c) = self.damping_scale
+            && !(c.is_finite() && c > 0.0)
+        {
+            invalid!("--damping-scale {c}: must be finite and > 0");
         }
         if self.frames == Some(0) {
             invalid!("--frames must be at least 1");
@@ -261,10 +261,11 @@ pub fn evaluate(
                         }
                     }
                 }
-                if opts.calibrate_damping && r == r_max {
-                    if let Some(m) = decay::calibrate_damping(&s, traj, &m, &decay, progress)? {
-                        methods.push(m);
-                    }
+                if opts.calibrate_damping
+                    && r == r_max
+                    && let Some(m) = decay::calibrate_damping(&s, traj, &m, &decay, progress)?
+                {
+                    methods.push(m);
                 }
             }
         }

@@ -38,7 +38,7 @@ impl<'t> Score<'t> {
         self.probe_num += (0..3).map(|k| (p[k] - pt[k]).powi(2)).sum::<f64>();
         self.probe_path.push(p);
         self.times.push(seconds);
-        if self.frame_every.is_some_and(|k| (n + 1) % k == 0) {
+        if self.frame_every.is_some_and(|k| (n + 1).is_multiple_of(k)) {
             self.frames.push(u.to_vec());
         }
     }

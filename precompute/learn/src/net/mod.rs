@@ -327,10 +327,10 @@ impl NetFile {
             return Err(NetFileError::Value("normalisation"));
         }
         for l in &self.layers {
-            if let LayerWeights::F32(w) = &l.weights {
-                if !w.iter().all(|&v| ok(v)) {
-                    return Err(NetFileError::Value("weights"));
-                }
+            if let LayerWeights::F32(w) = &l.weights
+                && !w.iter().all(|&v| ok(v))
+            {
+                return Err(NetFileError::Value("weights"));
             }
             if !l.weights.scales().iter().all(|&v| ok(v) && v > 0.0) {
                 return Err(NetFileError::Value("scales"));
