@@ -3,26 +3,60 @@
 //! Written over slices with fixed-width independent accumulators: Rust keeps float sums in
 //! source order, so a plain running sum cannot be vectorised, while eight independent lanes
 //! can. The summation order is fixed, so results are deterministic run to run.
+//!
+//! Generic over the stored Φ entry ([`Row`]): each precision gets its own monomorphised
+//! loop, with the widening to f32 inlined into it.
 
 use crate::Real;
 
 const LANES: usize = 8;
 
+/// A stored Φ entry, widened to f32 inside the kernels' inner loops: `f32` as it is, `i16`
+/// as its integer value (the per-mode scale is applied outside the loops), and `u16` as IEEE
+/// binary16 bits — the only unsigned 16-bit element Φ has (a newtype would need its own
+/// `unsafe` impl to be viewed in place, which the crate does without).
+pub(crate) trait Row: Copy {
+    /// The entry as f32.
+    fn widen(self) -> Real;
+}
+
+impl Row for Real {
+    #[inline(always)]
+    fn widen(self) -> Real {
+        self
+    }
+}
+
+impl Row for i16 {
+    #[inline(always)]
+    fn widen(self) -> Real {
+        Real::from(self)
+    }
+}
+
+impl Row for u16 {
+    /// binary16 bits, finite (the loader rejects infinities and NaNs).
+    #[inline(always)]
+    fn widen(self) -> Real {
+        crate::model::widen_f16(self)
+    }
+}
+
 /// `Σ_j a_j b_j` over the common length, in eight interleaved partial sums.
 #[inline]
-pub(crate) fn dot(a: &[Real], b: &[Real]) -> Real {
+pub(crate) fn dot<R: Row>(a: &[R], b: &[Real]) -> Real {
     let mut acc = [0.0 as Real; LANES];
     let ca = a.chunks_exact(LANES);
     let cb = b.chunks_exact(LANES);
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
         for ((s, &p), &q) in acc.iter_mut().zip(x).zip(y) {
-            *s += p * q;
+            *s += p.widen() * q;
         }
     }
     let mut tail = 0.0;
     for (&p, &q) in ra.iter().zip(rb) {
-        tail += p * q;
+        tail += p.widen() * q;
     }
     let pairs = [
         acc[0] + acc[4],
@@ -35,9 +69,9 @@ pub(crate) fn dot(a: &[Real], b: &[Real]) -> Real {
 
 /// `y += x0 f[0] + x1 f[1] + x2 f[2]`: one node's three Φ rows times its force.
 #[inline]
-pub(crate) fn axpy3(y: &mut [Real], x0: &[Real], x1: &[Real], x2: &[Real], f: [Real; 3]) {
+pub(crate) fn axpy3<R: Row>(y: &mut [Real], x0: &[R], x1: &[R], x2: &[R], f: [Real; 3]) {
     for (((y, &a), &b), &c) in y.iter_mut().zip(x0).zip(x1).zip(x2) {
-        *y += a * f[0] + b * f[1] + c * f[2];
+        *y += a.widen() * f[0] + b.widen() * f[1] + c.widen() * f[2];
     }
 }
 
@@ -61,7 +95,7 @@ pub(crate) fn unit(e: [Real; 3]) -> Option<[Real; 3]> {
 
 /// `ũ_i = Φ_i q` for one node whose three rows are `rows` (length 3r).
 #[inline]
-pub(crate) fn node_displacement(rows: &[Real], q: &[Real]) -> [Real; 3] {
+pub(crate) fn node_displacement<R: Row>(rows: &[R], q: &[Real]) -> [Real; 3] {
     let r = q.len();
     let (x, rest) = rows.split_at(r.min(rows.len()));
     let (y, z) = rest.split_at(r.min(rest.len()));
@@ -96,5 +130,19 @@ mod tests {
         );
         assert_eq!(y, [1.0 + 1.0 + 30.0 + 500.0, 1.0 + 2.0 + 40.0 + 600.0]);
         assert_eq!(node_displacement(&rows, &[1.0, -1.0]), [-1.0, -1.0, -1.0]);
+        // The same rows as i16 and as binary16 (all exact in both).
+        let ints = rows.map(|x| x as i16);
+        assert_eq!(node_displacement(&ints, &[1.0, -1.0]), [-1.0, -1.0, -1.0]);
+        let halves = rows.map(|x| crate::model::f32_to_f16(x).unwrap());
+        assert_eq!(node_displacement(&halves, &[1.0, -1.0]), [-1.0, -1.0, -1.0]);
+        let mut y = [1.0, 1.0];
+        axpy3(
+            &mut y,
+            &halves[0..2],
+            &halves[2..4],
+            &halves[4..6],
+            [1.0, 10.0, 100.0],
+        );
+        assert_eq!(y, [1.0 + 1.0 + 30.0 + 500.0, 1.0 + 2.0 + 40.0 + 600.0]);
     }
 }

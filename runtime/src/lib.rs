@@ -118,7 +118,7 @@ pub use load::Circular;
 pub use load::{Load, StepError};
 pub use model::{
     Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision,
-    SectionKind, State, Stencil, WriteError, copy_aligned,
+    PhiRows, SectionKind, State, Stencil, WriteError, copy_aligned,
 };
 #[cfg(feature = "alloc")]
 pub use model::{OwnedModel, OwnedState};

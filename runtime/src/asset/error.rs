@@ -32,6 +32,8 @@ pub enum Section {
     StencilWeights,
     /// The network section's static per-node data and scalars.
     NetStatic,
+    /// The per-mode scales of `i16` mode rows (model assets only).
+    ModeScales,
 }
 
 impl fmt::Display for Section {
@@ -50,6 +52,7 @@ impl fmt::Display for Section {
             Section::StencilNeighbours => "stencil neighbours",
             Section::StencilWeights => "stencil weights",
             Section::NetStatic => "network static data",
+            Section::ModeScales => "mode scales",
         })
     }
 }
@@ -83,7 +86,8 @@ pub enum LoadError {
     IndexOutOfRange(Section),
     /// A float is NaN or infinite (or so large that the step's sums would overflow).
     NonFinite(Section),
-    /// A value has the wrong sign: a negative eigenvalue, damping or mass.
+    /// A value has the wrong sign: a negative eigenvalue, damping or mass, or a mode scale
+    /// that is not > 0.
     Negative(Section),
     /// The stencil's CSR offsets do not start at 0, decrease, or do not end at the entry
     /// count; or a node lists itself as its own neighbour.
@@ -103,7 +107,7 @@ pub enum LoadError {
     UnsupportedSection(u32),
     /// A section the header's counts and flags require is absent.
     MissingSection(crate::SectionKind),
-    /// A Φ precision this runtime does not read (it reads [`crate::PhiPrecision::F32`]).
+    /// A Φ precision this runtime does not read (it reads those of [`crate::PhiPrecision`]).
     UnsupportedPrecision(u16),
     /// Storage offered to [`crate::State::resume`] does not hold a state of this model: it
     /// was made for another model (another CRC), or holds values no step leaves (NaN, a q

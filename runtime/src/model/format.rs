@@ -52,15 +52,20 @@ pub mod flags {
     pub const KNOWN: u32 = STENCIL | WARPING | NET;
 }
 
-/// How the mode rows Φ are stored (the header's precision field). Only `F32` exists so
-/// far; half precision and `i16` with one scale per mode are planned, and a reader rejects
-/// any value it does not know ([`LoadError::UnsupportedPrecision`]).
+/// How the mode rows Φ are stored (the header's precision field): the asset's per-scene
+/// choice ([`super::PhiRows`]). A reader rejects any value it does not know
+/// ([`LoadError::UnsupportedPrecision`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u16)]
 #[non_exhaustive]
 pub enum PhiPrecision {
     /// `f32` per entry.
     F32 = 0,
+    /// IEEE binary16 per entry ([`Element::F16`]).
+    F16 = 1,
+    /// `i16` per entry, with one `f32` scale per mode in the [`SectionKind::ModeScales`]
+    /// section: Φ_ij = Φ̂_ij s_j.
+    I16 = 2,
 }
 
 impl PhiPrecision {
@@ -68,7 +73,18 @@ impl PhiPrecision {
     pub const fn from_tag(tag: u16) -> Option<Self> {
         match tag {
             0 => Some(Self::F32),
+            1 => Some(Self::F16),
+            2 => Some(Self::I16),
             _ => None,
+        }
+    }
+
+    /// The element type of the [`SectionKind::ModeRows`] section in this precision.
+    pub const fn element(self) -> Element {
+        match self {
+            Self::F32 => Element::F32,
+            Self::F16 => Element::F16,
+            Self::I16 => Element::I16,
         }
     }
 }
@@ -88,6 +104,8 @@ pub enum Element {
     I16 = 3,
     /// `i8`.
     I8 = 4,
+    /// IEEE binary16 bits, little-endian (the mode rows in [`PhiPrecision::F16`]).
+    F16 = 5,
 }
 
 impl Element {
@@ -99,6 +117,7 @@ impl Element {
             2 => Some(Self::U32),
             3 => Some(Self::I16),
             4 => Some(Self::I8),
+            5 => Some(Self::F16),
             _ => None,
         }
     }
@@ -107,14 +126,14 @@ impl Element {
     pub const fn size(self) -> usize {
         match self {
             Self::Bytes | Self::I8 => 1,
-            Self::I16 => 2,
+            Self::I16 | Self::F16 => 2,
             Self::F32 | Self::U32 => 4,
         }
     }
 }
 
 /// What a section holds. The numbering is part of the format: kinds are never renumbered,
-/// new ones take new numbers. Version 1 reads kinds 1–21; the reserved ones name sections a
+/// new ones take new numbers. Version 1 reads kinds 1–22; the reserved ones name sections a
 /// later version adds (a render mesh, substructured bodies), which this runtime rejects
 /// ([`LoadError::UnsupportedSection`]) rather than ignores, since stepping without them would
 /// be wrong.
@@ -126,7 +145,8 @@ pub enum SectionKind {
     Eigenvalues = 1,
     /// c_j, f32 × r.
     Damping = 2,
-    /// Φ rows of the stored nodes, f32 × 3 N_s r: DOF (i, a) at `(3 i + a) r`.
+    /// Φ rows of the stored nodes, 3 N_s r entries of the header's [`PhiPrecision`]: DOF
+    /// (i, a) at `(3 i + a) r`.
     ModeRows = 3,
     /// Φᵀ M e_a over all mesh nodes, f32 × 3 r: axis a at `a r`.
     UniformProjection = 4,
@@ -166,6 +186,9 @@ pub enum SectionKind {
     NetBiases = 20,
     /// Host-only metadata bytes (provenance); covered by the CRC, never read by the runtime.
     Metadata = 21,
+    /// Per-mode scales s_j > 0 of `i16` mode rows, f32 × r (present exactly when the
+    /// precision is [`PhiPrecision::I16`]).
+    ModeScales = 22,
     /// Reserved: render-mesh barycentric embedding (tet index + 3 weights per vertex).
     RenderWeights = 0x100,
     /// Reserved: render-mesh vertex count and layout.
@@ -180,7 +203,7 @@ pub enum SectionKind {
 }
 
 /// Kinds version 1 reads, in their canonical (writer) order; index = slot in [`Layout`].
-pub(crate) const KNOWN_KINDS: [SectionKind; 21] = [
+pub(crate) const KNOWN_KINDS: [SectionKind; 22] = [
     SectionKind::Eigenvalues,
     SectionKind::Damping,
     SectionKind::ModeRows,
@@ -202,10 +225,11 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 21] = [
     SectionKind::NetScales,
     SectionKind::NetBiases,
     SectionKind::Metadata,
+    SectionKind::ModeScales,
 ];
 
 impl SectionKind {
-    /// The slot of a kind version 1 reads (1–21 → 0–20); `None` for the reserved ones.
+    /// The slot of a kind version 1 reads (1–22 → 0–21); `None` for the reserved ones.
     pub(crate) const fn slot(self) -> Option<usize> {
         let k = self as u32;
         if k >= 1 && k <= KNOWN_KINDS.len() as u32 {
@@ -215,8 +239,9 @@ impl SectionKind {
         }
     }
 
-    /// The element type version 1 stores this kind as (`None` for [`Self::NetWeights`],
-    /// whose type follows the network's weight kind, and for reserved kinds).
+    /// The element type version 1 stores this kind as (`None` for [`Self::ModeRows`] and
+    /// [`Self::NetWeights`], whose types follow the Φ precision and the network's weight
+    /// kind, and for reserved kinds).
     pub(crate) const fn element(self) -> Option<Element> {
         use SectionKind as K;
         match self {
@@ -226,7 +251,8 @@ impl SectionKind {
             | K::StencilNeighbours
             | K::NetShape => Some(Element::U32),
             K::Metadata => Some(Element::Bytes),
-            K::NetWeights
+            K::ModeRows
+            | K::NetWeights
             | K::RenderWeights
             | K::RenderVertices
             | K::RenderTriangles
@@ -277,6 +303,7 @@ impl fmt::Display for SectionKind {
             K::NetScales => "network weight scales",
             K::NetBiases => "network biases",
             K::Metadata => "metadata",
+            K::ModeScales => "mode scales",
             K::RenderWeights => "render-mesh weights",
             K::RenderVertices => "render-mesh vertices",
             K::RenderTriangles => "render-mesh triangles",
@@ -299,6 +326,7 @@ pub(crate) struct Span {
 pub(crate) struct Layout {
     pub crc: u32,
     pub flags: u32,
+    pub precision: PhiPrecision,
     pub modes: usize,
     pub stored: usize,
     pub output: usize,
@@ -373,10 +401,8 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Layout, LoadError> {
     if flags & !flags::KNOWN != 0 {
         return Err(LoadError::UnsupportedFlags(flags & !flags::KNOWN));
     }
-    let precision = half(head, 36);
-    if PhiPrecision::from_tag(precision).is_none() {
-        return Err(LoadError::UnsupportedPrecision(precision));
-    }
+    let tag = half(head, 36);
+    let precision = PhiPrecision::from_tag(tag).ok_or(LoadError::UnsupportedPrecision(tag))?;
     if half(head, 38) != 0 || head[48..64].iter().any(|&b| b != 0) {
         return Err(LoadError::BadHeader);
     }
@@ -384,6 +410,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Layout, LoadError> {
     let mut layout = Layout {
         crc,
         flags,
+        precision,
         modes: cvt(word(head, 20))?,
         stored: cvt(word(head, 24))?,
         output: cvt(word(head, 28))?,

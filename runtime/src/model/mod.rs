@@ -39,12 +39,12 @@
 //! | 24..28 | N_s, stored nodes (output nodes plus the stencil neighbours they need) |
 //! | 28..32 | N_o, output nodes |
 //! | 32..36 | E, stencil entries (0 without a stencil) |
-//! | 36..38 | Φ precision, `u16` ([`PhiPrecision`]; 0 = f32, the only one so far) |
+//! | 36..38 | Φ precision, `u16` ([`PhiPrecision`]: 0 f32, 1 binary16, 2 i16 with per-mode scales) |
 //! | 38..40 | reserved, 0 |
 //! | 40..44 | section count S |
 //! | 44..48 | section table offset, = 64 |
 //! | 48..64 | reserved, 0 |
-//! | 64..64 + 16 S | section table: per section `kind`, `element` ([`Element`]: 0 bytes, 1 f32, 2 u32, 3 i16, 4 i8), `offset`, `length` in bytes, four `u32` |
+//! | 64..64 + 16 S | section table: per section `kind`, `element` ([`Element`]: 0 bytes, 1 f32, 2 u32, 3 i16, 4 i8, 5 binary16), `offset`, `length` in bytes, four `u32` |
 //! | … | the sections, packed in table order: each at the first 16-byte boundary after the previous one (after the table for the first), zero padding between, the file ending with the last |
 //!
 //! Sections ([`SectionKind`]; r modes, N_s stored nodes, N_o output nodes, E stencil entries):
@@ -53,7 +53,7 @@
 //! |---|---|---|---|
 //! | 1 | eigenvalues λ_j ≥ 0 | f32 × r | always |
 //! | 2 | damping c_j ≥ 0 | f32 × r | always |
-//! | 3 | mode rows: DOF (i, a) at `(3 i + a) r` | f32 × 3 N_s r | always |
+//! | 3 | mode rows: DOF (i, a) at `(3 i + a) r` ([`PhiRows`]) | f32, binary16 or i16 (the precision's) × 3 N_s r | always |
 //! | 4 | uniform projection Φᵀ M e_a over all mesh nodes, axis a at `a r` | f32 × 3 r | always |
 //! | 5 | masses m_i ≥ 0 | f32 × N_s | always |
 //! | 6 | rest positions x̄_i | f32 × 3 N_s | always |
@@ -72,6 +72,7 @@
 //! | 19 | per-output-channel scales of every layer | f32 × Σ n_out | [`flags::NET`], i16/i8 weights |
 //! | 20 | biases of every layer | f32 × Σ n_out | [`flags::NET`] |
 //! | 21 | host-only metadata (never read by the runtime) | bytes | optional |
+//! | 22 | mode scales s_j > 0: Φ_ij = Φ̂_ij s_j | f32 × r | precision i16 |
 //! | 0x100–0x102 | reserved: render mesh (barycentric weights, vertices, triangles) | – | rejected in v1 |
 //! | 0x200–0x201 | reserved: substructuring (domain table, interface frames) | – | rejected in v1 |
 //!
@@ -98,18 +99,21 @@
 //! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic, everything
 //! `Scene::load` rejects — short or long input, bad magic, other versions, nonzero reserved
 //! fields, a CRC mismatch, unknown flags, zero or inconsistent counts, a feature-gated flag
-//! whose cargo feature is off, any NaN or infinity, negative λ, c or m, Φ rows whose absolute
+//! whose cargo feature is off, any NaN or infinity (binary16 mode rows included), negative λ, c
+//! or m, a mode scale that is not > 0, Φ rows whose absolute
 //! sums overflow, an output or stencil index ≥ N_s, a stencil that is not a CSR partition or
 //! lists a node as its own neighbour, an output node without a stencil row when there is a
 //! network, a network `crate::net` rejects — and beyond that a misaligned slice, a section
 //! table that is not packed in order with zero padding, a section listed twice, of the wrong
-//! element type, missing, or not allowed by the flags, an unknown or reserved section kind
-//! and an unknown Φ precision.
+//! element type (the mode rows' must be the precision's), missing, or not allowed by the flags
+//! (the mode scales exactly with i16 rows), an unknown or reserved section kind and an unknown
+//! Φ precision. The overflow guard's row bound is computed from the decoded Φ.
 
 mod align;
 mod format;
 #[cfg(feature = "alloc")]
 mod owned;
+mod phi;
 mod state;
 mod step;
 #[cfg(test)]
@@ -124,6 +128,11 @@ pub use format::{
 };
 #[cfg(feature = "alloc")]
 pub use owned::{OwnedModel, OwnedState};
+pub use phi::{
+    NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16,
+    quantize_rows_i16,
+};
+pub(crate) use phi::widen_f16;
 pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 
@@ -167,7 +176,7 @@ pub struct Model<'a> {
     row_bound: Real,
     eigenvalues: &'a [Real],
     damping: &'a [Real],
-    mode_rows: &'a [Real],
+    phi: PhiRows<'a>,
     projection: &'a [Real],
     masses: &'a [Real],
     rest_positions: &'a [Real],
@@ -242,7 +251,14 @@ impl<'a> Model<'a> {
             row_bound: 0.0,
             eigenvalues: view(bytes, span(K::Eigenvalues)),
             damping: view(bytes, span(K::Damping)),
-            mode_rows: view(bytes, span(K::ModeRows)),
+            phi: match layout.precision {
+                PhiPrecision::F32 => PhiRows::F32(view(bytes, span(K::ModeRows))),
+                PhiPrecision::F16 => PhiRows::F16(view(bytes, span(K::ModeRows))),
+                PhiPrecision::I16 => PhiRows::I16 {
+                    rows: view(bytes, span(K::ModeRows)),
+                    scales: view(bytes, span(K::ModeScales)),
+                },
+            },
             projection: view(bytes, span(K::UniformProjection)),
             masses: view(bytes, span(K::Masses)),
             rest_positions: view(bytes, span(K::RestPositions)),
@@ -266,8 +282,26 @@ impl<'a> Model<'a> {
         check_non_negative(self.eigenvalues, Section::Eigenvalues)?;
         check_finite(self.damping, Section::Damping)?;
         check_non_negative(self.damping, Section::Damping)?;
-        check_finite(self.mode_rows, Section::ModeRows)?;
-        let bound = row_bound(self.mode_rows, self.modes);
+        let r = self.modes;
+        let bound = match self.phi {
+            PhiRows::F32(rows) => {
+                check_finite(rows, Section::ModeRows)?;
+                row_bound(rows, r, &[])
+            }
+            PhiRows::F16(rows) => {
+                if !rows.iter().all(|&h| f16_is_finite(h)) {
+                    return Err(LoadError::NonFinite(Section::ModeRows));
+                }
+                row_bound(rows, r, &[])
+            }
+            PhiRows::I16 { rows, scales } => {
+                check_finite(scales, Section::ModeScales)?;
+                if !scales.iter().all(|&s| s > 0.0) {
+                    return Err(LoadError::Negative(Section::ModeScales));
+                }
+                row_bound(rows, r, scales)
+            }
+        };
         if !bound.is_finite() {
             return Err(LoadError::NonFinite(Section::ModeRows));
         }
@@ -400,9 +434,24 @@ impl<'a> Model<'a> {
         self.damping
     }
 
-    /// Φ rows of the stored nodes: DOF (i, a) at `(3 i + a) r`.
+    /// Φ rows of the stored nodes as `f32`: DOF (i, a) at `(3 i + a) r` — empty unless
+    /// [`Model::phi_precision`] is [`PhiPrecision::F32`] ([`Model::phi_rows`] has every
+    /// precision).
     pub fn mode_rows(&self) -> &'a [Real] {
-        self.mode_rows
+        match self.phi {
+            PhiRows::F32(rows) => rows,
+            _ => &[],
+        }
+    }
+
+    /// Φ rows of the stored nodes in the asset's precision, borrowed in place.
+    pub fn phi_rows(&self) -> PhiRows<'a> {
+        self.phi
+    }
+
+    /// The precision the asset stores Φ in.
+    pub fn phi_precision(&self) -> PhiPrecision {
+        self.phi.precision()
     }
 
     /// Φᵀ M e_a, axis a at `a r`.
@@ -491,7 +540,14 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     };
     set(K::Eigenvalues, words(r)?);
     set(K::Damping, words(r)?);
-    set(K::ModeRows, words(mul(mul(3, n)?, r)?)?);
+    let phi = layout.precision;
+    set(
+        K::ModeRows,
+        Need::Exact(mul(mul(mul(3, n)?, r)?, phi.element().size())?),
+    );
+    if phi == PhiPrecision::I16 {
+        set(K::ModeScales, words(r)?);
+    }
     set(K::UniformProjection, words(mul(3, r)?)?);
     set(K::Masses, words(n)?);
     set(K::RestPositions, words(mul(3, n)?)?);
@@ -516,6 +572,14 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
         set(K::NetWeights, Need::Present);
         set(K::NetScales, Need::Optional);
         set(K::NetBiases, Need::Present);
+    }
+    // The one section whose element type is not fixed by its kind alone (beside the
+    // network's weights, checked with the network).
+    if layout
+        .span(K::ModeRows)
+        .is_some_and(|s| s.element != phi.element())
+    {
+        return Err(LoadError::BadSectionTable);
     }
     for ((kind, have), need) in format::KNOWN_KINDS.iter().zip(&layout.sections).zip(want) {
         match (have, need) {

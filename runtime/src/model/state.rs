@@ -266,7 +266,8 @@ impl<'s> State<'s> {
         self.q.copy_from_slice(q);
         self.v.copy_from_slice(v);
         self.a.copy_from_slice(a);
-        model.reconstruct_stored(self.q, self.u);
+        let (sq, _) = self.scratch.split_at_mut(r.min(self.scratch.len()));
+        model.reconstruct_stored(self.q, sq, self.u);
         Ok(())
     }
 

@@ -22,13 +22,18 @@
 //!
 //! Two passes over Φ is the least the maths allows: the force must be summed over every node
 //! before any mode can advance, and ũ needs the advanced q.
+//!
+//! Each pass matches once on the asset's Φ precision ([`PhiRows`]) and runs a loop
+//! monomorphised for it; `i16` rows' per-mode scales S stay out of the loops: Φᵀ f = S (Φ̂ᵀ f),
+//! the r-vector scaled once after the projection (summed in the scratch), and Φ q = Φ̂ (S q),
+//! q scaled once into the scratch before the reconstruction.
 
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 use super::state::FieldKey;
 use super::validate::OUTPUT_LIMIT;
-use super::{Model, State};
+use super::{Model, PhiRows, State};
 use crate::Real;
-use crate::kernels::{axpy3, node_displacement};
+use crate::kernels::{Row, axpy3, node_displacement};
 use crate::load::{Load, StepError, node_force};
 use crate::newmark::{self, ModeState};
 
@@ -107,7 +112,7 @@ impl<'a> Model<'a> {
         let (force, rest) = s.scratch.split_at_mut(r.min(s.scratch.len()));
         let (v_new, rest) = rest.split_at_mut(r.min(rest.len()));
         let (a_new, _) = rest.split_at_mut(r.min(rest.len()));
-        self.project(&load, s.u, force);
+        self.project(&load, s.u, force, v_new);
         if !force.iter().all(|x| x.is_finite()) {
             return Err(StepError::Overflow);
         }
@@ -138,7 +143,9 @@ impl<'a> Model<'a> {
             dst.iter_mut().zip(src).for_each(|(d, x)| *d = *x);
         }
 
-        self.reconstruct(s.q, s.u, out);
+        // The spent force's words take S q for i16 rows.
+        let (sq, _) = s.scratch.split_at_mut(r.min(s.scratch.len()));
+        self.reconstruct(s.q, sq, s.u, out);
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
         if correct {
             self.correct_outputs(s, load, out);
@@ -149,7 +156,8 @@ impl<'a> Model<'a> {
     }
 
     /// `force = Φᵀ f` for the load; with warping, the rotations from the previous ũ `u`.
-    fn project(&self, load: &Load<'_>, u: &[Real], force: &mut [Real]) {
+    /// `sum` (r words) is scratch for the unscaled Φ̂ᵀ f of `i16` rows.
+    fn project(&self, load: &Load<'_>, u: &[Real], force: &mut [Real], sum: &mut [Real]) {
         let (g, forces, circular) = (load.acceleration, load.forces, load.circular_field());
         let r = self.modes;
         let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
@@ -157,53 +165,76 @@ impl<'a> Model<'a> {
         for (((f, &a), &b), &c) in force.iter_mut().zip(p0).zip(p1).zip(p2) {
             *f = a * g[0] + b * g[1] + c * g[2];
         }
+        let nodes = NodeLoad {
+            g,
+            forces,
+            circular,
+            u,
+        };
+        if !self.warps() && forces.is_none() && circular.is_none() {
+            return;
+        }
+        match self.phi {
+            PhiRows::F32(rows) => self.project_nodes(rows, &nodes, force),
+            PhiRows::F16(rows) => self.project_nodes(rows, &nodes, force),
+            PhiRows::I16 { rows, scales } => {
+                debug_assert!(sum.len() == r && scales.len() == r);
+                sum.fill(0.0);
+                self.project_nodes(rows, &nodes, sum);
+                for ((f, &x), &s) in force.iter_mut().zip(sum.iter()).zip(scales) {
+                    *f += s * x;
+                }
+            }
+        }
+    }
+
+    /// Whether this step applies the warping rotations.
+    fn warps(&self) -> bool {
+        cfg!(feature = "warping") && self.warping
+    }
+
+    /// `force += Σ_i Φ_iᵀ f_i` over the stored nodes, rows of one precision (unscaled for
+    /// `i16`); with warping, each node's force rotated as [`Self::project_warped`] says.
+    fn project_nodes<R: Row>(&self, rows: &[R], load: &NodeLoad<'_>, force: &mut [Real]) {
         #[cfg(feature = "warping")]
         if self.warping {
-            self.project_warped(g, forces, circular, u, force);
+            self.project_warped(rows, load, force);
             return;
         }
-        let _ = u;
-        if forces.is_none() && circular.is_none() {
-            return;
-        }
-        let nodes = self
-            .mode_rows
+        let r = self.modes;
+        let nodes = rows
             .chunks_exact(3 * r)
             .zip(self.masses)
             .zip(self.rest_positions.chunks_exact(3));
         for (i, ((rows, &m), x)) in nodes.enumerate() {
-            let fi = node_force(forces, circular, i, x, m);
+            let fi = node_force(load.forces, load.circular, i, x, m);
             let (x0, rest) = rows.split_at(r);
             let (x1, x2) = rest.split_at(r);
             axpy3(force, x0, x1, x2, fi);
         }
     }
 
+    /// The warped per-node sum: each stencil node's total force `f_i + m_i g` un-rotated by
+    /// R_iᵀ (from the previous ũ), entering as `Φ_iᵀ (f_i + (R_iᵀ − I)(f_i + m_i g))`.
     #[cfg(feature = "warping")]
-    fn project_warped(
-        &self,
-        g: [Real; 3],
-        forces: Option<&[Real]>,
-        circular: Option<&crate::load::CircularField>,
-        u: &[Real],
-        force: &mut [Real],
-    ) {
+    fn project_warped<R: Row>(&self, rows: &[R], load: &NodeLoad<'_>, force: &mut [Real]) {
         use crate::warping::{axial_vector, rodrigues, unrotate_delta};
         let Some(st) = self.stencil else {
             return;
         };
+        let (g, u) = (load.g, load.u);
         let r = self.modes;
-        let rows = self.mode_rows.chunks_exact(3 * r);
+        let rows = rows.chunks_exact(3 * r);
         let starts = st.offsets.iter().zip(st.offsets.iter().skip(1));
         let rests = self.rest_positions.chunks_exact(3);
-        let per_node = forces.is_some() || circular.is_some();
+        let per_node = load.forces.is_some() || load.circular.is_some();
         for (i, (((rows, &m), (&lo, &hi)), x)) in rows
             .zip(self.masses.iter())
             .zip(starts)
             .zip(rests)
             .enumerate()
         {
-            let fi = node_force(forces, circular, i, x, m);
+            let fi = node_force(load.forces, load.circular, i, x, m);
             let (lo, hi) = (lo as usize, hi as usize);
             let mut total = fi;
             if hi > lo {
@@ -222,22 +253,39 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// ũ = Φ q of every stored node into `u` (nothing if `u` is empty).
-    pub(crate) fn reconstruct_stored(&self, q: &[Real], u: &mut [Real]) {
-        let r = self.modes;
-        for (ui, rows) in u
-            .chunks_exact_mut(3)
-            .zip(self.mode_rows.chunks_exact(3 * r))
-        {
-            ui.copy_from_slice(&node_displacement(rows, q));
+    /// The q the rows multiply: q itself, or for `i16` rows S q, written into `sq` (r words).
+    fn row_q<'q>(&self, q: &'q [Real], sq: &'q mut [Real]) -> &'q [Real] {
+        match self.phi {
+            PhiRows::I16 { scales, .. } => {
+                debug_assert!(sq.len() == q.len() && scales.len() == q.len());
+                for ((d, &x), &s) in sq.iter_mut().zip(q).zip(scales) {
+                    *d = x * s;
+                }
+                sq
+            }
+            _ => q,
         }
     }
 
-    /// ũ = Φ q into `out` (and, when the state keeps it, into every stored node's `u`).
-    fn reconstruct(&self, q: &[Real], u: &mut [Real], out: &mut [Real]) {
-        let r = self.modes;
+    /// ũ = Φ q of every stored node into `u` (nothing if `u` is empty); `sq` is r words of
+    /// scratch.
+    pub(crate) fn reconstruct_stored(&self, q: &[Real], sq: &mut [Real], u: &mut [Real]) {
+        if u.is_empty() {
+            return;
+        }
+        let q = self.row_q(q, sq);
+        match self.phi {
+            PhiRows::F32(rows) => reconstruct_all(rows, q, u),
+            PhiRows::F16(rows) => reconstruct_all(rows, q, u),
+            PhiRows::I16 { rows, .. } => reconstruct_all(rows, q, u),
+        }
+    }
+
+    /// ũ = Φ q into `out` (and, when the state keeps it, into every stored node's `u`);
+    /// `sq` is r words of scratch.
+    fn reconstruct(&self, q: &[Real], sq: &mut [Real], u: &mut [Real], out: &mut [Real]) {
         if !u.is_empty() {
-            self.reconstruct_stored(q, u);
+            self.reconstruct_stored(q, sq, u);
             for (o, &k) in out.chunks_exact_mut(3).zip(self.output_nodes) {
                 let k = k as usize;
                 if let Some(uk) = u.get(3 * k..3 * k + 3) {
@@ -245,11 +293,12 @@ impl<'a> Model<'a> {
                 }
             }
         } else {
-            for (o, &k) in out.chunks_exact_mut(3).zip(self.output_nodes) {
-                let k = k as usize;
-                if let Some(rows) = self.mode_rows.get(3 * r * k..3 * r * (k + 1)) {
-                    o.copy_from_slice(&node_displacement(rows, q));
-                }
+            let q = self.row_q(q, sq);
+            let nodes = self.output_nodes;
+            match self.phi {
+                PhiRows::F32(rows) => reconstruct_some(rows, nodes, q, out),
+                PhiRows::F16(rows) => reconstruct_some(rows, nodes, q, out),
+                PhiRows::I16 { rows, .. } => reconstruct_some(rows, nodes, q, out),
             }
         }
     }
@@ -376,5 +425,34 @@ impl<'a> Model<'a> {
             state.u,
         );
         Some(crate::warping::rotation_matrix(w))
+    }
+}
+
+/// What the per-node force pass reads of a step's load, and the previous ũ for the rotations.
+struct NodeLoad<'l> {
+    #[cfg_attr(not(feature = "warping"), allow(dead_code))]
+    g: [Real; 3],
+    forces: Option<&'l [Real]>,
+    circular: Option<&'l crate::load::CircularField>,
+    #[cfg_attr(not(feature = "warping"), allow(dead_code))]
+    u: &'l [Real],
+}
+
+/// ũ_i = Φ_i q of every node, rows of one precision (`q` already scaled for `i16`).
+fn reconstruct_all<R: Row>(rows: &[R], q: &[Real], u: &mut [Real]) {
+    let r = q.len();
+    for (ui, rows) in u.chunks_exact_mut(3).zip(rows.chunks_exact(3 * r)) {
+        ui.copy_from_slice(&node_displacement(rows, q));
+    }
+}
+
+/// ũ_k = Φ_k q of each output node `k` into `out`, rows of one precision.
+fn reconstruct_some<R: Row>(rows: &[R], nodes: &[u32], q: &[Real], out: &mut [Real]) {
+    let r = q.len();
+    for (o, &k) in out.chunks_exact_mut(3).zip(nodes) {
+        let k = k as usize;
+        if let Some(rows) = rows.get(3 * r * k..3 * r * (k + 1)) {
+            o.copy_from_slice(&node_displacement(rows, q));
+        }
     }
 }

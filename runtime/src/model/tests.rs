@@ -652,9 +652,9 @@ fn header_errors() {
     b[last] ^= 1;
     assert_eq!(load(&b).unwrap_err(), LoadError::ChecksumMismatch);
     let mut b = bytes.clone();
-    b[36] = 1;
+    b[36] = 3;
     recrc(&mut b);
-    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedPrecision(1));
+    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedPrecision(3));
     let mut b = bytes.clone();
     b[50] = 1;
     recrc(&mut b);

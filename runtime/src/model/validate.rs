@@ -2,6 +2,7 @@
 //! signs, finiteness, index ranges and the stencil's CSR structure.
 
 use crate::asset::Section;
+use crate::kernels::Row;
 use crate::{LoadError, Real};
 
 /// Largest |ũ| component the bound check lets through; half of f32::MAX leaves room for the
@@ -37,12 +38,18 @@ pub(crate) fn check_indices(xs: &[u32], bound: usize, section: Section) -> Resul
     }
 }
 
-/// max over Φ rows (r entries each) of Σ_j |Φ_row,j|: |ũ component| ≤ this · max_j |q_j|.
-/// Not finite if a row's absolute sum overflows, which could make Φ q overflow for a finite q.
-pub(crate) fn row_bound(mode_rows: &[Real], r: usize) -> Real {
+/// max over Φ rows (r entries each) of Σ_j |Φ_row,j|, Φ decoded (with `scales` the per-mode
+/// scales of `i16` rows, else empty): |ũ component| ≤ this · max_j |q_j|. Not finite if a
+/// row's absolute sum overflows, which could make Φ q overflow for a finite q.
+pub(crate) fn row_bound<R: Row>(mode_rows: &[R], r: usize, scales: &[Real]) -> Real {
     let mut bound: Real = 0.0;
     for row in mode_rows.chunks_exact(r.max(1)) {
-        bound = bound.max(row.iter().map(|x| x.abs()).sum());
+        let sum = if scales.is_empty() {
+            row.iter().map(|x| x.widen().abs()).sum()
+        } else {
+            row.iter().zip(scales).map(|(x, s)| x.widen().abs() * s).sum()
+        };
+        bound = bound.max(sum);
     }
     bound
 }

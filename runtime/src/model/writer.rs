@@ -11,7 +11,7 @@
 
 use core::fmt;
 
-use super::Stencil;
+use super::{PhiRows, Stencil};
 use super::format::{
     Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_VERSION, NET_NORM_FLOATS, NET_SCALARS,
     NET_SHAPE_WORDS, PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags, model_crc,
@@ -25,7 +25,8 @@ pub struct ModeSections<'a> {
     pub eigenvalues: &'a [Real],
     /// c_j, r entries.
     pub damping: &'a [Real],
-    /// Φ rows of the stored nodes, 3 N_s r entries: DOF (i, a) at `(3 i + a) r`.
+    /// Φ rows of the stored nodes as `f32`, 3 N_s r entries: DOF (i, a) at `(3 i + a) r`.
+    /// Not read when [`AssetWriter::phi_rows`] gives the rows in another form (pass `&[]`).
     pub mode_rows: &'a [Real],
     /// Φᵀ M e_a over all mesh nodes, 3 r entries: axis a at `a r`.
     pub uniform_projection: &'a [Real],
@@ -123,6 +124,7 @@ pub struct AssetWriter<'a> {
     warping: bool,
     net: Option<NetSections<'a>>,
     metadata: &'a [u8],
+    phi: Option<PhiRows<'a>>,
 }
 
 /// Where a section's bytes come from.
@@ -130,6 +132,8 @@ pub struct AssetWriter<'a> {
 enum Source<'a> {
     Reals(&'a [Real]),
     Words(&'a [u32]),
+    Halves(&'a [u16]),
+    Shorts(&'a [i16]),
     Bytes(&'a [u8]),
     Scalars([Real; NET_SCALARS]),
     #[cfg_attr(
@@ -191,6 +195,7 @@ const EMPTY: Planned<'static> = Planned {
 /// The sections in file order, and how many there are.
 struct Plan<'a> {
     header: [u32; 5], // flags, r, N_s, N_o, E
+    precision: PhiPrecision,
     sections: [Planned<'a>; KNOWN_KINDS.len()],
     count: usize,
 }
@@ -257,6 +262,17 @@ impl<'a> AssetWriter<'a> {
             warping: false,
             net: None,
             metadata: &[],
+            phi: None,
+        }
+    }
+
+    /// Stores Φ in the precision of `rows` (3 N_s r entries, and for `i16` r scales) instead
+    /// of [`ModeSections::mode_rows`], which is then not read. The host narrows with
+    /// [`crate::model::narrow_rows_f16`] or [`crate::model::quantize_rows_i16`].
+    pub fn phi_rows(self, rows: PhiRows<'a>) -> Self {
+        Self {
+            phi: Some(rows),
+            ..self
         }
     }
 
@@ -304,15 +320,32 @@ impl<'a> AssetWriter<'a> {
         if self.net.is_some() {
             fl |= flags::NET;
         }
+        let phi = self.phi.unwrap_or(PhiRows::F32(m.mode_rows));
         let mut p = Plan {
             header: [fl, count(r)?, count(ns)?, count(no)?, count(e)?],
+            precision: phi.precision(),
             sections: [EMPTY; KNOWN_KINDS.len()],
             count: 0,
         };
         let big = |a: usize, b: usize| a.checked_mul(b).ok_or(WriteError::TooLarge);
         p.reals(K::Eigenvalues, m.eigenvalues, r)?;
         p.reals(K::Damping, m.damping, r)?;
-        p.reals(K::ModeRows, m.mode_rows, big(big(3, ns)?, r)?)?;
+        let entries = big(big(3, ns)?, r)?;
+        if phi.len() != entries {
+            return Err(WriteError::Shape(K::ModeRows));
+        }
+        match phi {
+            PhiRows::F32(rows) => p.reals(K::ModeRows, rows, entries)?,
+            PhiRows::F16(rows) => {
+                p.push(K::ModeRows, Element::F16, 2 * entries, Source::Halves(rows));
+            }
+            PhiRows::I16 { rows, .. } => {
+                p.push(K::ModeRows, Element::I16, 2 * entries, Source::Shorts(rows));
+            }
+        }
+        if let PhiRows::I16 { scales, .. } = phi {
+            p.reals(K::ModeScales, scales, r)?;
+        }
         p.reals(K::UniformProjection, m.uniform_projection, big(3, r)?)?;
         p.reals(K::Masses, n.masses, ns)?;
         p.reals(K::RestPositions, n.rest_positions, big(3, ns)?)?;
@@ -381,7 +414,7 @@ impl<'a> AssetWriter<'a> {
         for (i, &h) in plan.header.iter().enumerate() {
             put(file, 16 + 4 * i, h);
         }
-        file[36..38].copy_from_slice(&(PhiPrecision::F32 as u16).to_le_bytes());
+        file[36..38].copy_from_slice(&(plan.precision as u16).to_le_bytes());
         put(file, 40, count(plan.count)?);
         put(file, 44, HEADER_LEN as u32);
         for (i, (s, &off)) in plan.planned().iter().zip(&at).enumerate() {
@@ -412,6 +445,16 @@ fn fill(dst: &mut [u8], source: Source<'_>) {
         Source::Scalars(xs) => reals(dst, &xs),
         Source::Words(xs) => {
             for (d, x) in dst.chunks_exact_mut(4).zip(xs) {
+                d.copy_from_slice(&x.to_le_bytes());
+            }
+        }
+        Source::Halves(xs) => {
+            for (d, x) in dst.chunks_exact_mut(2).zip(xs) {
+                d.copy_from_slice(&x.to_le_bytes());
+            }
+        }
+        Source::Shorts(xs) => {
+            for (d, x) in dst.chunks_exact_mut(2).zip(xs) {
                 d.copy_from_slice(&x.to_le_bytes());
             }
         }
