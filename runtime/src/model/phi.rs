@@ -199,8 +199,8 @@ const I16_MAX: Real = 32767.0;
 /// `rows` (3 N_s × `modes`, DOF-major as [`PhiRows`]) quantized per mode: s_j =
 /// max_i |Φ_ij| / 32767 and Φ̂_ij = round(Φ_ij / s_j), to nearest (ties away from zero), so
 /// each entry is off by at most s_j / 2. A mode whose column is all zeros gets s_j = 1 and
-/// zero entries (the loader requires every s_j > 0); a column so small that s_j would
-/// underflow gets the smallest positive f32 as its scale.
+/// zero entries (the loader requires every s_j > 0); s_j is rounded up where needed so that
+/// |Φ̂_ij| ≤ 32767 (a column so small that s_j is subnormal keeps fewer bits).
 ///
 /// # Errors
 /// [`NarrowError::Shape`] unless `modes > 0`, `rows.len()` is a multiple of `modes`,
@@ -226,11 +226,18 @@ pub fn quantize_rows_i16(
         }
     }
     for s in scales.iter_mut() {
-        *s = if *s == 0.0 {
-            1.0
-        } else {
-            (*s / I16_MAX).max(Real::from_bits(1))
-        };
+        let max = f64::from(*s);
+        if max == 0.0 {
+            *s = 1.0;
+            continue;
+        }
+        // Rounded up where the quotient rounded down (always, for a subnormal scale), so
+        // that max / s ≤ 32767 and no entry needs clamping.
+        let mut scale = ((max / f64::from(I16_MAX)) as Real).max(Real::from_bits(1));
+        while f64::from(scale) * f64::from(I16_MAX) < max {
+            scale = Real::from_bits(scale.to_bits() + 1);
+        }
+        *s = scale;
     }
     for (q_row, row) in out.chunks_exact_mut(modes).zip(rows.chunks_exact(modes)) {
         for ((q, &x), &s) in q_row.iter_mut().zip(row).zip(scales.iter()) {
@@ -372,7 +379,7 @@ mod tests {
         let mut q = [0i16; 9];
         let mut s = [0.0; 3];
         quantize_rows_i16(&rows, 3, &mut q, &mut s).unwrap();
-        assert_eq!(s[0], 0.5 / 32767.0);
+        assert!(f64::from(s[0]) * 32767.0 >= 0.5 && s[0] - 0.5 / 32767.0 <= f32::EPSILON * s[0]);
         assert_eq!(s[1], 1.0);
         assert!(s[2] > 0.0);
         // The largest entry maps to the end of the range; −0.25 and 0.125 fall within
@@ -380,7 +387,7 @@ mod tests {
         assert_eq!(q[0], 32767);
         assert!([-16383, -16384].contains(&q[3]) && [8191, 8192].contains(&q[6]));
         assert_eq!([q[1], q[4], q[7]], [0, 0, 0]);
-        assert_eq!(q[5], -32767);
+        assert!(q[5] < -30000, "{}", q[5]);
         let phi = PhiRows::I16 {
             rows: &q,
             scales: &s,
