@@ -117,8 +117,8 @@ pub use crc::crc32;
 pub use load::Circular;
 pub use load::{Load, StepError};
 pub use model::{
-    Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision,
-    PhiRows, SectionKind, State, Stencil, WriteError, copy_aligned,
+    Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision, PhiRows,
+    SectionKind, State, Stencil, WriteError, copy_aligned,
 };
 #[cfg(feature = "alloc")]
 pub use model::{OwnedModel, OwnedState};

@@ -128,11 +128,10 @@ pub use format::{
 };
 #[cfg(feature = "alloc")]
 pub use owned::{OwnedModel, OwnedState};
-pub use phi::{
-    NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16,
-    quantize_rows_i16,
-};
 pub(crate) use phi::widen_f16;
+pub use phi::{
+    NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16, quantize_rows_i16,
+};
 pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 

@@ -212,8 +212,7 @@ pub fn quantize_rows_i16(
     out: &mut [i16],
     scales: &mut [Real],
 ) -> Result<(), NarrowError> {
-    if modes == 0 || rows.len() % modes != 0 || out.len() != rows.len() || scales.len() != modes
-    {
+    if modes == 0 || rows.len() % modes != 0 || out.len() != rows.len() || scales.len() != modes {
         return Err(NarrowError::Shape);
     }
     if !rows.iter().all(|x| x.is_finite()) {
@@ -334,7 +333,10 @@ mod tests {
             let even = if h & 1 == 0 { h } else { h + 1 };
             assert_eq!(f32_to_f16(m), Ok(even), "tie above {h:#06x}");
             assert_eq!(f32_to_f16(-m), Ok(even | 0x8000));
-            let (below, above) = (f32::from_bits(m.to_bits() - 1), f32::from_bits(m.to_bits() + 1));
+            let (below, above) = (
+                f32::from_bits(m.to_bits() - 1),
+                f32::from_bits(m.to_bits() + 1),
+            );
             assert_eq!(f32_to_f16(below), Ok(h), "below the tie at {h:#06x}");
             assert_eq!(f32_to_f16(above), Ok(h + 1), "above the tie at {h:#06x}");
         }
@@ -364,7 +366,10 @@ mod tests {
         assert_eq!(f32_to_f16(f32::from_bits(1)), Ok(0));
         assert_eq!(f32_to_f16(2.0f32.powi(-24)), Ok(1));
         assert_eq!(f32_to_f16(2.0f32.powi(-25)), Ok(0), "tie to even zero");
-        assert_eq!(f32_to_f16(f32::from_bits(2.0f32.powi(-25).to_bits() + 1)), Ok(1));
+        assert_eq!(
+            f32_to_f16(f32::from_bits(2.0f32.powi(-25).to_bits() + 1)),
+            Ok(1)
+        );
         assert_eq!(f32_to_f16(1.0), Ok(0x3C00));
         let mut out = [0u16; 2];
         assert_eq!(narrow_rows_f16(&[1.0], &mut out), Err(NarrowError::Shape));

@@ -1168,3 +1168,351 @@ fn resume_views_the_same_words_again() {
     let r = State::resume(&m, &mut zero);
     assert!(m.crc() == 0 || r.unwrap_err() == LoadError::BadState);
 }
+
+// Φ precisions: the same content with Φ stored as f32, binary16 and i16 with per-mode scales.
+
+impl Content {
+    /// The version-1 file with Φ narrowed to `precision` by the public helpers.
+    fn v1_as(&self, precision: PhiPrecision) -> Vec<u8> {
+        let r = self.eigenvalues.len();
+        let mut halves = vec![0u16; self.mode_rows.len()];
+        let mut shorts = vec![0i16; self.mode_rows.len()];
+        let mut scales = vec![0.0f32; r];
+        let rows = match precision {
+            PhiPrecision::F32 => PhiRows::F32(&self.mode_rows),
+            PhiPrecision::F16 => {
+                narrow_rows_f16(&self.mode_rows, &mut halves).unwrap();
+                PhiRows::F16(&halves)
+            }
+            PhiPrecision::I16 => {
+                quantize_rows_i16(&self.mode_rows, r, &mut shorts, &mut scales).unwrap();
+                PhiRows::I16 {
+                    rows: &shorts,
+                    scales: &scales,
+                }
+            }
+        };
+        let w = self.writer().phi_rows(rows);
+        let mut out = vec![0u8; w.encoded_len().unwrap()];
+        assert_eq!(w.write(&mut out).unwrap(), out.len());
+        out
+    }
+}
+
+/// Worst differences of one precision from f32 over a trajectory, each relative to the f32
+/// trajectory's largest magnitude: of the output (u, corrected with a network) and of ũ of
+/// the stored nodes (where the state keeps it; else of the output's ũ).
+#[derive(Debug)]
+struct PrecisionError {
+    out: f32,
+    linear: f32,
+}
+
+/// Steps the f32 file and the `precision` file of `content` 1000 times under the same loads.
+fn precision_error(content: &Content, precision: PhiPrecision) -> PrecisionError {
+    let base = Placed::new(&content.v1_as(PhiPrecision::F32), 0);
+    let other = Placed::new(&content.v1_as(precision), 0);
+    let m0 = Model::from_bytes(base.bytes()).unwrap();
+    let m1 = Model::from_bytes(other.bytes()).unwrap();
+    assert_eq!(m1.phi_precision(), precision);
+    assert_eq!(m1.phi_rows().precision(), precision);
+    assert_eq!(m1.mode_rows().is_empty(), precision != PhiPrecision::F32);
+    let mut w0 = vec![0.0f32; m0.state_len()];
+    let mut w1 = vec![0.0f32; m1.state_len()];
+    assert_eq!(w0.len(), w1.len());
+    let mut s0 = State::new(&m0, &mut w0).unwrap();
+    let mut s1 = State::new(&m1, &mut w1).unwrap();
+    let n = m0.stored_node_count();
+    let forces: Vec<f32> = (0..3 * n).map(|i| 0.05 * libm::sinf(i as f32)).collect();
+    let mut o0 = vec![0.0f32; m0.output_len()];
+    let mut o1 = vec![0.0f32; m1.output_len()];
+    let (mut d_out, mut d_lin, mut max_out, mut max_lin) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+    for k in 0..1000 {
+        let load = load_at(k, &forces);
+        m0.step(&mut s0, 1e-3, load, &mut o0).unwrap();
+        m1.step(&mut s1, 1e-3, load, &mut o1).unwrap();
+        for (a, b) in o0.iter().zip(&o1) {
+            d_out = d_out.max((a - b).abs());
+            max_out = max_out.max(a.abs());
+        }
+        let (l0, l1) = (s0.linear_displacements(), s1.linear_displacements());
+        for (a, b) in l0.iter().zip(l1) {
+            d_lin = d_lin.max((a - b).abs());
+            max_lin = max_lin.max(a.abs());
+        }
+    }
+    assert!(max_out > 0.0);
+    let out = d_out / max_out;
+    PrecisionError {
+        out,
+        linear: if max_lin > 0.0 { d_lin / max_lin } else { out },
+    }
+}
+
+/// Bounds on [`precision_error`], 4× the largest figure measured over every feature set
+/// (seeds 31–35, `Content::new`'s Φ uniform in ±0.4, 1000 steps, all features on): binary16
+/// 2.9e-4, i16 1.55e-5 — about a quarter of binary16's relative step 2⁻¹¹ and of i16's
+/// 0.4 / 32767 (errors of r = 6 entries adding at random).
+const F16_BOUND: f32 = 1.2e-3;
+const I16_BOUND: f32 = 6e-5;
+
+fn check_precisions(content: &Content, label: &str) {
+    for (precision, bound) in [
+        (PhiPrecision::F16, F16_BOUND),
+        (PhiPrecision::I16, I16_BOUND),
+    ] {
+        let e = precision_error(content, precision);
+        std::eprintln!("{label} {precision:?}: {e:?}");
+        assert!(
+            e.out <= bound && e.linear <= bound,
+            "{label} {precision:?}: {e:?} over {bound}"
+        );
+        assert!(
+            e.out > 0.0,
+            "{label} {precision:?}: narrowing changed nothing"
+        );
+    }
+}
+
+#[test]
+fn precisions_step_like_f32_linear() {
+    check_precisions(&Content::new(31, false, None), "linear");
+}
+
+#[cfg(feature = "warping")]
+#[test]
+fn precisions_step_like_f32_warped() {
+    check_precisions(&Content::new(32, true, None), "warped");
+}
+
+#[cfg(feature = "net-f32")]
+#[test]
+fn precisions_step_like_f32_net_f32() {
+    check_precisions(
+        &Content::new(33, cfg!(feature = "warping"), Some(Kind::F32)),
+        "net-f32",
+    );
+}
+
+#[cfg(feature = "net-i16")]
+#[test]
+fn precisions_step_like_f32_net_i16() {
+    check_precisions(
+        &Content::new(34, cfg!(feature = "warping"), Some(Kind::I16)),
+        "net-i16",
+    );
+}
+
+#[cfg(feature = "net-i8")]
+#[test]
+fn precisions_step_like_f32_net_i8() {
+    check_precisions(
+        &Content::new(35, cfg!(feature = "warping"), Some(Kind::I8)),
+        "net-i8",
+    );
+}
+
+#[test]
+fn narrowed_files_decode_to_the_narrowed_values() {
+    let c = rich(36);
+    for precision in [PhiPrecision::F32, PhiPrecision::F16, PhiPrecision::I16] {
+        let placed = Placed::new(&c.v1_as(precision), 0);
+        let model = Model::from_bytes(placed.bytes()).unwrap();
+        let phi = model.phi_rows();
+        assert_eq!(phi.len(), c.mode_rows.len());
+        let r = model.mode_count();
+        for (i, &x) in c.mode_rows.iter().enumerate() {
+            let got = phi.get(i).unwrap();
+            let tol = match precision {
+                PhiPrecision::F32 => 0.0,
+                PhiPrecision::F16 => x.abs() * 2f32.powi(-11),
+                // Half a step of the mode's scale, 0.4 / 32767 at most.
+                _ => 0.5 * 0.4 / 32767.0 * (1.0 + 1e-3),
+            };
+            assert!(
+                (got - x).abs() <= tol,
+                "{precision:?} {i} (mode {}): {got} vs {x}",
+                i % r
+            );
+        }
+        // The state's scratch holds S q and the unscaled sum: a state of any precision has
+        // the f32 model's length.
+        let f32_file = Placed::new(&c.v1(), 0);
+        let f32_model = Model::from_bytes(f32_file.bytes()).unwrap();
+        assert_eq!(model.state_len(), f32_model.state_len());
+    }
+}
+
+#[test]
+fn set_state_reconstructs_in_every_precision() {
+    let c = Content::new(37, cfg!(feature = "warping"), None);
+    let q: Vec<f32> = (0..c.eigenvalues.len())
+        .map(|j| 0.1 * (j as f32 - 2.0))
+        .collect();
+    let zeros = vec![0.0f32; q.len()];
+    let mut want: Option<Vec<f32>> = None;
+    for precision in [PhiPrecision::F32, PhiPrecision::F16, PhiPrecision::I16] {
+        let placed = Placed::new(&c.v1_as(precision), 0);
+        let model = Model::from_bytes(placed.bytes()).unwrap();
+        let mut words = vec![0.0f32; model.state_len()];
+        let mut state = State::new(&model, &mut words).unwrap();
+        state.set_state(&model, &q, &zeros, &zeros).unwrap();
+        let u = state.linear_displacements().to_vec();
+        match &want {
+            None => want = Some(u),
+            Some(w) => {
+                let scale = w.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+                for (a, b) in w.iter().zip(&u) {
+                    assert!((a - b).abs() <= 1e-3 * scale, "{precision:?}: {a} vs {b}");
+                }
+            }
+        }
+    }
+}
+
+/// The i16 file of content without metadata (so a table entry can be retagged as it).
+fn i16_file(seed: u64) -> Vec<u8> {
+    let mut c = rich(seed);
+    c.metadata.clear();
+    c.v1_as(PhiPrecision::I16)
+}
+
+fn put_entry(bytes: &mut [u8], kind: SectionKind, field: usize, v: u32) {
+    let at = HEADER_LEN + SECTION_ENTRY_LEN * entry(bytes, kind) + 4 * field;
+    put_word(bytes, at, v);
+}
+
+#[test]
+fn precision_layout_errors() {
+    use crate::asset::Section;
+    let c = rich(38);
+    let f16 = c.v1_as(PhiPrecision::F16);
+    let i16 = i16_file(38);
+    assert_eq!(load(&f16), Ok(()));
+    assert_eq!(load(&i16), Ok(()));
+    // Rows whose element type is not the precision's.
+    let mut b = f16.clone();
+    put_entry(&mut b, SectionKind::ModeRows, 1, Element::I16 as u32);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    let mut b = i16.clone();
+    put_entry(&mut b, SectionKind::ModeRows, 1, Element::F16 as u32);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    let mut b = f16.clone();
+    b[36] = PhiPrecision::I16 as u8;
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // binary16 rows in an f32 file: the wrong type (and half the bytes).
+    let mut b = f16.clone();
+    b[36] = PhiPrecision::F32 as u8;
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // i16 without its scales: the scales' entry retagged as metadata.
+    let mut b = i16.clone();
+    put_entry(&mut b, SectionKind::ModeScales, 1, Element::Bytes as u32);
+    put_entry(
+        &mut b,
+        SectionKind::ModeScales,
+        0,
+        SectionKind::Metadata as u32,
+    );
+    recrc(&mut b);
+    assert_eq!(
+        load(&b).unwrap_err(),
+        LoadError::MissingSection(SectionKind::ModeScales)
+    );
+    // Scales in a file whose rows are binary16.
+    let mut b = i16.clone();
+    b[36] = PhiPrecision::F16 as u8;
+    put_entry(&mut b, SectionKind::ModeRows, 1, Element::F16 as u32);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+    // Scales of the wrong length (a count that disagrees with r).
+    let mut b = i16.clone();
+    put_entry(&mut b, SectionKind::ModeScales, 2, 5);
+    recrc(&mut b);
+    assert!(load(&b).is_err());
+    let _ = Section::ModeScales;
+}
+
+#[test]
+fn precision_value_errors() {
+    use crate::asset::Section;
+    let i16 = i16_file(39);
+    for (x, want) in [
+        (f32::NAN, LoadError::NonFinite(Section::ModeScales)),
+        (f32::INFINITY, LoadError::NonFinite(Section::ModeScales)),
+        (0.0, LoadError::Negative(Section::ModeScales)),
+        (-0.0, LoadError::Negative(Section::ModeScales)),
+        (-1e-3, LoadError::Negative(Section::ModeScales)),
+        // Finite, but 32767 s r overflows f32: the row bound is not finite.
+        (1e38, LoadError::NonFinite(Section::ModeRows)),
+    ] {
+        let mut b = i16.clone();
+        write_reals(&mut b, SectionKind::ModeScales, 1, x);
+        assert_eq!(load(&b).unwrap_err(), want, "scale {x}");
+    }
+    // A zero mode column is written as zeros with scale 1 and loads.
+    let mut c = Content::new(40, false, None);
+    let r = c.eigenvalues.len();
+    for row in c.mode_rows.chunks_exact_mut(r) {
+        row[2] = 0.0;
+    }
+    let placed = Placed::new(&c.v1_as(PhiPrecision::I16), 0);
+    let model = Model::from_bytes(placed.bytes()).unwrap();
+    let PhiRows::I16 { rows, scales } = model.phi_rows() else {
+        panic!("not i16");
+    };
+    assert_eq!(scales[2], 1.0);
+    assert!(rows.chunks_exact(r).all(|row| row[2] == 0));
+
+    // binary16 infinities and NaNs.
+    let f16 = rich(41).v1_as(PhiPrecision::F16);
+    let at = section_offset(&f16, SectionKind::ModeRows) + 2 * 7;
+    for bits in [0x7C00u16, 0xFC00, 0x7E00, 0x7C01, 0xFFFF] {
+        let mut b = f16.clone();
+        b[at..at + 2].copy_from_slice(&bits.to_le_bytes());
+        recrc(&mut b);
+        assert_eq!(
+            load(&b).unwrap_err(),
+            LoadError::NonFinite(Section::ModeRows),
+            "{bits:#06x}"
+        );
+    }
+    // The largest finite binary16 loads.
+    let mut b = f16.clone();
+    b[at..at + 2].copy_from_slice(&0x7BFFu16.to_le_bytes());
+    recrc(&mut b);
+    assert_eq!(load(&b), Ok(()));
+}
+
+#[test]
+fn writer_checks_the_rows_shape() {
+    let c = Content::new(42, false, None);
+    let r = c.eigenvalues.len();
+    let halves = vec![0u16; c.mode_rows.len() - 1];
+    let w = c.writer().phi_rows(PhiRows::F16(&halves));
+    assert_eq!(
+        w.encoded_len().unwrap_err(),
+        WriteError::Shape(SectionKind::ModeRows)
+    );
+    let shorts = vec![0i16; c.mode_rows.len()];
+    let scales = vec![1.0f32; r + 1];
+    let w = c.writer().phi_rows(PhiRows::I16 {
+        rows: &shorts,
+        scales: &scales,
+    });
+    assert_eq!(
+        w.encoded_len().unwrap_err(),
+        WriteError::Shape(SectionKind::ModeScales)
+    );
+    // The f32 form given explicitly writes the same file as the plain writer.
+    let w = c.writer().phi_rows(PhiRows::F32(&c.mode_rows));
+    let mut out = vec![0u8; w.encoded_len().unwrap()];
+    w.write(&mut out).unwrap();
+    assert_eq!(out, c.v1());
+    // binary16 halves the rows' bytes.
+    let f16 = c.v1_as(PhiPrecision::F16).len();
+    assert!(c.v1().len() - f16 >= 2 * c.mode_rows.len() - SECTION_ALIGN);
+}

@@ -47,7 +47,10 @@ pub(crate) fn row_bound<R: Row>(mode_rows: &[R], r: usize, scales: &[Real]) -> R
         let sum = if scales.is_empty() {
             row.iter().map(|x| x.widen().abs()).sum()
         } else {
-            row.iter().zip(scales).map(|(x, s)| x.widen().abs() * s).sum()
+            row.iter()
+                .zip(scales)
+                .map(|(x, s)| x.widen().abs() * s)
+                .sum()
         };
         bound = bound.max(sum);
     }

@@ -11,11 +11,11 @@
 
 use core::fmt;
 
-use super::{PhiRows, Stencil};
 use super::format::{
     Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_VERSION, NET_NORM_FLOATS, NET_SCALARS,
     NET_SHAPE_WORDS, PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags, model_crc,
 };
+use super::{PhiRows, Stencil};
 use crate::Real;
 
 /// The modal sections: per-mode arrays and the mode rows.
