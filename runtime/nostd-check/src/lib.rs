@@ -4,15 +4,17 @@
 //! `--features warping,net-f32,net-i16,net-i8,circular`). If the runtime (or anything it depends on) pulls in `std`, this fails
 //! with a duplicate `panic_impl` lang item; if it needs `alloc`, it fails for want of a global
 //! allocator. The exported functions call the real load and step (the copying `Scene` and the
-//! borrowed `Model` with its `State`) and the asset writer, so that they, and everything they
+//! borrowed `Model` with its `State`, Φ in every precision) and the asset writer with the Φ
+//! narrowing helpers, so that they, and everything they
 //! reach, are compiled and linked into the static library.
 #![no_std]
 #![no_main]
 
 use core::panic::PanicInfo;
 
+use deepwarp_runtime::model::{narrow_rows_f16, quantize_rows_i16};
 use deepwarp_runtime::{
-    Aligned, AssetWriter, Load, ModeSections, Model, NodeSections, Real, Scene, State,
+    Aligned, AssetWriter, Load, ModeSections, Model, NodeSections, PhiRows, Real, Scene, State,
     required_storage,
 };
 
@@ -130,6 +132,43 @@ pub extern "C" fn deepwarp_check_write_model(out: &mut Aligned<[u8; 512]>) -> us
         output_nodes: &[0],
     };
     AssetWriter::new(modes, nodes)
+        .write(&mut out.0)
+        .unwrap_or(0)
+}
+
+/// As [`deepwarp_check_write_model`] with Φ narrowed on the target: `precision` 1 binary16,
+/// 2 i16 with per-mode scales, anything else f32. Returns the length (0 on error).
+#[unsafe(no_mangle)]
+pub extern "C" fn deepwarp_check_write_model_phi(
+    out: &mut Aligned<[u8; 512]>,
+    precision: u16,
+) -> usize {
+    let rows: [Real; 3] = [0.0, 1.0, 0.0];
+    let mut halves = [0u16; 3];
+    let mut shorts = [0i16; 3];
+    let mut scales = [0.0 as Real; 1];
+    let phi = match precision {
+        1 if narrow_rows_f16(&rows, &mut halves).is_ok() => PhiRows::F16(&halves),
+        2 if quantize_rows_i16(&rows, 1, &mut shorts, &mut scales).is_ok() => PhiRows::I16 {
+            rows: &shorts,
+            scales: &scales,
+        },
+        _ => PhiRows::F32(&rows),
+    };
+    let modes = ModeSections {
+        eigenvalues: &[4.0],
+        damping: &[0.1],
+        mode_rows: &[],
+        uniform_projection: &[0.0, 0.5, 0.0],
+    };
+    let nodes = NodeSections {
+        masses: &[0.25],
+        rest_positions: &[1.0, 0.0, 0.0],
+        node_ids: &[0],
+        output_nodes: &[0],
+    };
+    AssetWriter::new(modes, nodes)
+        .phi_rows(phi)
         .write(&mut out.0)
         .unwrap_or(0)
 }
