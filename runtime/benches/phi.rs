@@ -5,8 +5,9 @@
 //! streams Φ once) and every node an output node (so the reconstruction streams it again):
 //! each step reads Φ twice, 2 · 3 N_s r entries. The bandwidth is that of a plain eight-lane
 //! sum over an f32 slice, once the size of the f32 Φ (the cache level Φ lives in here) and
-//! once of 1 GiB (main memory). Run with `cargo bench -p deepwarp-runtime --bench phi`; the
-//! figures go to `docs/phi-precision.md`.
+//! once of 1 GiB (main memory). Run with `cargo bench -p deepwarp-runtime --bench phi`
+//! (`PHI_BENCH_NODES=400000` for a body whose Φ is far out of cache); the figures go to
+//! `docs/phi-precision.md`.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -15,9 +16,15 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_runtime::model::{SECTION_ALIGN, narrow_rows_f16, quantize_rows_i16};
 use deepwarp_runtime::{AssetWriter, Load, ModeSections, Model, NodeSections, PhiRows, State};
 
-const STORED: usize = 20_000;
 const MODES: usize = 40;
-const ENTRIES: usize = 3 * STORED * MODES;
+
+/// N_s: 20000, or `PHI_BENCH_NODES`.
+fn stored() -> usize {
+    std::env::var("PHI_BENCH_NODES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_000)
+}
 
 /// A small deterministic generator (64-bit LCG, top bits), uniform in [lo, hi).
 struct Rng(u64);
@@ -44,7 +51,7 @@ struct Body {
 }
 
 impl Body {
-    fn new() -> Self {
+    fn new(stored: usize) -> Self {
         let mut rng = Rng(7);
         Self {
             eigenvalues: (0..MODES)
@@ -52,11 +59,13 @@ impl Body {
                 .collect(),
             damping: (0..MODES).map(|_| rng.range(0.05, 1.5)).collect(),
             // Mass-normalised-looking entries: N_s nodes of mass ~1/N_s.
-            rows: (0..ENTRIES).map(|_| rng.range(-1.0, 1.0)).collect(),
+            rows: (0..3 * stored * MODES)
+                .map(|_| rng.range(-1.0, 1.0))
+                .collect(),
             projection: (0..3 * MODES).map(|_| rng.range(-0.8, 0.8)).collect(),
-            masses: (0..STORED).map(|_| 1.0 / STORED as f32).collect(),
-            rest: (0..3 * STORED).map(|_| rng.range(-1.0, 1.0)).collect(),
-            ids: (0..STORED as u32).collect(),
+            masses: (0..stored).map(|_| 1.0 / stored as f32).collect(),
+            rest: (0..3 * stored).map(|_| rng.range(-1.0, 1.0)).collect(),
+            ids: (0..stored as u32).collect(),
         }
     }
 
@@ -101,10 +110,12 @@ fn sum(xs: &[f32]) -> f32 {
 }
 
 fn bench(c: &mut Criterion) {
-    let body = Body::new();
-    let mut halves = vec![0u16; ENTRIES];
+    let nodes = stored();
+    let entries = 3 * nodes * MODES;
+    let body = Body::new(nodes);
+    let mut halves = vec![0u16; entries];
     narrow_rows_f16(&body.rows, &mut halves).expect("binary16");
-    let mut shorts = vec![0i16; ENTRIES];
+    let mut shorts = vec![0i16; entries];
     let mut scales = vec![0.0f32; MODES];
     quantize_rows_i16(&body.rows, MODES, &mut shorts, &mut scales).expect("i16");
     let files = [
@@ -119,9 +130,9 @@ fn bench(c: &mut Criterion) {
             2,
         ),
     ];
-    let forces: Vec<f32> = (0..3 * STORED).map(|i| 1e-3 * (i as f32).sin()).collect();
+    let forces: Vec<f32> = (0..3 * nodes).map(|i| 1e-3 * (i as f32).sin()).collect();
 
-    let mut group = c.benchmark_group("phi_step");
+    let mut group = c.benchmark_group(format!("phi_step_{nodes}"));
     group
         .sample_size(30)
         .measurement_time(Duration::from_secs(6))
@@ -133,7 +144,7 @@ fn bench(c: &mut Criterion) {
         let mut out = vec![0.0f32; model.output_len()];
         let load = Load::uniform([0.0, -9.81, 0.0]).with_forces(&forces);
         // Bytes of Φ one step streams: two passes.
-        group.throughput(Throughput::Bytes((2 * ENTRIES * size) as u64));
+        group.throughput(Throughput::Bytes((2 * entries * size) as u64));
         group.bench_function(*name, |b| {
             b.iter(|| {
                 model
@@ -150,7 +161,7 @@ fn bench(c: &mut Criterion) {
         .sample_size(20)
         .measurement_time(Duration::from_secs(6))
         .warm_up_time(Duration::from_secs(2));
-    for (name, floats) in [("phi_f32_size", ENTRIES), ("1GiB", 1usize << 28)] {
+    for (name, floats) in [("phi_f32_size", entries), ("1GiB", 1usize << 28)] {
         let xs: Vec<f32> = (0..floats).map(|i| (i % 7) as f32).collect();
         group.throughput(Throughput::Bytes((4 * floats) as u64));
         group.bench_function(name, |b| b.iter(|| black_box(sum(black_box(&xs)))));

@@ -30,6 +30,10 @@
 //! `Sync`, shared by any number of instances; each instance is a [`State`] of
 //! [`Model::state_len`] f32 words in caller memory. [`AssetWriter`] writes such an asset into
 //! a caller buffer (no_std, no allocation), so host, tools and tests produce identical files.
+//! The asset stores the mode rows Φ — a big body's bandwidth — as f32, binary16 or i16 with a
+//! scale per mode ([`PhiRows`], [`PhiPrecision`]); the host narrows with
+//! [`model::narrow_rows_f16`] or [`model::quantize_rows_i16`], and every feature steps every
+//! precision.
 //!
 //! ```
 //! # fn demo(bytes: &[u8], words: &mut [f32], out: &mut [f32]) -> Result<(), Box<dyn core::error::Error>> {

@@ -105,18 +105,26 @@ pub const fn f16_is_finite(h: u16) -> bool {
 }
 
 /// binary16 → f32 for finite bit patterns, exactly (every binary16 value is an f32). The
-/// step's decode: no branch, only integer operations, one int-to-float conversion and one
-/// select, so a loop over it vectorises. An infinity or NaN pattern gives a finite wrong
-/// value; [`crate::Model::from_bytes`] rejects those before any step.
+/// step's decode: no branch and no int-to-float conversion — integer adds, one float
+/// subtract, one signed compare and a select, all of which SSE2 has lane-wise — so a loop
+/// over it vectorises. An infinity or NaN pattern gives a finite wrong value;
+/// [`crate::Model::from_bytes`] rejects those before any step.
 #[inline(always)]
 pub(crate) fn widen_f16(h: u16) -> Real {
     let h = u32::from(h);
-    let em = h & 0x7FFF;
-    // Normal: rebias the exponent, 15 → 127, and widen the 10-bit fraction to 23 bits.
-    let normal = Real::from_bits((em << 13) + ((127 - 15) << 23));
-    // Zero and subnormal: em units of 2⁻²⁴, exact since em < 2¹⁰.
-    let subnormal = em as Real * (1.0 / 16_777_216.0);
-    let magnitude = if em < 0x0400 { subnormal } else { normal };
+    let em = (h & 0x7FFF) << 13;
+    // Normal: the exponent rebiased 15 → 127, the 10-bit fraction widened to 23 bits.
+    let normal = Real::from_bits(em + ((127 - 15) << 23));
+    // Zero and subnormal (exponent field 0): 2⁻¹⁴ (1 + f/1024) − 2⁻¹⁴ = 2⁻¹⁴ f/1024, exact
+    // (Sterbenz), and never an f32 subnormal, so no slow denormal arithmetic.
+    const TWO_M14: Real = 1.0 / 16384.0;
+    let subnormal = Real::from_bits(em + ((127 - 14) << 23)) - TWO_M14;
+    // Signed compare (em < 2²⁸): SSE2 has no unsigned one.
+    let magnitude = if (em as i32) < (0x0400 << 13) {
+        subnormal
+    } else {
+        normal
+    };
     Real::from_bits(magnitude.to_bits() | ((h & 0x8000) << 16))
 }
 
