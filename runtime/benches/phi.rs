@@ -161,10 +161,13 @@ fn bench(c: &mut Criterion) {
         .sample_size(20)
         .measurement_time(Duration::from_secs(6))
         .warm_up_time(Duration::from_secs(2));
-    for (name, floats) in [("phi_f32_size", entries), ("1GiB", 1usize << 28)] {
+    // Named by size in bytes: the f32 Φ's, then 1 GiB.
+    for floats in [entries, 1usize << 28] {
         let xs: Vec<f32> = (0..floats).map(|i| (i % 7) as f32).collect();
         group.throughput(Throughput::Bytes((4 * floats) as u64));
-        group.bench_function(name, |b| b.iter(|| black_box(sum(black_box(&xs)))));
+        group.bench_function(format!("sum_{}", 4 * floats), |b| {
+            b.iter(|| black_box(sum(black_box(&xs))))
+        });
     }
     group.finish();
 }
