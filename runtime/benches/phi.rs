@@ -3,8 +3,8 @@
 //!
 //! N_s = 20000 stored nodes, r = 40 modes, no warping, per-node forces (so the projection
 //! streams Φ once) and every node an output node (so the reconstruction streams it again):
-//! each step reads Φ twice, 2 · 3 N_s r entries. The bandwidth is that of a plain eight-lane
-//! sum over an f32 slice, once the size of the f32 Φ (the cache level Φ lives in here) and
+//! each step reads Φ twice, 2 · 3 N_s r entries. The bandwidth is that of a plain
+//! sum over an f32 slice (32 lanes), once the size of the f32 Φ (the cache level Φ lives in here) and
 //! once of 1 GiB (main memory). Run with `cargo bench -p deepwarp-runtime --bench phi`
 //! (`PHI_BENCH_NODES=400000` for a body whose Φ is far out of cache); the figures go to
 //! `docs/phi-precision.md`.
@@ -98,10 +98,12 @@ impl Body {
     }
 }
 
-/// `Σ x` in eight independent lanes, so it vectorises: a read-bandwidth probe.
+/// `Σ x` in 32 independent lanes, so it vectorises and no add waits on the one before (eight
+/// lanes, two SSE registers, are bound by the add latency while the data is in cache): a
+/// read-bandwidth probe.
 fn sum(xs: &[f32]) -> f32 {
-    let mut acc = [0.0f32; 8];
-    for c in xs.chunks_exact(8) {
+    let mut acc = [0.0f32; 32];
+    for c in xs.chunks_exact(32) {
         for (a, &x) in acc.iter_mut().zip(c) {
             *a += x;
         }
