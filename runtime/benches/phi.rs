@@ -3,8 +3,8 @@
 //!
 //! N_s = 20000 stored nodes, r = 40 modes, no warping, per-node forces (so the projection
 //! streams Φ once) and every node an output node (so the reconstruction streams it again):
-//! each step reads Φ twice, 2 · 3 N_s r entries. The bandwidth is that of a plain
-//! sum over an f32 slice (32 lanes), once the size of the f32 Φ (the cache level Φ lives in here) and
+//! each step reads Φ twice, 2 · 3 N_s r entries. The bandwidth is that of a plain sum over
+//! an f32 slice (32 lanes), once the size of the f32 Φ (the cache level Φ lives in here) and
 //! once of 1 GiB (main memory). Run with `cargo bench -p deepwarp-runtime --bench phi`
 //! (`PHI_BENCH_NODES=400000` for a body whose Φ is far out of cache); the figures go to
 //! `docs/phi-precision.md`.
