@@ -23,7 +23,7 @@
 //! # Layout (format version 1, all little-endian)
 //!
 //! A fixed 64-byte header, a section table, then the sections. A fixed little-endian header
-//! rather than postcard (as version 0 has): every field sits at a known offset, so a C tool,
+//! rather than a postcard-encoded one: every field sits at a known offset, so a C tool,
 //! a Python script or a hex dump writes and reads it without a varint decoder, and the reader
 //! can check it without copying it anywhere.
 //!
@@ -92,12 +92,10 @@
 //! viewed as `&[f32]`, `&[u32]`, `&[i16]` or `&[i8]` by `bytemuck::try_cast_slice` — a
 //! checked, safe reinterpretation, no decoding. The arrays are little-endian, so this is only
 //! possible on little-endian targets (every platform the runtime is built for); on a
-//! big-endian target [`Model::from_bytes`] returns [`LoadError::BigEndianTarget`] (the
-//! copying `Scene` decodes instead).
+//! big-endian target [`Model::from_bytes`] returns [`LoadError::BigEndianTarget`].
 //!
 //! # Validation
-//! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic, everything
-//! `Scene::load` rejects — short or long input, bad magic, other versions, nonzero reserved
+//! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic: short or long input, bad magic, other versions, nonzero reserved
 //! fields, a CRC mismatch, unknown flags, zero or inconsistent counts, a feature-gated flag
 //! whose cargo feature is off, any NaN or infinity (binary16 mode rows included), negative λ, c
 //! or m, a mode scale that is not > 0, Φ rows whose absolute
@@ -110,6 +108,7 @@
 //! Φ precision. The overflow guard's row bound is computed from the decoded Φ.
 
 mod align;
+mod error;
 mod format;
 #[cfg(feature = "alloc")]
 mod owned;
@@ -122,6 +121,7 @@ pub(crate) mod validate;
 mod writer;
 
 pub use align::{Aligned, copy_aligned};
+pub use error::{LoadError, Section};
 pub use format::{
     CRC_FIELD, Element, HEADER_LEN, MODEL_FORMAT_VERSION, NET_SCALARS, NET_SHAPE_WORDS,
     PhiPrecision, SECTION_ALIGN, SECTION_ENTRY_LEN, SectionKind, flags, model_crc,
@@ -135,8 +135,7 @@ pub use phi::{
 pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 
-use crate::asset::Section;
-use crate::{LoadError, Real};
+use crate::Real;
 use format::{Layout, Span};
 use validate::{check_finite, check_indices, check_non_negative, row_bound, validate_stencil};
 
@@ -157,6 +156,26 @@ pub struct Stencil<'a> {
 pub(crate) struct ModelNet<'a> {
     pub net: crate::net::Net<'a>,
     pub st: crate::correction::NetStatic<'a>,
+}
+
+/// The static per-node data the network's features read ([`Model::net_node_data`]), as the
+/// writer's [`NetSections`](crate::NetSections) without the network.
+#[derive(Clone, Copy, Debug)]
+pub struct NetNodeData<'a> {
+    /// Unit-sphere centre, mesh coordinates.
+    pub center: [Real; 3],
+    /// Unit-sphere radius ρ, mesh units.
+    pub radius: Real,
+    /// Anchors' centroid, unit-sphere coordinates.
+    pub centroid: [Real; 3],
+    /// Poisson's ratio ν.
+    pub poisson: Real,
+    /// Unit-sphere rest position per stored node, 3 N_s entries.
+    pub rest_unit: &'a [Real],
+    /// Geodesic g per stored node, N_s entries.
+    pub geodesic: &'a [Real],
+    /// Nearest anchor's unit-sphere position per stored node, 3 N_s entries.
+    pub nearest_anchor: &'a [Real],
 }
 
 /// A validated model asset, borrowed in place: read-only, shared by every instance.
@@ -323,7 +342,8 @@ impl<'a> Model<'a> {
         Ok(bound)
     }
 
-    /// The network checks of `Scene::load_with_net`, on the borrowed sections.
+    /// The network's checks (as `net::Net::load` makes them on a `.dwn` file), on the
+    /// borrowed sections.
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     fn validate_net(&self, layout: &Layout) -> Result<(), LoadError> {
         let st = self.stencil.ok_or(LoadError::BadCounts)?;
@@ -336,7 +356,7 @@ impl<'a> Model<'a> {
             }
         }
         let parts = net_parts(self.bytes, layout).ok_or(LoadError::BadNetwork)?;
-        crate::net::Net::validate_parts(&parts).map_err(crate::asset::error_from_net)?;
+        crate::net::Net::validate_parts(&parts).map_err(error::from_net)?;
         let statics = net_static(self.bytes, layout);
         for xs in [statics.rest_unit, statics.geodesic, statics.nearest] {
             check_finite(xs, Section::NetStatic)?;
@@ -421,6 +441,20 @@ impl<'a> Model<'a> {
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     pub fn net(&self) -> Option<&crate::net::Net<'a>> {
         self.net.as_ref().map(|n| &n.net)
+    }
+
+    /// The static per-node data of the network's features (`Net*` sections), if any.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn net_node_data(&self) -> Option<NetNodeData<'a>> {
+        self.net.as_ref().map(|n| NetNodeData {
+            center: n.st.center,
+            radius: n.st.radius,
+            centroid: n.st.centroid,
+            poisson: n.st.poisson,
+            rest_unit: n.st.rest_unit,
+            geodesic: n.st.geodesic,
+            nearest_anchor: n.st.nearest,
+        })
     }
 
     /// λ_j per mode.
