@@ -95,16 +95,16 @@
 //! big-endian target [`Model::from_bytes`] returns [`LoadError::BigEndianTarget`].
 //!
 //! # Validation
-//! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic: short or long input,
-//! bad magic, other versions, nonzero reserved fields, a CRC mismatch, unknown flags, zero or
+//! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic: short or long input, bad
+//! magic, other versions, nonzero reserved fields, a CRC mismatch, unknown flags, zero or
 //! inconsistent counts, a feature-gated flag whose cargo feature is off, any NaN or infinity
-//! (binary16 mode rows included), negative λ, c or m, a mode scale that is not > 0, Φ rows
-//! whose absolute sums overflow, an output or stencil index ≥ N_s, a stencil that is not a CSR partition or
-//! lists a node as its own neighbour, an output node without a stencil row when there is a
-//! network, a network `crate::net` rejects — and beyond that a misaligned slice, a section
-//! table that is not packed in order with zero padding, a section listed twice, of the wrong
-//! element type (the mode rows' must be the precision's), missing, or not allowed by the flags
-//! (the mode scales exactly with i16 rows), an unknown or reserved section kind and an unknown
+//! (binary16 mode rows included), negative λ, c or m, a mode scale that is not > 0, Φ rows whose
+//! absolute sums overflow, an output or stencil index ≥ N_s, a stencil that is not a CSR partition
+//! or lists a node as its own neighbour, an output node without a stencil row when there is a
+//! network, a network `crate::net` rejects — and beyond that a misaligned slice, a section table
+//! that is not packed in order with zero padding, a section listed twice, of the wrong element type
+//! (the mode rows' must be the precision's), missing, or not allowed by the flags (the mode scales
+//! exactly with i16 rows), an unknown or reserved section kind and an unknown
 //! Φ precision. The overflow guard's row bound is computed from the decoded Φ.
 
 mod align;
