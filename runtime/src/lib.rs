@@ -17,6 +17,10 @@
 //!   model's CRC; stepping it with another model is refused ([`StepError::WrongModel`]).
 //! - [`AssetWriter`] writes an asset into a caller buffer (no_std, no allocation), so the host,
 //!   other tools and the tests produce identical files.
+//! - The asset stores the mode rows Φ — a big body's bandwidth — as f32, binary16 or i16 with
+//!   a scale per mode ([`PhiRows`], [`PhiPrecision`]); the host narrows with
+//!   [`model::narrow_rows_f16`] or [`model::quantize_rows_i16`], and every feature steps every
+//!   precision.
 //!
 //! ```
 //! # fn demo(bytes: &[u8], words: &mut [f32], out: &mut [f32]) -> Result<(), Box<dyn core::error::Error>> {
@@ -113,7 +117,7 @@ pub use crc::crc32;
 pub use load::Circular;
 pub use load::{Load, StepError};
 pub use model::{
-    Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision,
+    Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision, PhiRows,
     SectionKind, State, Stencil, WriteError, copy_aligned,
 };
 pub use model::{LoadError, Section};
