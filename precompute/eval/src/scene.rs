@@ -141,6 +141,7 @@ struct RawScene {
     #[serde(default)]
     output: SceneOutput,
     quant: Option<Vec<String>>,
+    phi: Option<Vec<String>>,
     #[serde(default)]
     load: Vec<SceneLoad>,
 }
@@ -190,6 +191,8 @@ pub struct Scene {
     pub output: SceneOutput,
     /// Network weight kinds to evaluate: "f32", "i16", "i8".
     pub quant: Vec<String>,
+    /// Storage of Φ to evaluate beside f32: "f16", "i16" (each its own method, field `phi`).
+    pub phi: Vec<String>,
     /// The loads.
     pub loads: Vec<SceneLoad>,
 }
@@ -277,6 +280,12 @@ impl Scene {
         for q in &quant {
             if !matches!(q.as_str(), "f32" | "i16" | "i8") {
                 return Err(format!("quant: '{q}' is not one of f32, i16, i8"));
+            }
+        }
+        let phi = raw.phi.clone().unwrap_or_else(|| vec!["f32".into()]);
+        for p in &phi {
+            if !matches!(p.as_str(), "f32" | "f16" | "i16") {
+                return Err(format!("phi: '{p}' is not one of f32, f16, i16"));
             }
         }
         if raw.load.is_empty() {
@@ -377,6 +386,7 @@ impl Scene {
             net: raw.net.as_deref().map(|p| resolve(base, p)),
             output: raw.output,
             quant,
+            phi,
             loads: raw.load,
         })
     }

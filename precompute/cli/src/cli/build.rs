@@ -15,6 +15,7 @@ use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_learn::asset::{Damping, ModelModes, Provenance};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
+use deepwarp_runtime::PhiPrecision;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -38,6 +39,37 @@ pub enum Quantize {
     I16,
     /// i8 weights with per-channel scales.
     I8,
+}
+
+/// Storage of the mode rows Φ for `--phi`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Phi {
+    /// f32 per entry (the reference).
+    F32,
+    /// IEEE binary16 per entry: half the bytes.
+    F16,
+    /// i16 per entry with one scale per mode: half the bytes.
+    I16,
+}
+
+impl Phi {
+    /// The runtime's precision.
+    pub fn precision(self) -> PhiPrecision {
+        match self {
+            Phi::F32 => PhiPrecision::F32,
+            Phi::F16 => PhiPrecision::F16,
+            Phi::I16 => PhiPrecision::I16,
+        }
+    }
+
+    /// The name the JSON reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phi::F32 => "f32",
+            Phi::F16 => "f16",
+            Phi::I16 => "i16",
+        }
+    }
 }
 
 impl OutputNodes {
@@ -96,6 +128,10 @@ pub struct BuildArgs {
     /// quantized file must match (quantized weights cannot be requantized faithfully).
     #[arg(long, value_enum)]
     pub quantize: Option<Quantize>,
+    /// Storage of the mode rows Φ: f32, or half the bytes as binary16 or i16 with one scale
+    /// per mode (Φ dominates a large body's asset and its step's memory traffic).
+    #[arg(long, value_enum, default_value_t = Phi::F32)]
+    pub phi: Phi,
     /// The asset to write.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
@@ -169,13 +205,14 @@ pub fn run(a: BuildArgs) -> Result<()> {
         young: body.young,
     };
     asset.metadata = provenance.to_json()?;
-    let bytes = asset.to_bytes()?;
-    let sizes = asset.runtime_sizes()?;
+    let bytes = asset.to_bytes_with(a.phi.precision())?;
+    let sizes = asset.runtime_sizes_with(a.phi.precision())?;
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     let out = BuildReport {
         bytes: bytes.len(),
         runtime_bytes: sizes.model_bytes + sizes.state_bytes,
         model_bytes: sizes.model_bytes,
+        phi: a.phi.name(),
         state_bytes: sizes.state_bytes,
         modes: asset.mode_count(),
         output_nodes: asset.output_nodes.len(),
@@ -197,6 +234,8 @@ struct BuildReport {
     runtime_bytes: usize,
     /// The read-only model, shared by every instance: the asset's bytes.
     model_bytes: usize,
+    /// Storage of Φ: `f32`, `f16` or `i16`.
+    phi: &'static str,
     /// One instance's state.
     state_bytes: usize,
     modes: usize,

@@ -12,7 +12,7 @@ use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{self, DynamicOptions, Integrator, LinearNewmark, NewtonOptions};
 use deepwarp_learn::asset::{Damping, FullModalData};
 use deepwarp_learn::net::{self, NetFile, WeightKind};
-use deepwarp_runtime::{Circular, Load as RuntimeLoad, Model as Runtime};
+use deepwarp_runtime::{Circular, Load as RuntimeLoad, Model as Runtime, PhiPrecision};
 use std::time::Instant;
 
 /// The truth's output-node trajectory, step times, whether every step converged, and the
@@ -231,11 +231,14 @@ pub(crate) fn quant_name(k: WeightKind) -> &'static str {
 
 /// What a runtime run is built from: the r modes' full-space view and mode rows (3N × r,
 /// row-major, which the baselines expand ũ from), and the scene's network.
+#[derive(Clone, Copy)]
 pub(crate) struct ModalRun<'a> {
     pub full: &'a FullModalData<'a>,
     pub rows: &'a [f64],
     pub r: usize,
     pub net: Option<&'a NetFile>,
+    /// Storage of Φ in the asset.
+    pub phi: PhiPrecision,
 }
 
 /// One runtime run of `variant` with the scene's Rayleigh coefficients times `damping_scale`.
@@ -260,7 +263,7 @@ pub(crate) fn run_modal(
         let file = net::requantize(file.clone(), kind)?;
         asset = asset.with_net(&s.data, s.scene.poisson, file.to_bytes()?)?;
     }
-    let bytes = asset.to_bytes()?;
+    let bytes = asset.to_bytes_with(m.phi)?;
     let owned = model_of(&bytes)?;
     let rt = owned.model();
     let mut state_words = instance(&rt)?;
@@ -314,7 +317,12 @@ pub(crate) fn run_modal(
         progress.advance(1);
     }
     progress.finish();
-    Ok(match variant {
+    let phi = match m.phi {
+        PhiPrecision::F16 => "f16",
+        PhiPrecision::I16 => "i16",
+        _ => "f32",
+    };
+    let mut results = match variant {
         Variant::Linear => {
             let mut v = vec![s.result("linear_modal", Some(r), None, main)];
             v.extend(
@@ -329,5 +337,12 @@ pub(crate) fn run_modal(
         Variant::DeepWarp(kind) => {
             vec![s.result("deepwarp", Some(r), Some(quant_name(kind)), main)]
         }
-    })
+    };
+    for x in &mut results {
+        x.phi = Some(phi);
+        if phi != "f32" {
+            x.name = format!("{}_phi_{phi}", x.name);
+        }
+    }
+    Ok(results)
 }

@@ -33,6 +33,7 @@ use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_fem::progress::Progress;
 use deepwarp_learn::asset::ModelModes;
 use deepwarp_learn::net::{NetFile, WeightKind};
+use deepwarp_runtime::PhiPrecision;
 use drivers::{ModalRun, Variant, run_linear, run_modal, run_truth};
 use score::Score;
 use serde::Serialize;
@@ -160,6 +161,8 @@ pub struct MethodJson {
     pub probe_error: f64,
     /// The probe's logarithmic decrement per cycle.
     pub probe_log_decrement: Option<f64>,
+    /// Storage of Φ (`f32`, `f16`, `i16`) on the runtime; `null` in the full space.
+    pub phi: Option<&'static str>,
     /// Network weights.
     pub quant: Option<&'static str>,
     /// The relative trajectory error.
@@ -241,11 +244,28 @@ pub fn evaluate(
                     rows: buffers.rows.as_slice(),
                     r,
                     net,
+                    phi: PhiPrecision::F32,
                 };
                 let mut variants = vec![Variant::Linear, Variant::Warped];
                 variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
                 for v in variants {
                     methods.extend(run_modal(&s, traj, &m, v, frames, 1.0, progress)?);
+                }
+                // Each narrower Φ as its own method: DeepWarp (f32 weights), or the warped
+                // step without a network.
+                for p in s.scene.phi.iter().filter(|p| p.as_str() != "f32") {
+                    let phi = if p == "f16" {
+                        PhiPrecision::F16
+                    } else {
+                        PhiPrecision::I16
+                    };
+                    let narrow = ModalRun { phi, ..m };
+                    let v = if net.is_some() {
+                        Variant::DeepWarp(WeightKind::F32)
+                    } else {
+                        Variant::Warped
+                    };
+                    methods.extend(run_modal(&s, traj, &narrow, v, None, 1.0, progress)?);
                 }
                 if let (Some(c), true) = (opts.damping_scale, r == r_max) {
                     // The same factor on every modal method, so the comparison stays fair.
@@ -316,6 +336,7 @@ impl Evaluation {
                     non_finite: m.non_finite,
                     probe_error: m.probe_error,
                     probe_log_decrement: m.log_decrement,
+                    phi: m.phi,
                     quant: m.quant,
                     relative_error: m.relative_error,
                     speedup_vs_truth: truth_ms / m.ms_per_step,

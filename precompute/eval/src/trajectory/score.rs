@@ -54,6 +54,8 @@ pub struct MethodResult {
     pub modes: Option<usize>,
     /// Network weights (`f32`, `i16`, `i8`) of a DeepWarp run.
     pub quant: Option<&'static str>,
+    /// Storage of Φ (`f32`, `f16`, `i16`) of a run on the runtime; `None` in the full space.
+    pub phi: Option<&'static str>,
     /// ‖U − U_truth‖ / ‖U_truth‖ stacking every step and output node.
     pub relative_error: f64,
     /// The worst node's error at any step over the bounding-box diagonal.
@@ -116,6 +118,7 @@ impl Setup {
             name: name.into(),
             modes,
             quant,
+            phi: modes.map(|_| "f32"),
             relative_error: s.nodes.relative(),
             max_node_error: s.nodes.worst() / self.diagonal,
             probe_error: relative_l2(s.probe_num, pden),

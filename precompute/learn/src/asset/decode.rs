@@ -122,7 +122,12 @@ impl ModalAsset {
         Ok(ModalAsset {
             eigenvalues: widen(m.eigenvalues()),
             damping: Damping::PerMode(widen(m.damping())),
-            mode_rows: widen(m.mode_rows()),
+            mode_rows: {
+                let rows = m.phi_rows();
+                (0..rows.len())
+                    .map(|i| f64::from(rows.get(i).unwrap_or(0.0)))
+                    .collect()
+            },
             uniform_projection: [
                 proj[..r].to_vec(),
                 proj[r..2 * r].to_vec(),

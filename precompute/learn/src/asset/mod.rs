@@ -21,8 +21,10 @@ pub mod select;
 
 use std::io::Write;
 
+use deepwarp_runtime::model::{narrow_rows_f16, quantize_rows_i16};
 use deepwarp_runtime::{
-    AssetWriter, ModeSections, Model, NetSections, NodeSections, OwnedModel, Stencil,
+    AssetWriter, ModeSections, Model, NetSections, NodeSections, OwnedModel, PhiPrecision, PhiRows,
+    Stencil,
 };
 
 use crate::features::StaticNodeData;
@@ -361,6 +363,16 @@ impl ModalAsset {
     /// # Errors
     /// An [`AssetError`] naming the first problem; nothing is produced then.
     pub fn to_bytes(&self) -> Result<Vec<u8>, AssetError> {
+        self.to_bytes_with(PhiPrecision::F32)
+    }
+
+    /// [`Self::to_bytes`] with Φ stored in `phi`: f32, IEEE binary16, or i16 with one scale
+    /// per mode (half the bytes of Φ; the error each adds is measured by `deepwarp eval`).
+    ///
+    /// # Errors
+    /// As [`Self::to_bytes`], plus [`AssetError::Encode`] when Φ does not narrow (a binary16
+    /// entry beyond 65504).
+    pub fn to_bytes_with(&self, phi: PhiPrecision) -> Result<Vec<u8>, AssetError> {
         let r = self.mode_count();
         let n = self.stored_node_count();
         if r == 0 {
@@ -472,6 +484,21 @@ impl ModalAsset {
             None => None,
         };
 
+        let narrow =
+            |e: deepwarp_runtime::model::NarrowError| AssetError::Encode(format!("Φ: {e}"));
+        let (mut halves, mut ints, mut scales) = (Vec::new(), Vec::new(), Vec::new());
+        match phi {
+            PhiPrecision::F16 => {
+                halves = vec![0u16; mode_rows.len()];
+                narrow_rows_f16(&mode_rows, &mut halves).map_err(narrow)?;
+            }
+            PhiPrecision::I16 => {
+                ints = vec![0i16; mode_rows.len()];
+                scales = vec![0.0f32; r];
+                quantize_rows_i16(&mode_rows, r, &mut ints, &mut scales).map_err(narrow)?;
+            }
+            _ => {}
+        }
         let mut writer = AssetWriter::new(
             ModeSections {
                 eigenvalues: &eigenvalues,
@@ -488,6 +515,16 @@ impl ModalAsset {
         )
         .warping(self.warping)
         .metadata(&self.metadata);
+        match phi {
+            PhiPrecision::F16 => writer = writer.phi_rows(PhiRows::F16(&halves)),
+            PhiPrecision::I16 => {
+                writer = writer.phi_rows(PhiRows::I16 {
+                    rows: &ints,
+                    scales: &scales,
+                })
+            }
+            _ => {}
+        }
         if let Some((offsets, neighbours, weights)) = &stencil {
             writer = writer.stencil(Stencil {
                 offsets,
@@ -536,7 +573,15 @@ impl ModalAsset {
     /// # Errors
     /// As [`Self::to_bytes`].
     pub fn runtime_sizes(&self) -> Result<RuntimeSizes, AssetError> {
-        let bytes = self.to_bytes()?;
+        self.runtime_sizes_with(PhiPrecision::F32)
+    }
+
+    /// [`Self::runtime_sizes`] with Φ stored in `phi`.
+    ///
+    /// # Errors
+    /// As [`Self::to_bytes_with`].
+    pub fn runtime_sizes_with(&self, phi: PhiPrecision) -> Result<RuntimeSizes, AssetError> {
+        let bytes = self.to_bytes_with(phi)?;
         let owned = load(&bytes)?;
         Ok(RuntimeSizes {
             model_bytes: bytes.len(),
