@@ -11,7 +11,7 @@ use clap::Args;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::solver::LinearNewmark;
 use deepwarp_learn::asset::{ModalAsset, Provenance, ProvenanceError};
-use deepwarp_runtime::{Load, Model, State};
+use deepwarp_runtime::{Load, Model, PhiPrecision, State};
 use serde::Serialize;
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -97,16 +97,21 @@ fn time_steps(bytes: &[u8], corrected: bool, steps: usize, dt: f32) -> Result<St
 /// The step kinds of one asset: the plain modal step, with stiffness warping, and with the
 /// correction network. Each is timed on the asset's own arrays (variants re-encoded without
 /// the parts a kind leaves out), so they differ only in what the step does.
-fn step_kinds(bytes: &[u8], steps: usize, dt: f32) -> Result<(StepUs, Option<f64>)> {
+fn step_kinds(
+    bytes: &[u8],
+    phi: PhiPrecision,
+    steps: usize,
+    dt: f32,
+) -> Result<(StepUs, Option<f64>)> {
     let asset = ModalAsset::from_bytes(bytes).map_err(|e| anyhow::anyhow!("invalid asset: {e}"))?;
     let mut plain = asset.clone();
     plain.net = None;
     plain.warping = false;
-    let linear = time_steps(&plain.to_bytes()?, false, steps, dt)?;
+    let linear = time_steps(&plain.to_bytes_with(phi)?, false, steps, dt)?;
     let warped = if asset.stencil.is_some() {
         let mut w = plain.clone();
         w.warping = true;
-        Some(time_steps(&w.to_bytes()?, false, steps, dt)?)
+        Some(time_steps(&w.to_bytes_with(phi)?, false, steps, dt)?)
     } else {
         None
     };
@@ -199,11 +204,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
         .collect();
     let per_node = time_runtime(Load::forces(&forces), &scene, &mut instance.state())?;
 
-    let (step_us, correction_ns_per_node) = step_kinds(&bytes, a.steps, dt)?;
+    let phi = scene.phi_precision();
+    let (step_us, correction_ns_per_node) = step_kinds(&bytes, phi, a.steps, dt)?;
+    let step_us_linear_ns = step_us.linear * 1e3;
 
     // Bytes one uniform-field step reads and writes: the output nodes' Φ rows, the per-mode
     // arrays (λ, c, projection 3r, state q, q̇, q̈, force), and the output buffer.
-    let rows_bytes = 4 * 3 * n_out * r;
+    let entry_bytes = match phi {
+        PhiPrecision::F32 => 4,
+        _ => 2,
+    };
+    let rows_bytes = entry_bytes * 3 * n_out * r;
     let touched = rows_bytes + 4 * (r * 9) + 4 * 3 * n_out;
     let bw_working_set = copy_bandwidth(touched.max(4096));
     let bw_dram = copy_bandwidth(256 * 1024 * 1024);
@@ -260,6 +271,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         step_us,
         correction_ns_per_node,
         bandwidth_bound_us: bound_ns / 1e3,
+        linear_ratio_to_bandwidth_bound: step_us_linear_ns / bound_ns,
     };
     emit_json(a.json.as_deref(), &result)
 }
@@ -304,4 +316,7 @@ struct BenchReport {
     correction_ns_per_node: Option<f64>,
     /// The uniform-field step's memory-bandwidth bound, µs (`bandwidth_bound_ns` / 1000).
     bandwidth_bound_us: f64,
+    /// The plain modal step (`step_us.linear`) over that bound: what the bound describes,
+    /// for any asset (`ratio_to_bandwidth_bound` times the asset's own step).
+    linear_ratio_to_bandwidth_bound: f64,
 }
