@@ -171,20 +171,8 @@ pub fn widen_weights<'a>(net: &Net<'_>, dst: &'a mut [f32]) -> Result<WideNet<'a
             (*s, *b) = net.scale_bias(l, o);
         }
     }
-    let (input_mean, input_std, output_mean, output_std) = net.standardisation();
-    let (feature_min, feature_max) = net.feature_range();
-    Ok(WideNet {
-        layers: sizes_in.len().saturating_sub(1),
-        sizes,
-        input_mean,
-        input_std,
-        feature_min: *feature_min,
-        feature_max: *feature_max,
-        output_mean,
-        output_std,
-        output_bound: net.output_bound(),
-        weights: dst,
-    })
+    let dst: &'a [f32] = dst;
+    WideNet::view(net, dst).ok_or(BatchError::Length)
 }
 
 /// 3 per node in `u`, `w`, `du`, 2 in `pd`, 1 in `geodesic`.
