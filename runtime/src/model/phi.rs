@@ -220,7 +220,11 @@ pub fn quantize_rows_i16(
     out: &mut [i16],
     scales: &mut [Real],
 ) -> Result<(), NarrowError> {
-    if modes == 0 || rows.len() % modes != 0 || out.len() != rows.len() || scales.len() != modes {
+    if modes == 0
+        || !rows.len().is_multiple_of(modes)
+        || out.len() != rows.len()
+        || scales.len() != modes
+    {
         return Err(NarrowError::Shape);
     }
     if !rows.iter().all(|x| x.is_finite()) {
