@@ -41,25 +41,8 @@ const TINY: Real = 1e-14;
 /// Relative size of w's part perpendicular to u below which w counts as parallel to u.
 const PARALLEL: Real = 1e-6;
 
-/// The static data of the network section, borrowed from the scene's storage.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct NetStatic<'a> {
-    /// Unit-sphere centre (mesh coordinates).
-    #[cfg_attr(not(feature = "circular"), allow(dead_code))]
-    pub center: [Real; 3],
-    /// Unit-sphere radius ρ (mesh units), > 0.
-    pub radius: Real,
-    /// Anchors' centroid, unit-sphere coordinates.
-    pub centroid: [Real; 3],
-    /// Poisson's ratio ν of the scene.
-    pub poisson: Real,
-    /// Unit-sphere rest positions, 3 per stored node.
-    pub rest_unit: &'a [Real],
-    /// Geodesic g per stored node.
-    pub geodesic: &'a [Real],
-    /// Nearest anchor's unit-sphere rest position, 3 per stored node.
-    pub nearest: &'a [Real],
-}
+/// The static data of the network sections, borrowed from the model's bytes.
+pub(crate) use crate::model::NetNodeData as NetStatic;
 
 #[inline]
 fn dot(a: [Real; 3], b: [Real; 3]) -> Real {
@@ -112,7 +95,7 @@ pub(crate) fn potential_digression(
             0.0
         };
         let x = three(st.rest_unit, k);
-        let a = three(st.nearest, k);
+        let a = three(st.nearest_anchor, k);
         let r = [x[0] - a[0], x[1] - a[1], x[2] - a[2]];
         // atan2(|r × e|, r · e) is the arccos of eq. 9 without acos's loss near 0 and π.
         let d = if norm(r) > 0.0 {

@@ -64,8 +64,8 @@
 //! - `net-f32`, `net-i16`, `net-i8` (off by default): the per-node correction network
 //!   ([`net`], paper §3.3) with f32, i16 or i8 weights. Any one of them compiles the module; a
 //!   `.dwn` file of a kind whose feature is off is rejected ([`net::NetError::FeatureDisabled`]).
-//!   The hidden layers use a branch-free f32 tanh ([`net::tanh`], max abs error 1.6e-7);
-//!   `libm::tanhf` stays selectable ([`net::Tanh::Libm`]) for comparison.
+//!   The hidden layers use a branch-free f32 tanh ([`net::tanh`], max abs error below 2e-6,
+//!   measured in `docs/training.md`); `libm::tanhf` stays selectable ([`net::Tanh::Libm`]) for comparison.
 //!   Any of them also compiles [`batch`], the batched correction (eight nodes per batch,
 //!   weights widened once to f32, branch-free per lane), on nalgebra `Vector3` lanes of
 //!   simba's `WideF32x8` (nalgebra, simba and wide, all without std); `batch-arrays` switches
@@ -117,8 +117,8 @@ pub use crc::crc32;
 pub use load::Circular;
 pub use load::{Load, StepError};
 pub use model::{
-    Aligned, AssetWriter, ModeSections, Model, NetSections, NodeSections, PhiPrecision, PhiRows,
-    SectionKind, State, Stencil, WriteError, copy_aligned,
+    Aligned, AssetWriter, ModeSections, Model, NetNodeData, NetSections, NodeSections,
+    PhiPrecision, PhiRows, SectionKind, State, Stencil, WriteError, copy_aligned,
 };
 pub use model::{LoadError, Section};
 #[cfg(feature = "alloc")]

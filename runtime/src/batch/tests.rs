@@ -272,7 +272,7 @@ fn batched_matches_correct_node_on_a_stencil_mesh() {
         poisson,
         rest_unit: &zeros,
         geodesic: &geodesic,
-        nearest: &zeros,
+        nearest_anchor: &zeros,
     };
     let (mut w, mut pd, mut stencils) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..n {

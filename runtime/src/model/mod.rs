@@ -358,7 +358,7 @@ impl<'a> Model<'a> {
         let parts = net_parts(self.bytes, layout).ok_or(LoadError::BadNetwork)?;
         crate::net::Net::validate_parts(&parts).map_err(error::from_net)?;
         let statics = net_static(self.bytes, layout);
-        for xs in [statics.rest_unit, statics.geodesic, statics.nearest] {
+        for xs in [statics.rest_unit, statics.geodesic, statics.nearest_anchor] {
             check_finite(xs, Section::NetStatic)?;
         }
         let scalars: &[Real] = view(self.bytes, layout.span(SectionKind::NetScalars));
@@ -446,15 +446,7 @@ impl<'a> Model<'a> {
     /// The static per-node data of the network's features (`Net*` sections), if any.
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     pub fn net_node_data(&self) -> Option<NetNodeData<'a>> {
-        self.net.as_ref().map(|n| NetNodeData {
-            center: n.st.center,
-            radius: n.st.radius,
-            centroid: n.st.centroid,
-            poisson: n.st.poisson,
-            rest_unit: n.st.rest_unit,
-            geodesic: n.st.geodesic,
-            nearest_anchor: n.st.nearest,
-        })
+        self.net.as_ref().map(|n| n.st)
     }
 
     /// λ_j per mode.
@@ -675,7 +667,7 @@ fn net_static<'a>(bytes: &'a [u8], layout: &Layout) -> crate::correction::NetSta
         poisson: at(7),
         rest_unit: view(bytes, layout.span(K::NetRestUnit)),
         geodesic: view(bytes, layout.span(K::NetGeodesic)),
-        nearest: view(bytes, layout.span(K::NetNearestAnchor)),
+        nearest_anchor: view(bytes, layout.span(K::NetNearestAnchor)),
     }
 }
 

@@ -246,13 +246,15 @@ impl Content {
             Some(_) => {
                 let s = self.net_scalars;
                 w.net(NetSections {
-                    center: [s[0], s[1], s[2]],
-                    radius: s[3],
-                    centroid: [s[4], s[5], s[6]],
-                    poisson: s[7],
-                    rest_unit: &self.rest_unit,
-                    geodesic: &self.geodesic,
-                    nearest_anchor: &self.nearest,
+                    data: NetNodeData {
+                        center: [s[0], s[1], s[2]],
+                        radius: s[3],
+                        centroid: [s[4], s[5], s[6]],
+                        poisson: s[7],
+                        rest_unit: &self.rest_unit,
+                        geodesic: &self.geodesic,
+                        nearest_anchor: &self.nearest,
+                    },
                     network: &self.dwn,
                 })
             }

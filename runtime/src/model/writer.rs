@@ -15,7 +15,7 @@ use super::format::{
     Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_VERSION, NET_NORM_FLOATS, NET_SCALARS,
     NET_SHAPE_WORDS, PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags, model_crc,
 };
-use super::{PhiRows, Stencil};
+use super::{NetNodeData, PhiRows, Stencil};
 use crate::Real;
 
 /// The modal sections: per-mode arrays and the mode rows.
@@ -48,20 +48,8 @@ pub struct NodeSections<'a> {
 /// The correction network and the static per-node data its features need.
 #[derive(Clone, Copy, Debug)]
 pub struct NetSections<'a> {
-    /// Unit-sphere centre, mesh coordinates.
-    pub center: [Real; 3],
-    /// Unit-sphere radius ρ, mesh units.
-    pub radius: Real,
-    /// Anchors' centroid, unit-sphere coordinates.
-    pub centroid: [Real; 3],
-    /// Poisson's ratio ν.
-    pub poisson: Real,
-    /// Unit-sphere rest position per stored node, 3 N_s entries.
-    pub rest_unit: &'a [Real],
-    /// Geodesic distance g per stored node, N_s entries.
-    pub geodesic: &'a [Real],
-    /// Nearest anchor's unit-sphere position per stored node, 3 N_s entries.
-    pub nearest_anchor: &'a [Real],
+    /// The per-node data of the features (the `Net*` sections besides the network's own).
+    pub data: NetNodeData<'a>,
     /// A complete `.dwn` network file.
     pub network: &'a [u8],
 }
@@ -357,18 +345,18 @@ impl<'a> AssetWriter<'a> {
             p.reals(K::StencilWeights, s.weights, big(3, e)?)?;
         }
         if let Some(net) = self.net {
-            let c = net.center;
-            let a = net.centroid;
-            let scalars = [c[0], c[1], c[2], net.radius, a[0], a[1], a[2], net.poisson];
+            let d = net.data;
+            let (c, a) = (d.center, d.centroid);
+            let scalars = [c[0], c[1], c[2], d.radius, a[0], a[1], a[2], d.poisson];
             p.push(
                 K::NetScalars,
                 Element::F32,
                 4 * NET_SCALARS,
                 Source::Scalars(scalars),
             );
-            p.reals(K::NetRestUnit, net.rest_unit, big(3, ns)?)?;
-            p.reals(K::NetGeodesic, net.geodesic, ns)?;
-            p.reals(K::NetNearestAnchor, net.nearest_anchor, big(3, ns)?)?;
+            p.reals(K::NetRestUnit, d.rest_unit, big(3, ns)?)?;
+            p.reals(K::NetGeodesic, d.geodesic, ns)?;
+            p.reals(K::NetNearestAnchor, d.nearest_anchor, big(3, ns)?)?;
             plan_network(&mut p, net.network)?;
         }
         if !self.metadata.is_empty() {

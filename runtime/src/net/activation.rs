@@ -8,9 +8,9 @@
 //! integer part and 2^f ≈ p(f) = 1 + c₁f + … + c₅f⁵ on [0, 1), a relative-error minimax fit
 //! (Lawson's iteration, 4,001 Chebyshev points, relative error 9.2e-8) constrained to p(0) = 1
 //! and p(1) = 2. A relative error δ in e moves tanh by at most δ/2, so the polynomial alone
-//! costs ≤ 5e-8; the measured maximum absolute error against f64 `tanh` over every f32 input is
-//! 1.62e-7 (`tests/tests/runtime_tanh.rs`, ignored by default: `cargo test --release -p
-//! deepwarp-tests --test runtime_tanh -- --ignored --nocapture`; < 2e-6 is asserted here).
+//! costs ≤ 5e-8. The maximum absolute error against f64 `tanh` over every f32 input is measured
+//! by `tests/tests/runtime_tanh.rs` (ignored by default; the figure is in `docs/training.md`);
+//! < 2e-6 is asserted here.
 //!
 //! Why this form and not a rational minimax in x: every step is monotone by construction, so
 //! the f32 result is non-decreasing in x (a rational p(x)/q(x) near 1 has ±1 ulp rounding noise
@@ -41,10 +41,11 @@ pub(crate) const C5: f32 = 0.001_879_318_6;
 /// Which tanh the hidden layers use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Tanh {
-    /// [`tanh`]: branch-free, max abs error < 2e-6 (measured 1.62e-7 over every f32). The default.
+    /// [`tanh`]: branch-free, max abs error < 2e-6 over every f32. The default.
     #[default]
     Fast,
-    /// `libm::tanhf` (≈ 1 ulp, several times slower): kept to measure the fast one against.
+    /// `libm::tanhf` (≈ 1 ulp, slower: `docs/benchmarks.md`): kept to measure the fast one
+    /// against.
     Libm,
 }
 

@@ -29,10 +29,10 @@
 //!
 //! # Why the output is relative to |ũ| (format version 1)
 //! A network that predicts δu itself carries an absolute error (its bias) that does not vanish
-//! as the load does: on the training beam at 1 % of the training load, DeepWarp's error was
-//! 0.80 of the displacement — 120× linear's. The correction of a physical warp vanishes with
-//! the displacement (δu = O(|ũ|²) for small ũ), so the network learns δu / |ũ| and the runtime
-//! multiplies back: the error is then relative to the motion (0.035 at that load). Version 0
+//! as the load does, so at small loads it dwarfs the motion (measured in `docs/training.md`).
+//! The correction of a physical warp vanishes with the displacement (δu = O(|ũ|²) for small
+//! ũ), so the network learns δu / |ũ| and the runtime multiplies back: the error is then
+//! relative to the motion. Version 0
 //! files (absolute outputs) are rejected rather than misread. A NaN or infinite input
 //! returns [`ForwardError::NonFiniteInput`] and a **zero** correction (the linear result
 //! stands) — never NaN.

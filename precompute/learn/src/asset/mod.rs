@@ -23,8 +23,8 @@ use std::io::Write;
 
 use deepwarp_runtime::model::{narrow_rows_f16, quantize_rows_i16};
 use deepwarp_runtime::{
-    AssetWriter, ModeSections, Model, NetSections, NodeSections, OwnedModel, PhiPrecision, PhiRows,
-    Stencil,
+    AssetWriter, ModeSections, Model, NetNodeData, NetSections, NodeSections, OwnedModel,
+    PhiPrecision, PhiRows, Stencil,
 };
 
 use crate::features::StaticNodeData;
@@ -534,13 +534,15 @@ impl ModalAsset {
         }
         if let (Some((sc, rest_unit, geodesic, nearest)), Some(section)) = (&net, &self.net) {
             writer = writer.net(NetSections {
-                center: [sc[0], sc[1], sc[2]],
-                radius: sc[3],
-                centroid: [sc[4], sc[5], sc[6]],
-                poisson: sc[7],
-                rest_unit,
-                geodesic,
-                nearest_anchor: nearest,
+                data: NetNodeData {
+                    center: [sc[0], sc[1], sc[2]],
+                    radius: sc[3],
+                    centroid: [sc[4], sc[5], sc[6]],
+                    poisson: sc[7],
+                    rest_unit,
+                    geodesic,
+                    nearest_anchor: nearest,
+                },
                 network: &section.network,
             });
         }
