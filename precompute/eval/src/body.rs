@@ -28,6 +28,18 @@ pub struct Body {
 }
 
 impl Body {
+    /// The body an asset was built from, as its build provenance records it.
+    pub fn from_provenance(p: &deepwarp_learn::asset::Provenance) -> Self {
+        Self {
+            mesh: PathBuf::from(&p.mesh),
+            young: p.young,
+            poisson: p.poisson,
+            density: p.density,
+            fix: p.fix.clone(),
+            fix_file: p.fix_file.as_deref().map(PathBuf::from),
+        }
+    }
+
     /// Reads the mesh, validates the constants and anchors, builds the model with `kind`.
     ///
     /// # Errors

@@ -65,13 +65,14 @@ impl BodyArgs {
 
     /// The body an asset was built from, as its build provenance records it.
     pub fn from_provenance(p: &Provenance) -> Self {
+        let b = Body::from_provenance(p);
         Self {
-            mesh: PathBuf::from(&p.mesh),
-            young: p.young,
-            poisson: p.poisson,
-            density: p.density,
-            fix: p.fix.clone(),
-            fix_file: p.fix_file.as_deref().map(PathBuf::from),
+            mesh: b.mesh,
+            young: b.young,
+            poisson: b.poisson,
+            density: b.density,
+            fix: b.fix,
+            fix_file: b.fix_file,
         }
     }
 }

@@ -32,7 +32,6 @@ use deepwarp_learn::asset::{Damping, ModalAsset, ModelModes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_runtime::Load;
 use serde::Serialize;
-use std::path::PathBuf;
 use std::time::Instant;
 
 /// How long the cases run, and whether the host section runs.
@@ -85,14 +84,7 @@ fn read_provenance(bytes: &[u8]) -> Provenance {
             poisson: Some(p.poisson),
             rayleigh: Some(p.rayleigh),
             material: p.material.parse().ok(),
-            body: Some(Body {
-                mesh: PathBuf::from(&p.mesh),
-                young: p.young,
-                poisson: p.poisson,
-                density: p.density,
-                fix: p.fix.clone(),
-                fix_file: p.fix_file.as_deref().map(PathBuf::from),
-            }),
+            body: Some(Body::from_provenance(&p)),
         },
         Err(_) => Provenance {
             young: None,
