@@ -241,6 +241,11 @@ impl Model {
         &self.free
     }
 
+    /// ‖v‖ over the free DOFs of a full-length (3N) vector.
+    pub fn free_norm(&self, v: &[f64]) -> f64 {
+        self.free.iter().map(|&d| v[d] * v[d]).sum::<f64>().sqrt()
+    }
+
     /// Full DOF → free index, `None` for an anchored DOF or one out of range.
     pub fn free_index(&self, dof: usize) -> Option<usize> {
         self.dof_to_free

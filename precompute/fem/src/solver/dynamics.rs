@@ -96,14 +96,7 @@ pub(crate) fn run(
     // ‖f_int(u)‖ over the free DOFs, or None where E(u) is undefined.
     let mut internal = |u: &[f64], f_int: &mut [f64]| {
         let (e, _) = model.energy_and_force(u, f_int, &mut ws);
-        e.is_finite().then(|| {
-            model
-                .free_dofs()
-                .iter()
-                .map(|&d| f_int[d] * f_int[d])
-                .sum::<f64>()
-                .sqrt()
-        })
+        e.is_finite().then(|| model.free_norm(f_int))
     };
 
     let Some(mut fint_norm) = internal(&result.u, &mut f_int) else {

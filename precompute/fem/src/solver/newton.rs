@@ -280,32 +280,25 @@ pub(crate) fn newton(
     let mut iterations = 0;
     let mut floor = 0.0;
     loop {
+        // Converged, by the load-relative tolerance or at the round-off floor.
+        let converged = |iterations, fixes, roundoff, floor| Outcome {
+            converged: true,
+            iterations,
+            residual: rnorm,
+            tolerance: tol,
+            failure: None,
+            fixes,
+            roundoff,
+            floor,
+        };
         if rnorm <= tol {
-            return Outcome {
-                converged: true,
-                iterations,
-                residual: rnorm,
-                tolerance: tol,
-                failure: None,
-                fixes,
-                roundoff: false,
-                floor,
-            };
+            return converged(iterations, fixes, false, floor);
         }
         // The exact Newton direction at x; its Hessian also gives the round-off floor.
         let exact_ok = obj.direction(TangentMode::Exact, &r, &mut d, s);
         floor = ROUNDOFF_FACTOR * f64::EPSILON * abs_product_norm(obj.model, &s.values, x);
         if rnorm <= floor {
-            return Outcome {
-                converged: true,
-                iterations,
-                residual: rnorm,
-                tolerance: tol,
-                failure: None,
-                fixes,
-                roundoff: true,
-                floor,
-            };
+            return converged(iterations, fixes, true, floor);
         }
         if iterations >= max_iterations {
             return Outcome {
@@ -433,12 +426,7 @@ pub(crate) fn solve_prescribed(
     } else {
         let mut f_int = vec![0.0; n];
         model.internal_force(&base, &mut f_int);
-        model
-            .free_dofs()
-            .iter()
-            .map(|&d| f_int[d] * f_int[d])
-            .sum::<f64>()
-            .sqrt()
+        model.free_norm(&f_int)
     };
     let load_scale = norm(&f_free).max(f_prescribed);
     if !load_scale.is_finite() {
