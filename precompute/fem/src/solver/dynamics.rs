@@ -17,7 +17,28 @@ use super::newton::{Objective, Quadratic, Scratch, newton, norm};
 use super::{DynamicOptions, DynamicResult, Integrator, SolveFailure};
 use crate::fem::{Model, Workspace};
 
-pub(crate) fn run(
+/// Implicit dynamics M ü + C u̇ + f_int(u) = f_ext(t) from (u0, v0), both length 3N.
+///
+/// The anchored DOFs are held at their `u0` values with zero velocity. `load(t, f)` fills
+/// the external force at time t (f is zeroed first; entries at anchored DOFs are ignored),
+/// evaluated at t_{n+1} for step n → n+1 and never at t = 0: no load acts at t = 0, so
+/// Newmark's a_0 = M⁻¹(−C v_0 − f_int(u_0)) (the runtime's start: a body at rest has a_0 = 0); `on_step(n, t_{n+1}, u_{n+1})` is called after
+/// every completed step. Each step minimises its integrator's incremental potential over
+/// u = u_{n+1} with the static solver's Newton and line search, warm-started from the
+/// predictor (u_n + h v_n for backward Euler, u_n + h v_n + h²/2 a_n for Newmark; u_n if the
+/// predictor's energy is undefined):
+///
+/// - backward Euler: ½h⁻²‖u − u_n − h v_n‖²_M + ½h⁻¹‖u − u_n‖²_C + E(u) − f_extᵀu;
+/// - Newmark: 2h⁻²‖u − u_n − h v_n‖²_M − (M a_n + C v_n)ᵀu + h⁻¹‖u − u_n‖²_C + E(u) − f_extᵀu.
+///
+/// A step has converged when its residual is below `rel_tol` · max(‖f_ext(t_{n+1})‖,
+/// ‖f_int(u_n)‖, ‖r(predictor)‖) over the free DOFs, or below the round-off floor of the
+/// module doc (with the step's Hessian, inertia and damping included); the first step that does not converge
+/// ends the run (`converged = false`, state of the last completed step).
+///
+/// # Panics
+/// If `u0`, `v0` or the length of the load buffer is not 3N.
+pub fn simulate_from(
     model: &Model,
     u0: &[f64],
     v0: &[f64],

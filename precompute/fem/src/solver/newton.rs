@@ -373,8 +373,12 @@ pub(crate) fn newton(
     }
 }
 
-/// [`super::solve_static_prescribed`]: see there.
-pub(crate) fn solve_prescribed(
+/// Static equilibrium with the anchored DOFs held at `u_prescribed` (length 3N; only its
+/// anchored entries are read). Free DOFs start from `u0` (or zero).
+///
+/// # Panics
+/// If `f_ext`, `u_prescribed` or `u0` does not have 3N entries.
+pub fn solve_static_prescribed(
     model: &Model,
     f_ext: &[f64],
     u_prescribed: &[f64],
