@@ -33,7 +33,8 @@
 
 use crate::Real;
 use crate::net::{INPUTS, Net, OUTPUTS};
-use crate::warping::{axial_vector, cross};
+use crate::vec3::{at, cross, dot, norm};
+use crate::warping::axial_vector;
 
 /// Norms below this count as zero (as the host's `align::TINY`).
 const TINY: Real = 1e-14;
@@ -44,28 +45,8 @@ const PARALLEL: Real = 1e-6;
 /// The static data of the network sections, borrowed from the model's bytes.
 pub(crate) use crate::model::NetNodeData as NetStatic;
 
-#[inline]
-fn dot(a: [Real; 3], b: [Real; 3]) -> Real {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-fn norm(a: [Real; 3]) -> Real {
-    libm::sqrtf(dot(a, a))
-}
-
-#[inline]
-fn three(s: &[Real], i: usize) -> [Real; 3] {
-    match s.get(3 * i..3 * i + 3) {
-        Some(v) => [v[0], v[1], v[2]],
-        None => [0.0; 3],
-    }
-}
-
 /// `e / |e|`, or `None` for a zero or non-finite vector.
-pub(crate) fn unit_direction(e: [Real; 3]) -> Option<[Real; 3]> {
-    crate::kernels::unit(e)
-}
+pub(crate) use crate::vec3::unit as unit_direction;
 
 /// Fills `pd` (p, d per output node) for the unit direction `e`; `e = 0` gives the host's
 /// zero-direction values p = 0, d = π/2.
@@ -77,7 +58,7 @@ pub(crate) fn potential_digression(
 ) {
     let c = st.centroid;
     let proj = |k: usize| {
-        let x = three(st.rest_unit, k);
+        let x = at(st.rest_unit, k);
         dot([x[0] - c[0], x[1] - c[1], x[2] - c[2]], e)
     };
     let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
@@ -94,8 +75,8 @@ pub(crate) fn potential_digression(
         } else {
             0.0
         };
-        let x = three(st.rest_unit, k);
-        let a = three(st.nearest_anchor, k);
+        let x = at(st.rest_unit, k);
+        let a = at(st.nearest_anchor, k);
         let r = [x[0] - a[0], x[1] - a[1], x[2] - a[2]];
         // atan2(|r × e|, r · e) is the arccos of eq. 9 without acos's loss near 0 and π.
         let d = if norm(r) > 0.0 {
@@ -121,7 +102,7 @@ pub(crate) fn circular_potential(
 ) {
     let c = core::array::from_fn::<Real, 3, _>(|a| (point[a] - st.center[a]) / st.radius);
     let dist = |k: usize| {
-        let x = three(st.rest_unit, k);
+        let x = at(st.rest_unit, k);
         let r = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
         let along = dot(r, axis);
         norm([
@@ -193,7 +174,7 @@ pub(crate) fn node_features(
     p: Real,
     d: Real,
 ) -> Option<([Real; INPUTS], [[Real; 3]; 3])> {
-    let ut = three(displacement, k);
+    let ut = at(displacement, k);
     let u = ut.map(|x| x / st.radius);
     let w = axial_vector(k, neighbours, weights, displacement);
     let (q, [un, wn, angle]) = align(u, w);
@@ -228,6 +209,6 @@ pub(crate) fn correct_node(
     let mut delta = [0.0; OUTPUTS];
     net.forward(&f, &mut delta).ok()?;
     let du = to_world(st.radius, &q, delta);
-    let ut = three(displacement, k);
+    let ut = at(displacement, k);
     Some([ut[0] + du[0], ut[1] + du[1], ut[2] + du[2]])
 }

@@ -75,24 +75,6 @@ pub(crate) fn axpy3<R: Row>(y: &mut [Real], x0: &[R], x1: &[R], x2: &[R], f: [Re
     }
 }
 
-/// `e / |e|`, or `None` for a zero or non-finite vector (scaled first, so that |e| cannot
-/// overflow for large components).
-#[cfg(any(
-    feature = "circular",
-    feature = "net-f32",
-    feature = "net-i16",
-    feature = "net-i8"
-))]
-pub(crate) fn unit(e: [Real; 3]) -> Option<[Real; 3]> {
-    let m = e.iter().fold(0.0 as Real, |m, x| m.max(x.abs()));
-    if !(m > 0.0 && m.is_finite()) {
-        return None;
-    }
-    let s = e.map(|x| x / m);
-    let n = libm::sqrtf(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    Some(s.map(|x| x / n))
-}
-
 /// `ũ_i = Φ_i q` for one node whose three rows are `rows` (length 3r).
 #[inline]
 pub(crate) fn node_displacement<R: Row>(rows: &[R], q: &[Real]) -> [Real; 3] {

@@ -103,6 +103,7 @@ pub mod model;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 pub mod net;
 mod newmark;
+mod vec3;
 #[cfg(any(
     feature = "warping",
     feature = "net-f32",

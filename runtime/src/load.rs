@@ -55,7 +55,7 @@ impl Circular {
         if !axis.iter().chain(&point).all(|x| x.is_finite()) || !magnitude.is_finite() {
             return Err(StepError::NonFiniteLoad);
         }
-        let axis = crate::kernels::unit(axis).ok_or(StepError::ZeroAxis)?;
+        let axis = crate::vec3::unit(axis).ok_or(StepError::ZeroAxis)?;
         Ok(Self {
             axis,
             point,
@@ -100,7 +100,7 @@ impl Circular {
             return [0.0; 3];
         }
         let k = m * self.magnitude / libm::sqrtf(n2);
-        let t = crate::warping::cross(a, rp);
+        let t = crate::vec3::cross(a, rp);
         [k * t[0], k * t[1], k * t[2]]
     }
 }

@@ -20,16 +20,7 @@
 #![cfg_attr(not(feature = "warping"), allow(dead_code))]
 
 use crate::Real;
-
-/// Cross product.
-#[inline]
-pub(crate) fn cross(a: [Real; 3], b: [Real; 3]) -> [Real; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
+use crate::vec3::cross;
 
 /// The Rodrigues coefficients (A, B) for the axial vector `w`.
 #[inline]
