@@ -1,5 +1,5 @@
 //! Scene files: one body, one material, one time-varying load and the settings of a trajectory
-//! comparison (`deepwarp eval`), as TOML (issue 5 schema; extend, don't rename):
+//! comparison (`deepwarp eval`), as TOML (the keys are a contract: extend, don't rename):
 //!
 //! ```toml
 //! mesh = "fixtures/meshes/beam.msh"   # relative to the scene file or absolute

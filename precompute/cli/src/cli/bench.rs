@@ -11,7 +11,7 @@ use clap::Args;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::solver::LinearNewmark;
 use deepwarp_learn::asset::{ModalAsset, Provenance, ProvenanceError};
-use deepwarp_runtime::{Load, Model, PhiPrecision, State};
+use deepwarp_runtime::{Load, Model, PhiPrecision};
 use serde::Serialize;
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -72,11 +72,27 @@ fn copy_bandwidth(bytes: usize) -> f64 {
 /// gravity: `Model::step` if `corrected`, else `Model::step_linear`.
 fn time_steps(bytes: &[u8], corrected: bool, steps: usize, dt: f32) -> Result<Stats> {
     let owned = model_of(bytes)?;
-    let model = owned.model();
-    let mut instance = new_state(&model)?;
+    time_model(
+        &owned.model(),
+        Load::uniform([0.0, -9.81, 0.0]),
+        corrected,
+        steps,
+        dt,
+    )
+}
+
+/// Median and spread of `steps` timed steps (after a warm-up) of a fresh instance of `model`
+/// under `load`: `Model::step` if `corrected`, else `Model::step_linear`.
+fn time_model(
+    model: &Model<'_>,
+    load: Load<'_>,
+    corrected: bool,
+    steps: usize,
+    dt: f32,
+) -> Result<Stats> {
+    let mut instance = new_state(model)?;
     let mut state = instance.state();
     let mut out = vec![0.0f32; model.output_len()];
-    let load = Load::uniform([0.0, -9.81, 0.0]);
     let warm = (steps / 10).max(5);
     let mut ns = Vec::with_capacity(steps);
     for i in 0..warm + steps {
@@ -97,9 +113,11 @@ fn time_steps(bytes: &[u8], corrected: bool, steps: usize, dt: f32) -> Result<St
 /// The step kinds of one asset: the plain modal step, with stiffness warping, and with the
 /// correction network. Each is timed on the asset's own arrays (variants re-encoded without
 /// the parts a kind leaves out), so they differ only in what the step does.
+/// `asset_step` is the asset's own `Model::step` under gravity, already timed by the caller.
 fn step_kinds(
     bytes: &[u8],
     phi: PhiPrecision,
+    asset_step: Stats,
     steps: usize,
     dt: f32,
 ) -> Result<(StepUs, Option<f64>)> {
@@ -116,7 +134,7 @@ fn step_kinds(
         None
     };
     let (corrected, per_node) = if asset.net.is_some() {
-        let with = time_steps(bytes, true, steps, dt)?;
+        let with = asset_step;
         let without = time_steps(bytes, false, steps, dt)?;
         let nodes = asset.output_nodes.len().max(1) as f64;
         (Some(with), Some((with.median - without.median) / nodes))
@@ -167,9 +185,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
 
     let owned = model_of(&bytes).with_context(|| format!("{}", a.asset.display()))?;
     let scene = owned.model();
-    let mut instance = new_state(&scene)?;
     let model_bytes = bytes.len();
-    let state_bytes = instance.bytes();
+    let state_bytes = 4 * scene.state_len();
     let runtime_bytes = model_bytes + state_bytes;
     let corrected = scene.has_net();
     let (r, n_out, n_st) = (
@@ -177,35 +194,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         scene.output_node_count(),
         scene.stored_node_count(),
     );
-    let mut out = vec![0.0f32; 3 * n_out];
     let dt = a.dt as f32;
-    let g = Load::uniform([0.0, -9.81, 0.0]);
-    let warm = (a.steps / 10).max(5);
-    let mut time_runtime =
-        |load: Load<'_>, scene: &Model<'_>, state: &mut State<'_>| -> Result<Stats> {
-            state
-                .reset(scene)
-                .map_err(|e| anyhow::anyhow!("runtime state: {e}"))?;
-            let mut ns = Vec::with_capacity(a.steps);
-            for i in 0..warm + a.steps {
-                let t = Instant::now();
-                scene
-                    .step(state, dt, load, black_box(&mut out))
-                    .map_err(|e| anyhow::anyhow!("runtime step: {e}"))?;
-                if i >= warm {
-                    ns.push(t.elapsed().as_nanos() as f64);
-                }
-            }
-            Ok(stats(ns))
-        };
-    let uniform = time_runtime(g, &scene, &mut instance.state())?;
+    let uniform = time_model(&scene, Load::uniform([0.0, -9.81, 0.0]), true, a.steps, dt)?;
     let forces: Vec<f32> = (0..3 * n_st)
         .map(|i| if i % 3 == 1 { -1.0 } else { 0.0 })
         .collect();
-    let per_node = time_runtime(Load::forces(&forces), &scene, &mut instance.state())?;
+    let per_node = time_model(&scene, Load::forces(&forces), true, a.steps, dt)?;
 
     let phi = scene.phi_precision();
-    let (step_us, correction_ns_per_node) = step_kinds(&bytes, phi, a.steps, dt)?;
+    let (step_us, correction_ns_per_node) = step_kinds(&bytes, phi, uniform, a.steps, dt)?;
     let step_us_linear_ns = step_us.linear * 1e3;
 
     // Bytes one uniform-field step reads and writes: the output nodes' Φ rows, the per-mode

@@ -12,7 +12,7 @@ use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh::topology;
 use deepwarp_fem::modal::{self, ModalOptions};
-use deepwarp_learn::asset::{Damping, ModelModes, Provenance};
+use deepwarp_learn::asset::{Damping, ModelModes, Provenance, RuntimeSizes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
 use deepwarp_runtime::PhiPrecision;
@@ -206,7 +206,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
     };
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(a.phi.precision())?;
-    let sizes = asset.runtime_sizes_with(a.phi.precision())?;
+    let sizes = RuntimeSizes::of(&bytes)?;
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     let out = BuildReport {
         bytes: bytes.len(),

@@ -23,8 +23,8 @@ use std::io::Write;
 
 use deepwarp_runtime::model::{narrow_rows_f16, quantize_rows_i16};
 use deepwarp_runtime::{
-    AssetWriter, ModeSections, Model, NetNodeData, NetSections, NodeSections, OwnedModel,
-    PhiPrecision, PhiRows, Stencil,
+    AssetWriter, ModeSections, NetNodeData, NetSections, NodeSections, OwnedModel, PhiPrecision,
+    PhiRows, Stencil,
 };
 
 use crate::features::StaticNodeData;
@@ -309,7 +309,7 @@ fn indices(
         .collect()
 }
 
-/// The sizes the runtime needs for one asset ([`ModalAsset::runtime_sizes`]).
+/// The sizes the runtime needs for one asset ([`RuntimeSizes::of`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RuntimeSizes {
     /// The asset's bytes: the read-only `Model`, shared by every instance.
@@ -568,24 +568,17 @@ impl ModalAsset {
         w.write_all(&bytes)?;
         Ok(bytes.len())
     }
+}
 
-    /// What the runtime needs for this asset: the model's bytes (shared) and one instance's
-    /// state (what `deepwarp build` reports).
+impl RuntimeSizes {
+    /// What the runtime needs for the asset `bytes`: the model's bytes (shared) and one
+    /// instance's state (what `deepwarp build` reports).
     ///
     /// # Errors
-    /// As [`Self::to_bytes`].
-    pub fn runtime_sizes(&self) -> Result<RuntimeSizes, AssetError> {
-        self.runtime_sizes_with(PhiPrecision::F32)
-    }
-
-    /// [`Self::runtime_sizes`] with Φ stored in `phi`.
-    ///
-    /// # Errors
-    /// As [`Self::to_bytes_with`].
-    pub fn runtime_sizes_with(&self, phi: PhiPrecision) -> Result<RuntimeSizes, AssetError> {
-        let bytes = self.to_bytes_with(phi)?;
-        let owned = load(&bytes)?;
-        Ok(RuntimeSizes {
+    /// [`AssetError::Rejected`] if the runtime refuses the bytes.
+    pub fn of(bytes: &[u8]) -> Result<Self, AssetError> {
+        let owned = load(bytes)?;
+        Ok(Self {
             model_bytes: bytes.len(),
             state_bytes: 4 * owned.model().state_len(),
         })
@@ -600,12 +593,6 @@ pub fn load(bytes: &[u8]) -> Result<OwnedModel, AssetError> {
 /// Loads `bytes` with the runtime.
 fn validate(bytes: &[u8]) -> Result<(), AssetError> {
     load(bytes).map(|_| ())
-}
-
-/// A model's sections, for the callers that inspect one without stepping it.
-pub fn inspect<T>(bytes: &[u8], f: impl FnOnce(&Model<'_>) -> T) -> Result<T, AssetError> {
-    let owned = load(bytes)?;
-    Ok(f(&owned.model()))
 }
 
 fn check_stencil(st: &StencilData, n: usize) -> Result<(), AssetError> {
@@ -655,22 +642,21 @@ mod tests {
     fn encodes_and_the_runtime_accepts_it() {
         let a = tiny();
         let bytes = a.to_bytes().unwrap();
-        let (modes, stored, warping, state) = inspect(&bytes, |m| {
-            (
-                m.mode_count(),
-                m.stored_node_count(),
-                m.uses_warping(),
-                m.state_len(),
-            )
-        })
-        .unwrap();
+        let owned = load(&bytes).unwrap();
+        let m = owned.model();
+        let (modes, stored, warping, state) = (
+            m.mode_count(),
+            m.stored_node_count(),
+            m.uses_warping(),
+            m.state_len(),
+        );
         assert_eq!((modes, stored, warping), (2, 2, false));
         // State header + q, q̇, q̈ + a 3r scratch.
         assert_eq!(
             state,
             deepwarp_runtime::model::STATE_HEADER_WORDS + 3 * 2 + 3 * 2
         );
-        let sizes = a.runtime_sizes().unwrap();
+        let sizes = RuntimeSizes::of(&bytes).unwrap();
         assert_eq!(sizes.model_bytes, bytes.len());
         assert_eq!(sizes.state_bytes, 4 * state);
     }
