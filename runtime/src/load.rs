@@ -224,6 +224,10 @@ pub enum StepError {
     /// The [`crate::State`] was made for another [`crate::Model`] (a different asset CRC or
     /// shape).
     WrongModel,
+    /// A vertex stride below 3 floats ([`crate::Model::output_positions`]).
+    Stride,
+    /// A positions buffer too short for its vertex count and stride.
+    PositionsLength,
 }
 
 impl fmt::Display for StepError {
@@ -238,6 +242,8 @@ impl fmt::Display for StepError {
             StepError::StateLength => "state length is not the mode count",
             StepError::Overflow => "step result overflows f32",
             StepError::WrongModel => "state belongs to another model",
+            StepError::Stride => "vertex stride is below 3 floats",
+            StepError::PositionsLength => "positions buffer is too short for its vertices",
         })
     }
 }

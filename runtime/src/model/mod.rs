@@ -113,6 +113,7 @@ mod format;
 #[cfg(feature = "alloc")]
 mod owned;
 mod phi;
+mod positions;
 mod state;
 mod step;
 #[cfg(test)]

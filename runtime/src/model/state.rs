@@ -36,6 +36,10 @@ const TANH: usize = 2;
 const FIELD_TAG: usize = 3;
 const FIELD_A: usize = 4;
 const FIELD_B: usize = 7;
+const MARK: usize = 10;
+/// The word at [`MARK`] of every state: "DWS1" as f32 bits (a finite 861.3), so that words
+/// never written by [`State::new`] (zeroed memory, say) carry no identity at all.
+const MARK_VALUE: u32 = u32::from_le_bytes(*b"1SWD");
 
 /// What the cached p, d depend on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -140,6 +144,22 @@ fn widened_len(model: &Model<'_>) -> usize {
 }
 
 impl<'s> State<'s> {
+    /// The model CRC a state's first [`STATE_HEADER_WORDS`] words carry (two exact 16-bit
+    /// halves, beside a fixed mark), or `None` if they are not a state's header: what a caller
+    /// holding only a pointer reads before trusting the words' length (the CRC fixes the
+    /// model, and so the length).
+    pub fn header_crc(head: &[Real]) -> Option<u32> {
+        if head.get(MARK).map(|m| m.to_bits()) != Some(MARK_VALUE) {
+            return None;
+        }
+        let half =
+            |x: Real| ((0.0..=65535.0).contains(&x) && (x as u32) as Real == x).then_some(x as u32);
+        match (head.get(CRC_LO).copied(), head.get(CRC_HI).copied()) {
+            (Some(lo), Some(hi)) => Some(half(lo)? | half(hi)? << 16),
+            _ => None,
+        }
+    }
+
     /// Widens the model's network weights into the state (once per `new` or `resume`).
     fn widen(&mut self, model: &Model<'_>) {
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
@@ -167,6 +187,9 @@ impl<'s> State<'s> {
             h[0] = (dims.crc & 0xFFFF) as Real;
             h[1] = (dims.crc >> 16) as Real;
         }
+        if let Some(m) = state.head.get_mut(MARK) {
+            *m = Real::from_bits(MARK_VALUE);
+        }
         state.clear(model);
         state.widen(model);
         Ok(state)
@@ -187,11 +210,8 @@ impl<'s> State<'s> {
         }
         let state = Self::view(dims, storage);
         let word = |i: usize| state.head.get(i).copied().unwrap_or(Real::NAN);
-        let half =
-            |x: Real| ((0.0..=65535.0).contains(&x) && (x as u32) as Real == x).then_some(x as u32);
-        let crc = match (half(word(CRC_LO)), half(word(CRC_HI))) {
-            (Some(lo), Some(hi)) => lo | hi << 16,
-            _ => return Err(LoadError::BadState),
+        let Some(crc) = Self::header_crc(state.head) else {
+            return Err(LoadError::BadState);
         };
         let tag = |x: Real| x == 0.0 || x == 1.0;
         let finite = state.head.iter().all(|x| x.is_finite())
@@ -211,6 +231,32 @@ impl<'s> State<'s> {
         let mut state = state;
         state.widen(model);
         Ok(state)
+    }
+
+    /// The state a previous [`State::new`] (and any steps since) left in `storage`, viewed
+    /// again in O(1): only the identity in the header is checked (the model's CRC and the
+    /// two tags), not the values, and the widened weights are not rewritten. For a caller
+    /// that keeps the words between steps and re-wraps them every frame — a C ABI, say —
+    /// where [`State::resume`]'s full check would cost a pass over the words each step.
+    /// The words must be ones only the runtime has written: values changed behind its back
+    /// give wrong (but never out-of-bounds) results; use [`State::resume`] for words of
+    /// unknown origin.
+    ///
+    /// # Errors
+    /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`],
+    /// [`LoadError::BadState`] if its header is not that of a state of `model`.
+    pub fn attach(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
+        let dims = StateDims::of(model);
+        if storage.len() < dims.len() {
+            return Err(LoadError::StorageTooSmall);
+        }
+        let tag = |x: Real| x == 0.0 || x == 1.0;
+        let head = storage.get(..STATE_HEADER_WORDS).unwrap_or(&[]);
+        let word = |i: usize| head.get(i).copied().unwrap_or(Real::NAN);
+        if Self::header_crc(head) != Some(dims.crc) || !tag(word(TANH)) || !tag(word(FIELD_TAG)) {
+            return Err(LoadError::BadState);
+        }
+        Ok(Self::view(dims, storage))
     }
 
     /// The typed view of `storage` (at least `dims.len()` words) for `dims`, as it is.

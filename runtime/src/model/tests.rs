@@ -990,8 +990,92 @@ fn resume_views_the_same_words_again() {
         LoadError::BadState
     );
     let mut zero = vec![0.0; m.state_len()];
-    let r = State::resume(&m, &mut zero);
-    assert!(m.crc() == 0 || r.unwrap_err() == LoadError::BadState);
+    assert_eq!(
+        State::resume(&m, &mut zero).unwrap_err(),
+        LoadError::BadState
+    );
+}
+
+#[test]
+fn attach_rewraps_in_constant_time_and_checks_identity() {
+    let a = Placed::new(&rich(28).v1(), 0);
+    let b = Placed::new(&Content::new(29, false, None).v1(), 0);
+    let m = Model::from_bytes(a.bytes()).unwrap();
+    let other = Model::from_bytes(b.bytes()).unwrap();
+    let g = Load::uniform([0.0, -9.81, 0.3]);
+    let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
+    let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
+    let mut s1 = State::new(&m, &mut w1).unwrap();
+    State::new(&m, &mut w2).unwrap();
+    for _ in 0..40 {
+        m.step(&mut s1, 1e-3, g, &mut o1).unwrap();
+        let mut s2 = State::attach(&m, &mut w2).unwrap();
+        m.step(&mut s2, 1e-3, g, &mut o2).unwrap();
+    }
+    assert_eq!(o1, o2);
+    assert_eq!(w1, w2);
+    assert_eq!(State::header_crc(&w2), Some(m.crc()));
+    assert_eq!(
+        State::attach(&m, &mut w2[..STATE_HEADER_WORDS]).unwrap_err(),
+        LoadError::StorageTooSmall
+    );
+    // Another model's state, zeroed words and a damaged header carry no identity of `m`.
+    let mut w3 = vec![0.0; other.state_len().max(m.state_len())];
+    State::new(&other, &mut w3).unwrap();
+    assert_eq!(State::header_crc(&w3), Some(other.crc()));
+    assert_eq!(State::attach(&m, &mut w3).unwrap_err(), LoadError::BadState);
+    let mut zero = vec![0.0; m.state_len()];
+    assert_eq!(State::header_crc(&zero), None);
+    assert_eq!(
+        State::attach(&m, &mut zero).unwrap_err(),
+        LoadError::BadState
+    );
+    for k in 0..STATE_HEADER_WORDS {
+        let mut bad = w2.clone();
+        bad[k] = 0.5;
+        // Words 0-3 and 10 are the identity and the tags; the others are the cached field.
+        let refused = State::attach(&m, &mut bad).is_err();
+        assert_eq!(refused, matches!(k, 0..=3 | 10), "header word {k}");
+    }
+    assert_eq!(State::header_crc(&[]), None);
+}
+
+#[test]
+fn output_positions_are_rest_plus_displacement() {
+    let a = Placed::new(&rich(30).v1(), 0);
+    let m = Model::from_bytes(a.bytes()).unwrap();
+    let mut w = vec![0.0; m.state_len()];
+    let mut s = State::new(&m, &mut w).unwrap();
+    let mut u = vec![0.0; m.output_len()];
+    for _ in 0..10 {
+        m.step(&mut s, 1e-2, Load::uniform([0.0, -9.81, 0.0]), &mut u)
+            .unwrap();
+    }
+    let n = m.output_node_count();
+    let stride = 6;
+    let mut p = vec![-1.0; (n - 1) * stride + 3];
+    m.output_positions(&u, &mut p, stride).unwrap();
+    let rest = m.rest_positions();
+    for (k, &o) in m.output_nodes().iter().enumerate() {
+        for c in 0..3 {
+            assert_eq!(p[k * stride + c], rest[3 * o as usize + c] + u[3 * k + c]);
+        }
+        if k + 1 < n {
+            assert_eq!(&p[k * stride + 3..(k + 1) * stride], &[-1.0; 3]);
+        }
+    }
+    let before = p.clone();
+    assert_eq!(
+        m.output_positions(&u[1..], &mut p, stride),
+        Err(StepError::OutputLength)
+    );
+    assert_eq!(m.output_positions(&u, &mut p, 2), Err(StepError::Stride));
+    let short = p.len() - 1;
+    assert_eq!(
+        m.output_positions(&u, &mut p[..short], stride),
+        Err(StepError::PositionsLength)
+    );
+    assert_eq!(p, before);
 }
 
 /// The batched correction (what `Model::step` runs) against the scalar one node at a time
