@@ -3,11 +3,14 @@
 # (fixtures/nets/MATERIAL.dwn, trained on the training beam) on load directions not drawn in
 # training, on the training beam and on the paper's Fig. 5 shape variations
 # (tools/fig5_meshes.sh), for every nonlinear material.
-# Usage: bash tools/accuracy.sh   (from the repository root; builds the release binary)
+# Usage: bash tools/accuracy.sh   (from the repository root; builds the release binary unless
+#        DEEPWARP names one)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q
-D=target/release/deepwarp
+if [ -z "${DEEPWARP:-}" ]; then
+  cargo build --release -q -p deepwarp-cli
+fi
+D=${DEEPWARP:-target/release/deepwarp}
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 export DEEPWARP=$D
@@ -23,11 +26,15 @@ import json, sys
 mat, shape, load, path = sys.argv[1:]
 c = json.load(open(path)); e = c["relative_error"]
 f = lambda k: f"{e[k]:.3f}" if k in e else "–"
-print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f('deepwarp_runtime')} | {f('deepwarp_i8')} | {e['deepwarp']/e['linear']:.3f} |")
+dw, lin = e["deepwarp"], e["linear"]
+best = min(e["modal_warping"], e["rotation_strain"])
+warp_ok = dw <= 0.5 * best or (best < 0.02 and dw <= 0.01)
+target = "met" if warp_ok and dw <= lin / 3 else "**missed**"
+print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f('deepwarp_runtime')} | {f('deepwarp_i8')} | {dw/lin:.3f} | {dw/best:.2f} | {target} |")
 PY
 }
-HEADER="| material | shape | load | max truth (m) | linear | modal warping | rotation-strain | warped linear | DeepWarp (host) | DeepWarp runtime f32, r = $MODES | runtime i8 | DeepWarp / linear |
-|---|---|---|---|---|---|---|---|---|---|---|---|"
+HEADER="| material | shape | load | max truth (m) | linear | modal warping | rotation-strain | warped linear | DeepWarp (host) | DeepWarp runtime f32, r = $MODES | runtime i8 | DeepWarp / linear | DeepWarp / best warp | target |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for MAT in corotational stvk neo-hookean; do
   NET=fixtures/nets/$MAT.dwn
   for L in "${BEAM_LOADS[@]}"; do
@@ -42,6 +49,65 @@ for MAT in corotational stvk neo-hookean; do
       --load "$SHAPE_LOAD" --net "$NET" --json "$W/c.json" >/dev/null
     row "$MAT" "$NAME" "$SHAPE_LOAD" "$W/c.json" >> "$W/shapes.md"
   done < "$W/shapes.tsv"
+done
+
+# The wider held-out set. Load sizes are fractions of the training range: the training ramps
+# stop at max |ũ| = 2 R (`train-data --max-displacement 2`, R the unit sphere's radius), so a
+# fraction f of the range is the load whose LINEAR max displacement is 2 f R, with R taken as
+# half the mesh's bounding-box diagonal (the network's sphere is centred at the vertex centroid;
+# on these shapes the two agree to a few %). One linear solve per shape and direction gives the
+# scale.
+FRACTIONS=(0.02 0.1 0.3 0.5)
+DIR="0.3,-0.5,0.2"
+scaled() { # KIND(gravity|nodes:REGION) DIR FRACTION MESH FIX... : the load string
+  local kind=$1 dir=$2 frac=$3 mesh=$4
+  shift 4
+  "$D" solve --mesh "$mesh" "${COMMON[@]}" --material linear "$@" --load "$kind:$dir" \
+    --json "$W/lin.json" >/dev/null
+  "$D" mesh info "$mesh" --json "$W/info.json" >/dev/null
+  python3 - "$kind" "$dir" "$frac" "$W/lin.json" "$W/info.json" <<'PY'
+import json, math, sys
+kind, d, frac, lin, info = sys.argv[1:]
+d = [float(x) for x in d.split(",")]
+n = math.sqrt(sum(x * x for x in d))
+u1 = json.load(open(lin))["max_displacement"] / n      # per unit load magnitude
+lo, hi = json.load(open(info))["bbox"]
+radius = 0.5 * math.sqrt(sum((b - a) ** 2 for a, b in zip(lo, hi)))
+g = float(frac) * 2 * radius / u1
+print(f"{kind}:" + ",".join(f"{g * x / n:.6g}" for x in d))
+PY
+}
+for MAT in corotational stvk neo-hookean; do
+  NET=fixtures/nets/$MAT.dwn
+  {
+    printf 'training beam\tfixtures/meshes/beam.msh\t--fix "x<=0.001"\n'
+    tail -n +2 "$W/shapes.tsv" | cut -f1-3
+  } | while IFS=$'\t' read -r NAME MESH FIX; do
+    eval "FIXES=($FIX)"
+    for F in "${FRACTIONS[@]}"; do
+      L=$(scaled gravity "$DIR" "$F" "$MESH" "${FIXES[@]}")
+      "$D" compare --mesh "$MESH" "${COMMON[@]}" --material "$MAT" "${FIXES[@]}" \
+        --load "$L" --net "$NET" --json "$W/c.json" >/dev/null
+      row "$MAT" "$NAME, $F of range" "$L" "$W/c.json" >> "$W/sizes.md"
+    done
+  done
+  for PD in "0,-1,0" "$DIR"; do
+    for F in 0.1 0.3; do
+      L=$(scaled "nodes:x>=5.999" "$PD" "$F" fixtures/meshes/beam.msh --fix "x<=0.001")
+      "$D" compare --mesh fixtures/meshes/beam.msh "${COMMON[@]}" --material "$MAT" \
+        --fix "x<=0.001" --load "$L" --net "$NET" --modes $MODES --json "$W/c.json" >/dev/null
+      row "$MAT" "training beam, tip, $F of range" "$L" "$W/c.json" >> "$W/tip.md"
+    done
+  done
+  for NU in 0.25 0.35; do
+    for F in 0.1 0.3; do
+      L=$(scaled gravity "$DIR" "$F" fixtures/meshes/beam.msh --fix "x<=0.001")
+      "$D" compare --mesh fixtures/meshes/beam.msh --young 1e5 --poisson $NU --density 1000 \
+        --material "$MAT" --fix "x<=0.001" --load "$L" --net "$NET" --modes $MODES \
+        --json "$W/c.json" >/dev/null
+      row "$MAT" "training beam, ν = $NU, $F of range" "$L" "$W/c.json" >> "$W/nu.md"
+    done
+  done
 done
 {
   echo "# Accuracy"
@@ -69,14 +135,38 @@ done
   echo "$HEADER"
   cat "$W/shapes.md"
   echo
-  python3 - "$W/beam.md" "$W/shapes.md" <<'PY'
+  echo "## Load sizes: 0.02, 0.1, 0.3 and 0.5 of the training range"
+  echo
+  echo "Every shape, direction \`$DIR\`, scaled so that the linear max displacement is the fraction f of"
+  echo "the training ramps' 2 R (R: half the bounding-box diagonal; see the script); host evaluation."
+  echo
+  echo "$HEADER"
+  cat "$W/sizes.md"
+  echo
+  echo "## Point loads at the tip (\`nodes:x>=5.999\`: a total force shared by the tip face's nodes)"
+  echo
+  echo "$HEADER"
+  cat "$W/tip.md"
+  echo
+  echo "## Poisson ratios between the training ones (trained on 0.2, 0.3, 0.4, 0.45)"
+  echo
+  echo "$HEADER"
+  cat "$W/nu.md"
+  echo
+  python3 - "$W/beam.md" "$W/shapes.md" "$W/sizes.md" "$W/tip.md" "$W/nu.md" <<'PY'
 import sys
 def rows(p):
     return [[c.strip() for c in l.split("|")[1:-1]] for l in open(p) if l.startswith("| ")]
 beam, shapes = rows(sys.argv[1]), rows(sys.argv[2])
+every = [r for p in sys.argv[1:] for r in rows(p)]
+missed = [r for r in every if r[13] != "met"]
+print(f"Targets on every row: DeepWarp at most ½ of the best geometric warp (modal warping or")
+print(f"rotation-strain), or at most 0.01 where that warp is already below 0.02, and at most ⅓ of")
+print(f"linear: met on {len(every) - len(missed)} of {len(every)} rows.")
+print()
 def misses(rs, target):
     return [f"{r[0]} / {r[1]} {r[2]} ({float(r[11]):.3f})" for r in rs if not float(r[11]) <= target]
-i8 = [f"{r[0]} / {r[1]} {r[2]}" for r in beam if not float(r[10]) <= 1.1 * float(r[9])]
+i8 = [f"{r[0]} / {r[1]} {r[2]}" for r in every if r[9] != "–" and not float(r[10]) <= 1.1 * float(r[9])]
 print("Targets: DeepWarp at most 1/5 of linear's error on the training beam, at most 1/3")
 print("on each Fig. 5 shape; i8 adds at most 10 % to the f32 runtime's error.")
 print()
