@@ -164,6 +164,18 @@ print(f"Targets on every row: DeepWarp at most ½ of the best geometric warp (mo
 print(f"rotation-strain), or at most 0.01 where that warp is already below 0.02, and at most ⅓ of")
 print(f"linear: met on {len(every) - len(missed)} of {len(every)} rows.")
 print()
+def group(key):
+    total, miss = {}, {}
+    for r in every:
+        k = key(r)
+        total[k] = total.get(k, 0) + 1
+        miss[k] = miss.get(k, 0) + (r[13] != "met")
+    return ", ".join(f"{k} {miss[k]}/{total[k]}" for k in total)
+size = lambda r: next((f for f in ("0.02", "0.1", "0.3", "0.5") if f"{f} of range" in r[1]), "paper-scale")
+print(f"- Misses by load size: {group(size)}.")
+print(f"- Misses by shape: {group(lambda r: r[1].split(',')[0])}.")
+print(f"- Misses by material: {group(lambda r: r[0])}.")
+print()
 def misses(rs, target):
     return [f"{r[0]} / {r[1]} {r[2]} ({float(r[11]):.3f})" for r in rs if not float(r[11]) <= target]
 i8 = [f"{r[0]} / {r[1]} {r[2]}" for r in every if r[9] != "–" and not float(r[10]) <= 1.1 * float(r[9])]
