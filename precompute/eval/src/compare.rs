@@ -34,10 +34,10 @@ use deepwarp_fem::load::{self, Load};
 use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{self, NewtonOptions};
-use deepwarp_learn::asset::{Damping, FullModalData, ModelModes};
+use deepwarp_learn::asset::{Damping, FullModalData, ModalAsset, ModelModes};
 use deepwarp_learn::features::{FieldShape, StaticNodeData};
 use deepwarp_learn::net::{self, NetFile, WeightKind};
-use deepwarp_runtime::Load as RuntimeLoad;
+use deepwarp_runtime::{Load as RuntimeLoad, PhiPrecision};
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -154,10 +154,8 @@ fn corrected(
     u
 }
 
-/// The runtime's corrected static answer: every mode critically damped (c_j = 2ω_j) and
-/// stepped with h = 2/ω_max — where Newmark's trapezoidal map sends the stiffest mode's
-/// transient to zero in one step — until the slowest mode has decayed (≈ 30 ω_max/ω_1
-/// steps). Returns u over all nodes and the number of steps.
+/// The runtime's corrected static answer on every node for the all-output, all-stored asset
+/// cut from `full` with warping and the network (see [`runtime_equilibrium`]).
 fn runtime_static(
     full: &FullModalData<'_>,
     outputs: &[usize],
@@ -167,29 +165,54 @@ fn runtime_static(
     f: &[f64],
     poisson: f64,
 ) -> Result<(Vec<f64>, usize), EvalError> {
-    let omega: Vec<f64> = full.eigenvalues.iter().map(|l| l.max(0.0).sqrt()).collect();
-    let (w1, wmax) = (omega[0].max(f64::MIN_POSITIVE), omega[omega.len() - 1]);
-    let damping = Damping::PerMode(omega.iter().map(|w| 2.0 * w).collect());
     let file = net::requantize(net_file.clone(), kind)?;
-    let asset =
-        full.asset_for(outputs, damping, true)?
-            .with_net(data, poisson, file.to_bytes()?)?;
-    let bytes = asset.to_bytes()?;
+    let asset = full
+        .asset_for(outputs, Damping::PerMode(Vec::new()), true)?
+        .with_net(data, poisson, file.to_bytes()?)?;
+    // All nodes are output and stored in mesh order, so the stored-node forces are f itself.
+    let forces: Vec<f32> = f.iter().map(|&x| x as f32).collect();
+    let (out, steps) = runtime_equilibrium(asset, PhiPrecision::F32, RuntimeLoad::forces(&forces))?;
+    Ok((out.iter().map(|&x| f64::from(x)).collect(), steps))
+}
+
+/// The static equilibrium of `asset` under `load` as the runtime itself reaches it, with Φ
+/// stored in `phi`: its damping replaced by critical damping of every mode (c_j = 2ω_j) and
+/// stepped with h = 2/ω_max — where Newmark's trapezoidal map sends the stiffest mode's
+/// transient to zero in one step — until the slowest mode has decayed (≈ 30 ω_max/ω_1
+/// steps). `Model::step`, so an asset with a network gives the corrected u. Returns the
+/// output buffer (3 per output node) and the number of steps.
+///
+/// # Errors
+/// [`EvalError`] when the asset does not encode or the runtime refuses it or a step.
+pub(crate) fn runtime_equilibrium(
+    mut asset: ModalAsset,
+    phi: PhiPrecision,
+    load: RuntimeLoad<'_>,
+) -> Result<(Vec<f32>, usize), EvalError> {
+    let omega: Vec<f64> = asset
+        .eigenvalues
+        .iter()
+        .map(|l| l.max(0.0).sqrt())
+        .collect();
+    let (Some(&w1), Some(&wmax)) = (omega.first(), omega.last()) else {
+        invalid!("an asset without modes has no equilibrium");
+    };
+    let w1 = w1.max(f64::MIN_POSITIVE);
+    asset.damping = Damping::PerMode(omega.iter().map(|w| 2.0 * w).collect());
+    let bytes = asset.to_bytes_with(phi)?;
     let owned = model_of(&bytes)?;
     let scene = owned.model();
     let mut words = instance(&scene)?;
     let mut state = words.state();
-    // All nodes are output and stored in mesh order, so the stored-node forces are f itself.
-    let forces: Vec<f32> = f.iter().map(|&x| x as f32).collect();
     let h = (2.0 / wmax) as f32;
     let steps = ((30.0 * wmax / w1).ceil() as usize).clamp(50, 20_000);
-    let mut out = vec![0.0f32; 3 * outputs.len()];
+    let mut out = vec![0.0f32; scene.output_len()];
     for _ in 0..steps {
         scene
-            .step(&mut state, h, RuntimeLoad::forces(&forces), &mut out)
+            .step(&mut state, h, load, &mut out)
             .map_err(EvalError::step("runtime step"))?;
     }
-    Ok((out.iter().map(|&x| f64::from(x)).collect(), steps))
+    Ok((out, steps))
 }
 
 /// Modal warping and rotation-strain warping of `u_lin`, timed into `ms` as

@@ -11,6 +11,8 @@
 //! - [`trajectory`]: a scene's trajectory with every method, scored over the whole run, the
 //!   log decrement and the damping calibration, `report.md` and its SVG plots.
 //! - [`compare`]: one quasi-static case, every method.
+//! - [`budget`]: choosing an asset's configuration for a step-time budget: candidates scored
+//!   against the truth and timed, the most accurate that fits.
 //! - [`stability`]: the stress cases, their checks (energy drift, growth, the guard) and the
 //!   host solver's section.
 //! - [`baselines`]: the geometric-warp baselines, modal warping (eq. 4) and rotation-strain
@@ -69,6 +71,7 @@
 
 pub mod baselines;
 pub mod body;
+pub mod budget;
 pub mod compare;
 pub mod error;
 pub mod metrics;

@@ -5,14 +5,17 @@
 //! damping) so that host tools such as `deepwarp bench` can rebuild the full-space system the
 //! runtime is compared against; the runtime never reads it.
 
+use super::budget::{self, BudgetArgs};
 use super::common::{ModelArgs, absolute, check_output, emit_json, parse_list, write_atomic};
 use super::progress::Bars;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use deepwarp_eval::budget::{Measured, phi_name};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh::topology;
+use deepwarp_fem::modal::Modes;
 use deepwarp_fem::modal::{self, ModalOptions};
-use deepwarp_learn::asset::{Damping, ModelModes, Provenance, RuntimeSizes};
+use deepwarp_learn::asset::{Damping, ModalAsset, ModelModes, Provenance, RuntimeSizes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
 use deepwarp_runtime::PhiPrecision;
@@ -61,15 +64,6 @@ impl Phi {
             Phi::I16 => PhiPrecision::I16,
         }
     }
-
-    /// The name the JSON reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phi::F32 => "f32",
-            Phi::F16 => "f16",
-            Phi::I16 => "i16",
-        }
-    }
 }
 
 impl OutputNodes {
@@ -112,9 +106,10 @@ pub struct BuildArgs {
     /// Rayleigh damping C = A·M + B·K, as "A,B" (per mode c_j = A + B λ_j).
     #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
     pub rayleigh: String,
-    /// Nodes the runtime outputs.
-    #[arg(long, value_enum, default_value_t = OutputNodes::All)]
-    pub output_nodes: OutputNodes,
+    /// Nodes the runtime outputs [default: all; with --budget-us, both are tried unless
+    /// given].
+    #[arg(long, value_enum)]
+    pub output_nodes: Option<OutputNodes>,
     /// Stiffness warping (paper §6): store the gradient stencil and un-rotate each node's
     /// force by its local rotation every step (needs the runtime's `warping` feature).
     #[arg(long)]
@@ -125,13 +120,17 @@ pub struct BuildArgs {
     #[arg(long)]
     pub net: Option<PathBuf>,
     /// Weight kind of the embedded network. An f32 file is quantized to i16 or i8 here; a
-    /// quantized file must match (quantized weights cannot be requantized faithfully).
+    /// quantized file must match (quantized weights cannot be requantized faithfully). With
+    /// --budget-us, every kind the file allows is tried unless given.
     #[arg(long, value_enum)]
     pub quantize: Option<Quantize>,
     /// Storage of the mode rows Φ: f32, or half the bytes as binary16 or i16 with one scale
-    /// per mode (Φ dominates a large body's asset and its step's memory traffic).
-    #[arg(long, value_enum, default_value_t = Phi::F32)]
-    pub phi: Phi,
+    /// per mode (Φ dominates a large body's asset and its step's memory traffic) [default:
+    /// f32; with --budget-us, all three are tried unless given].
+    #[arg(long, value_enum)]
+    pub phi: Option<Phi>,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     /// The asset to write.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
@@ -160,15 +159,19 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if a.quantize.is_some() && a.net.is_none() {
         bail!("--quantize needs --net");
     }
-    let network = match &a.net {
+    let plan = budget::plan(&a.budget)?;
+    let net_file = match &a.net {
         Some(path) => {
             let file = NetFile::read(path).with_context(|| format!("--net {}", path.display()))?;
-            let file = match a.quantize {
+            Some(match a.quantize {
                 Some(q) => requantize(file, q.kind())?,
                 None => file,
-            };
-            Some((file.kind(), file.to_bytes()?))
+            })
         }
+        None => None,
+    };
+    let network = match &net_file {
+        Some(file) => Some((file.kind(), file.to_bytes()?)),
         None => None,
     };
     // The modes come from the linear law with the body's constants; the scene's nonlinear
@@ -177,16 +180,8 @@ pub fn run(a: BuildArgs) -> Result<()> {
     let modes =
         modal::compute_with_progress(&model, a.modes, &ModalOptions::default(), &Bars::new())?;
     let buffers = ModelModes::new(&model, &modes);
-    let full = buffers.view(&model, a.warping || network.is_some());
-    let outputs: Vec<usize> = match a.output_nodes {
-        OutputNodes::All => (0..model.mesh().node_count()).collect(),
-        OutputNodes::Surface => topology::boundary_nodes(model.mesh()),
-    };
-    let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, a.warping)?;
-    if let Some((_, bytes)) = &network {
-        let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
-        asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
-    }
+    let output_nodes = a.output_nodes.unwrap_or(OutputNodes::All);
+    let phi = a.phi.unwrap_or(Phi::F32);
     let body = &a.model.body;
     let provenance = Provenance {
         density: body.density,
@@ -198,37 +193,44 @@ pub fn run(a: BuildArgs) -> Result<()> {
         modes: a.modes,
         net: a.net.as_ref().map(|path| path.display().to_string()),
         net_kind: network.as_ref().map(|(kind, _)| kind.to_string()),
-        output_nodes: a.output_nodes.name().to_string(),
+        output_nodes: output_nodes.name().to_string(),
         poisson: body.poisson,
         rayleigh: [alpha, beta],
         warping: a.warping,
         young: body.young,
     };
-    asset.metadata = provenance.to_json()?;
-    let bytes = asset.to_bytes_with(a.phi.precision())?;
-    let sizes = RuntimeSizes::of(&bytes)?;
-    write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
-    let out = BuildReport {
-        bytes: bytes.len(),
-        runtime_bytes: sizes.model_bytes + sizes.state_bytes,
-        model_bytes: sizes.model_bytes,
-        phi: a.phi.name(),
-        state_bytes: sizes.state_bytes,
-        modes: asset.mode_count(),
-        output_nodes: asset.output_nodes.len(),
-        stored_nodes: asset.stored_node_count(),
-        warping: a.warping,
-        net: network.as_ref().map(|(k, _)| k.to_string()),
-        frequencies_hz: modes.frequencies_hz(),
-        max_residual: modes.max_residual(),
-        wall_seconds: started.elapsed().as_secs_f64(),
+    if let Some(plan) = plan {
+        let built = budget::Built {
+            model: &model,
+            modes: &modes,
+            buffers: &buffers,
+            net: net_file.as_ref(),
+            provenance: &provenance,
+            damping: Damping::Rayleigh { alpha, beta },
+            started,
+        };
+        return budget::run(&a, plan, built);
+    }
+    let full = buffers.view(&model, a.warping || network.is_some());
+    let outputs: Vec<usize> = match output_nodes {
+        OutputNodes::All => (0..model.mesh().node_count()).collect(),
+        OutputNodes::Surface => topology::boundary_nodes(model.mesh()),
     };
+    let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, a.warping)?;
+    if let Some((_, bytes)) = &network {
+        let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
+        asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
+    }
+    asset.metadata = provenance.to_json()?;
+    let bytes = asset.to_bytes_with(phi.precision())?;
+    let out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
+    write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &out)
 }
 
 /// What `deepwarp build` reports (`--json`).
 #[derive(Debug, Serialize)]
-struct BuildReport {
+pub(super) struct BuildReport {
     bytes: usize,
     /// Memory one instance needs: the model (the asset, read in place) plus one state.
     runtime_bytes: usize,
@@ -246,4 +248,54 @@ struct BuildReport {
     frequencies_hz: Vec<f64>,
     max_residual: f64,
     wall_seconds: f64,
+    /// With `--budget-us`: the budget, µs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) budget_us: Option<f64>,
+    /// With `--budget-us`: every configuration measured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) candidates: Option<Vec<Measured>>,
+    /// With `--budget-us`: the configuration written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) chosen: Option<Measured>,
+}
+
+impl BuildReport {
+    /// The report of `asset`, encoded as `bytes` with Φ in `phi`, cut from `modes`.
+    pub(super) fn new(
+        asset: &ModalAsset,
+        bytes: &[u8],
+        phi: PhiPrecision,
+        modes: &Modes,
+        warping: bool,
+        started: Instant,
+    ) -> Result<Self> {
+        let sizes = RuntimeSizes::of(bytes)?;
+        let r = asset.mode_count();
+        let net = match &asset.net {
+            Some(n) => Some(NetFile::from_bytes(&n.network)?.kind().to_string()),
+            None => None,
+        };
+        Ok(Self {
+            bytes: bytes.len(),
+            runtime_bytes: sizes.model_bytes + sizes.state_bytes,
+            model_bytes: sizes.model_bytes,
+            phi: phi_name(phi),
+            state_bytes: sizes.state_bytes,
+            modes: r,
+            output_nodes: asset.output_nodes.len(),
+            stored_nodes: asset.stored_node_count(),
+            warping,
+            net,
+            frequencies_hz: modes.frequencies_hz().into_iter().take(r).collect(),
+            max_residual: modes
+                .residuals()
+                .iter()
+                .take(r)
+                .fold(0.0, |m: f64, &x| m.max(x)),
+            wall_seconds: started.elapsed().as_secs_f64(),
+            budget_us: None,
+            candidates: None,
+            chosen: None,
+        })
+    }
 }

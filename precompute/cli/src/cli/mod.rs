@@ -2,6 +2,7 @@
 //! other tests rely on: extend, never rename.
 
 mod bench;
+mod budget;
 mod build;
 mod common;
 mod compare;
