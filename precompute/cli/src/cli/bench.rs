@@ -25,6 +25,11 @@ pub struct BenchArgs {
     /// Steps timed for each method.
     #[arg(long, default_value_t = 1000)]
     pub steps: usize,
+    /// Steps of the asset's own step (`Model::step`, uniform gravity) timed for the tail of
+    /// the step time: its median, 99th percentile and their ratio (a step whose cost does not
+    /// depend on the data keeps p99 / median near 1 on a quiet machine).
+    #[arg(long, default_value_t = 10_000)]
+    pub tail_steps: usize,
     /// Time step (s) for both methods.
     #[arg(long, default_value_t = 1.0 / 60.0)]
     pub dt: f64,
@@ -38,6 +43,7 @@ struct Stats {
     median: f64,
     p10: f64,
     p90: f64,
+    p99: f64,
 }
 
 fn stats(mut ns: Vec<f64>) -> Stats {
@@ -47,6 +53,7 @@ fn stats(mut ns: Vec<f64>) -> Stats {
         median: at(0.5),
         p10: at(0.1),
         p90: at(0.9),
+        p99: at(0.99),
     }
 }
 
@@ -166,6 +173,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if a.steps < 10 {
         bail!("--steps must be at least 10");
     }
+    if a.tail_steps < 100 {
+        bail!("--tail-steps must be at least 100 (the 99th percentile needs them)");
+    }
     if !(a.dt.is_finite() && a.dt > 0.0) {
         bail!("--dt must be positive and finite, got {}", a.dt);
     }
@@ -200,6 +210,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
         .map(|i| if i % 3 == 1 { -1.0 } else { 0.0 })
         .collect();
     let per_node = time_model(&scene, Load::forces(&forces), true, a.steps, dt)?;
+    let tail = time_model(
+        &scene,
+        Load::uniform([0.0, -9.81, 0.0]),
+        true,
+        a.tail_steps,
+        dt,
+    )?;
 
     let phi = scene.phi_precision();
     let (step_us, correction_ns_per_node) = step_kinds(&bytes, phi, uniform, a.steps, dt)?;
@@ -269,6 +286,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
         correction_ns_per_node,
         bandwidth_bound_us: bound_ns / 1e3,
         linear_ratio_to_bandwidth_bound: step_us_linear_ns / bound_ns,
+        tail_steps: a.tail_steps,
+        step_median_us: tail.median / 1e3,
+        step_p99_us: tail.p99 / 1e3,
+        p99_over_median: tail.p99 / tail.median,
     };
     emit_json(a.json.as_deref(), &result)
 }
@@ -316,4 +337,12 @@ struct BenchReport {
     /// The plain modal step (`step_us.linear`) over that bound: what the bound describes,
     /// for any asset (`ratio_to_bandwidth_bound` times the asset's own step).
     linear_ratio_to_bandwidth_bound: f64,
+    /// Steps timed for the tail figures below (`--tail-steps`).
+    tail_steps: usize,
+    /// The asset's own step under uniform gravity over `tail_steps` steps: median, µs.
+    step_median_us: f64,
+    /// Its 99th percentile, µs.
+    step_p99_us: f64,
+    /// `step_p99_us` / `step_median_us`.
+    p99_over_median: f64,
 }

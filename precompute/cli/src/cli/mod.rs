@@ -8,6 +8,7 @@ mod common;
 mod compare;
 mod demo;
 mod eval;
+mod instances;
 mod mesh;
 mod modes;
 mod play;

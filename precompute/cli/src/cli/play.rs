@@ -3,12 +3,13 @@
 //! frame, ũ of the output nodes into a caller buffer — or, for an asset built with `--net`,
 //! the corrected u = ũ + δu (JSON `"corrected": true`).
 
-use super::common::{check_output, emit_json, new_state, quantile, read_model, write_atomic};
+use super::common::{check_output, emit_json, quantile, read_model, write_atomic};
+use super::instances::Instances;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_fem::load::Load as HostLoad;
 use deepwarp_fem::region::Region;
-use deepwarp_runtime::{Load, Model};
+use deepwarp_runtime::Model;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -39,6 +40,11 @@ pub struct PlayArgs {
     /// Write the result as one JSON object.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Bodies stepped from the one model, each with its own state: instance k of K under the
+    /// loads scaled by 1 − k/(2K) (instance 0 as given). The probe trajectory and the .vtu
+    /// frames are instance 0's; `nan_count` and `max_displacement` cover every instance.
+    #[arg(long, default_value_t = 1)]
+    pub instances: usize,
 }
 
 /// The runtime load for host load specs: a uniform field and/or forces on stored nodes.
@@ -157,13 +163,14 @@ pub fn run(a: PlayArgs) -> Result<()> {
     if a.steps == 0 {
         bail!("--steps must be at least 1");
     }
+    if a.instances == 0 {
+        bail!("--instances must be at least 1");
+    }
     if let Some(p) = &a.json {
         check_output(p)?;
     }
     let owned = read_model(&a.asset)?;
     let scene = owned.model();
-    let mut instance = new_state(&scene)?;
-    let mut state = instance.state();
     let (g, forces) = runtime_forces(&loads, &scene)?;
     let probe_nodes = match &probe {
         Some(r) => {
@@ -175,29 +182,29 @@ pub fn run(a: PlayArgs) -> Result<()> {
         }
         None => None,
     };
-    let load = match &forces {
-        Some(f) => Load::uniform(g).with_forces(f),
-        None => Load::uniform(g),
-    };
+    let mut bodies = Instances::new(&scene, a.instances, g, forces.as_deref())?;
     let mut frames: Vec<String> = Vec::new();
-    let mut u = vec![0.0f32; 3 * scene.output_node_count()];
     let mut times = Vec::with_capacity(a.steps);
+    let mut frame_times = Vec::with_capacity(a.steps);
     let mut trajectory = Vec::new();
     let (mut max_disp, mut nan_count) = (0.0f64, 0usize);
     let dt = a.dt as f32;
     for step in 0..a.steps {
         let t0 = Instant::now();
-        scene
-            .step(&mut state, dt, load, &mut u)
-            .map_err(|e| anyhow::anyhow!("step {step}: {e}"))?;
-        times.push(t0.elapsed().as_nanos() as f64);
-        nan_count += u.iter().filter(|v| !v.is_finite()).count();
-        for c in u.chunks_exact(3) {
-            let m = f64::from(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-            if m.is_finite() {
-                max_disp = max_disp.max(m);
+        bodies.step_all(&scene, dt, step)?;
+        let frame_ns = t0.elapsed().as_nanos() as f64;
+        frame_times.push(frame_ns);
+        times.push(frame_ns / bodies.len() as f64);
+        for u in bodies.outputs() {
+            nan_count += u.iter().filter(|v| !v.is_finite()).count();
+            for c in u.chunks_exact(3) {
+                let m = f64::from(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+                if m.is_finite() {
+                    max_disp = max_disp.max(m);
+                }
             }
         }
+        let u = bodies.output(0);
         if let Some(nodes) = &probe_nodes {
             let mut m = [0.0f64; 3];
             for &o in nodes {
@@ -208,11 +215,16 @@ pub fn run(a: PlayArgs) -> Result<()> {
             trajectory.push([(step + 1) as f64 * a.dt, m[0], m[1], m[2]]);
         }
         if a.out.is_some() {
-            frames.push(frame_vtu(&scene, &u));
+            frames.push(frame_vtu(&scene, u));
         }
     }
     times.sort_by(f64::total_cmp);
+    frame_times.sort_by(f64::total_cmp);
     let median = quantile(&times, 0.5);
+    let model_bytes = std::fs::metadata(&a.asset)
+        .with_context(|| format!("{}", a.asset.display()))?
+        .len() as usize;
+    let state_bytes_per_instance = 4 * scene.state_len();
     let out = PlayReport {
         steps: a.steps,
         dt: a.dt,
@@ -224,12 +236,27 @@ pub fn run(a: PlayArgs) -> Result<()> {
         max_displacement: max_disp,
         nan_count,
         ns_per_step_median: median,
+        instances: a.instances,
+        model_bytes,
+        state_bytes_per_instance,
+        step_us_per_instance: median / 1e3,
+        frame_us_median: quantile(&frame_times, 0.5) / 1e3,
     };
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
         for (i, f) in frames.iter().enumerate() {
             write_atomic(&dir.join(format!("frame_{:05}.vtu", i + 1)), f.as_bytes())?;
         }
+    }
+    if a.instances > 1 {
+        eprintln!(
+            "{} instances of one model: {} model bytes shared, {} state bytes each, {:.2} µs per instance step (median), {:.2} µs per frame",
+            a.instances,
+            out.model_bytes,
+            out.state_bytes_per_instance,
+            out.step_us_per_instance,
+            out.frame_us_median
+        );
     }
     emit_json(a.json.as_deref(), &out)
 }
@@ -246,5 +273,16 @@ struct PlayReport {
     probe_trajectory: Vec<[f64; 4]>,
     max_displacement: f64,
     nan_count: usize,
+    /// Median over the steps of the frame time divided by K, ns (one instance: its step).
     ns_per_step_median: f64,
+    /// K: the bodies stepped from the one model.
+    instances: usize,
+    /// The read-only model every instance shares: the asset's bytes.
+    model_bytes: usize,
+    /// One instance's state, bytes.
+    state_bytes_per_instance: usize,
+    /// `ns_per_step_median` in µs: the step time per instance.
+    step_us_per_instance: f64,
+    /// Median time to step all K instances once, µs.
+    frame_us_median: f64,
 }
