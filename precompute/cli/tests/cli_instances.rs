@@ -156,6 +156,15 @@ fn bench_reports_the_tail_of_the_step_time() {
     assert!(median > 0.0 && p99 >= median, "median {median}, p99 {p99}");
     let ratio = f(&v, "p99_over_median");
     assert!((ratio - p99 / median).abs() <= 1e-12 * ratio && ratio >= 1.0);
+    // The thread's CPU clock (Linux has one): the same consistency.
+    if cfg!(unix) {
+        let (median, p99) = (f(&v, "step_cpu_median_us"), f(&v, "step_cpu_p99_us"));
+        assert!(
+            median > 0.0 && p99 >= median,
+            "CPU median {median}, p99 {p99}"
+        );
+        assert!((f(&v, "p99_over_median_cpu") - p99 / median).abs() <= 1e-12 * p99 / median);
+    }
     // The old fields stay.
     for key in [
         "runtime_ns_median",

@@ -2,7 +2,9 @@
 //! Newmark step with a pre-factorized sparse Cholesky — on the same mesh, in the same run, and
 //! against the memory-bandwidth bound of the bytes the runtime step touches.
 //!
-//! Timings are medians over individually timed steps (spread as the 10th–90th percentile).
+//! Timings are medians over individually timed steps (spread as the 10th–90th percentile);
+//! the asset's own step is timed once more over `--tail-steps` steps for its 99th percentile,
+//! on the wall clock and on the thread's CPU clock.
 //! The machines are shared and noisy: read the ratios, not the absolute times.
 
 use super::common::{BodyArgs, check_output, emit_json, model_of, new_state, quantile};
@@ -117,6 +119,57 @@ fn time_model(
     Ok(stats(ns))
 }
 
+/// On-CPU time of the calling thread in ns (`CLOCK_THREAD_CPUTIME_ID`), if the OS reports it.
+#[cfg(unix)]
+#[allow(unsafe_code)]
+fn cpu_ns() -> Option<f64> {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec for the duration of the call.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    (rc == 0).then(|| t.tv_sec as f64 * 1e9 + t.tv_nsec as f64)
+}
+
+#[cfg(not(unix))]
+fn cpu_ns() -> Option<f64> {
+    None
+}
+
+/// `Model::step` of a fresh instance under `load` over `steps` steps (after a warm-up), each
+/// timed on the wall clock and, where the OS has one, on the thread's CPU clock.
+fn time_tail(
+    model: &Model<'_>,
+    load: Load<'_>,
+    steps: usize,
+    dt: f32,
+) -> Result<(Stats, Option<Stats>)> {
+    let mut instance = new_state(model)?;
+    let mut state = instance.state();
+    let mut out = vec![0.0f32; model.output_len()];
+    let warm = (steps / 10).max(5);
+    let mut wall = Vec::with_capacity(steps);
+    let mut cpu = Vec::with_capacity(steps);
+    for i in 0..warm + steps {
+        let c0 = cpu_ns();
+        let t = Instant::now();
+        model
+            .step(&mut state, dt, black_box(load), black_box(&mut out))
+            .map_err(|e| anyhow::anyhow!("runtime step: {e}"))?;
+        let w = t.elapsed().as_nanos() as f64;
+        let c1 = cpu_ns();
+        if i >= warm {
+            wall.push(w);
+            if let (Some(a), Some(b)) = (c0, c1) {
+                cpu.push(b - a);
+            }
+        }
+    }
+    let cpu = (cpu.len() == steps).then(|| stats(cpu));
+    Ok((stats(wall), cpu))
+}
+
 /// The step kinds of one asset: the plain modal step, with stiffness warping, and with the
 /// correction network. Each is timed on the asset's own arrays (variants re-encoded without
 /// the parts a kind leaves out), so they differ only in what the step does.
@@ -210,13 +263,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         .map(|i| if i % 3 == 1 { -1.0 } else { 0.0 })
         .collect();
     let per_node = time_model(&scene, Load::forces(&forces), true, a.steps, dt)?;
-    let tail = time_model(
-        &scene,
-        Load::uniform([0.0, -9.81, 0.0]),
-        true,
-        a.tail_steps,
-        dt,
-    )?;
+    let (tail, tail_cpu) = time_tail(&scene, Load::uniform([0.0, -9.81, 0.0]), a.tail_steps, dt)?;
 
     let phi = scene.phi_precision();
     let (step_us, correction_ns_per_node) = step_kinds(&bytes, phi, uniform, a.steps, dt)?;
@@ -290,6 +337,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
         step_median_us: tail.median / 1e3,
         step_p99_us: tail.p99 / 1e3,
         p99_over_median: tail.p99 / tail.median,
+        step_cpu_median_us: tail_cpu.map(|s| s.median / 1e3),
+        step_cpu_p99_us: tail_cpu.map(|s| s.p99 / 1e3),
+        p99_over_median_cpu: tail_cpu.map(|s| s.p99 / s.median),
     };
     emit_json(a.json.as_deref(), &result)
 }
@@ -345,4 +395,11 @@ struct BenchReport {
     step_p99_us: f64,
     /// `step_p99_us` / `step_median_us`.
     p99_over_median: f64,
+    /// The same steps on the thread's CPU clock (leaves out the time other processes hold
+    /// the core, not their cache traffic): median, µs; `null` where the OS has no such clock.
+    step_cpu_median_us: Option<f64>,
+    /// Its 99th percentile, µs.
+    step_cpu_p99_us: Option<f64>,
+    /// `step_cpu_p99_us` / `step_cpu_median_us`.
+    p99_over_median_cpu: Option<f64>,
 }
