@@ -98,13 +98,14 @@ for n in names:
 # Attribution: each function symbol in .text counted once (aliases share an address) under
 # the first crate its demangled path names; what no symbol covers is alignment padding.
 crates = ["deepwarp_runtime", "deepwarp_nostd_check", "core", "libm", "nalgebra", "simba",
-          "wide", "safe_arch", "postcard", "serde", "bytemuck", "compiler_builtins"]
+          "wide", "safe_arch", "postcard", "serde", "serde_core", "bytemuck", "compiler_builtins"]
 group = {"nalgebra": "nalgebra/simba/wide", "simba": "nalgebra/simba/wide",
-         "wide": "nalgebra/simba/wide", "safe_arch": "nalgebra/simba/wide"}
+         "wide": "nalgebra/simba/wide", "safe_arch": "nalgebra/simba/wide",
+         "serde": "serde/postcard", "serde_core": "serde/postcard", "postcard": "serde/postcard"}
 print()
 print("Step path `.text` by crate (bytes; a symbol counts under the first crate its demangled path names):")
 print()
-cols = ["deepwarp_runtime", "core", "libm", "nalgebra/simba/wide", "check-crate wrappers", "other crates", "padding"]
+cols = ["deepwarp_runtime", "core", "libm", "nalgebra/simba/wide", "serde/postcard", "check-crate wrappers", "other crates", "padding"]
 print("| set | " + " | ".join(cols) + " |")
 print("|---|" + "---:|" * len(cols))
 for n in names:
@@ -118,7 +119,8 @@ for n in names:
         if sym.startswith("deepwarp_check_"):
             sums["check-crate wrappers"] += size
             continue
-        hits = [(sym.find(c + "::"), c) for c in crates if sym.find(c + "::") >= 0]
+        hits = [(m.start(), c) for c in crates
+                for m in [re.search(r"(?<![A-Za-z0-9_])" + c + "::", sym)] if m]
         c = min(hits)[1] if hits else "other crates"
         c = group.get(c, c)
         if c == "deepwarp_nostd_check":
