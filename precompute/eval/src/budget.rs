@@ -127,7 +127,7 @@ impl Measured {
 /// The mode counts tried for at most `r` modes: r/4, r/2 and r, rounded to the nearest
 /// integer, at least 1, ascending, without repeats.
 pub fn mode_counts(r: usize) -> Vec<usize> {
-    let mut v: Vec<usize> = [(r + 2) / 4, (r + 1) / 2, r]
+    let mut v: Vec<usize> = [(r + 2) / 4, r.div_ceil(2), r]
         .into_iter()
         .map(|m| m.max(1))
         .collect();

@@ -129,7 +129,7 @@ fn cpu_ns() -> Option<f64> {
     };
     // SAFETY: `t` is a valid, writable timespec for the duration of the call.
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    (rc == 0).then(|| t.tv_sec as f64 * 1e9 + t.tv_nsec as f64)
+    (rc == 0).then_some(t.tv_sec as f64 * 1e9 + t.tv_nsec as f64)
 }
 
 #[cfg(not(unix))]
