@@ -2,11 +2,13 @@
 //! other tests rely on: extend, never rename.
 
 mod bench;
+mod budget;
 mod build;
 mod common;
 mod compare;
 mod demo;
 mod eval;
+mod instances;
 mod mesh;
 mod modes;
 mod play;
