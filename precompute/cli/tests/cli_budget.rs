@@ -121,6 +121,16 @@ fn a_generous_budget_picks_the_most_accurate_of_every_candidate() {
     )));
     let v = json(Path::new(&j));
     assert_eq!(f(&v, "budget_us"), 1e6);
+    // The default reference load: gravity along −y, scaled to the body (not standard gravity,
+    // which folds this soft beam), and reported.
+    let load = v["budget_load"][0].as_str().unwrap();
+    let gy: f64 = load
+        .strip_prefix("gravity:0,")
+        .and_then(|r| r.strip_suffix(",0"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(gy < 0.0 && gy > -9.81, "{load}");
     let rows = v["candidates"].as_array().unwrap();
     // r ∈ {3, 6, 12} × Φ {f32, f16, i16} × weights {f32, i16, i8} × {surface, all}.
     assert_eq!(rows.len(), 54);

@@ -41,6 +41,20 @@ pub enum Load {
     },
 }
 
+impl std::fmt::Display for Load {
+    /// The load as the CLI spells it (`gravity:GX,GY,GZ`, `nodes:REGION:FX,FY,FZ`), which
+    /// parses back to the same load.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Load::Gravity([x, y, z]) => write!(f, "gravity:{x},{y},{z}"),
+            Load::Nodes {
+                region,
+                force: [x, y, z],
+            } => write!(f, "nodes:{region}:{x},{y},{z}"),
+        }
+    }
+}
+
 fn parse_vec3(input: &str, text: &str) -> Result<[f64; 3], LoadError> {
     let err = |reason: String| LoadError::Parse {
         input: input.to_string(),
@@ -146,6 +160,14 @@ pub fn assemble(loads: &[Load], nodes: &[[f64; 3]], mass: &[f64]) -> Result<Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn display_parses_back() {
+        for text in ["gravity:0,-9.81,0.125", "nodes:x>=5.999:1e-7,-260.5,0"] {
+            let load: Load = text.parse().unwrap();
+            assert_eq!(load.to_string().parse::<Load>().unwrap(), load, "{text}");
+        }
+    }
 
     #[test]
     fn parses_and_assembles() {

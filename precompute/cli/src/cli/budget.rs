@@ -19,8 +19,11 @@ use deepwarp_learn::net::{NetFile, WeightKind};
 use deepwarp_runtime::PhiPrecision;
 use std::time::Instant;
 
-/// The reference load when `--budget-load` is not given.
-const DEFAULT_LOAD: &str = "gravity:0,-9.81,0";
+/// Without `--budget-load`, the reference load is gravity along −y scaled so that the body's
+/// linear static displacement peaks at this fraction of the training ramps' range
+/// (`train-data --max-displacement 2`: max |ũ| = 2 R, R half the bounding-box diagonal here):
+/// a load that bends every body as much, whatever its size and stiffness.
+const DEFAULT_LOAD_FRACTION: f64 = 0.3;
 /// Timed steps per candidate when `--budget-steps` is not given.
 const DEFAULT_STEPS: usize = 2000;
 /// Load increments of the truth solve (as `deepwarp compare`'s default).
@@ -37,8 +40,10 @@ pub struct BudgetArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub budget_us: Option<f64>,
     /// The reference load of the budget's accuracy score, a static case:
-    /// gravity:GX,GY,GZ or nodes:REGION:FX,FY,FZ (REGION on the boundary surface) [default:
-    /// gravity:0,-9.81,0]. Repeatable; loads add up.
+    /// gravity:GX,GY,GZ or nodes:REGION:FX,FY,FZ (REGION on the boundary surface). Repeatable;
+    /// loads add up. Default: gravity along −y, scaled so that the linear (modal) static
+    /// displacement peaks at 0.3 of the training range, 0.6 R (R: half the mesh's bounding-box
+    /// diagonal); the JSON's `budget_load` says what was used.
     #[arg(long, requires = "budget_us", allow_hyphen_values = true)]
     pub budget_load: Vec<String>,
     /// Timed steps per candidate, after a tenth as many (at least 50) untimed ones [default:
@@ -51,7 +56,8 @@ pub struct BudgetArgs {
 #[derive(Debug)]
 pub struct Plan {
     budget_us: f64,
-    loads: Vec<Load>,
+    /// `None`: the default, scaled to the body once its modes are known.
+    loads: Option<Vec<Load>>,
     steps: usize,
 }
 
@@ -63,15 +69,16 @@ pub fn plan(a: &BudgetArgs) -> Result<Option<Plan>> {
     if !(budget_us.is_finite() && budget_us > 0.0) {
         bail!("--budget-us must be a positive, finite number of microseconds, got {budget_us}");
     }
-    let texts: Vec<&str> = if a.budget_load.is_empty() {
-        vec![DEFAULT_LOAD]
+    let loads = if a.budget_load.is_empty() {
+        None
     } else {
-        a.budget_load.iter().map(String::as_str).collect()
+        Some(
+            a.budget_load
+                .iter()
+                .map(|s| s.parse().with_context(|| "--budget-load"))
+                .collect::<Result<Vec<Load>>>()?,
+        )
     };
-    let loads = texts
-        .iter()
-        .map(|s| s.parse().with_context(|| "--budget-load"))
-        .collect::<Result<Vec<Load>>>()?;
     let steps = a.budget_steps.unwrap_or(DEFAULT_STEPS);
     if steps < 100 {
         bail!("--budget-steps must be at least 100 (the 99th percentile needs them), got {steps}");
@@ -134,6 +141,10 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
         None => vec![OutputSet::Surface, OutputSet::All],
     };
     let candidates = budget::candidates(&budget::mode_counts(a.modes), &phis, &weights, &outputs);
+    let loads = match plan.loads {
+        Some(l) => l,
+        None => vec![default_load(b.model, b.modes)?],
+    };
     let case = BudgetCase {
         truth_model: nonlinear.as_ref().unwrap_or(b.model),
         lin_model: b.model,
@@ -144,7 +155,7 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
         poisson: a.model.body.poisson,
         damping: b.damping,
         provenance: b.provenance,
-        loads: &plan.loads,
+        loads: &loads,
         load_steps: LOAD_STEPS,
         steps: plan.steps,
     };
@@ -177,8 +188,51 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
         b.started,
     )?;
     report.budget_us = Some(plan.budget_us);
+    report.budget_load = Some(loads.iter().map(ToString::to_string).collect());
     report.chosen = Some(chosen);
     report.candidates = Some(table);
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &report)
+}
+
+/// Gravity along −y whose linear static displacement through the modes,
+/// u = Σ_j φ_j φ_jᵀ M g / λ_j, peaks at [`DEFAULT_LOAD_FRACTION`] of 2 R.
+fn default_load(model: &Model, modes: &Modes) -> Result<Load> {
+    let mass = model.lumped_mass();
+    let nodes = model.mesh().nodes();
+    let mut u = vec![0.0; 3 * nodes.len()];
+    let mut phi = vec![0.0; 3 * nodes.len()];
+    for (j, &lambda) in modes.eigenvalues.iter().enumerate() {
+        modes.expand_into(j, &mut phi);
+        // φ_jᵀ M g for g = (0, −1, 0).
+        let f: f64 = -phi
+            .iter()
+            .skip(1)
+            .step_by(3)
+            .zip(mass)
+            .map(|(p, m)| p * m)
+            .sum::<f64>();
+        for (u, p) in u.iter_mut().zip(&phi) {
+            *u += p * f / lambda;
+        }
+    }
+    let peak = u
+        .chunks_exact(3)
+        .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
+        .fold(0.0, f64::max);
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for x in nodes {
+        for k in 0..3 {
+            lo[k] = lo[k].min(x[k]);
+            hi[k] = hi[k].max(x[k]);
+        }
+    }
+    let radius = 0.5 * (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    let g = DEFAULT_LOAD_FRACTION * 2.0 * radius / peak;
+    if !(g.is_finite() && g > 0.0) {
+        bail!(
+            "cannot scale the default --budget-load to this body (its modes do not move under gravity along -y); give --budget-load"
+        );
+    }
+    Ok(Load::Gravity([0.0, -g, 0.0]))
 }

@@ -251,6 +251,10 @@ pub(super) struct BuildReport {
     /// With `--budget-us`: the budget, µs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) budget_us: Option<f64>,
+    /// With `--budget-us`: the reference load of the accuracy score, as `--budget-load` spells
+    /// loads.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) budget_load: Option<Vec<String>>,
     /// With `--budget-us`: every configuration measured.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) candidates: Option<Vec<Measured>>,
@@ -294,6 +298,7 @@ impl BuildReport {
                 .fold(0.0, |m: f64, &x| m.max(x)),
             wall_seconds: started.elapsed().as_secs_f64(),
             budget_us: None,
+            budget_load: None,
             candidates: None,
             chosen: None,
         })
