@@ -34,6 +34,14 @@ pub enum Section {
     NetStatic,
     /// The per-mode scales of `i16` mode rows (model assets only).
     ModeScales,
+    /// Render-mesh barycentric weights.
+    RenderWeights,
+    /// Render-mesh rest positions.
+    RenderPositions,
+    /// Render-mesh triangles (render-vertex indices).
+    RenderTriangles,
+    /// Render-mesh weight nodes (output-node indices).
+    RenderNodes,
 }
 
 impl fmt::Display for Section {
@@ -53,6 +61,10 @@ impl fmt::Display for Section {
             Section::StencilWeights => "stencil weights",
             Section::NetStatic => "network static data",
             Section::ModeScales => "mode scales",
+            Section::RenderWeights => "render-mesh weights",
+            Section::RenderPositions => "render-mesh rest positions",
+            Section::RenderTriangles => "render-mesh triangles",
+            Section::RenderNodes => "render-mesh weight nodes",
         })
     }
 }
@@ -116,6 +128,8 @@ pub enum LoadError {
     /// A model asset borrowed in place on a big-endian target: the arrays are little-endian
     /// and would need decoding, which a borrow cannot do.
     BigEndianTarget,
+    /// A render vertex's barycentric weights do not sum to 1.
+    WeightSum,
 }
 
 /// A network-file error as an asset error.
@@ -168,6 +182,7 @@ impl fmt::Display for LoadError {
             LoadError::BigEndianTarget => {
                 f.write_str("model assets are borrowed in place only on little-endian targets")
             }
+            LoadError::WeightSum => f.write_str("render-mesh weights of a vertex do not sum to 1"),
         }
     }
 }

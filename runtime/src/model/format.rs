@@ -133,10 +133,10 @@ impl Element {
 }
 
 /// What a section holds. The numbering is part of the format: kinds are never renumbered,
-/// new ones take new numbers. Version 1 reads kinds 1–22; the reserved ones name sections a
-/// later version adds (a render mesh, substructured bodies), which this runtime rejects
-/// ([`LoadError::UnsupportedSection`]) rather than ignores, since stepping without them would
-/// be wrong.
+/// new ones take new numbers. Version 1 reads kinds 1–22 and the optional render mesh
+/// 0x100–0x103; the reserved ones name sections a later version adds (substructured bodies),
+/// which this runtime rejects ([`LoadError::UnsupportedSection`]) rather than ignores, since
+/// stepping without them would be wrong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u32)]
 #[non_exhaustive]
@@ -189,12 +189,16 @@ pub enum SectionKind {
     /// Per-mode scales s_j > 0 of `i16` mode rows, f32 × r (present exactly when the
     /// precision is [`PhiPrecision::I16`]).
     ModeScales = 22,
-    /// Reserved: render-mesh barycentric embedding (tet index + 3 weights per vertex).
+    /// Render-mesh barycentric weights, f32 × 4 V: vertex v's four weights at `4 v`, summing
+    /// to 1 (optional, with the other `Render*` sections).
     RenderWeights = 0x100,
-    /// Reserved: render-mesh vertex count and layout.
+    /// Render-mesh rest positions, f32 × 3 V: vertex v at `3 v` (V is taken from this length).
     RenderVertices = 0x101,
-    /// Reserved: render-mesh triangles.
+    /// Render-mesh triangles, u32 × 3 T: render-vertex indices < V.
     RenderTriangles = 0x102,
+    /// Render-mesh weight nodes, u32 × 4 V: the output-node indices (< N_o, positions in
+    /// [`Self::OutputNodes`] and in a step's output) that vertex v's weights multiply.
+    RenderNodes = 0x103,
     /// Reserved: the domain table of a substructured body (one modal subspace per domain,
     /// its parent, its node and mode ranges).
     DomainTable = 0x200,
@@ -203,7 +207,7 @@ pub enum SectionKind {
 }
 
 /// Kinds version 1 reads, in their canonical (writer) order; index = slot in [`Layout`].
-pub(crate) const KNOWN_KINDS: [SectionKind; 22] = [
+pub(crate) const KNOWN_KINDS: [SectionKind; 26] = [
     SectionKind::Eigenvalues,
     SectionKind::Damping,
     SectionKind::ModeRows,
@@ -226,17 +230,25 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 22] = [
     SectionKind::NetBiases,
     SectionKind::Metadata,
     SectionKind::ModeScales,
+    SectionKind::RenderWeights,
+    SectionKind::RenderVertices,
+    SectionKind::RenderTriangles,
+    SectionKind::RenderNodes,
 ];
 
 impl SectionKind {
-    /// The slot of a kind version 1 reads (1–22 → 0–21); `None` for the reserved ones.
+    /// The slot of a kind version 1 reads (its index in `KNOWN_KINDS`: 1–22 → 0–21, the
+    /// render kinds after them); `None` for the reserved ones.
     pub(crate) const fn slot(self) -> Option<usize> {
         let k = self as u32;
-        if k >= 1 && k <= KNOWN_KINDS.len() as u32 {
-            Some(k as usize - 1)
-        } else {
-            None
+        let mut i = 0;
+        while i < KNOWN_KINDS.len() {
+            if KNOWN_KINDS[i] as u32 == k {
+                return Some(i);
+            }
+            i += 1;
         }
+        None
     }
 
     /// The element type version 1 stores this kind as (`None` for [`Self::ModeRows`] and
@@ -249,28 +261,25 @@ impl SectionKind {
             | K::OutputNodes
             | K::StencilOffsets
             | K::StencilNeighbours
-            | K::NetShape => Some(Element::U32),
-            K::Metadata => Some(Element::Bytes),
-            K::ModeRows
-            | K::NetWeights
-            | K::RenderWeights
-            | K::RenderVertices
+            | K::NetShape
             | K::RenderTriangles
-            | K::DomainTable
-            | K::InterfaceFrames => None,
+            | K::RenderNodes => Some(Element::U32),
+            K::Metadata => Some(Element::Bytes),
+            K::ModeRows | K::NetWeights | K::DomainTable | K::InterfaceFrames => None,
             _ => Some(Element::F32),
         }
     }
 
     /// The kind with table tag `tag`, known or reserved.
     pub const fn from_tag(tag: u32) -> Option<Self> {
-        if tag >= 1 && tag <= KNOWN_KINDS.len() as u32 {
-            return Some(KNOWN_KINDS[tag as usize - 1]);
+        let mut i = 0;
+        while i < KNOWN_KINDS.len() {
+            if KNOWN_KINDS[i] as u32 == tag {
+                return Some(KNOWN_KINDS[i]);
+            }
+            i += 1;
         }
         match tag {
-            0x100 => Some(Self::RenderWeights),
-            0x101 => Some(Self::RenderVertices),
-            0x102 => Some(Self::RenderTriangles),
             0x200 => Some(Self::DomainTable),
             0x201 => Some(Self::InterfaceFrames),
             _ => None,
@@ -305,8 +314,9 @@ impl fmt::Display for SectionKind {
             K::Metadata => "metadata",
             K::ModeScales => "mode scales",
             K::RenderWeights => "render-mesh weights",
-            K::RenderVertices => "render-mesh vertices",
+            K::RenderVertices => "render-mesh rest positions",
             K::RenderTriangles => "render-mesh triangles",
+            K::RenderNodes => "render-mesh weight nodes",
             K::DomainTable => "domain table",
             K::InterfaceFrames => "interface frames",
         })

@@ -47,7 +47,8 @@
 //! | 64..64 + 16 S | section table: per section `kind`, `element` ([`Element`]: 0 bytes, 1 f32, 2 u32, 3 i16, 4 i8, 5 binary16), `offset`, `length` in bytes, four `u32` |
 //! | … | the sections, packed in table order: each at the first 16-byte boundary after the previous one (after the table for the first), zero padding between, the file ending with the last |
 //!
-//! Sections ([`SectionKind`]; r modes, N_s stored nodes, N_o output nodes, E stencil entries):
+//! Sections ([`SectionKind`]; r modes, N_s stored nodes, N_o output nodes, E stencil entries;
+//! V render vertices and T render triangles, counted from their sections' lengths):
 //!
 //! | kind | section | element × count | present |
 //! |---|---|---|---|
@@ -73,7 +74,10 @@
 //! | 20 | biases of every layer | f32 × Σ n_out | [`flags::NET`] |
 //! | 21 | host-only metadata (never read by the runtime) | bytes | optional |
 //! | 22 | mode scales s_j > 0: Φ_ij = Φ̂_ij s_j | f32 × r | precision i16 |
-//! | 0x100–0x102 | reserved: render mesh (barycentric weights, vertices, triangles) | – | rejected in v1 |
+//! | 0x100 | render-mesh barycentric weights w_vk, vertex v's four at `4 v`, each vertex's summing to 1 | f32 × 4 V | render mesh |
+//! | 0x101 | render-mesh rest positions x̄_v (V is this length / 3, ≥ 1) | f32 × 3 V | render mesh |
+//! | 0x102 | render-mesh triangles (render-vertex indices < V) | u32 × 3 T | render mesh |
+//! | 0x103 | render-mesh weight nodes: the output-node index (< N_o) each weight multiplies | u32 × 4 V | render mesh |
 //! | 0x200–0x201 | reserved: substructuring (domain table, interface frames) | – | rejected in v1 |
 //!
 //! # Extending the format
@@ -81,7 +85,9 @@
 //! substructuring) is added as new kinds — a domain table listing per domain its modal
 //! subspace (its own eigenvalue, damping and mode-row sections, by table index), its parent
 //! and its interface frame — beside the version-1 kinds, which stay the single-domain case; a
-//! render mesh likewise through the reserved render kinds. A version-1 reader rejects every
+//! render mesh is the optional group 0x100–0x103: all four sections or none ([`RenderMesh`],
+//! written into an engine's vertex buffer by [`Model::render_positions`]; an asset without
+//! them loads and steps as before). A version-1 reader rejects every
 //! kind it does not read ([`LoadError::UnsupportedSection`]), so it never steps a body it only
 //! half understands; a new Φ precision is a new [`PhiPrecision`] value, rejected the same way.
 //!
@@ -105,7 +111,10 @@
 //! that is not packed in order with zero padding, a section listed twice, of the wrong element type
 //! (the mode rows' must be the precision's), missing, or not allowed by the flags (the mode scales
 //! exactly with i16 rows), an unknown or reserved section kind and an unknown
-//! Φ precision. The overflow guard's row bound is computed from the decoded Φ.
+//! Φ precision. The overflow guard's row bound is computed from the decoded Φ. A render mesh
+//! must have all four of its sections with consistent lengths (V ≥ 1), finite weights and
+//! rest positions, each vertex's weights summing to 1 ([`LoadError::WeightSum`]), every
+//! weight node < N_o and every triangle index < V.
 
 mod align;
 mod error;
@@ -113,6 +122,7 @@ mod format;
 #[cfg(feature = "alloc")]
 mod owned;
 mod phi;
+mod render;
 mod state;
 mod step;
 #[cfg(test)]
@@ -132,6 +142,7 @@ pub(crate) use phi::widen_f16;
 pub use phi::{
     NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16, quantize_rows_i16,
 };
+pub use render::{RenderError, RenderMesh};
 pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 
@@ -204,6 +215,9 @@ pub struct Model<'a> {
     metadata: &'a [u8],
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     net: Option<ModelNet<'a>>,
+    render: Option<RenderMesh<'a>>,
+    /// What the load proved about the render mesh's values (zero without one).
+    render_bound: render::RenderBound,
 }
 
 /// The bytes of `span`, or empty for an absent section.
@@ -246,11 +260,15 @@ impl<'a> Model<'a> {
         check_layout(&layout)?;
         let mut model = Self::bind(bytes, &layout);
         model.row_bound = model.validate(&layout)?;
+        if let Some(mesh) = &model.render {
+            model.render_bound = render::validate(mesh, model.output)?;
+        }
         Ok((model, layout))
     }
 
     /// The model over bytes whose layout [`format::parse`] and [`check_layout`] accepted:
-    /// slicing only, no value checks (`row_bound` is left 0 for the caller to set).
+    /// slicing only, no value checks (`row_bound` and `render_bound` are left 0 for the
+    /// caller to set).
     pub(crate) fn bind(bytes: &'a [u8], layout: &Layout) -> Self {
         use SectionKind as K;
         let span = |k| layout.span(k);
@@ -290,6 +308,8 @@ impl<'a> Model<'a> {
             } else {
                 None
             },
+            render: render::bind(bytes, layout),
+            render_bound: render::RenderBound::default(),
         }
     }
 
@@ -597,6 +617,31 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
         set(K::NetWeights, Need::Present);
         set(K::NetScales, Need::Optional);
         set(K::NetBiases, Need::Present);
+    }
+    // The render mesh: its four sections together or none, V taken from the rest positions.
+    let render = [
+        K::RenderWeights,
+        K::RenderVertices,
+        K::RenderTriangles,
+        K::RenderNodes,
+    ];
+    if render.iter().any(|&k| layout.span(k).is_some()) {
+        let rest = layout.span(K::RenderVertices).map_or(0, |s| s.len);
+        let triangles = layout.span(K::RenderTriangles).map_or(0, |s| s.len);
+        if !rest.is_multiple_of(12) || !triangles.is_multiple_of(12) {
+            return Err(LoadError::BadCounts);
+        }
+        let v = rest / 12;
+        if layout.span(K::RenderVertices).is_none() {
+            return Err(LoadError::MissingSection(K::RenderVertices));
+        }
+        if v == 0 {
+            return Err(LoadError::BadCounts);
+        }
+        set(K::RenderVertices, Need::Exact(rest));
+        set(K::RenderWeights, words(mul(4, v)?)?);
+        set(K::RenderNodes, words(mul(4, v)?)?);
+        set(K::RenderTriangles, Need::Exact(triangles));
     }
     // The one section whose element type is not fixed by its kind alone (beside the
     // network's weights, checked with the network).

@@ -4,6 +4,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use super::format::{self, Layout};
+use super::render::RenderBound;
 use super::state::{STATE_HEADER_WORDS, StateDims};
 use super::{Model, State, copy_aligned};
 use crate::{LoadError, Real};
@@ -17,6 +18,7 @@ pub struct OwnedModel {
     len: usize,
     layout: Layout,
     row_bound: Real,
+    render_bound: RenderBound,
 }
 
 impl OwnedModel {
@@ -33,13 +35,14 @@ impl OwnedModel {
             .get(start..start + bytes.len())
             .ok_or(LoadError::Truncated)?;
         let (model, layout) = Model::load(copy)?;
-        let row_bound = model.row_bound;
+        let (row_bound, render_bound) = (model.row_bound, model.render_bound);
         Ok(Self {
             len: bytes.len(),
             buf,
             start,
             layout,
             row_bound,
+            render_bound,
         })
     }
 
@@ -52,6 +55,7 @@ impl OwnedModel {
             .unwrap_or(&[]);
         let mut model = Model::bind(bytes, &self.layout);
         model.row_bound = self.row_bound;
+        model.render_bound = self.render_bound;
         model
     }
 }

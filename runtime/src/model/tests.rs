@@ -62,6 +62,48 @@ struct Content {
     nearest: Vec<f32>,
     dwn: Vec<u8>,
     metadata: Vec<u8>,
+    render: Option<RenderContent>,
+}
+
+/// A render mesh of V = 9 vertices over the output nodes: random rest positions, four
+/// distinct output nodes per vertex with weights (some negative) summing to 1, T = 5
+/// triangles.
+struct RenderContent {
+    weights: Vec<f32>,
+    nodes: Vec<u32>,
+    rest: Vec<f32>,
+    triangles: Vec<u32>,
+}
+
+impl RenderContent {
+    fn new(rng: &mut Rng, outputs: usize) -> Self {
+        let v = 9;
+        let (mut weights, mut nodes) = (Vec::new(), Vec::new());
+        for i in 0..v {
+            let w: [f32; 3] = [rng.range(-0.1, 0.5), rng.range(-0.1, 0.5), rng.range(0.0, 0.3)];
+            weights.extend_from_slice(&w);
+            weights.push(1.0 - w.iter().sum::<f32>());
+            let first = (3 * i) % outputs;
+            nodes.extend((0..4).map(|k| ((first + k) % outputs) as u32));
+        }
+        let rest = (0..3 * v).map(|_| rng.range(-1.0, 1.0)).collect();
+        let triangles = (0..15).map(|_| rng.index(v) as u32).collect();
+        Self {
+            weights,
+            nodes,
+            rest,
+            triangles,
+        }
+    }
+
+    fn mesh(&self) -> RenderMesh<'_> {
+        RenderMesh {
+            weights: &self.weights,
+            nodes: &self.nodes,
+            rest_positions: &self.rest,
+            triangles: &self.triangles,
+        }
+    }
 }
 
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
@@ -213,6 +255,7 @@ impl Content {
             nearest,
             dwn,
             metadata: b"{\"mesh\":\"synthetic\"}".to_vec(),
+            render: None,
         }
     }
 
@@ -241,6 +284,10 @@ impl Content {
             })
         } else {
             w
+        };
+        let w = match &self.render {
+            Some(r) => w.render(r.mesh()),
+            None => w,
         };
         match self.net {
             Some(_) => {
@@ -339,7 +386,9 @@ fn rich(seed: u64) -> Content {
     } else {
         None
     };
-    Content::new(seed, cfg!(feature = "warping"), net)
+    let mut c = Content::new(seed, cfg!(feature = "warping"), net);
+    c.render = Some(RenderContent::new(&mut Rng(seed + 1000), c.output.len()));
+    c
 }
 
 #[test]
@@ -535,8 +584,9 @@ fn section_table_errors() {
     // Unknown and reserved kinds.
     for tag in [
         99u32,
-        SectionKind::RenderWeights as u32,
+        0x104,
         SectionKind::DomainTable as u32,
+        SectionKind::InterfaceFrames as u32,
     ] {
         let mut b = bytes.clone();
         put_word(&mut b, e(0), tag);
@@ -717,6 +767,11 @@ fn corruption_never_panics() {
                 let mut out = vec![0.0; m.output_len()];
                 for _ in 0..3 {
                     let _ = m.step(&mut s, 1e-2, Load::uniform([0.0, -9.81, 0.0]), &mut out);
+                }
+                let mut xyz = vec![0.0; 3 * m.render_vertex_count()];
+                if m.render_positions(&out, &mut xyz, 3).is_ok() {
+                    let mut n = vec![0.0; xyz.len()];
+                    let _ = m.render_normals(&xyz, 3, &mut n, 3);
                 }
             }
         }
@@ -1404,4 +1459,268 @@ fn writer_checks_the_rows_shape() {
     // binary16 halves the rows' bytes.
     let f16 = c.v1_as(PhiPrecision::F16).len();
     assert!(c.v1().len() - f16 >= 2 * c.mode_rows.len() - SECTION_ALIGN);
+}
+
+/// rich(seed), loaded.
+fn with_render(seed: u64) -> (Content, Placed) {
+    let c = rich(seed);
+    let placed = Placed::new(&c.v1(), 0);
+    (c, placed)
+}
+
+/// x̄_v + Σ_k w_vk u_k in f64, the oracle of `render_positions`.
+fn render_oracle(r: &RenderContent, u: &[f32]) -> Vec<f64> {
+    let mut x = Vec::new();
+    for v in 0..r.rest.len() / 3 {
+        for a in 0..3 {
+            let mut xa = f64::from(r.rest[3 * v + a]);
+            for k in 0..4 {
+                let node = r.nodes[4 * v + k] as usize;
+                xa += f64::from(r.weights[4 * v + k]) * f64::from(u[3 * node + a]);
+            }
+            x.push(xa);
+        }
+    }
+    x
+}
+
+#[test]
+fn render_positions_write_rest_plus_weighted_displacements_into_a_strided_buffer() {
+    let (c, placed) = with_render(41);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    let r = c.render.as_ref().unwrap();
+    assert_eq!(m.render_vertex_count(), 9);
+    assert_eq!(m.render_triangles(), &r.triangles[..]);
+    let mesh = m.render_mesh().unwrap();
+    assert_eq!((mesh.vertex_count(), mesh.triangle_count()), (9, 5));
+    let mut rng = Rng(7);
+    let u: Vec<f32> = (0..m.output_len()).map(|_| rng.range(-2.0, 2.0)).collect();
+    let want = render_oracle(r, &u);
+    for stride in [3usize, 5, 8] {
+        let len = m.render_buffer_len(stride).unwrap();
+        assert_eq!(len, 8 * stride + 3);
+        // One spare float past the end: a longer buffer is fine and stays untouched there.
+        let mut buf = vec![-7.5f32; len + 1];
+        m.render_positions(&u, &mut buf, stride).unwrap();
+        for (i, x) in buf.iter().enumerate() {
+            let (v, a) = (i / stride, i % stride);
+            if a < 3 && v < 9 {
+                let w = want[3 * v + a];
+                assert!((f64::from(*x) - w).abs() <= 1e-5 * (1.0 + w.abs()), "{x} vs {w}");
+            } else {
+                assert_eq!(*x, -7.5, "stride {stride}: float {i} was written");
+            }
+        }
+    }
+    // A zero displacement gives the rest positions exactly.
+    let mut buf = vec![0.0f32; 27];
+    m.render_positions(&vec![0.0; m.output_len()], &mut buf, 3)
+        .unwrap();
+    assert_eq!(buf, r.rest);
+}
+
+#[test]
+fn render_calls_with_bad_input_write_nothing() {
+    let (_, placed) = with_render(42);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    let u = vec![0.25f32; m.output_len()];
+    let need = m.render_buffer_len(4).unwrap();
+    let mut nan = u.clone();
+    nan[7] = f32::NAN;
+    let huge = vec![3e38f32; u.len()];
+    let cases: [(&[f32], usize, usize, RenderError); 7] = [
+        (&u, 4, need - 1, RenderError::BufferTooSmall),
+        (&u, 2, 3 * 9, RenderError::Stride),
+        (&u, 0, need, RenderError::Stride),
+        (&u[1..], 4, need, RenderError::DisplacementLength),
+        (&[], 4, need, RenderError::DisplacementLength),
+        (&nan, 4, need, RenderError::NonFinite),
+        (&huge, 4, need, RenderError::Overflow),
+    ];
+    for (disp, stride, len, want) in cases {
+        let mut buf = vec![9.0f32; len];
+        assert_eq!(m.render_positions(disp, &mut buf, stride), Err(want));
+        assert!(buf.iter().all(|&x| x == 9.0), "{want:?} wrote into the buffer");
+    }
+    // Normals: short buffers, a bad stride and a NaN position are refused before writing.
+    let pos = vec![0.5f32; 27];
+    for (p, ps, ns, nlen, want) in [
+        (&pos[..26], 3, 3, 27, RenderError::BufferTooSmall),
+        (&pos[..], 3, 3, 26, RenderError::BufferTooSmall),
+        (&pos[..], 3, 2, 27, RenderError::Stride),
+    ] {
+        let mut n = vec![9.0f32; nlen];
+        assert_eq!(m.render_normals(p, ps, &mut n, ns), Err(want));
+        assert!(n.iter().all(|&x| x == 9.0));
+    }
+    let mut nan = pos.clone();
+    nan[4] = f32::NAN;
+    let mut n = vec![9.0f32; 27];
+    assert_eq!(
+        m.render_normals(&nan, 3, &mut n, 3),
+        Err(RenderError::NonFinite)
+    );
+    assert!(n.iter().all(|&x| x == 9.0));
+    // A model without a render mesh: count 0, no triangles, every call refused.
+    let plain = Content::new(43, false, None).v1();
+    let placed = Placed::new(&plain, 0);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    assert_eq!((m.render_vertex_count(), m.render_triangles().len()), (0, 0));
+    assert!(m.render_mesh().is_none());
+    let mut buf = vec![9.0f32; 30];
+    assert_eq!(
+        m.render_positions(&vec![0.0; m.output_len()], &mut buf, 3),
+        Err(RenderError::NoRenderMesh)
+    );
+    assert_eq!(
+        m.render_normals(&pos, 3, &mut buf, 3),
+        Err(RenderError::NoRenderMesh)
+    );
+}
+
+#[test]
+fn render_normals_are_unit_area_weighted_and_leave_other_floats() {
+    // Two triangles of a unit square in z = 0 (normal +z) and one tilted triangle sharing
+    // vertex 0: its normal mixes in by area.
+    let mut c = Content::new(44, false, None);
+    let o = c.output.len() as u32;
+    let rest = vec![
+        0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0,
+    ];
+    c.render = Some(RenderContent {
+        weights: [1.0, 0.0, 0.0, 0.0].repeat(5),
+        nodes: (0..20).map(|k| k % o).collect(),
+        rest,
+        triangles: vec![0, 1, 2, 0, 2, 3, 0, 3, 4],
+    });
+    let placed = Placed::new(&c.v1(), 0);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    let mut pos = vec![0.0f32; m.render_buffer_len(3).unwrap()];
+    m.render_positions(&vec![0.0; m.output_len()], &mut pos, 3)
+        .unwrap();
+    let mut n = vec![5.0f32; m.render_buffer_len(6).unwrap() + 3];
+    m.render_normals(&pos, 3, &mut n, 6).unwrap();
+    let normal = |v: usize| [n[6 * v], n[6 * v + 1], n[6 * v + 2]];
+    // Vertices 1 and 2 see only the square's +z triangles.
+    assert_eq!(normal(1), [0.0, 0.0, 1.0]);
+    assert_eq!(normal(2), [0.0, 0.0, 1.0]);
+    // Vertex 4 sees only the triangle (0, 3, 4) in the plane x = 0: (0,1,0) × (0,0,2) = +2x.
+    assert_eq!(normal(4), [1.0, 0.0, 0.0]);
+    // Vertex 0: (0,0,1) + (0,0,1) from the square's triangles (twice their area each) and
+    // (2,0,0) from the tilted one: (2, 0, 2) / |…|.
+    let h = core::f32::consts::FRAC_1_SQRT_2;
+    let n0 = normal(0);
+    assert!((n0[0] - h).abs() < 1e-6 && n0[1] == 0.0 && (n0[2] - h).abs() < 1e-6);
+    // The floats between normals are untouched.
+    for v in 0..5 {
+        assert_eq!(&n[6 * v + 3..6 * v + 6], &[5.0; 3]);
+    }
+}
+
+#[test]
+fn render_value_errors() {
+    let c = rich(45);
+    let bytes = c.v1();
+    let o = c.output.len() as u32;
+    let cases: [(SectionKind, usize, f32, LoadError); 6] = [
+        (
+            SectionKind::RenderWeights,
+            5,
+            f32::NAN,
+            LoadError::NonFinite(crate::Section::RenderWeights),
+        ),
+        (SectionKind::RenderWeights, 4, 0.75, LoadError::WeightSum),
+        (
+            SectionKind::RenderVertices,
+            2,
+            f32::INFINITY,
+            LoadError::NonFinite(crate::Section::RenderPositions),
+        ),
+        (
+            SectionKind::RenderVertices,
+            2,
+            3e38,
+            LoadError::NonFinite(crate::Section::RenderPositions),
+        ),
+        (
+            SectionKind::RenderNodes,
+            7,
+            f32::from_bits(o),
+            LoadError::IndexOutOfRange(crate::Section::RenderNodes),
+        ),
+        (
+            SectionKind::RenderTriangles,
+            3,
+            f32::from_bits(9),
+            LoadError::IndexOutOfRange(crate::Section::RenderTriangles),
+        ),
+    ];
+    for (kind, index, x, want) in cases {
+        let mut b = bytes.clone();
+        write_reals(&mut b, kind, index, x);
+        assert_eq!(load(&b).unwrap_err(), want, "{kind}");
+    }
+    // The largest index in range is accepted.
+    let mut b = bytes.clone();
+    write_reals(&mut b, SectionKind::RenderTriangles, 3, f32::from_bits(8));
+    assert_eq!(load(&b), Ok(()));
+}
+
+#[test]
+fn render_layout_errors() {
+    let mut c = rich(46);
+    c.metadata.clear();
+    let bytes = c.v1();
+    assert_eq!(load(&bytes), Ok(()));
+    // Each render section retagged as metadata: the group is incomplete.
+    for kind in [
+        SectionKind::RenderWeights,
+        SectionKind::RenderVertices,
+        SectionKind::RenderTriangles,
+        SectionKind::RenderNodes,
+    ] {
+        let mut b = bytes.clone();
+        put_entry(&mut b, kind, 0, SectionKind::Metadata as u32);
+        put_entry(&mut b, SectionKind::Metadata, 1, Element::Bytes as u32);
+        recrc(&mut b);
+        assert_eq!(load(&b).unwrap_err(), LoadError::MissingSection(kind));
+    }
+    // The last section (the weight nodes) one vertex short: its length disagrees with V.
+    let mut b = bytes.clone();
+    let last = entry(&b, SectionKind::RenderNodes);
+    let at = HEADER_LEN + SECTION_ENTRY_LEN * last + 12;
+    let len = get_word(&b, at);
+    put_word(&mut b, at, len - 16);
+    b.truncate(b.len() - 16);
+    let file_len = b.len() as u32;
+    put_word(&mut b, 8, file_len);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadCounts);
+    // The render sections in the wrong element type.
+    let mut b = bytes.clone();
+    put_entry(&mut b, SectionKind::RenderNodes, 1, Element::F32 as u32);
+    recrc(&mut b);
+    assert_eq!(load(&b).unwrap_err(), LoadError::BadSectionTable);
+}
+
+#[test]
+fn writer_refuses_inconsistent_render_sections() {
+    let mut c = rich(47);
+    c.render.as_mut().unwrap().nodes.pop();
+    assert_eq!(
+        c.writer().encoded_len(),
+        Err(WriteError::Shape(SectionKind::RenderNodes))
+    );
+    let mut c = rich(47);
+    c.render.as_mut().unwrap().triangles.pop();
+    assert_eq!(
+        c.writer().encoded_len(),
+        Err(WriteError::Shape(SectionKind::RenderTriangles))
+    );
+    let mut c = rich(47);
+    c.render.as_mut().unwrap().rest.pop();
+    assert_eq!(
+        c.writer().encoded_len(),
+        Err(WriteError::Shape(SectionKind::RenderVertices))
+    );
 }

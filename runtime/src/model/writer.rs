@@ -15,7 +15,7 @@ use super::format::{
     Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_VERSION, NET_NORM_FLOATS, NET_SCALARS,
     NET_SHAPE_WORDS, PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags, model_crc,
 };
-use super::{NetNodeData, PhiRows, Stencil};
+use super::{NetNodeData, PhiRows, RenderMesh, Stencil};
 use crate::Real;
 
 /// The modal sections: per-mode arrays and the mode rows.
@@ -111,6 +111,7 @@ pub struct AssetWriter<'a> {
     stencil: Option<Stencil<'a>>,
     warping: bool,
     net: Option<NetSections<'a>>,
+    render: Option<RenderMesh<'a>>,
     metadata: &'a [u8],
     phi: Option<PhiRows<'a>>,
 }
@@ -249,6 +250,7 @@ impl<'a> AssetWriter<'a> {
             stencil: None,
             warping: false,
             net: None,
+            render: None,
             metadata: &[],
             phi: None,
         }
@@ -281,6 +283,15 @@ impl<'a> AssetWriter<'a> {
     pub fn net(self, net: NetSections<'a>) -> Self {
         Self {
             net: Some(net),
+            ..self
+        }
+    }
+
+    /// Adds the render mesh: V vertices (3 V rest positions, 4 V weights and 4 V output-node
+    /// indices) and its triangles (3 T render-vertex indices).
+    pub fn render(self, render: RenderMesh<'a>) -> Self {
+        Self {
+            render: Some(render),
             ..self
         }
     }
@@ -358,6 +369,20 @@ impl<'a> AssetWriter<'a> {
             p.reals(K::NetGeodesic, d.geodesic, ns)?;
             p.reals(K::NetNearestAnchor, d.nearest_anchor, big(3, ns)?)?;
             plan_network(&mut p, net.network)?;
+        }
+        if let Some(mesh) = self.render {
+            let rest = mesh.rest_positions.len();
+            if rest == 0 || !rest.is_multiple_of(3) {
+                return Err(WriteError::Shape(K::RenderVertices));
+            }
+            if !mesh.triangles.len().is_multiple_of(3) {
+                return Err(WriteError::Shape(K::RenderTriangles));
+            }
+            let v = rest / 3;
+            p.reals(K::RenderWeights, mesh.weights, big(4, v)?)?;
+            p.reals(K::RenderVertices, mesh.rest_positions, rest)?;
+            p.words(K::RenderTriangles, mesh.triangles, mesh.triangles.len())?;
+            p.words(K::RenderNodes, mesh.nodes, big(4, v)?)?;
         }
         if !self.metadata.is_empty() {
             p.push(

@@ -7,16 +7,22 @@
 //!
 //! Submodules: [`generate`] (structured boxes, T- and L-shaped beams), [`extrude`] (prisms
 //! along x with polygon or circle sections, cross-section profiles), [`quality`] (dihedral
-//! angles), [`topology`] (edges, node adjacency, boundary surface), and one file per format — [`tetgen`] (`.node`/`.ele`),
-//! [`msh`] (Gmsh 4.1 ASCII), [`medit`] (`.mesh`), [`vtu`] (VTK XML, for ParaView). [`read()`] and
+//! angles), [`topology`] (edges, node adjacency, boundary surface), [`surface`] (triangle
+//! surfaces: the boundary surface, midpoint subdivision), [`embed`] (barycentric embedding of
+//! points, e.g. a render mesh's vertices, in the tets), and one file per format — [`tetgen`] (`.node`/`.ele`),
+//! [`msh`] (Gmsh 4.1 ASCII), [`medit`] (`.mesh`), [`vtu`] (VTK XML, for ParaView), [`obj`]
+//! (Wavefront OBJ surfaces, read with `tobj`). [`read()`] and
 //! [`write()`] pick the format from the file extension. Readers report every problem as
 //! `file:line: message`; writers never leave a partial file behind.
 
+pub mod embed;
 pub mod extrude;
 pub mod generate;
 pub mod medit;
 pub mod msh;
+pub mod obj;
 pub mod quality;
+pub mod surface;
 pub mod tetgen;
 mod text;
 pub mod topology;
@@ -81,6 +87,14 @@ pub enum MeshError {
         nodes: usize,
         /// The tet count.
         tets: usize,
+    },
+    /// An OBJ surface file that `tobj` rejects or that holds no triangle.
+    #[error("{path}: {message}")]
+    Obj {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
     },
     /// The file extension names no format we know.
     #[error("{path}: unknown mesh format (expected .msh, .node, .ele, .mesh or .vtu)")]
