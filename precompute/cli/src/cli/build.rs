@@ -7,6 +7,7 @@
 
 use super::common::{ModelArgs, absolute, check_output, emit_json, parse_list, write_atomic};
 use super::progress::Bars;
+use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
@@ -112,9 +113,18 @@ pub struct BuildArgs {
     /// Rayleigh damping C = A·M + B·K, as "A,B" (per mode c_j = A + B λ_j).
     #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
     pub rayleigh: String,
-    /// Nodes the runtime outputs.
-    #[arg(long, value_enum, default_value_t = OutputNodes::All)]
-    pub output_nodes: OutputNodes,
+    /// Nodes the runtime outputs: all (the default) or surface. Not with --render-mesh,
+    /// which outputs exactly the nodes its vertices need.
+    #[arg(long, value_enum)]
+    pub output_nodes: Option<OutputNodes>,
+    /// A render mesh (Wavefront OBJ; faces of more than three vertices are triangulated) to
+    /// embed: each vertex gets the barycentric weights of the tet holding it, or of the nearest
+    /// tet, extrapolated, for a vertex just outside; a vertex farther outside than that tet's
+    /// longest edge is an error. The output nodes become the nodes with a nonzero weight (a
+    /// `render` output set; with --warping or --net their stencil neighbours are stored, not
+    /// output), and `play --out-obj` writes the deformed mesh.
+    #[arg(long, value_name = "FILE.obj")]
+    pub render_mesh: Option<PathBuf>,
     /// Stiffness warping (paper §6): store the gradient stencil and un-rotate each node's
     /// force by its local rotation every step (needs the runtime's `warping` feature).
     #[arg(long)]
@@ -160,6 +170,11 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if a.quantize.is_some() && a.net.is_none() {
         bail!("--quantize needs --net");
     }
+    if a.render_mesh.is_some() && a.output_nodes.is_some() {
+        bail!(
+            "--render-mesh chooses the output nodes itself (the nodes its vertices need): drop --output-nodes"
+        );
+    }
     let network = match &a.net {
         Some(path) => {
             let file = NetFile::read(path).with_context(|| format!("--net {}", path.display()))?;
@@ -174,15 +189,24 @@ pub fn run(a: BuildArgs) -> Result<()> {
     // The modes come from the linear law with the body's constants; the scene's nonlinear
     // material is recorded for the network correction (a later stage).
     let model = a.model.body.build_with(MaterialKind::Linear, true)?;
+    let render = a
+        .render_mesh
+        .as_deref()
+        .map(|path| render::embed_obj(path, model.mesh()))
+        .transpose()?;
     let modes =
         modal::compute_with_progress(&model, a.modes, &ModalOptions::default(), &Bars::new())?;
     let buffers = ModelModes::new(&model, &modes);
     let full = buffers.view(&model, a.warping || network.is_some());
-    let outputs: Vec<usize> = match a.output_nodes {
-        OutputNodes::All => (0..model.mesh().node_count()).collect(),
-        OutputNodes::Surface => topology::boundary_nodes(model.mesh()),
+    let outputs: Vec<usize> = match (&render, a.output_nodes.unwrap_or(OutputNodes::All)) {
+        (Some(r), _) => r.output_nodes(model.mesh()),
+        (None, OutputNodes::All) => (0..model.mesh().node_count()).collect(),
+        (None, OutputNodes::Surface) => topology::boundary_nodes(model.mesh()),
     };
     let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, a.warping)?;
+    if let Some(r) = &render {
+        asset = r.attach(model.mesh(), asset)?;
+    }
     if let Some((_, bytes)) = &network {
         let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
         asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
@@ -198,7 +222,10 @@ pub fn run(a: BuildArgs) -> Result<()> {
         modes: a.modes,
         net: a.net.as_ref().map(|path| path.display().to_string()),
         net_kind: network.as_ref().map(|(kind, _)| kind.to_string()),
-        output_nodes: a.output_nodes.name().to_string(),
+        output_nodes: match (&a.render_mesh, a.output_nodes) {
+            (Some(_), _) => "render".to_string(),
+            (None, o) => o.unwrap_or(OutputNodes::All).name().to_string(),
+        },
         poisson: body.poisson,
         rayleigh: [alpha, beta],
         warping: a.warping,
@@ -221,6 +248,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         net: network.as_ref().map(|(k, _)| k.to_string()),
         frequencies_hz: modes.frequencies_hz(),
         max_residual: modes.max_residual(),
+        render: render.as_ref().map(render::Embedded::report),
         wall_seconds: started.elapsed().as_secs_f64(),
     };
     emit_json(a.json.as_deref(), &out)
@@ -245,5 +273,7 @@ struct BuildReport {
     net: Option<String>,
     frequencies_hz: Vec<f64>,
     max_residual: f64,
+    /// The embedded render mesh, with `--render-mesh`.
+    render: Option<render::RenderReport>,
     wall_seconds: f64,
 }

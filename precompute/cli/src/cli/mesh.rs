@@ -5,7 +5,8 @@ use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use deepwarp_fem::mesh::extrude::{self, Prism, Profile, Section};
-use deepwarp_fem::mesh::{self, TetMesh, generate};
+use deepwarp_fem::mesh::surface::SurfaceMesh;
+use deepwarp_fem::mesh::{self, TetMesh, generate, obj};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -26,6 +27,23 @@ pub enum MeshCommand {
     LBeam(ShapeArgs),
     /// Counts, volume, quality and bounding box of a mesh file.
     Info(InfoArgs),
+    /// The boundary surface of a tet mesh as a Wavefront OBJ render mesh, each triangle split
+    /// into four at its edge midpoints --subdivide times (a finer surface that lies exactly on
+    /// the mesh's boundary faces, for `build --render-mesh`).
+    Surface(SurfaceArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SurfaceArgs {
+    /// Tetrahedral mesh (.msh, .node/.ele, .mesh, .vtu).
+    #[arg(long)]
+    mesh: PathBuf,
+    /// Midpoint subdivision levels K: 4^K triangles per boundary face.
+    #[arg(long, default_value_t = 0)]
+    subdivide: usize,
+    /// Output OBJ file.
+    #[arg(short = 'o', long = "output", visible_alias = "out")]
+    output: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -154,6 +172,31 @@ pub fn run(c: MeshCommand) -> Result<()> {
         MeshCommand::LBeam(a) => {
             let m = shape(&a, generate::l_beam)?;
             write_mesh(&a.output, &m)
+        }
+        MeshCommand::Surface(a) => {
+            check_output(&a.output)?;
+            let m = mesh::read_with_progress(&a.mesh, &Bars::new())?;
+            let boundary = SurfaceMesh::boundary(&m);
+            let triangles = u32::try_from(a.subdivide)
+                .ok()
+                .and_then(|k| 4usize.checked_pow(k))
+                .and_then(|f| f.checked_mul(boundary.triangles().len()));
+            if !triangles.is_some_and(|t| t <= 50_000_000) {
+                bail!(
+                    "--subdivide {}: more than 50 million triangles from {} boundary faces",
+                    a.subdivide,
+                    boundary.triangles().len()
+                );
+            }
+            let s = boundary.subdivided(a.subdivide);
+            obj::write(&a.output, &s)?;
+            println!(
+                "wrote {} ({} vertices, {} triangles)",
+                a.output.display(),
+                s.vertices().len(),
+                s.triangles().len()
+            );
+            Ok(())
         }
         MeshCommand::Info(a) => {
             if let Some(p) = &a.json {

@@ -11,6 +11,7 @@ mod mesh;
 mod modes;
 mod play;
 mod progress;
+mod render;
 mod solve;
 mod stress;
 mod train;

@@ -4,6 +4,7 @@
 //! the corrected u = ũ + δu (JSON `"corrected": true`).
 
 use super::common::{check_output, emit_json, new_state, quantile, read_model, write_atomic};
+use super::render;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use deepwarp_fem::load::Load as HostLoad;
@@ -36,6 +37,11 @@ pub struct PlayArgs {
     /// data); created if missing.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write the deformed render mesh of the last step as a Wavefront OBJ file (`v` lines
+    /// x̄_v + Σ w u, then the triangles as 1-based `f` lines); needs an asset built with
+    /// --render-mesh.
+    #[arg(long, value_name = "FILE.obj")]
+    pub out_obj: Option<PathBuf>,
     /// Write the result as one JSON object.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -160,8 +166,14 @@ pub fn run(a: PlayArgs) -> Result<()> {
     if let Some(p) = &a.json {
         check_output(p)?;
     }
+    if let Some(p) = &a.out_obj {
+        check_output(p)?;
+    }
     let owned = read_model(&a.asset)?;
     let scene = owned.model();
+    if a.out_obj.is_some() {
+        render::check_out_obj(&a.asset, &scene)?;
+    }
     let mut instance = new_state(&scene)?;
     let mut state = instance.state();
     let (g, forces) = runtime_forces(&loads, &scene)?;
@@ -230,6 +242,9 @@ pub fn run(a: PlayArgs) -> Result<()> {
         for (i, f) in frames.iter().enumerate() {
             write_atomic(&dir.join(format!("frame_{:05}.vtu", i + 1)), f.as_bytes())?;
         }
+    }
+    if let Some(path) = &a.out_obj {
+        render::write_deformed(path, &scene, &u)?;
     }
     emit_json(a.json.as_deref(), &out)
 }

@@ -88,13 +88,14 @@ pub fn write(path: &Path, surface: &SurfaceMesh) -> Result<(), MeshError> {
     write_with(path, surface.vertices(), surface.triangles())
 }
 
-/// [`write`] for vertex positions and triangles given apart (a deformed render mesh).
+/// [`write`] for vertex positions and triangles given apart (a deformed render mesh), the
+/// coordinates in any float type (each printed as its shortest round-trip decimal).
 ///
 /// # Errors
 /// [`MeshError::Io`] if writing fails.
-pub fn write_with(
+pub fn write_with<T: std::fmt::Debug>(
     path: &Path,
-    vertices: &[[f64; 3]],
+    vertices: &[[T; 3]],
     triangles: &[[usize; 3]],
 ) -> Result<(), MeshError> {
     Staged::write(path, |w| {

@@ -12,7 +12,7 @@
 use deepwarp_runtime::net::{INPUTS, LayerWeights, Net, OUTPUTS};
 use deepwarp_runtime::{LoadError, Model};
 
-use super::{AssetError, Damping, ModalAsset, NetSection, StencilData, load};
+use super::{AssetError, Damping, ModalAsset, NetSection, RenderSection, StencilData, load};
 use crate::net::{self, NetFile, NetLayer, NetNormalisation};
 
 fn widen(xs: &[f32]) -> Vec<f64> {
@@ -27,6 +27,12 @@ fn triples(xs: &[f32]) -> Vec<[f64; 3]> {
 
 fn indices(xs: &[u32]) -> Vec<usize> {
     xs.iter().map(|&i| i as usize).collect()
+}
+
+fn quads(xs: &[u32]) -> Vec<[usize; 4]> {
+    xs.chunks_exact(4)
+        .map(|c| [0, 1, 2, 3].map(|k| c[k] as usize))
+        .collect()
 }
 
 /// The runtime's network as a host [`NetFile`]: layers back to row-major.
@@ -140,6 +146,19 @@ impl ModalAsset {
             stencil,
             warping: m.uses_warping(),
             net,
+            render: m.render_mesh().map(|r| RenderSection {
+                rest_positions: triples(r.rest_positions),
+                nodes: quads(r.nodes),
+                weights: r
+                    .weights
+                    .chunks_exact(4)
+                    .map(|c| c.map(f64::from))
+                    .collect(),
+                triangles: indices(r.triangles)
+                    .chunks_exact(3)
+                    .map(|t| [t[0], t[1], t[2]])
+                    .collect(),
+            }),
             metadata: m.metadata().to_vec(),
         })
     }
@@ -175,6 +194,7 @@ mod tests {
             }),
             warping: stencil,
             net: None,
+            render: None,
             metadata: b"{\"young\":1e5}".to_vec(),
         }
     }

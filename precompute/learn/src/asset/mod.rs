@@ -13,10 +13,13 @@
 //! - [`ModalAsset::from_bytes`] (`decode.rs`) reads an asset back, for host tools that derive
 //!   variants of one.
 //! - [`Provenance`] is the build record in an asset's host-only metadata tail.
+//! - [`RenderSection`] (`render.rs`) is an optional render mesh embedded in the simulation
+//!   mesh, its weights over the asset's output nodes.
 
 mod decode;
 pub mod full;
 pub mod provenance;
+pub mod render;
 pub mod select;
 
 use std::io::Write;
@@ -24,7 +27,7 @@ use std::io::Write;
 use deepwarp_runtime::model::{narrow_rows_f16, quantize_rows_i16};
 use deepwarp_runtime::{
     AssetWriter, ModeSections, NetNodeData, NetSections, NodeSections, OwnedModel, PhiPrecision,
-    PhiRows, Stencil,
+    PhiRows, RenderMesh, Stencil,
 };
 
 use crate::features::StaticNodeData;
@@ -34,6 +37,7 @@ use crate::features::stencil::StencilError;
 pub use crate::features::stencil::StencilData;
 pub use full::{ModelModes, full_mode_rows};
 pub use provenance::{Provenance, ProvenanceError};
+pub use render::RenderSection;
 pub use select::FullModalData;
 
 /// Damping of the modal equations, `q̈_j + c_j q̇_j + λ_j q_j = f_j`.
@@ -78,6 +82,8 @@ pub struct ModalAsset {
     /// The correction network and its static per-node data (needs `stencil` with a row for
     /// every output node); `None` for a linear (or warped) scene.
     pub net: Option<NetSection>,
+    /// The render mesh, if any ([`ModalAsset::with_render`]).
+    pub render: Option<RenderSection>,
     /// Host-only metadata appended to the payload (the build's [`Provenance`], as
     /// [`Provenance::to_json`]); the runtime never reads it. Empty for none.
     pub metadata: Vec<u8>,
@@ -209,6 +215,14 @@ pub enum AssetError {
     /// without).
     #[error("the runtime rejects the asset: {0}")]
     Rejected(deepwarp_runtime::LoadError),
+    /// A render vertex's weight falls on a mesh node the asset does not output.
+    #[error("render vertex {vertex} needs mesh node {node}, which the asset does not output")]
+    NotOutput {
+        /// 0-based render vertex.
+        vertex: usize,
+        /// The mesh node.
+        node: usize,
+    },
     /// A network section without a stencil, or an output node without a stencil row.
     #[error("the correction network needs a stencil row for every output node")]
     NetWithoutStencil,
@@ -357,6 +371,19 @@ impl ModalAsset {
         Ok(self)
     }
 
+    /// This asset with the render mesh `render` (its weights over this asset's output nodes,
+    /// [`RenderSection::new`]).
+    ///
+    /// # Errors
+    /// [`AssetError::Empty`] without vertices, [`AssetError::Length`] if the per-vertex
+    /// arrays disagree, [`AssetError::IndexOutOfRange`] for an output-node or vertex index out
+    /// of range.
+    pub fn with_render(mut self, render: RenderSection) -> Result<Self, AssetError> {
+        check_render(&render, self.output_nodes.len())?;
+        self.render = Some(render);
+        Ok(self)
+    }
+
     /// Checks every shape, index and value as the runtime will, narrows to `f32` and encodes
     /// the asset.
     ///
@@ -417,6 +444,9 @@ impl ModalAsset {
                     value: net.sphere_radius,
                 });
             }
+        }
+        if let Some(render) = &self.render {
+            check_render(render, self.output_nodes.len())?;
         }
         // The runtime bounds |Φ q| by the largest row's absolute sum; keep it finite in f32.
         for (row, chunk) in self.mode_rows.chunks_exact(r).enumerate() {
@@ -484,6 +514,32 @@ impl ModalAsset {
             None => None,
         };
 
+        let render = match &self.render {
+            Some(r) => Some((
+                reals(
+                    "render-mesh weights",
+                    r.weights.iter().flatten().copied(),
+                    false,
+                )?,
+                indices(
+                    "render-mesh weight nodes",
+                    r.nodes.iter().flatten().copied(),
+                    Some(self.output_nodes.len()),
+                )?,
+                reals(
+                    "render-mesh rest positions",
+                    r.rest_positions.iter().flatten().copied(),
+                    false,
+                )?,
+                indices(
+                    "render-mesh triangles",
+                    r.triangles.iter().flatten().copied(),
+                    Some(r.vertex_count()),
+                )?,
+            )),
+            None => None,
+        };
+
         let narrow =
             |e: deepwarp_runtime::model::NarrowError| AssetError::Encode(format!("Φ: {e}"));
         let (mut halves, mut ints, mut scales) = (Vec::new(), Vec::new(), Vec::new());
@@ -546,6 +602,14 @@ impl ModalAsset {
                 network: &section.network,
             });
         }
+        if let Some((weights, nodes, rest_positions, triangles)) = &render {
+            writer = writer.render(RenderMesh {
+                weights,
+                nodes,
+                rest_positions,
+                triangles,
+            });
+        }
         let len = writer
             .encoded_len()
             .map_err(|e| AssetError::Encode(e.to_string()))?;
@@ -595,6 +659,37 @@ fn validate(bytes: &[u8]) -> Result<(), AssetError> {
     load(bytes).map(|_| ())
 }
 
+/// A render section's shapes and indices against an asset of `outputs` output nodes.
+fn check_render(r: &RenderSection, outputs: usize) -> Result<(), AssetError> {
+    let v = r.vertex_count();
+    if v == 0 {
+        return Err(AssetError::Empty("render-mesh vertices"));
+    }
+    expect_len("render-mesh weight nodes", r.nodes.len(), v)?;
+    expect_len("render-mesh weights", r.weights.len(), v)?;
+    let out_of_range = |what, flat: &mut dyn Iterator<Item = usize>, bound| {
+        match flat.enumerate().find(|&(_, x)| x >= bound) {
+            Some((index, value)) => Err(AssetError::IndexOutOfRange {
+                what,
+                index,
+                value,
+                bound,
+            }),
+            None => Ok(()),
+        }
+    };
+    out_of_range(
+        "render-mesh weight nodes",
+        &mut r.nodes.iter().flatten().copied(),
+        outputs,
+    )?;
+    out_of_range(
+        "render-mesh triangles",
+        &mut r.triangles.iter().flatten().copied(),
+        v,
+    )
+}
+
 fn check_stencil(st: &StencilData, n: usize) -> Result<(), AssetError> {
     expect_len("stencil offsets", st.offsets.len(), n + 1)?;
     expect_len("stencil weights", st.weights.len(), st.neighbours.len())?;
@@ -634,6 +729,7 @@ mod tests {
             stencil: None,
             warping: false,
             net: None,
+            render: None,
             metadata: Vec::new(),
         }
     }

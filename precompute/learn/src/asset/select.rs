@@ -138,6 +138,7 @@ impl FullModalData<'_> {
             stencil,
             warping,
             net: None,
+            render: None,
             metadata: Vec::new(),
         })
     }
