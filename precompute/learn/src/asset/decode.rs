@@ -152,7 +152,7 @@ impl ModalAsset {
                 weights: r
                     .weights
                     .chunks_exact(4)
-                    .map(|c| c.map(f64::from))
+                    .map(|c| [0, 1, 2, 3].map(|k| f64::from(c[k])))
                     .collect(),
                 triangles: indices(r.triangles)
                     .chunks_exact(3)
