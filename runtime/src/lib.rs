@@ -15,6 +15,11 @@
 //! - [`State`] is one instance: [`Model::state_len`] f32 words of caller memory holding q,
 //!   q̇, q̈, the warping ũ, the network's p/d cache and the batch scratch. It records its
 //!   model's CRC; stepping it with another model is refused ([`StepError::WrongModel`]).
+//! - A render mesh in the asset (optional; `deepwarp build --render-mesh`) is a fine triangle
+//!   surface embedded in the simulation mesh by barycentric weights over the output nodes:
+//!   [`Model::render_positions`] writes x̄ + Σ w u from a step's output into an engine's
+//!   interleaved vertex buffer, [`Model::render_normals`] the area-weighted normals; both
+//!   refuse bad input ([`RenderError`]) before writing anything.
 //! - [`AssetWriter`] writes an asset into a caller buffer (no_std, no allocation), so the host,
 //!   other tools and the tests produce identical files.
 //! - The asset stores the mode rows Φ — a big body's bandwidth — as f32, binary16 or i16 with

@@ -72,10 +72,7 @@ fn read_frame(path: &Path) -> Vec<([f64; 3], [f64; 3])> {
         .unwrap()
         .lines()
         .filter_map(|l| {
-            let w: Vec<f64> = l
-                .split_whitespace()
-                .map_while(|x| x.parse().ok())
-                .collect();
+            let w: Vec<f64> = l.split_whitespace().map_while(|x| x.parse().ok()).collect();
             (w.len() == 3).then(|| [w[0], w[1], w[2]])
         })
         .collect();
@@ -151,15 +148,30 @@ fn build_embeds_the_fine_surface_and_outputs_the_boundary_nodes() {
 fn play_writes_the_render_mesh_at_rest_and_moved_with_the_output_nodes() {
     let t = Tmp::new();
     let (mesh, obj, asset) = (beam(), fine(), t.s("r.dwa"));
-    assert_ok(&deepwarp(&build_args(&mesh, &asset, &["--render-mesh", &obj])));
+    assert_ok(&deepwarp(&build_args(
+        &mesh,
+        &asset,
+        &["--render-mesh", &obj],
+    )));
     let (rest, triangles) = read_obj(Path::new(&obj));
 
     // Zero load: the input's vertices to 1e-6, its faces exactly.
     let still = t.s("still.obj");
     let play = |load: &str, out_obj: &str, frames: &str| {
         deepwarp(&[
-            "play", "--asset", &asset, "--load", load, "--dt", "0.05", "--steps", "20",
-            "--out-obj", out_obj, "--out", frames,
+            "play",
+            "--asset",
+            &asset,
+            "--load",
+            load,
+            "--dt",
+            "0.05",
+            "--steps",
+            "20",
+            "--out-obj",
+            out_obj,
+            "--out",
+            frames,
         ])
     };
     assert_ok(&play("gravity:0,0,0", &still, &t.s("still")));
@@ -182,7 +194,10 @@ fn play_writes_the_render_mesh_at_rest_and_moved_with_the_output_nodes() {
         .iter()
         .flat_map(|(_, u)| u.iter().map(|x| x.abs()))
         .fold(0.0, f64::max);
-    assert!(umax > 0.1, "the load should bend the beam, max |u| = {umax}");
+    assert!(
+        umax > 0.1,
+        "the load should bend the beam, max |u| = {umax}"
+    );
     // f32 throughout: a position of size ≤ 6 + |u| is exact to a few ulps.
     let tol = 4.0 * f64::from(f32::EPSILON) * (6.0 + umax);
     let vertex_at: HashMap<[i64; 3], usize> =
@@ -195,7 +210,10 @@ fn play_writes_the_render_mesh_at_rest_and_moved_with_the_output_nodes() {
         let v = vertex_at[&key(*x)];
         let d = moved_by(v);
         for k in 0..3 {
-            assert!((d[k] - u[k]).abs() <= tol, "vertex {v}: {d:?} vs node {u:?}");
+            assert!(
+                (d[k] - u[k]).abs() <= tol,
+                "vertex {v}: {d:?} vs node {u:?}"
+            );
         }
         at_nodes += 1;
     }
@@ -250,8 +268,17 @@ fn a_small_render_mesh_outputs_only_the_nodes_it_touches() {
     // At rest the lifted vertex comes back where it was, from extrapolated weights.
     let out = t.s("p.obj");
     assert_ok(&deepwarp(&[
-        "play", "--asset", &asset, "--load", "gravity:0,0,0", "--dt", "0.01", "--steps", "2",
-        "--out-obj", &out,
+        "play",
+        "--asset",
+        &asset,
+        "--load",
+        "gravity:0,0,0",
+        "--dt",
+        "0.01",
+        "--steps",
+        "2",
+        "--out-obj",
+        &out,
     ]));
     let (v, _) = read_obj(Path::new(&out));
     assert!((v[3][1] - 1.01).abs() <= 1e-6 && (v[3][0] - 5.9).abs() <= 1e-6);
@@ -270,11 +297,19 @@ fn bad_render_input_fails_with_one_line_naming_the_file() {
     // A face naming a vertex that does not exist.
     let bad = t.path("bad.obj");
     std::fs::write(&bad, "v 1 0.5 0.5\nv 2 0.5 0.5\nv 1 1 0.5\nf 1 2 7\n").unwrap();
-    let out = deepwarp(&build_args(&mesh, &a, &["--render-mesh", &bad.to_string_lossy()]));
+    let out = deepwarp(&build_args(
+        &mesh,
+        &a,
+        &["--render-mesh", &bad.to_string_lossy()],
+    ));
     assert_fails(&out, "bad.obj: not a readable OBJ file", &[&asset]);
     // No faces.
     std::fs::write(&bad, "v 1 0.5 0.5\n").unwrap();
-    let out = deepwarp(&build_args(&mesh, &a, &["--render-mesh", &bad.to_string_lossy()]));
+    let out = deepwarp(&build_args(
+        &mesh,
+        &a,
+        &["--render-mesh", &bad.to_string_lossy()],
+    ));
     assert_fails(&out, "bad.obj: no faces", &[&asset]);
     // A vertex far outside: named as the OBJ numbers it, with its line and coordinates.
     let far = t.path("far.obj");
@@ -283,8 +318,16 @@ fn bad_render_input_fails_with_one_line_naming_the_file() {
         "# a comment\nv 1 0.5 0.5\nv 2 0.5 0.5\nv 1 1 0.5\nv 9 0.5 0.5\nf 1 2 3\nf 2 3 4\n",
     )
     .unwrap();
-    let out = deepwarp(&build_args(&mesh, &a, &["--render-mesh", &far.to_string_lossy()]));
-    assert_fails(&out, "far.obj:5: vertex 4 at (9, 0.5, 0.5) lies 3.0", &[&asset]);
+    let out = deepwarp(&build_args(
+        &mesh,
+        &a,
+        &["--render-mesh", &far.to_string_lossy()],
+    ));
+    assert_fails(
+        &out,
+        "far.obj:5: vertex 4 at (9, 0.5, 0.5) lies 3.0",
+        &[&asset],
+    );
     // --render-mesh chooses the output nodes; an explicit set conflicts.
     let out = deepwarp(&build_args(
         &mesh,

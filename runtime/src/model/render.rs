@@ -131,12 +131,17 @@ pub(crate) fn validate(mesh: &RenderMesh<'_>, outputs: usize) -> Result<RenderBo
     check_finite(mesh.weights, Section::RenderWeights)?;
     check_finite(mesh.rest_positions, Section::RenderPositions)?;
     check_indices(mesh.nodes, outputs, Section::RenderNodes)?;
-    check_indices(mesh.triangles, mesh.vertex_count(), Section::RenderTriangles)?;
+    check_indices(
+        mesh.triangles,
+        mesh.vertex_count(),
+        Section::RenderTriangles,
+    )?;
     let mut bound = RenderBound::default();
     for w in mesh.weights.chunks_exact(4) {
         let sum: Real = w.iter().sum();
         let abs: Real = w.iter().map(|x| x.abs()).sum();
-        if !((sum - 1.0).abs() <= WEIGHT_SUM_TOL * (1.0 + abs)) {
+        // Finite weights: `sum` is finite or infinite, never NaN (the latter fails below).
+        if (sum - 1.0).abs() > WEIGHT_SUM_TOL * (1.0 + abs) {
             return Err(LoadError::WeightSum);
         }
         bound.weights = bound.weights.max(abs);
@@ -244,9 +249,12 @@ impl<'a> Model<'a> {
         }
         // |x_v component| ≤ max |x̄| + max_v Σ_k |w_vk| · max |u|: below OUTPUT_LIMIT, every
         // position is finite whatever the rounding.
-        let umax = displacements.iter().fold(0.0 as Real, |m, u| m.max(u.abs()));
+        let umax = displacements
+            .iter()
+            .fold(0.0 as Real, |m, u| m.max(u.abs()));
         let bound = self.render_bound;
-        if !(bound.rest + bound.weights * umax <= OUTPUT_LIMIT) {
+        // Both factors finite: the product is finite or +∞, never NaN.
+        if bound.rest + bound.weights * umax > OUTPUT_LIMIT {
             return Err(RenderError::Overflow);
         }
         let vertices = mesh

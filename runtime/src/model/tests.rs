@@ -80,7 +80,11 @@ impl RenderContent {
         let v = 9;
         let (mut weights, mut nodes) = (Vec::new(), Vec::new());
         for i in 0..v {
-            let w: [f32; 3] = [rng.range(-0.1, 0.5), rng.range(-0.1, 0.5), rng.range(0.0, 0.3)];
+            let w: [f32; 3] = [
+                rng.range(-0.1, 0.5),
+                rng.range(-0.1, 0.5),
+                rng.range(0.0, 0.3),
+            ];
             weights.extend_from_slice(&w);
             weights.push(1.0 - w.iter().sum::<f32>());
             let first = (3 * i) % outputs;
@@ -1506,7 +1510,10 @@ fn render_positions_write_rest_plus_weighted_displacements_into_a_strided_buffer
             let (v, a) = (i / stride, i % stride);
             if a < 3 && v < 9 {
                 let w = want[3 * v + a];
-                assert!((f64::from(*x) - w).abs() <= 1e-5 * (1.0 + w.abs()), "{x} vs {w}");
+                assert!(
+                    (f64::from(*x) - w).abs() <= 1e-5 * (1.0 + w.abs()),
+                    "{x} vs {w}"
+                );
             } else {
                 assert_eq!(*x, -7.5, "stride {stride}: float {i} was written");
             }
@@ -1540,7 +1547,10 @@ fn render_calls_with_bad_input_write_nothing() {
     for (disp, stride, len, want) in cases {
         let mut buf = vec![9.0f32; len];
         assert_eq!(m.render_positions(disp, &mut buf, stride), Err(want));
-        assert!(buf.iter().all(|&x| x == 9.0), "{want:?} wrote into the buffer");
+        assert!(
+            buf.iter().all(|&x| x == 9.0),
+            "{want:?} wrote into the buffer"
+        );
     }
     // Normals: short buffers, a bad stride and a NaN position are refused before writing.
     let pos = vec![0.5f32; 27];
@@ -1565,7 +1575,10 @@ fn render_calls_with_bad_input_write_nothing() {
     let plain = Content::new(43, false, None).v1();
     let placed = Placed::new(&plain, 0);
     let m = Model::from_bytes(placed.bytes()).unwrap();
-    assert_eq!((m.render_vertex_count(), m.render_triangles().len()), (0, 0));
+    assert_eq!(
+        (m.render_vertex_count(), m.render_triangles().len()),
+        (0, 0)
+    );
     assert!(m.render_mesh().is_none());
     let mut buf = vec![9.0f32; 30];
     assert_eq!(

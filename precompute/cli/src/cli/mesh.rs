@@ -181,7 +181,7 @@ pub fn run(c: MeshCommand) -> Result<()> {
                 .ok()
                 .and_then(|k| 4usize.checked_pow(k))
                 .and_then(|f| f.checked_mul(boundary.triangles().len()));
-            if !triangles.is_some_and(|t| t <= 50_000_000) {
+            if triangles.is_none_or(|t| t > 50_000_000) {
                 bail!(
                     "--subdivide {}: more than 50 million triangles from {} boundary faces",
                     a.subdivide,

@@ -12,10 +12,10 @@
 //!
 //! Tets are found through a uniform grid of their bounding boxes (cell side about the mean
 //! longest tet edge): a point looks at the tets listed in its own cell, and only a point in
-//! no tet looks at the cells within the largest tet edge h_max of it — every tet within
-//! one element size of a point is among those, since no tet's longest edge exceeds h_max. The
-//! cost is O(T) to build plus, per point, the few tets of one cell (inside) or of the
-//! h_max-neighbourhood (outside).
+//! no tet looks further, at the cells within half a cell of it and, if no tet is that close,
+//! within the largest tet edge h_max — every tet within one element size of a point is among
+//! those, since no tet's longest edge exceeds h_max. The cost is O(T) to build plus, per
+//! point, the few tets of one cell (inside) or of a few cells (just outside).
 
 use super::TetMesh;
 use super::topology::TET_EDGES;
@@ -86,6 +86,7 @@ pub fn embed(mesh: &TetMesh, points: &[[f64; 3]]) -> Result<Embedding, EmbedErro
         weights: Vec::with_capacity(points.len()),
         distances: Vec::with_capacity(points.len()),
     };
+    // Marks 2 i and 2 i + 1: the tets measured in point i's two search passes.
     let mut stamp = vec![usize::MAX; mesh.tet_count()];
     for (i, &p) in points.iter().enumerate() {
         if p.iter().any(|c| !c.is_finite()) {
@@ -110,7 +111,8 @@ pub fn embed(mesh: &TetMesh, points: &[[f64; 3]]) -> Result<Embedding, EmbedErro
             }
         };
         out.tets.push(tet);
-        out.weights.push(snap(barycentric(mesh.tet_positions(tet), p)));
+        out.weights
+            .push(snap(barycentric(mesh.tet_positions(tet), p)));
         out.distances.push(distance);
     }
     Ok(out)
@@ -203,7 +205,10 @@ fn closest_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f
 fn nearest_brute(mesh: &TetMesh, p: [f64; 3]) -> (usize, f64) {
     (0..mesh.tet_count())
         .map(|t| (t, distance_to_tet(mesh.tet_positions(t), p)))
-        .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best })
+        .fold(
+            (0, f64::INFINITY),
+            |best, c| if c.1 < best.1 { c } else { best },
+        )
 }
 
 /// A uniform grid over the mesh's bounding box; cell c lists every tet whose bounding box
@@ -331,8 +336,12 @@ impl Grid {
     }
 
     /// The nearest tet to `p` among those within h_max of it, with its distance; `None` if
-    /// no tet's box comes that close. `stamp` (one slot per tet) marks tets seen for point
-    /// `i`, so a tet listed in several cells is measured once.
+    /// none is that close. The cells within half a cell of p are searched first: a tet
+    /// found there within that radius is the nearest of all, since any nearer tet's box
+    /// reaches into the same cells; only otherwise is the whole h_max-neighbourhood searched.
+    /// `stamp` (one slot per tet) marks the tets measured in one search, so a tet listed in
+    /// several cells is measured once, and a tet's box farther than the best so far is
+    /// skipped.
     fn nearest(
         &self,
         mesh: &TetMesh,
@@ -340,22 +349,39 @@ impl Grid {
         i: usize,
         stamp: &mut [usize],
     ) -> Option<(usize, f64)> {
-        let r = self.h_max;
         let mut best: Option<(usize, f64)> = None;
-        self.for_cells(p.map(|x| x - r), p.map(|x| x + r), |c| {
-            for &t in self.cell_tets(c) {
-                if stamp[t] == i {
-                    continue;
+        for (pass, r) in [(0, 0.5 * self.cell), (1, self.h_max)] {
+            let mark = 2 * i + pass;
+            self.for_cells(p.map(|x| x - r), p.map(|x| x + r), |c| {
+                for &t in self.cell_tets(c) {
+                    if stamp[t] == mark {
+                        continue;
+                    }
+                    stamp[t] = mark;
+                    let bound = best.map_or(f64::INFINITY, |(_, d)| d);
+                    if box_distance(self.boxes[t], p) > bound {
+                        continue;
+                    }
+                    let d = distance_to_tet(mesh.tet_positions(t), p);
+                    if best.is_none_or(|(bt, bd)| d < bd || (d == bd && t < bt)) {
+                        best = Some((t, d));
+                    }
                 }
-                stamp[t] = i;
-                let d = distance_to_tet(mesh.tet_positions(t), p);
-                if best.is_none_or(|(bt, bd)| d < bd || (d == bd && t < bt)) {
-                    best = Some((t, d));
-                }
+            });
+            if let Some((t, d)) = best
+                && d <= r
+            {
+                return Some((t, d));
             }
-        });
-        best.filter(|&(_, d)| d <= r)
+        }
+        None
     }
+}
+
+/// Distance from `p` to the box [lo, hi] (0 inside): a lower bound on its tet's distance.
+fn box_distance([lo, hi]: [[f64; 3]; 2], p: [f64; 3]) -> f64 {
+    let gap = [0, 1, 2].map(|k| (lo[k] - p[k]).max(p[k] - hi[k]).max(0.0));
+    norm(gap)
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {

@@ -11,9 +11,9 @@
 use std::io::Write as _;
 use std::path::Path;
 
+use super::MeshError;
 use super::surface::SurfaceMesh;
 use super::text::{self, Staged};
-use super::MeshError;
 
 /// Read an OBJ file as one triangle surface (see the module doc for the vertex order).
 ///
@@ -46,7 +46,9 @@ pub fn read(path: &Path) -> Result<SurfaceMesh, MeshError> {
         );
     }
     if triangles.is_empty() {
-        return Err(obj("no faces (a render mesh needs at least one triangle)".into()));
+        return Err(obj(
+            "no faces (a render mesh needs at least one triangle)".into()
+        ));
     }
     SurfaceMesh::new(vertices, triangles).map_err(|e| obj(e.to_string()))
 }
@@ -155,7 +157,10 @@ mod tests {
         let bad = dir.path().join("bad.obj");
         std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").unwrap();
         let e = read(&bad).unwrap_err().to_string();
-        assert!(e.contains("bad.obj") && e.contains("not a readable OBJ"), "{e}");
+        assert!(
+            e.contains("bad.obj") && e.contains("not a readable OBJ"),
+            "{e}"
+        );
         let empty = dir.path().join("empty.obj");
         std::fs::write(&empty, "v 0 0 0\n").unwrap();
         let e = read(&empty).unwrap_err().to_string();

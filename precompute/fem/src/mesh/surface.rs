@@ -95,7 +95,6 @@ impl SurfaceMesh {
             triangles,
         }
     }
-
 }
 
 /// The surface of `triangles` over `positions`, with its vertices numbered in order of first
@@ -192,7 +191,12 @@ mod tests {
     #[test]
     fn subdivision_adds_the_shared_edge_midpoints_once() {
         let square = SurfaceMesh::new(
-            vec![[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.0, 2.0, 0.0], [0.0, 2.0, 0.0]],
+            vec![
+                [0.0, 0.0, 0.0],
+                [2.0, 0.0, 0.0],
+                [2.0, 2.0, 0.0],
+                [0.0, 2.0, 0.0],
+            ],
             vec![[0, 1, 2], [0, 2, 3]],
         )
         .unwrap();

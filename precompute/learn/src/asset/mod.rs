@@ -667,16 +667,17 @@ fn check_render(r: &RenderSection, outputs: usize) -> Result<(), AssetError> {
     }
     expect_len("render-mesh weight nodes", r.nodes.len(), v)?;
     expect_len("render-mesh weights", r.weights.len(), v)?;
-    let out_of_range = |what, flat: &mut dyn Iterator<Item = usize>, bound| {
-        match flat.enumerate().find(|&(_, x)| x >= bound) {
-            Some((index, value)) => Err(AssetError::IndexOutOfRange {
-                what,
-                index,
-                value,
-                bound,
-            }),
-            None => Ok(()),
-        }
+    let out_of_range = |what, flat: &mut dyn Iterator<Item = usize>, bound| match flat
+        .enumerate()
+        .find(|&(_, x)| x >= bound)
+    {
+        Some((index, value)) => Err(AssetError::IndexOutOfRange {
+            what,
+            index,
+            value,
+            bound,
+        }),
+        None => Ok(()),
     };
     out_of_range(
         "render-mesh weight nodes",
