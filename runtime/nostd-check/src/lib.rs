@@ -4,7 +4,8 @@
 //! `--features warping,net-f32,net-i16,net-i8,circular`). If the runtime (or anything it depends on) pulls in `std`, this fails
 //! with a duplicate `panic_impl` lang item; if it needs `alloc`, it fails for want of a global
 //! allocator. The exported functions call the real load and step (the borrowed `Model` with its
-//! `State`, under every kind of load, Φ in every precision) and the asset writer with the Φ
+//! `State`, under every kind of load, Φ in every precision; the render mesh's positions and
+//! normals) and the asset writer with the Φ
 //! narrowing helpers, so that they, and everything they
 //! reach, are compiled and linked into the static library.
 #![no_std]
@@ -37,6 +38,39 @@ pub extern "C" fn deepwarp_check_state_len(bytes: &Aligned<[u8; 4096]>, len: usi
         .get(..len)
         .and_then(|b| Model::from_bytes(b).ok())
         .map_or(0, |m| m.state_len())
+}
+
+/// One step of the model in `bytes[..len]`, then its render mesh deformed into a vertex
+/// buffer of stride 6 and its normals: the sum of the first vertex's position and normal
+/// (NaN if the model has no render mesh or a call failed).
+#[unsafe(no_mangle)]
+pub extern "C" fn deepwarp_check_render(bytes: &Aligned<[u8; 4096]>, len: usize, dt: Real) -> Real {
+    let Some(Ok(model)) = bytes.0.get(..len).map(Model::from_bytes) else {
+        return Real::NAN;
+    };
+    let mut words = [0.0 as Real; 2048];
+    let Ok(mut state) = State::new(&model, &mut words) else {
+        return Real::NAN;
+    };
+    let mut out = [0.0 as Real; 24];
+    let Some(out) = out.get_mut(..model.output_len()) else {
+        return Real::NAN;
+    };
+    if model
+        .step(&mut state, dt, Load::uniform([0.0, -9.81, 0.0]), out)
+        .is_err()
+    {
+        return Real::NAN;
+    }
+    let mut vertices = [0.0 as Real; 6 * 64];
+    let mut normals = [0.0 as Real; 3 * 64];
+    let rendered = model
+        .render_positions(out, &mut vertices, 6)
+        .and_then(|()| model.render_normals(&vertices, 6, &mut normals, 3));
+    match rendered {
+        Ok(()) => vertices.iter().take(3).chain(normals.iter().take(3)).sum(),
+        Err(_) => Real::NAN,
+    }
 }
 
 /// Runs `steps` steps of alternating uniform and per-node loads on the model in
