@@ -36,7 +36,8 @@ pub struct Provenance {
     /// Its weight kind (`f32`, `i16`, `i8`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub net_kind: Option<String>,
-    /// The nodes the runtime outputs: `all` or `surface`.
+    /// The nodes the runtime outputs: `all`, `surface`, or `render` (those a render mesh's
+    /// weights touch).
     pub output_nodes: String,
     /// Poisson's ratio ν.
     pub poisson: f64,
