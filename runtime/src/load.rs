@@ -207,7 +207,8 @@ impl<'l> Load<'l> {
 pub enum StepError {
     /// dt is not finite or not > 0.
     BadTimeStep,
-    /// A load (or state) component is NaN or infinite.
+    /// A load (or state) component is NaN or infinite, or a displacement or position given to
+    /// [`crate::Model::render_positions`] or [`crate::Model::render_normals`].
     NonFiniteLoad,
     /// [`Load::directional`] got a zero-length direction.
     ZeroDirection,
@@ -224,6 +225,13 @@ pub enum StepError {
     /// The [`crate::State`] was made for another [`crate::Model`] (a different asset CRC or
     /// shape).
     WrongModel,
+    /// A vertex stride below 3 floats ([`crate::Model::output_positions`]).
+    Stride,
+    /// A positions buffer too short for its vertex count and stride.
+    PositionsLength,
+    /// The model has no render mesh ([`crate::Model::render_positions`],
+    /// [`crate::Model::render_normals`]).
+    NoRenderMesh,
 }
 
 impl fmt::Display for StepError {
@@ -238,6 +246,9 @@ impl fmt::Display for StepError {
             StepError::StateLength => "state length is not the mode count",
             StepError::Overflow => "step result overflows f32",
             StepError::WrongModel => "state belongs to another model",
+            StepError::Stride => "vertex stride is below 3 floats",
+            StepError::PositionsLength => "positions buffer is too short for its vertices",
+            StepError::NoRenderMesh => "the model has no render mesh",
         })
     }
 }

@@ -122,6 +122,7 @@ mod format;
 #[cfg(feature = "alloc")]
 mod owned;
 mod phi;
+mod positions;
 mod render;
 mod state;
 mod step;
@@ -142,7 +143,7 @@ pub(crate) use phi::widen_f16;
 pub use phi::{
     NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16, quantize_rows_i16,
 };
-pub use render::{RenderError, RenderMesh};
+pub use render::RenderMesh;
 pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 

@@ -14,8 +14,10 @@
 //! render mesh rigidly with the body).
 //!
 //! The positions go straight into an engine's interleaved vertex buffer: vertex v's xyz at
-//! floats `v · stride .. v · stride + 3`, every other float untouched. Every length and every
-//! input value is checked before anything is written; a refused call writes nothing. The
+//! floats `v · stride .. v · stride + 3`, every other float untouched, as
+//! [`Model::output_positions`] writes the output nodes themselves (the same [`StepError`]s
+//! for the same mistakes). Every length and every input value is checked before anything is
+//! written; a refused call writes nothing. The
 //! per-vertex normals ([`Model::render_normals`]) are area-weighted sums of the deformed
 //! triangles' normals, accumulated in the caller's normal buffer: no allocation either.
 //!
@@ -24,14 +26,13 @@
 //! indices does not vectorise in batches the way the step's node loops do, and needs not: it
 //! is one pass over V vertices with no per-vertex branching.
 
-use core::fmt;
-
 use super::Model;
 use super::format::{Layout, SectionKind};
+use super::positions::check_strided;
 use super::validate::{OUTPUT_LIMIT, check_finite, check_indices};
 use super::{Section, view};
 use crate::vec3::{self, Vec3};
-use crate::{LoadError, Real};
+use crate::{LoadError, Real, StepError};
 
 /// The render mesh of a model, borrowed from the asset (V vertices, T triangles).
 #[derive(Clone, Copy, Debug)]
@@ -67,46 +68,6 @@ pub(crate) struct RenderBound {
     /// max |x̄_v component|.
     rest: Real,
 }
-
-/// Why [`Model::render_positions`] or [`Model::render_normals`] refused. Nothing was written.
-///
-/// Each variant maps onto one error code of a C call such as
-/// `dw_render_positions(model, displacements, len, out, stride_floats, count)`, whose wrapper
-/// refuses a `count` other than [`Model::render_vertex_count`] itself and hands this function
-/// the `(count − 1) · stride + 3` floats of `out`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum RenderError {
-    /// The model has no render mesh ([`Model::render_vertex_count`] is 0).
-    NoRenderMesh,
-    /// The displacement slice is not [`Model::output_len`] long.
-    DisplacementLength,
-    /// A stride is less than 3 floats.
-    Stride,
-    /// A vertex buffer is shorter than [`Model::render_buffer_len`] floats.
-    BufferTooSmall,
-    /// An input value (a displacement, or a position given to the normals) is NaN or infinite.
-    NonFinite,
-    /// Finite displacements so large that a position would overflow `f32`.
-    Overflow,
-}
-
-impl fmt::Display for RenderError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            RenderError::NoRenderMesh => "the model has no render mesh",
-            RenderError::DisplacementLength => "displacement length is not 3 x output nodes",
-            RenderError::Stride => "vertex buffer stride is less than 3 floats",
-            RenderError::BufferTooSmall => {
-                "vertex buffer is shorter than (vertices - 1) x stride + 3 floats"
-            }
-            RenderError::NonFinite => "render input is not finite",
-            RenderError::Overflow => "render positions overflow f32",
-        })
-    }
-}
-
-impl core::error::Error for RenderError {}
 
 /// The render sections, if the layout has them (slicing only; [`validate`] checks values).
 pub(crate) fn bind<'a>(bytes: &'a [u8], layout: &Layout) -> Option<RenderMesh<'a>> {
@@ -162,9 +123,9 @@ pub(crate) fn validate(mesh: &RenderMesh<'_>, outputs: usize) -> Result<RenderBo
 /// Floats a buffer of `count` vertices `stride` apart needs: (count − 1) · stride + 3;
 /// `None` if that overflows `usize`.
 fn buffer_len(count: usize, stride: usize) -> Option<usize> {
-    match count {
-        0 => Some(0),
-        n => (n - 1).checked_mul(stride)?.checked_add(3),
+    match count.checked_sub(1) {
+        None => Some(0),
+        Some(last) => last.checked_mul(stride)?.checked_add(3),
     }
 }
 
@@ -220,32 +181,31 @@ impl<'a> Model<'a> {
     /// xyz + normal + uv, …). The buffer may be longer than it needs to be; floats past vertex
     /// V − 1's xyz are not touched.
     ///
+    /// A C wrapper `dw_render_positions(model, displacements, len, out, stride_floats, count)`
+    /// refuses a `count` other than [`Self::render_vertex_count`] (a buffer made for another
+    /// mesh) and hands this function the (count − 1) · stride + 3 floats of `out`; every
+    /// other refusal is one of these [`StepError`]s.
+    ///
     /// # Errors
-    /// Checked in this order, before anything is written: [`RenderError::NoRenderMesh`],
-    /// [`RenderError::DisplacementLength`], [`RenderError::Stride`] (stride < 3),
-    /// [`RenderError::BufferTooSmall`] (`positions` shorter than
-    /// [`Self::render_buffer_len`]), [`RenderError::NonFinite`] (a NaN or infinite
-    /// displacement), [`RenderError::Overflow`] (displacements so large a position would not
-    /// be finite).
+    /// Checked in this order, before anything is written: [`StepError::NoRenderMesh`],
+    /// [`StepError::OutputLength`] (`displacements` not [`Self::output_len`] long),
+    /// [`StepError::Stride`] (stride < 3), [`StepError::PositionsLength`] (`positions`
+    /// shorter than [`Self::render_buffer_len`]), [`StepError::NonFiniteLoad`] (a NaN or
+    /// infinite displacement), [`StepError::Overflow`] (displacements so large a position
+    /// would not be finite).
     pub fn render_positions(
         &self,
         displacements: &[Real],
         positions: &mut [Real],
         stride: usize,
-    ) -> Result<(), RenderError> {
-        let mesh = self.render.ok_or(RenderError::NoRenderMesh)?;
+    ) -> Result<(), StepError> {
+        let mesh = self.render.ok_or(StepError::NoRenderMesh)?;
         if displacements.len() != self.output_len() {
-            return Err(RenderError::DisplacementLength);
+            return Err(StepError::OutputLength);
         }
-        if stride < 3 {
-            return Err(RenderError::Stride);
-        }
-        let need = buffer_len(mesh.vertex_count(), stride).ok_or(RenderError::BufferTooSmall)?;
-        if positions.len() < need {
-            return Err(RenderError::BufferTooSmall);
-        }
+        check_strided(positions.len(), stride, mesh.vertex_count())?;
         if !displacements.iter().all(|u| u.is_finite()) {
-            return Err(RenderError::NonFinite);
+            return Err(StepError::NonFiniteLoad);
         }
         // |x_v component| ≤ max |x̄| + max_v Σ_k |w_vk| · max |u|: below OUTPUT_LIMIT, every
         // position is finite whatever the rounding.
@@ -255,7 +215,7 @@ impl<'a> Model<'a> {
         let bound = self.render_bound;
         // Both factors finite: the product is finite or +∞, never NaN.
         if bound.rest + bound.weights * umax > OUTPUT_LIMIT {
-            return Err(RenderError::Overflow);
+            return Err(StepError::Overflow);
         }
         let vertices = mesh
             .rest_positions
@@ -289,9 +249,9 @@ impl<'a> Model<'a> {
     /// own.
     ///
     /// # Errors
-    /// Before anything is written: [`RenderError::NoRenderMesh`], [`RenderError::Stride`]
-    /// (either stride < 3), [`RenderError::BufferTooSmall`] (either buffer shorter than
-    /// [`Self::render_buffer_len`] of its stride), [`RenderError::NonFinite`] (a position
+    /// Before anything is written: [`StepError::NoRenderMesh`], [`StepError::Stride`]
+    /// (either stride < 3), [`StepError::PositionsLength`] (either buffer shorter than
+    /// [`Self::render_buffer_len`] of its stride), [`StepError::NonFiniteLoad`] (a position
     /// that is NaN or infinite).
     pub fn render_normals(
         &self,
@@ -299,24 +259,20 @@ impl<'a> Model<'a> {
         stride: usize,
         normals: &mut [Real],
         normal_stride: usize,
-    ) -> Result<(), RenderError> {
-        let mesh = self.render.ok_or(RenderError::NoRenderMesh)?;
-        if stride < 3 || normal_stride < 3 {
-            return Err(RenderError::Stride);
-        }
+    ) -> Result<(), StepError> {
+        let mesh = self.render.ok_or(StepError::NoRenderMesh)?;
         let count = mesh.vertex_count();
-        for (len, s) in [(positions.len(), stride), (normals.len(), normal_stride)] {
-            let need = buffer_len(count, s).ok_or(RenderError::BufferTooSmall)?;
-            if len < need {
-                return Err(RenderError::BufferTooSmall);
-            }
+        if stride < 3 || normal_stride < 3 {
+            return Err(StepError::Stride);
         }
+        check_strided(positions.len(), stride, count)?;
+        check_strided(normals.len(), normal_stride, count)?;
         let finite = positions
             .chunks(stride)
             .take(count)
             .all(|p| p.iter().take(3).all(|x| x.is_finite()));
         if !finite {
-            return Err(RenderError::NonFinite);
+            return Err(StepError::NonFiniteLoad);
         }
         for n in normals.chunks_mut(normal_stride).take(count) {
             for x in n.iter_mut().take(3) {

@@ -1049,8 +1049,92 @@ fn resume_views_the_same_words_again() {
         LoadError::BadState
     );
     let mut zero = vec![0.0; m.state_len()];
-    let r = State::resume(&m, &mut zero);
-    assert!(m.crc() == 0 || r.unwrap_err() == LoadError::BadState);
+    assert_eq!(
+        State::resume(&m, &mut zero).unwrap_err(),
+        LoadError::BadState
+    );
+}
+
+#[test]
+fn attach_rewraps_in_constant_time_and_checks_identity() {
+    let a = Placed::new(&rich(28).v1(), 0);
+    let b = Placed::new(&Content::new(29, false, None).v1(), 0);
+    let m = Model::from_bytes(a.bytes()).unwrap();
+    let other = Model::from_bytes(b.bytes()).unwrap();
+    let g = Load::uniform([0.0, -9.81, 0.3]);
+    let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
+    let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
+    let mut s1 = State::new(&m, &mut w1).unwrap();
+    State::new(&m, &mut w2).unwrap();
+    for _ in 0..40 {
+        m.step(&mut s1, 1e-3, g, &mut o1).unwrap();
+        let mut s2 = State::attach(&m, &mut w2).unwrap();
+        m.step(&mut s2, 1e-3, g, &mut o2).unwrap();
+    }
+    assert_eq!(o1, o2);
+    assert_eq!(w1, w2);
+    assert_eq!(State::header_crc(&w2), Some(m.crc()));
+    assert_eq!(
+        State::attach(&m, &mut w2[..STATE_HEADER_WORDS]).unwrap_err(),
+        LoadError::StorageTooSmall
+    );
+    // Another model's state, zeroed words and a damaged header carry no identity of `m`.
+    let mut w3 = vec![0.0; other.state_len().max(m.state_len())];
+    State::new(&other, &mut w3).unwrap();
+    assert_eq!(State::header_crc(&w3), Some(other.crc()));
+    assert_eq!(State::attach(&m, &mut w3).unwrap_err(), LoadError::BadState);
+    let mut zero = vec![0.0; m.state_len()];
+    assert_eq!(State::header_crc(&zero), None);
+    assert_eq!(
+        State::attach(&m, &mut zero).unwrap_err(),
+        LoadError::BadState
+    );
+    for k in 0..STATE_HEADER_WORDS {
+        let mut bad = w2.clone();
+        bad[k] = 0.5;
+        // Words 0-3 and 10 are the identity and the tags; the others are the cached field.
+        let refused = State::attach(&m, &mut bad).is_err();
+        assert_eq!(refused, matches!(k, 0..=3 | 10), "header word {k}");
+    }
+    assert_eq!(State::header_crc(&[]), None);
+}
+
+#[test]
+fn output_positions_are_rest_plus_displacement() {
+    let a = Placed::new(&rich(30).v1(), 0);
+    let m = Model::from_bytes(a.bytes()).unwrap();
+    let mut w = vec![0.0; m.state_len()];
+    let mut s = State::new(&m, &mut w).unwrap();
+    let mut u = vec![0.0; m.output_len()];
+    for _ in 0..10 {
+        m.step(&mut s, 1e-2, Load::uniform([0.0, -9.81, 0.0]), &mut u)
+            .unwrap();
+    }
+    let n = m.output_node_count();
+    let stride = 6;
+    let mut p = vec![-1.0; (n - 1) * stride + 3];
+    m.output_positions(&u, &mut p, stride).unwrap();
+    let rest = m.rest_positions();
+    for (k, &o) in m.output_nodes().iter().enumerate() {
+        for c in 0..3 {
+            assert_eq!(p[k * stride + c], rest[3 * o as usize + c] + u[3 * k + c]);
+        }
+        if k + 1 < n {
+            assert_eq!(&p[k * stride + 3..(k + 1) * stride], &[-1.0; 3]);
+        }
+    }
+    let before = p.clone();
+    assert_eq!(
+        m.output_positions(&u[1..], &mut p, stride),
+        Err(StepError::OutputLength)
+    );
+    assert_eq!(m.output_positions(&u, &mut p, 2), Err(StepError::Stride));
+    let short = p.len() - 1;
+    assert_eq!(
+        m.output_positions(&u, &mut p[..short], stride),
+        Err(StepError::PositionsLength)
+    );
+    assert_eq!(p, before);
 }
 
 /// The batched correction (what `Model::step` runs) against the scalar one node at a time
@@ -1535,14 +1619,14 @@ fn render_calls_with_bad_input_write_nothing() {
     let mut nan = u.clone();
     nan[7] = f32::NAN;
     let huge = vec![3e38f32; u.len()];
-    let cases: [(&[f32], usize, usize, RenderError); 7] = [
-        (&u, 4, need - 1, RenderError::BufferTooSmall),
-        (&u, 2, 3 * 9, RenderError::Stride),
-        (&u, 0, need, RenderError::Stride),
-        (&u[1..], 4, need, RenderError::DisplacementLength),
-        (&[], 4, need, RenderError::DisplacementLength),
-        (&nan, 4, need, RenderError::NonFinite),
-        (&huge, 4, need, RenderError::Overflow),
+    let cases: [(&[f32], usize, usize, StepError); 7] = [
+        (&u, 4, need - 1, StepError::PositionsLength),
+        (&u, 2, 3 * 9, StepError::Stride),
+        (&u, 0, need, StepError::Stride),
+        (&u[1..], 4, need, StepError::OutputLength),
+        (&[], 4, need, StepError::OutputLength),
+        (&nan, 4, need, StepError::NonFiniteLoad),
+        (&huge, 4, need, StepError::Overflow),
     ];
     for (disp, stride, len, want) in cases {
         let mut buf = vec![9.0f32; len];
@@ -1555,9 +1639,9 @@ fn render_calls_with_bad_input_write_nothing() {
     // Normals: short buffers, a bad stride and a NaN position are refused before writing.
     let pos = vec![0.5f32; 27];
     for (p, ps, ns, nlen, want) in [
-        (&pos[..26], 3, 3, 27, RenderError::BufferTooSmall),
-        (&pos[..], 3, 3, 26, RenderError::BufferTooSmall),
-        (&pos[..], 3, 2, 27, RenderError::Stride),
+        (&pos[..26], 3, 3, 27, StepError::PositionsLength),
+        (&pos[..], 3, 3, 26, StepError::PositionsLength),
+        (&pos[..], 3, 2, 27, StepError::Stride),
     ] {
         let mut n = vec![9.0f32; nlen];
         assert_eq!(m.render_normals(p, ps, &mut n, ns), Err(want));
@@ -1568,7 +1652,7 @@ fn render_calls_with_bad_input_write_nothing() {
     let mut n = vec![9.0f32; 27];
     assert_eq!(
         m.render_normals(&nan, 3, &mut n, 3),
-        Err(RenderError::NonFinite)
+        Err(StepError::NonFiniteLoad)
     );
     assert!(n.iter().all(|&x| x == 9.0));
     // A model without a render mesh: count 0, no triangles, every call refused.
@@ -1583,11 +1667,11 @@ fn render_calls_with_bad_input_write_nothing() {
     let mut buf = vec![9.0f32; 30];
     assert_eq!(
         m.render_positions(&vec![0.0; m.output_len()], &mut buf, 3),
-        Err(RenderError::NoRenderMesh)
+        Err(StepError::NoRenderMesh)
     );
     assert_eq!(
         m.render_normals(&pos, 3, &mut buf, 3),
-        Err(RenderError::NoRenderMesh)
+        Err(StepError::NoRenderMesh)
     );
 }
 
