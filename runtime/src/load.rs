@@ -207,7 +207,8 @@ impl<'l> Load<'l> {
 pub enum StepError {
     /// dt is not finite or not > 0.
     BadTimeStep,
-    /// A load (or state) component is NaN or infinite.
+    /// A load (or state) component is NaN or infinite, or a displacement or position given to
+    /// [`crate::Model::render_positions`] or [`crate::Model::render_normals`].
     NonFiniteLoad,
     /// [`Load::directional`] got a zero-length direction.
     ZeroDirection,
@@ -228,6 +229,9 @@ pub enum StepError {
     Stride,
     /// A positions buffer too short for its vertex count and stride.
     PositionsLength,
+    /// The model has no render mesh ([`crate::Model::render_positions`],
+    /// [`crate::Model::render_normals`]).
+    NoRenderMesh,
 }
 
 impl fmt::Display for StepError {
@@ -244,6 +248,7 @@ impl fmt::Display for StepError {
             StepError::WrongModel => "state belongs to another model",
             StepError::Stride => "vertex stride is below 3 floats",
             StepError::PositionsLength => "positions buffer is too short for its vertices",
+            StepError::NoRenderMesh => "the model has no render mesh",
         })
     }
 }

@@ -328,3 +328,101 @@ fn shipped_asset_is_current() {
         "fixtures/assets/beam-neo-hookean.dwa is stale; rebuild it (fixtures/README.md)"
     );
 }
+
+/// The `v` lines of an OBJ file (or of the C program's output), as numbers.
+fn obj_vertices(text: &str) -> Vec<[f64; 3]> {
+    text.lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|rest| {
+            let w: Vec<f64> = rest
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect();
+            [w[0], w[1], w[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn render_positions_from_c_match_play_out_obj() {
+    let t = Tmp::new();
+    let libs = ffi_libs();
+    let ws = workspace();
+    let asset = t.s("render.dwa");
+    assert_ok(&deepwarp(&[
+        "build",
+        "--mesh",
+        ws.join("fixtures/meshes/beam.msh").to_str().unwrap(),
+        "--young",
+        "1e5",
+        "--poisson",
+        "0.3",
+        "--fix",
+        "x<=0.001",
+        "--material",
+        "neo-hookean",
+        "--modes",
+        "20",
+        "--rayleigh",
+        "0.1,0.001",
+        "--warping",
+        "--net",
+        ws.join("fixtures/nets/neo-hookean.dwn").to_str().unwrap(),
+        "--render-mesh",
+        ws.join("fixtures/render/beam-fine.obj").to_str().unwrap(),
+        "-o",
+        &asset,
+    ]));
+    let exe = t.path("render");
+    compile(
+        &ws.join("runtime/ffi/tests/render.c"),
+        &[libs.join("libdeepwarp_ffi.a").to_str().unwrap()],
+        &exe,
+    );
+    let run = Command::new(&exe)
+        .arg(&asset)
+        .arg(ws.join("fixtures/assets/beam-neo-hookean.dwa"))
+        .args(["20", "0.01"])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let c = obj_vertices(&String::from_utf8(run.stdout).unwrap());
+    let obj = t.s("play.obj");
+    assert_ok(&deepwarp(&[
+        "play",
+        "--asset",
+        &asset,
+        "--load",
+        "gravity:0,-9.81,0",
+        "--dt",
+        "0.01",
+        "--steps",
+        "20",
+        "--out-obj",
+        &obj,
+    ]));
+    let rust = obj_vertices(&std::fs::read_to_string(&obj).unwrap());
+    assert_eq!(c.len(), rust.len());
+    assert!(c.len() > 1000);
+    let rest = obj_vertices(
+        &std::fs::read_to_string(ws.join("fixtures/render/beam-fine.obj")).unwrap(),
+    );
+    let moved = c
+        .iter()
+        .zip(&rest)
+        .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert!(moved > 1e-3, "the render mesh did not move: {moved}");
+    for (k, (a, b)) in c.iter().zip(&rust).enumerate() {
+        for j in 0..3 {
+            assert!(
+                (a[j] - b[j]).abs() <= 1e-6 * 6.0,
+                "vertex {k}: C {a:?} vs play {b:?}"
+            );
+        }
+    }
+}

@@ -53,6 +53,7 @@ typedef struct DwState DwState;
 #define DW_E_UNSUPPORTED_PRECISION   (-20) /* asset mode-row precision is not supported */
 #define DW_E_BAD_STATE               (-21) /* state memory does not hold a state (not initialised, or overwritten) */
 #define DW_E_BIG_ENDIAN_TARGET       (-22) /* assets are borrowed in place only on little-endian targets */
+#define DW_E_WEIGHT_SUM              (-23) /* render-mesh weights of a vertex do not sum to 1 */
 #define DW_E_BAD_TIME_STEP           (-32) /* time step must be finite and positive */
 #define DW_E_NON_FINITE_LOAD         (-33) /* load is not finite */
 #define DW_E_ZERO_DIRECTION          (-34) /* uniform field direction has zero length */
@@ -64,6 +65,7 @@ typedef struct DwState DwState;
 #define DW_E_WRONG_MODEL             (-40) /* state belongs to another model */
 #define DW_E_STRIDE                  (-41) /* vertex stride is below 3 floats */
 #define DW_E_POSITIONS_LENGTH        (-42) /* positions buffer is too short for its vertices */
+#define DW_E_NO_RENDER_MESH          (-43) /* the model has no render mesh */
 #define DW_E_NULL                    (-64) /* a required pointer is NULL */
 #define DW_E_STORAGE_MISALIGNED      (-65) /* model or state memory not 16-byte aligned, or a float buffer not 4-byte aligned */
 #define DW_E_NOT_INITIALIZED         (-66) /* model memory was not written by dw_model_init */
@@ -102,6 +104,21 @@ int32_t dw_step(const DwModel *model, DwState *state, float dt,
  * (count - 1) * stride_floats + 3 floats. */
 int32_t dw_positions(const DwModel *model, const float *displacements, size_t displacements_len,
                      float *positions, size_t stride_floats, size_t count);
+
+/* Render mesh (an asset built with `deepwarp build --render-mesh FILE.obj`): its vertices are
+ * embedded in the simulation mesh and follow the output nodes. 0 / NULL without one. */
+size_t dw_render_vertex_count(const DwModel *model);
+size_t dw_render_triangle_count(const DwModel *model);
+/* 3 vertex indices per triangle, counter-clockwise seen from outside; points into the asset. */
+const uint32_t *dw_render_triangles(const DwModel *model);
+
+/* Rest position + interpolated displacement of each render vertex, vertex v's x, y, z at
+ * out[v * stride_floats], straight into a vertex buffer; the other floats are left untouched.
+ * displacements: a step's output (len = 3 * dw_output_count(model)).
+ * count = dw_render_vertex_count(model), stride_floats >= 3; out holds
+ * (count - 1) * stride_floats + 3 floats. */
+int32_t dw_render_positions(const DwModel *model, const float *displacements, size_t len,
+                            float *out, size_t stride_floats, size_t count);
 
 /* A static description of `code`; never NULL. */
 const char *dw_error_string(int32_t code);

@@ -51,6 +51,8 @@ pub const DW_E_UNSUPPORTED_PRECISION: i32 = -20;
 pub const DW_E_BAD_STATE: i32 = -21;
 /// `LoadError::BigEndianTarget`: assets are borrowed in place only on little-endian targets.
 pub const DW_E_BIG_ENDIAN_TARGET: i32 = -22;
+/// `LoadError::WeightSum`: a render vertex's weights do not sum to 1.
+pub const DW_E_WEIGHT_SUM: i32 = -23;
 /// `StepError::BadTimeStep`: time step must be finite and positive.
 pub const DW_E_BAD_TIME_STEP: i32 = -32;
 /// `StepError::NonFiniteLoad`: load is not finite.
@@ -73,6 +75,8 @@ pub const DW_E_WRONG_MODEL: i32 = -40;
 pub const DW_E_STRIDE: i32 = -41;
 /// `StepError::PositionsLength`: positions buffer is too short for its vertices.
 pub const DW_E_POSITIONS_LENGTH: i32 = -42;
+/// `StepError::NoRenderMesh`: the model has no render mesh.
+pub const DW_E_NO_RENDER_MESH: i32 = -43;
 /// The boundary: a required pointer is NULL.
 pub const DW_E_NULL: i32 = -64;
 /// The boundary: model or state memory not 16-byte aligned, or a float buffer not 4-byte aligned.
@@ -196,6 +200,11 @@ pub const CODES: &[(&str, i32, &CStr)] = &[
         c"assets are borrowed in place only on little-endian targets",
     ),
     (
+        "DW_E_WEIGHT_SUM",
+        DW_E_WEIGHT_SUM,
+        c"render-mesh weights of a vertex do not sum to 1",
+    ),
+    (
         "DW_E_BAD_TIME_STEP",
         DW_E_BAD_TIME_STEP,
         c"time step must be finite and positive",
@@ -245,6 +254,11 @@ pub const CODES: &[(&str, i32, &CStr)] = &[
         "DW_E_POSITIONS_LENGTH",
         DW_E_POSITIONS_LENGTH,
         c"positions buffer is too short for its vertices",
+    ),
+    (
+        "DW_E_NO_RENDER_MESH",
+        DW_E_NO_RENDER_MESH,
+        c"the model has no render mesh",
     ),
     ("DW_E_NULL", DW_E_NULL, c"a required pointer is NULL"),
     (
@@ -299,6 +313,7 @@ pub(crate) fn load_code(e: LoadError) -> i32 {
         LoadError::UnsupportedPrecision(_) => DW_E_UNSUPPORTED_PRECISION,
         LoadError::BadState => DW_E_BAD_STATE,
         LoadError::BigEndianTarget => DW_E_BIG_ENDIAN_TARGET,
+        LoadError::WeightSum => DW_E_WEIGHT_SUM,
         _ => DW_E_UNKNOWN,
     }
 }
@@ -317,6 +332,7 @@ pub(crate) fn step_code(e: StepError) -> i32 {
         StepError::WrongModel => DW_E_WRONG_MODEL,
         StepError::Stride => DW_E_STRIDE,
         StepError::PositionsLength => DW_E_POSITIONS_LENGTH,
+        StepError::NoRenderMesh => DW_E_NO_RENDER_MESH,
         _ => DW_E_UNKNOWN,
     }
 }

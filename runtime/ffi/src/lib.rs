@@ -357,32 +357,137 @@ pub unsafe extern "C" fn dw_positions(
         if stride_floats < 3 {
             return Err(step_code(StepError::Stride));
         }
-        let len = count
-            .checked_sub(1)
-            .and_then(|c| c.checked_mul(stride_floats))
-            .and_then(|c| c.checked_add(3))
-            .ok_or(DW_E_LENGTH)?;
-        check_floats(displacements, displacements_len)?;
-        check_floats(positions.cast_const(), len)?;
-        if displacements_len != m.output_len() {
-            return Err(step_code(StepError::OutputLength));
-        }
-        let dst = span(positions.cast_const(), len);
-        if overlap(&dst, &span(displacements, displacements_len))
-            || overlap(&dst, &span(m.bytes().as_ptr(), m.bytes().len()))
-            || overlap(&dst, &span(model, 1))
-        {
-            return Err(DW_E_OVERLAP);
-        }
-        // SAFETY: both buffers are aligned, of the checked lengths and apart.
+        // SAFETY: forwarded contract; both pointers are non-NULL and count ≥ 1.
         let (u, p) = unsafe {
-            (
-                core::slice::from_raw_parts(displacements, displacements_len),
-                core::slice::from_raw_parts_mut(positions, len),
+            strided_buffers(
+                model,
+                m,
+                displacements,
+                displacements_len,
+                positions,
+                stride_floats,
+                count,
             )
-        };
+        }?;
         m.output_positions(u, p, stride_floats).map_err(step_code)
     })())
+}
+
+/// The number of render vertices of `model` (0 without a render mesh, or for a NULL or
+/// uninitialised model).
+///
+/// # Safety
+/// `model` as for [`dw_state_size`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_render_vertex_count(model: *const DwModel) -> usize {
+    // SAFETY: forwarded contract.
+    unsafe { model_at(model) }.map_or(0, |m| m.render_vertex_count())
+}
+
+/// The number of render triangles of `model` (0 without a render mesh, or for a NULL or
+/// uninitialised model).
+///
+/// # Safety
+/// `model` as for [`dw_state_size`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_render_triangle_count(model: *const DwModel) -> usize {
+    // SAFETY: forwarded contract.
+    unsafe { model_at(model) }.map_or(0, |m| m.render_triangles().len() / 3)
+}
+
+/// The render triangles, 3 render-vertex indices each, counter-clockwise seen from outside:
+/// a pointer into the asset (valid while it is), or NULL without a render mesh.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_render_triangles(model: *const DwModel) -> *const u32 {
+    // SAFETY: forwarded contract.
+    match unsafe { model_at(model) }.map(|m| m.render_triangles()) {
+        Ok(t) if !t.is_empty() => t.as_ptr(),
+        _ => core::ptr::null(),
+    }
+}
+
+/// Writes each render vertex's rest position + Σ w u (u: a step's `displacements`, 3 per
+/// output node) into `out`: vertex v's x, y, z at `out[v * stride_floats ..]`, the other floats
+/// untouched. `count` must be [`dw_render_vertex_count`], and `out` must hold
+/// `(count − 1) stride_floats + 3` floats.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`]; `displacements` NULL or `len` readable floats; `out` NULL
+/// or `(count − 1) stride_floats + 3` writable floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_render_positions(
+    model: *const DwModel,
+    displacements: *const f32,
+    len: usize,
+    out: *mut f32,
+    stride_floats: usize,
+    count: usize,
+) -> i32 {
+    result((|| {
+        // SAFETY: forwarded contract.
+        let m = unsafe { model_at(model) }?;
+        if displacements.is_null() || out.is_null() {
+            return Err(DW_E_NULL);
+        }
+        if m.render_vertex_count() == 0 {
+            return Err(step_code(StepError::NoRenderMesh));
+        }
+        if count != m.render_vertex_count() {
+            return Err(DW_E_LENGTH);
+        }
+        if stride_floats < 3 {
+            return Err(step_code(StepError::Stride));
+        }
+        // SAFETY: forwarded contract; both pointers are non-NULL and count ≥ 1.
+        let (u, p) =
+            unsafe { strided_buffers(model, m, displacements, len, out, stride_floats, count) }?;
+        m.render_positions(u, p, stride_floats).map_err(step_code)
+    })())
+}
+
+/// The displacement slice and the `count` vertices of `stride` floats at `out`, checked:
+/// aligned, of a size a slice can have, apart from each other, the model and its asset.
+///
+/// # Safety
+/// As [`dw_positions`]: `displacements` `len` readable floats, `out` `(count − 1) stride + 3`
+/// writable floats, `count` ≥ 1.
+unsafe fn strided_buffers<'b>(
+    model: *const DwModel,
+    m: &Model<'_>,
+    displacements: *const f32,
+    len: usize,
+    out: *mut f32,
+    stride: usize,
+    count: usize,
+) -> Result<(&'b [f32], &'b mut [f32]), i32> {
+    let floats = count
+        .checked_sub(1)
+        .and_then(|c| c.checked_mul(stride))
+        .and_then(|c| c.checked_add(3))
+        .ok_or(DW_E_LENGTH)?;
+    check_floats(displacements, len)?;
+    check_floats(out.cast_const(), floats)?;
+    if len != m.output_len() {
+        return Err(step_code(StepError::OutputLength));
+    }
+    let dst = span(out.cast_const(), floats);
+    if overlap(&dst, &span(displacements, len))
+        || overlap(&dst, &span(m.bytes().as_ptr(), m.bytes().len()))
+        || overlap(&dst, &span(model, 1))
+    {
+        return Err(DW_E_OVERLAP);
+    }
+    // SAFETY: both buffers are non-NULL (checked by the callers), aligned, of the checked
+    // lengths (the caller's contract) and apart.
+    Ok(unsafe {
+        (
+            core::slice::from_raw_parts(displacements, len),
+            core::slice::from_raw_parts_mut(out, floats),
+        )
+    })
 }
 
 /// A static, NUL-terminated description of `code`; never NULL (unknown codes get one too).

@@ -449,6 +449,7 @@ fn every_runtime_error_has_its_own_code() {
         LoadError::UnsupportedPrecision(7),
         LoadError::BadState,
         LoadError::BigEndianTarget,
+        LoadError::WeightSum,
     ];
     let step = [
         StepError::BadTimeStep,
@@ -462,6 +463,7 @@ fn every_runtime_error_has_its_own_code() {
         StepError::WrongModel,
         StepError::Stride,
         StepError::PositionsLength,
+        StepError::NoRenderMesh,
     ];
     let mut codes: Vec<i32> = load.iter().map(|&e| load_code(e)).collect();
     codes.extend(step.iter().map(|&e| step_code(e)));

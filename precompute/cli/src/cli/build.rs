@@ -8,6 +8,7 @@
 use super::budget::{self, BudgetArgs};
 use super::common::{ModelArgs, absolute, check_output, emit_json, parse_list, write_atomic};
 use super::progress::Bars;
+use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_eval::budget::{Measured, phi_name};
@@ -107,9 +108,17 @@ pub struct BuildArgs {
     #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
     pub rayleigh: String,
     /// Nodes the runtime outputs [default: all; with --budget-us, both are tried unless
-    /// given].
+    /// given]. Not with --render-mesh, which outputs exactly the nodes its vertices need.
     #[arg(long, value_enum)]
     pub output_nodes: Option<OutputNodes>,
+    /// A render mesh (Wavefront OBJ; faces of more than three vertices are triangulated) to
+    /// embed: each vertex gets the barycentric weights of the tet holding it, or of the nearest
+    /// tet, extrapolated, for a vertex just outside; a vertex farther outside than that tet's
+    /// longest edge is an error. The output nodes become the nodes with a nonzero weight (a
+    /// `render` output set; with --warping or --net their stencil neighbours are stored, not
+    /// output), and `play --out-obj` writes the deformed mesh. Not with --budget-us.
+    #[arg(long, value_name = "FILE.obj")]
+    pub render_mesh: Option<PathBuf>,
     /// Stiffness warping (paper §6): store the gradient stencil and un-rotate each node's
     /// force by its local rotation every step (needs the runtime's `warping` feature).
     #[arg(long)]
@@ -159,7 +168,17 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if a.quantize.is_some() && a.net.is_none() {
         bail!("--quantize needs --net");
     }
+    if a.render_mesh.is_some() && a.output_nodes.is_some() {
+        bail!(
+            "--render-mesh chooses the output nodes itself (the nodes its vertices need): drop --output-nodes"
+        );
+    }
     let plan = budget::plan(&a.budget)?;
+    if a.render_mesh.is_some() && plan.is_some() {
+        bail!(
+            "--render-mesh fixes the output nodes, which --budget-us varies: build the render asset without --budget-us"
+        );
+    }
     let net_file = match &a.net {
         Some(path) => {
             let file = NetFile::read(path).with_context(|| format!("--net {}", path.display()))?;
@@ -177,6 +196,11 @@ pub fn run(a: BuildArgs) -> Result<()> {
     // The modes come from the linear law with the body's constants; the scene's nonlinear
     // material is recorded for the network correction (a later stage).
     let model = a.model.body.build_with(MaterialKind::Linear, true)?;
+    let render = a
+        .render_mesh
+        .as_deref()
+        .map(|path| render::embed_obj(path, model.mesh()))
+        .transpose()?;
     let modes =
         modal::compute_with_progress(&model, a.modes, &ModalOptions::default(), &Bars::new())?;
     let buffers = ModelModes::new(&model, &modes);
@@ -193,7 +217,10 @@ pub fn run(a: BuildArgs) -> Result<()> {
         modes: a.modes,
         net: a.net.as_ref().map(|path| path.display().to_string()),
         net_kind: network.as_ref().map(|(kind, _)| kind.to_string()),
-        output_nodes: output_nodes.name().to_string(),
+        output_nodes: match &render {
+            Some(_) => "render".to_string(),
+            None => output_nodes.name().to_string(),
+        },
         poisson: body.poisson,
         rayleigh: [alpha, beta],
         warping: a.warping,
@@ -212,18 +239,23 @@ pub fn run(a: BuildArgs) -> Result<()> {
         return budget::run(&a, plan, built);
     }
     let full = buffers.view(&model, a.warping || network.is_some());
-    let outputs: Vec<usize> = match output_nodes {
-        OutputNodes::All => (0..model.mesh().node_count()).collect(),
-        OutputNodes::Surface => topology::boundary_nodes(model.mesh()),
+    let outputs: Vec<usize> = match (&render, output_nodes) {
+        (Some(r), _) => r.output_nodes(model.mesh()),
+        (None, OutputNodes::All) => (0..model.mesh().node_count()).collect(),
+        (None, OutputNodes::Surface) => topology::boundary_nodes(model.mesh()),
     };
     let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, a.warping)?;
+    if let Some(r) = &render {
+        asset = r.attach(model.mesh(), asset)?;
+    }
     if let Some((_, bytes)) = &network {
         let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
         asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
     }
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
-    let out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
+    let mut out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
+    out.render = render.as_ref().map(render::Embedded::report);
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &out)
 }
@@ -248,6 +280,9 @@ pub(super) struct BuildReport {
     frequencies_hz: Vec<f64>,
     max_residual: f64,
     wall_seconds: f64,
+    /// The embedded render mesh, with `--render-mesh`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    render: Option<render::RenderReport>,
     /// With `--budget-us`: the budget, µs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) budget_us: Option<f64>,
@@ -297,6 +332,7 @@ impl BuildReport {
                 .take(r)
                 .fold(0.0, |m: f64, &x| m.max(x)),
             wall_seconds: started.elapsed().as_secs_f64(),
+            render: None,
             budget_us: None,
             budget_load: None,
             candidates: None,

@@ -13,6 +13,7 @@ mod mesh;
 mod modes;
 mod play;
 mod progress;
+mod render;
 mod solve;
 mod stress;
 mod train;
