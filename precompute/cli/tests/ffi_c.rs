@@ -408,9 +408,8 @@ fn render_positions_from_c_match_play_out_obj() {
     let rust = obj_vertices(&std::fs::read_to_string(&obj).unwrap());
     assert_eq!(c.len(), rust.len());
     assert!(c.len() > 1000);
-    let rest = obj_vertices(
-        &std::fs::read_to_string(ws.join("fixtures/render/beam-fine.obj")).unwrap(),
-    );
+    let rest =
+        obj_vertices(&std::fs::read_to_string(ws.join("fixtures/render/beam-fine.obj")).unwrap());
     let moved = c
         .iter()
         .zip(&rest)
