@@ -287,17 +287,18 @@ fn header_compiles_as_c_and_cpp() {
     }
 }
 
-/// The shipped asset is what its documented command builds today: stepping a fresh build and
-/// the shipped file gives the same output, bit for bit.
-#[test]
-fn shipped_asset_is_current() {
-    let t = Tmp::new();
-    let fresh = t.s("fresh.dwa");
+/// `deepwarp build` of the shipped asset's body (fixtures/README.md: the training beam,
+/// Neo-Hookean, r = 20, warping, the shipped network) with `extra` flags, into `out`.
+fn build_beam(extra: &[&str], out: &str) {
     let ws = workspace();
-    assert_ok(&deepwarp(&[
+    let (mesh, net) = (
+        ws.join("fixtures/meshes/beam.msh"),
+        ws.join("fixtures/nets/neo-hookean.dwn"),
+    );
+    let mut args = vec![
         "build",
         "--mesh",
-        ws.join("fixtures/meshes/beam.msh").to_str().unwrap(),
+        mesh.to_str().unwrap(),
         "--young",
         "1e5",
         "--poisson",
@@ -312,14 +313,24 @@ fn shipped_asset_is_current() {
         "20",
         "--rayleigh",
         "0.1,0.001",
-        "--output-nodes",
-        "surface",
         "--warping",
         "--net",
-        ws.join("fixtures/nets/neo-hookean.dwn").to_str().unwrap(),
+        net.to_str().unwrap(),
         "-o",
-        &fresh,
-    ]));
+        out,
+    ];
+    args.extend_from_slice(extra);
+    assert_ok(&deepwarp(&args));
+}
+
+/// The shipped asset is what its documented command builds today: stepping a fresh build and
+/// the shipped file gives the same output, bit for bit.
+#[test]
+fn shipped_asset_is_current() {
+    let t = Tmp::new();
+    let fresh = t.s("fresh.dwa");
+    let ws = workspace();
+    build_beam(&["--output-nodes", "surface"], &fresh);
     let shipped = ws.join("fixtures/assets/beam-neo-hookean.dwa");
     let a = play(&t, &shipped, "gravity:0,-9.81,0", "x>=5.99", 40);
     let b = play(&t, Path::new(&fresh), "gravity:0,-9.81,0", "x>=5.99", 40);
@@ -349,30 +360,8 @@ fn render_positions_from_c_match_play_out_obj() {
     let libs = ffi_libs();
     let ws = workspace();
     let asset = t.s("render.dwa");
-    assert_ok(&deepwarp(&[
-        "build",
-        "--mesh",
-        ws.join("fixtures/meshes/beam.msh").to_str().unwrap(),
-        "--young",
-        "1e5",
-        "--poisson",
-        "0.3",
-        "--fix",
-        "x<=0.001",
-        "--material",
-        "neo-hookean",
-        "--modes",
-        "20",
-        "--rayleigh",
-        "0.1,0.001",
-        "--warping",
-        "--net",
-        ws.join("fixtures/nets/neo-hookean.dwn").to_str().unwrap(),
-        "--render-mesh",
-        ws.join("fixtures/render/beam-fine.obj").to_str().unwrap(),
-        "-o",
-        &asset,
-    ]));
+    let obj = ws.join("fixtures/render/beam-fine.obj");
+    build_beam(&["--render-mesh", obj.to_str().unwrap()], &asset);
     let exe = t.path("render");
     compile(
         &ws.join("runtime/ffi/tests/render.c"),
