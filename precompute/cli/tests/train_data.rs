@@ -163,6 +163,11 @@ fn bad_inputs_fail_with_one_line_and_write_nothing() {
         &outputs,
     );
     assert_fails(&run_with(&[("--steps", "0")]), "--steps", &outputs);
+    for bad in ["0", "-1", "NaN"] {
+        let mut a = args(&mesh, &out, &json);
+        a.extend(["--max-branch-jump", bad]);
+        assert_fails(&deepwarp(&a), "--max-branch-jump", &outputs);
+    }
     assert_fails(
         &run_with(&[("--mesh", "/nonexistent/beam.msh")]),
         "beam.msh",

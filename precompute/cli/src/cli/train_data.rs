@@ -77,6 +77,13 @@ pub struct TrainDataArgs {
     /// Skip a pose whose ũ changed by less than this, relative, since the last kept one.
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub min_relative_change: f64,
+    /// A registered pose that leaves the secant continuation of the two poses before it by
+    /// more than this fraction of its own step has jumped to another equilibrium branch (StVK
+    /// under large loads): it is re-solved in small increments from the last pose and dropped
+    /// if it stays off. "inf" turns the check off. Default: 0.5 for stvk, off for the other
+    /// laws (whose equilibrium along a ramp is unique).
+    #[arg(long, allow_negative_numbers = true)]
+    pub max_branch_jump: Option<f64>,
 }
 
 fn parse_poisson(text: &str) -> Result<Vec<f64>> {
@@ -134,6 +141,16 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
             a.min_relative_change
         );
     }
+    let max_branch_jump = match (a.max_branch_jump, kind) {
+        (Some(x), _) => x,
+        (None, MaterialKind::Stvk) => traindata::STVK_MAX_BRANCH_JUMP,
+        (None, _) => f64::INFINITY,
+    };
+    if !(max_branch_jump > 0.0) {
+        bail!(
+            "--max-branch-jump must be positive (inf turns the check off), got {max_branch_jump}"
+        );
+    }
     if let Some(p) = &a.json {
         check_output(p)?;
     }
@@ -162,6 +179,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         full_sphere: a.full_sphere,
         surface_only: a.surface_only,
         min_relative_change: a.min_relative_change,
+        max_branch_jump,
         newton: NewtonOptions {
             rel_tol: a.rel_tol,
             max_iterations: a.max_iterations,
@@ -196,6 +214,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         rel_tol: a.rel_tol,
         max_iterations: a.max_iterations,
         min_relative_change: a.min_relative_change,
+        max_branch_jump,
     };
     set.write_dir(&a.output, &serde_json::to_value(&extra)?)?;
     let wall = started.elapsed().as_secs_f64();
@@ -214,6 +233,8 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         attempted_poses: s.attempted,
         skipped_poses: s.skipped,
         failed_registrations: s.failed_registrations,
+        off_branch_poses: s.off_branch,
+        branch_resolves: s.branch_resolves,
         fields: s.fields,
         nodes_per_pose: s.nodes_per_pose,
         train_pairs: set.train.rows(),
@@ -251,6 +272,7 @@ struct GenerationRecord<'a> {
     rel_tol: f64,
     max_iterations: usize,
     min_relative_change: f64,
+    max_branch_jump: f64,
 }
 
 /// What `deepwarp train-data` reports (`--json`).
@@ -270,6 +292,8 @@ struct TrainDataReport<'a> {
     attempted_poses: usize,
     skipped_poses: usize,
     failed_registrations: usize,
+    off_branch_poses: usize,
+    branch_resolves: usize,
     fields: usize,
     nodes_per_pose: usize,
     train_pairs: usize,

@@ -45,6 +45,19 @@
 //! registration that does not converge is retried from the last converged pose in 2, then 4
 //! load increments of R K ũ; if it still fails the pose is dropped and counted, never written.
 //!
+//! **Branches.** StVK has several equilibria at large loads, and a registration can land on
+//! another one than the ramp was following. Each registered pose is checked against the secant
+//! continuation g of the two kept poses before it: the branch jump ‖u − g‖ / ‖u − u_prev‖ is
+//! second order in the step along a smooth branch (median 0.08 on StVK training-beam ramps)
+//! and near 1 where the solution turned away (0.67–0.96 measured). Above
+//! `max_branch_jump` (`train-data`: 0.5 for StVK, off for the other laws) the pose is re-solved from the last kept pose in 4, then 8
+//! load increments; if that still jumps, the pose is dropped and counted (`off_branch_poses`),
+//! and the ramp goes on from the last kept pose. On StVK every field crossed it from about
+//! the 12th of 16 poses on (and stayed above: the re-solves measured the same), so the check
+//! cannot tell a jump to another branch from a branch that turns; co-rotational and
+//! Neo-Hookean ramps crossed it once in 160 poses each (the last pose of a ν = 0.45 field,
+//! 0.72–0.74).
+//!
 //! **Split.** Kept poses are numbered in field order and taken in blocks of eight: in each
 //! block one pose goes to test (the paper's every eighth sample), one to validation, six to
 //! train — by pose, not by node, so that no pose has nodes on both sides. Which two is drawn
@@ -154,6 +167,11 @@ pub struct TrainDataConfig {
     pub surface_only: bool,
     /// Skip a pose whose ũ changed by less than this (relative) since the last kept one.
     pub min_relative_change: f64,
+    /// A registered pose is off the ramp's equilibrium branch when it leaves the secant
+    /// continuation of the two poses before by more than this fraction of its step from the
+    /// last pose (module doc, "Branches"); it is then re-solved in small increments and
+    /// dropped if it stays off. `f64::INFINITY` (the default) turns the check off.
+    pub max_branch_jump: f64,
     /// Newton controls of each registration solve (`load_steps` is ignored: warm starts).
     pub newton: NewtonOptions,
 }
@@ -170,6 +188,7 @@ impl Default for TrainDataConfig {
             full_sphere: false,
             surface_only: false,
             min_relative_change: 1e-3,
+            max_branch_jump: f64::INFINITY,
             // 100, not the solver's 50: StVK at ν = 0.45 under large bending needs up to ~45
             // iterations (indefinite tangents), and a solve that runs out of iterations falls
             // into the solver's load cutting, which from a warm start can crawl for minutes.
@@ -283,6 +302,7 @@ pub fn register_pose(
     warm: Option<(&[f64], &[f64])>,
     guess: Option<&[f64]>,
     opts: &NewtonOptions,
+    increments: &[usize],
 ) -> Registration {
     let rotations = data.rotations(u_lin);
     let target = rotated_linear_force(model, &rotations, u_lin);
@@ -294,7 +314,8 @@ pub fn register_pose(
     };
     let mut solves = 0;
     let mut last = None;
-    for increments in [1usize, 2, 4] {
+    for &increments in increments {
+        let increments = increments.max(1);
         let mut u = match guess {
             Some(g) if increments == 1 => g.to_vec(),
             _ => u_prev.to_vec(),
@@ -334,6 +355,35 @@ pub fn register_pose(
     }
 }
 
+/// Load increments of a registration from the last pose: one (from the secant guess), then
+/// 2 and 4 if that does not converge.
+const FIRST_INCREMENTS: [usize; 3] = [1, 2, 4];
+/// Load increments of the re-solve of a pose that left the branch: small steps from the last
+/// pose, so that Newton follows the equilibrium it starts on.
+const RESOLVE_INCREMENTS: [usize; 2] = [4, 8];
+/// The branch-jump threshold `train-data` uses for StVK, the law with several equilibria
+/// under the training loads (module doc, "Branches"); the check is off for the others.
+pub const STVK_MAX_BRANCH_JUMP: f64 = 0.5;
+
+/// How far the registered `u` left the secant continuation `guess` of the poses before,
+/// relative to its step from the last pose `u_prev`: ‖u − guess‖ / ‖u − u_prev‖. Small along a
+/// smooth branch (the continuation's error is second order in the step), about 1 or more
+/// where the solve jumped to another equilibrium.
+pub fn branch_jump(u: &[f64], u_prev: &[f64], guess: &[f64]) -> f64 {
+    let dist = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let step = dist(u, u_prev);
+    if step == 0.0 {
+        return 0.0;
+    }
+    dist(u, guess) / step
+}
+
 /// The pairs of one field.
 #[derive(Debug, Clone, Default)]
 pub struct FieldOutput {
@@ -349,6 +399,10 @@ pub struct FieldOutput {
     pub skipped: usize,
     /// Poses dropped because registration failed.
     pub failed: usize,
+    /// Poses dropped because their registration stayed off the ramp's branch.
+    pub off_branch: usize,
+    /// Poses that left the branch and came back to it when re-solved in small increments.
+    pub resolved: usize,
     /// Newton solves run.
     pub solves: usize,
     /// Newton iterations, summed.
@@ -451,16 +505,43 @@ pub fn run_field(
             }
             _ => None,
         };
-        let reg = register_pose(
+        let from = warm.as_ref().map(|(u, f)| (u.as_slice(), f.as_slice()));
+        let mut reg = register_pose(
             model,
             data,
             &u_lin,
-            warm.as_ref().map(|(u, f)| (u.as_slice(), f.as_slice())),
+            from,
             guess.as_deref(),
             &ctx.config.newton,
+            &FIRST_INCREMENTS,
         );
         out.solves += reg.solves;
         out.newton_iterations += reg.result.newton_iterations;
+        if let (Some(g), Some((u_prev, _)), true) = (&guess, &warm, reg.result.converged) {
+            let jump = branch_jump(&reg.result.u, u_prev, g);
+            if jump > ctx.config.max_branch_jump {
+                let again = register_pose(
+                    model,
+                    data,
+                    &u_lin,
+                    from,
+                    None,
+                    &ctx.config.newton,
+                    &RESOLVE_INCREMENTS,
+                );
+                out.solves += again.solves;
+                out.newton_iterations += again.result.newton_iterations;
+                let jump_again = branch_jump(&again.result.u, u_prev, g);
+                if again.result.converged && jump_again <= ctx.config.max_branch_jump {
+                    out.resolved += 1;
+                    reg = again;
+                } else {
+                    out.off_branch += 1;
+                    progress.advance(1);
+                    continue;
+                }
+            }
+        }
         let pairs = reg
             .result
             .converged
@@ -542,6 +623,10 @@ pub struct Stats {
     pub skipped: usize,
     /// Poses dropped: registration did not converge.
     pub failed_registrations: usize,
+    /// Poses dropped: the registration left the ramp's equilibrium branch and stayed off it.
+    pub off_branch: usize,
+    /// Poses that left the branch and were re-solved onto it.
+    pub branch_resolves: usize,
     /// Newton solves (retries included).
     pub solves: usize,
     /// Newton iterations.
@@ -653,6 +738,8 @@ pub fn generate(
         s.attempted += out.attempted;
         s.skipped += out.skipped;
         s.failed_registrations += out.failed;
+        s.off_branch += out.off_branch;
+        s.branch_resolves += out.resolved;
         s.solves += out.solves;
         s.newton_iterations += out.newton_iterations;
         let mut row = 0;
@@ -731,6 +818,9 @@ fn validate(body: &Body, c: &TrainDataConfig) -> Result<(), TrainDataError> {
     }
     if !(c.min_relative_change.is_finite() && c.min_relative_change >= 0.0) {
         return bad("the minimum relative change must be non-negative and finite");
+    }
+    if !(c.max_branch_jump > 0.0) {
+        return bad("the branch jump threshold must be positive (infinite turns the check off)");
     }
     if !(c.newton.rel_tol.is_finite() && c.newton.rel_tol > 0.0) {
         return bad("the Newton tolerance must be positive and finite");

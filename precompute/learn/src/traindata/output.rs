@@ -105,6 +105,8 @@ impl TrainingSet {
             "attempted_poses": s.attempted,
             "skipped_poses": s.skipped,
             "failed_registrations": s.failed_registrations,
+            "off_branch_poses": s.off_branch,
+            "branch_resolves": s.branch_resolves,
             "registration_solves": s.solves,
             "newton_iterations": s.newton_iterations,
             "nodes_per_pose": s.nodes_per_pose,

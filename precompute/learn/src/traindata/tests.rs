@@ -87,6 +87,7 @@ fn registered_poses_satisfy_eq7() {
             warm.as_ref().map(|(u, f)| (u.as_slice(), f.as_slice())),
             None,
             &opts,
+            &[1, 2, 4],
         );
         assert!(reg.result.converged, "pose {k}: {:?}", reg.result.failure);
         // R K ũ with K from the *linear* model: the nonlinear model's K0 must be the same.
@@ -214,7 +215,10 @@ fn generate_is_deterministic_and_consistent() {
 
     let s = &a.stats;
     assert_eq!(s.attempted, 9);
-    assert_eq!(s.poses + s.skipped + s.failed_registrations, 9);
+    assert_eq!(
+        s.poses + s.skipped + s.failed_registrations + s.off_branch,
+        9
+    );
     assert_eq!(s.failed_registrations, 0, "{s:?}");
     assert_eq!(a.train.poses + a.validation.poses + a.test.poses, s.poses);
     // One test pose per full block of eight (the last, partial block may hold one more).
@@ -339,4 +343,48 @@ fn written_files_round_trip() {
         Err(TrainDataError::Output { .. })
     ));
     assert!(dir.join("notes.txt").exists());
+}
+
+#[test]
+fn branch_jump_is_small_along_a_smooth_path_and_near_one_off_it() {
+    // Poses on a parabola u(λ) = (λ, λ²): the secant continuation misses by the curvature
+    // term only, a fraction of the step.
+    let at = |l: f64| vec![l, l * l];
+    let (u0, u1, u2) = (at(1.0), at(1.1), at(1.2));
+    let guess: Vec<f64> = u1.iter().zip(&u0).map(|(a, b)| a + (a - b)).collect();
+    let smooth = branch_jump(&u2, &u1, &guess);
+    assert!(smooth < 0.1, "{smooth}");
+    // A pose that turned back by as much as it moved jumps by about 2 (its step reversed).
+    let back: Vec<f64> = u1.iter().zip(&u2).map(|(a, b)| a - (b - a)).collect();
+    let off = branch_jump(&back, &u1, &guess);
+    assert!(off > 1.0, "{off}");
+    // No step: no jump.
+    assert_eq!(branch_jump(&u1, &u1, &guess), 0.0);
+}
+
+/// The branch check drops exactly the poses it flags: with a threshold no pose meets, every
+/// pose that has a continuation (the third of each ramp on) is re-solved and dropped; turned
+/// off, none is.
+#[test]
+fn the_branch_check_drops_what_it_flags() {
+    let b = body(MaterialKind::NeoHookean, vec![0.3]);
+    let cfg = |max_branch_jump| TrainDataConfig {
+        directional_poses: 8,
+        steps_per_field: 4,
+        seed: 2,
+        max_branch_jump,
+        ..TrainDataConfig::default()
+    };
+    let off = generate(&b, &cfg(f64::INFINITY), &Silent).unwrap().stats;
+    assert_eq!((off.off_branch, off.branch_resolves), (0, 0));
+    assert_eq!(off.poses, 8);
+    let strict = generate(&b, &cfg(1e-12), &Silent).unwrap().stats;
+    // Two fields of four poses: poses 3 and 4 of each have a secant continuation.
+    assert_eq!(strict.off_branch, 4, "{strict:?}");
+    assert_eq!(strict.poses, 4);
+    assert_eq!(strict.attempted, 8);
+    assert!(
+        strict.solves > off.solves,
+        "the flagged poses were re-solved"
+    );
 }
