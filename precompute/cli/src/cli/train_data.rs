@@ -146,7 +146,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         (None, MaterialKind::Stvk) => traindata::STVK_MAX_BRANCH_JUMP,
         (None, _) => f64::INFINITY,
     };
-    if !(max_branch_jump > 0.0) {
+    if max_branch_jump.is_nan() || max_branch_jump <= 0.0 {
         bail!(
             "--max-branch-jump must be positive (inf turns the check off), got {max_branch_jump}"
         );

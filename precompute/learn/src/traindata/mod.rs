@@ -819,7 +819,7 @@ fn validate(body: &Body, c: &TrainDataConfig) -> Result<(), TrainDataError> {
     if !(c.min_relative_change.is_finite() && c.min_relative_change >= 0.0) {
         return bad("the minimum relative change must be non-negative and finite");
     }
-    if !(c.max_branch_jump > 0.0) {
+    if c.max_branch_jump.is_nan() || c.max_branch_jump <= 0.0 {
         return bad("the branch jump threshold must be positive (infinite turns the check off)");
     }
     if !(c.newton.rel_tol.is_finite() && c.newton.rel_tol > 0.0) {
