@@ -56,6 +56,11 @@ pub struct TrainDataArgs {
     /// Poses per force field: the ramp to max |ũ| = --max-displacement takes this many steps.
     #[arg(long, default_value_t = 16)]
     pub steps: usize,
+    /// Of each ramp's --steps poses, this many small ones below its first linear step,
+    /// geometrically spaced from 1/256 of the ramp's end (0: the plain linear ramp), so that
+    /// small loads are in the data.
+    #[arg(long, default_value_t = 0)]
+    pub small_poses: usize,
     /// The ramp's final max |ũ_i|, in unit-bounding-sphere units (paper: 2).
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub max_displacement: f64,
@@ -173,6 +178,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         directional_poses: a.poses,
         circular_poses: a.circular,
         steps_per_field: a.steps,
+        small_poses: a.small_poses,
         max_displacement: a.max_displacement,
         max_rotation: a.max_rotation,
         seed: a.seed,
@@ -207,6 +213,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         poses_requested: a.poses,
         circular_requested: a.circular,
         steps_per_field: a.steps,
+        small_poses: a.small_poses,
         max_displacement: a.max_displacement,
         max_rotation: a.max_rotation,
         full_sphere: a.full_sphere,
@@ -265,6 +272,7 @@ struct GenerationRecord<'a> {
     poses_requested: usize,
     circular_requested: usize,
     steps_per_field: usize,
+    small_poses: usize,
     max_displacement: f64,
     max_rotation: f64,
     full_sphere: bool,

@@ -155,6 +155,10 @@ pub struct TrainDataConfig {
     pub circular_poses: usize,
     /// Poses per field (the ramp's length); the last fields of a kind share the remainder.
     pub steps_per_field: usize,
+    /// Of each ramp's poses, this many are small ones below its first linear step, spaced
+    /// geometrically from [`SMALLEST_POSE`] of the ramp's end (see [`ramp_fractions`]); the
+    /// others step linearly to the end. 0 (the default) is the plain linear ramp.
+    pub small_poses: usize,
     /// The ramp ends at max_i |ũ_i| = this, unit-sphere units (paper: 2) ...
     pub max_displacement: f64,
     /// ... or at max_i |w_i| = this (radians), whichever comes first.
@@ -182,6 +186,7 @@ impl Default for TrainDataConfig {
             directional_poses: 64,
             circular_poses: 0,
             steps_per_field: 16,
+            small_poses: 0,
             max_displacement: 2.0,
             max_rotation: std::f64::consts::FRAC_PI_2,
             seed: 0,
@@ -355,6 +360,26 @@ pub fn register_pose(
     }
 }
 
+/// The smallest pose of a ramp with small poses, as a fraction of its end.
+pub const SMALLEST_POSE: f64 = 1.0 / 256.0;
+
+/// The fractions of the ramp's end at which a ramp of `steps` poses registers: with `small`
+/// = 0 the linear k / steps; otherwise `small` poses geometrically spaced from
+/// [`SMALLEST_POSE`] up to (excluding) the first linear step 1 / (steps − small), then the
+/// linear k / (steps − small). So small loads — where the network's error is measured
+/// against a tiny δu — are in the data. `small` is clamped to `steps − 1`.
+pub fn ramp_fractions(steps: usize, small: usize) -> Vec<f64> {
+    let small = small.min(steps.saturating_sub(1));
+    let linear = steps - small;
+    let first = 1.0 / linear as f64;
+    let ratio = (first / SMALLEST_POSE).max(1.0);
+    let mut f: Vec<f64> = (0..small)
+        .map(|j| SMALLEST_POSE * ratio.powf(j as f64 / small as f64))
+        .collect();
+    f.extend((1..=linear).map(|k| k as f64 / linear as f64));
+    f
+}
+
 /// Load increments of a registration from the last pose: one (from the secant guess), then
 /// 2 and 4 if that does not converge.
 const FIRST_INCREMENTS: [usize; 3] = [1, 2, 4];
@@ -476,9 +501,9 @@ pub fn run_field(
     let mut before: Option<(Vec<f64>, f64)> = None;
     let mut last_t = 0.0;
     let mut last_kept: Option<Vec<f64>> = None;
-    for k in 1..=plan.steps {
+    for fraction in ramp_fractions(plan.steps, ctx.config.small_poses) {
         out.attempted += 1;
-        let lambda = scale * k as f64 / plan.steps as f64;
+        let lambda = scale * fraction;
         let u_lin: Vec<f64> = u_dir.iter().map(|v| v * lambda).collect();
         if let Some(prev) = &last_kept {
             let num: f64 = u_lin.iter().zip(prev).map(|(a, b)| (a - b) * (a - b)).sum();

@@ -388,3 +388,24 @@ fn the_branch_check_drops_what_it_flags() {
         "the flagged poses were re-solved"
     );
 }
+
+#[test]
+fn ramp_fractions_put_small_poses_below_the_linear_steps() {
+    assert_eq!(ramp_fractions(4, 0), vec![0.25, 0.5, 0.75, 1.0]);
+    let f = ramp_fractions(16, 4);
+    assert_eq!(f.len(), 16);
+    assert_eq!(f[0], SMALLEST_POSE);
+    // Geometric below the first linear step 1/12, then linear to 1.
+    for w in f[..5].windows(2) {
+        assert!(w[1] > w[0]);
+    }
+    let ratio = f[1] / f[0];
+    for w in f[..5].windows(2) {
+        assert!((w[1] / w[0] - ratio).abs() < 1e-12, "{f:?}");
+    }
+    assert!((f[4] - 1.0 / 12.0).abs() < 1e-15 && f[15] == 1.0);
+    // More small poses than the ramp has steps: one linear step is kept.
+    let g = ramp_fractions(3, 9);
+    assert_eq!(g.len(), 3);
+    assert_eq!(*g.last().unwrap(), 1.0);
+}
