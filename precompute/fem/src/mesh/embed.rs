@@ -17,8 +17,8 @@
 //! those, since no tet's longest edge exceeds h_max. The cost is O(T) to build plus, per
 //! point, the few tets of one cell (inside) or of a few cells (just outside).
 
-use super::TetMesh;
 use super::topology::TET_EDGES;
+use super::{TetMesh, cross, dot, sub};
 
 /// Barycentric coordinates with |λ| at most this are set to 0 (and the rest renormalised to
 /// sum 1): a point on a face or edge, as a subdivided boundary surface's vertices are, then
@@ -382,22 +382,6 @@ impl Grid {
 fn box_distance([lo, hi]: [[f64; 3]; 2], p: [f64; 3]) -> f64 {
     let gap = [0, 1, 2].map(|k| (lo[k] - p[k]).max(p[k] - hi[k]).max(0.0));
     norm(gap)
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 fn norm(a: [f64; 3]) -> f64 {

@@ -126,6 +126,7 @@ pub fn signed_volume(x: [[f64; 3]; 4]) -> f64 {
     dot(a, cross(b, c)) / 6.0
 }
 
+/// 3-vector helpers shared by the mesh modules (orientation, embedding).
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
