@@ -36,6 +36,11 @@ impl Decay {
     pub fn of(&self, path: &[[f64; 3]]) -> Option<f64> {
         log_decrement(path, self.axis, self.start)
     }
+
+    /// A method's period of free motion in steps, measured as the truth's is.
+    pub fn period_of(&self, path: &[[f64; 3]]) -> Option<f64> {
+        period_steps(path, self.axis, self.start)
+    }
 }
 
 /// The axis along which a probe path moves most.
@@ -64,11 +69,10 @@ fn decay_start(s: &Setup) -> usize {
     (t / s.scene.dt).ceil() as usize
 }
 
-/// Logarithmic decrement per cycle of the probe's motion along `axis` from step `start` on:
-/// turning points found with a hysteresis of 5 % of the motion's range (so higher-mode ripple
-/// is not counted), swings a_k between successive turning points, and δ = −2 ln(a_last /
-/// a_first) / (swings − 1) (two swings per cycle). `None` with fewer than three swings.
-pub fn log_decrement(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64> {
+/// The turning points (step index from `start`, value) of the probe's motion along `axis`
+/// from step `start` on, found with a hysteresis of 5 % of the motion's range (so higher-mode
+/// ripple is not counted). `None` for a motionless probe.
+fn turning_points(path: &[[f64; 3]], axis: usize, start: usize) -> Option<Vec<(usize, f64)>> {
     let p: Vec<f64> = path.iter().skip(start).map(|v| v[axis]).collect();
     let (lo, hi) = p
         .iter()
@@ -80,29 +84,46 @@ pub fn log_decrement(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64
         return None;
     }
     let mut turns = Vec::new();
-    let (mut dir, mut cand) = (0i8, *p.first()?);
-    for &x in &p[1..] {
+    let (mut dir, mut cand) = (0i8, (0usize, *p.first()?));
+    for (i, &x) in p.iter().enumerate().skip(1) {
         match dir {
-            0 if x - cand > tol => (dir, cand) = (1, x),
-            0 if cand - x > tol => (dir, cand) = (-1, x),
+            0 if x - cand.1 > tol => (dir, cand) = (1, (i, x)),
+            0 if cand.1 - x > tol => (dir, cand) = (-1, (i, x)),
             0 => {}
-            1 if x >= cand => cand = x,
-            1 if cand - x > tol => {
+            1 if x >= cand.1 => cand = (i, x),
+            1 if cand.1 - x > tol => {
                 turns.push(cand);
-                (dir, cand) = (-1, x);
+                (dir, cand) = (-1, (i, x));
             }
-            -1 if x <= cand => cand = x,
-            -1 if x - cand > tol => {
+            -1 if x <= cand.1 => cand = (i, x),
+            -1 if x - cand.1 > tol => {
                 turns.push(cand);
-                (dir, cand) = (1, x);
+                (dir, cand) = (1, (i, x));
             }
             _ => {}
         }
     }
-    let swings: Vec<f64> = turns.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    Some(turns)
+}
+
+/// Logarithmic decrement per cycle of the probe's motion along `axis` from step `start` on:
+/// swings a_k between successive turning points ([`turning_points`]), and δ = −2 ln(a_last /
+/// a_first) / (swings − 1) (two swings per cycle). `None` with fewer than three swings.
+pub fn log_decrement(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64> {
+    let turns = turning_points(path, axis, start)?;
+    let swings: Vec<f64> = turns.windows(2).map(|w| (w[1].1 - w[0].1).abs()).collect();
     let (first, last) = (*swings.first()?, *swings.last()?);
     (swings.len() >= 3 && first > 0.0 && last > 0.0)
         .then(|| -2.0 * (last / first).ln() / (swings.len() - 1) as f64)
+}
+
+/// The period of the probe's motion along `axis` from step `start` on, in steps: twice the
+/// mean spacing of its turning points ([`turning_points`]), so a phase drift against the
+/// truth shows as a different period. `None` with fewer than three turning points.
+pub fn period_steps(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64> {
+    let turns = turning_points(path, axis, start)?;
+    let (first, last) = (turns.first()?.0, turns.last()?.0);
+    (turns.len() >= 3).then(|| 2.0 * (last - first) as f64 / (turns.len() - 1) as f64)
 }
 
 /// Fits one factor c on the Rayleigh coefficients so that DeepWarp's (f32, r modes) probe
@@ -175,5 +196,26 @@ mod tests {
             .collect();
         assert!(log_decrement(&flat, 1, 0).unwrap().abs() < 1e-3);
         assert_eq!(log_decrement(&path[..150], 1, 0), None);
+    }
+
+    #[test]
+    fn period_of_a_damped_oscillation() {
+        // x(t) = e^{−ζωt} cos(ω_d t) sampled every dt: the period 2π / ω_d in steps.
+        let (zeta, omega, dt) = (0.03f64, 2.0f64, 0.01);
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        let path: Vec<[f64; 3]> = (0..4000)
+            .map(|k| {
+                let t = k as f64 * dt;
+                [(-zeta * omega * t).exp() * (wd * t).cos(), 0.0, 0.0]
+            })
+            .collect();
+        let steps = period_steps(&path, 0, 0).unwrap();
+        let exact = 2.0 * std::f64::consts::PI / wd / dt;
+        assert!((steps / exact - 1.0).abs() < 0.01, "{steps} vs {exact}");
+        // Measured from a later start it is the same; a motionless probe has none.
+        let later = period_steps(&path, 0, 700).unwrap();
+        assert!((later / exact - 1.0).abs() < 0.01, "{later} vs {exact}");
+        assert_eq!(period_steps(&[[0.0; 3]; 100], 0, 0), None);
+        assert_eq!(period_steps(&path[..200], 0, 0), None);
     }
 }

@@ -24,7 +24,7 @@ mod report;
 mod score;
 mod setup;
 
-pub use decay::{Decay, dominant_axis, log_decrement};
+pub use decay::{Decay, dominant_axis, log_decrement, period_steps};
 pub use score::MethodResult;
 
 use crate::error::{EvalError, invalid};
@@ -161,6 +161,8 @@ pub struct MethodJson {
     pub probe_error: f64,
     /// The probe's logarithmic decrement per cycle.
     pub probe_log_decrement: Option<f64>,
+    /// The period of the probe's free motion, seconds (after the last load change).
+    pub probe_period_s: Option<f64>,
     /// Storage of Φ (`f32`, `f16`, `i16`) on the runtime; `null` in the full space.
     pub phi: Option<&'static str>,
     /// Network weights.
@@ -292,6 +294,7 @@ pub fn evaluate(
     }
     for m in &mut methods {
         m.log_decrement = decay.of(&m.probe_path);
+        m.period = decay.period_of(&m.probe_path).map(|p| p * s.scene.dt);
     }
     Ok(Evaluation {
         truth_converged: truth.converged && done == s.steps,
@@ -336,6 +339,7 @@ impl Evaluation {
                     non_finite: m.non_finite,
                     probe_error: m.probe_error,
                     probe_log_decrement: m.log_decrement,
+                    probe_period_s: m.period,
                     phi: m.phi,
                     quant: m.quant,
                     relative_error: m.relative_error,

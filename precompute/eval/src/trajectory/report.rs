@@ -130,6 +130,28 @@ impl Evaluation {
             }
             let _ = writeln!(md, ".");
         }
+        if let Some(p0) = methods[0].period {
+            let _ = write!(
+                md,
+                "\nPeriod of the probe's free motion (twice the mean spacing of its turning points, measured as the decrement is): {p0:.4} s for the truth"
+            );
+            for m in methods.iter().filter(|m| {
+                (m.name == "linear" && m.modes.is_none())
+                    || (m.modes == r_max
+                        && matches!(m.name.as_str(), "linear_modal" | "deepwarp")
+                        && matches!(m.quant, None | Some("f32")))
+            }) {
+                if let Some(p) = m.period {
+                    let _ = write!(
+                        md,
+                        "; {} {p:.4} s ({:+.1} %)",
+                        m.label(),
+                        100.0 * (p / p0 - 1.0)
+                    );
+                }
+            }
+            let _ = writeln!(md, ".");
+        }
         let _ = writeln!(
             md,
             "\nErrors over the whole trajectory and all output nodes against `truth` (full nonlinear \

@@ -74,6 +74,8 @@ pub struct MethodResult {
     pub damping_scale: f64,
     /// The probe's logarithmic decrement per cycle, measured as the truth's is.
     pub log_decrement: Option<f64>,
+    /// The period of the probe's free motion in seconds, measured as the truth's is.
+    pub period: Option<f64>,
 }
 
 impl MethodResult {
@@ -128,6 +130,7 @@ impl Setup {
             frames: s.frames,
             damping_scale: 1.0,
             log_decrement: None,
+            period: None,
         }
     }
 }
