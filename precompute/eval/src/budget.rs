@@ -22,10 +22,11 @@
 //!   most the budget; of those the smallest `relative_error` wins, exact ties going to the
 //!   smaller p99, then the smaller median, then the earlier candidate.
 
+use crate::bench::time_model;
 use crate::compare::runtime_equilibrium;
 use crate::error::{EvalError, invalid};
-use crate::metrics::{RelativeL2, quantile};
-use crate::storage::{instance, model_of};
+use crate::metrics::RelativeL2;
+use crate::storage::model_of;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::load::{self, Load};
 use deepwarp_fem::mesh::topology;
@@ -36,8 +37,6 @@ use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
 use deepwarp_runtime::{Load as RuntimeLoad, PhiPrecision};
 use serde::{Serialize, Serializer};
-use std::hint::black_box;
-use std::time::Instant;
 
 /// Which nodes an asset outputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -330,23 +329,9 @@ pub fn time_step(
     steps: usize,
 ) -> Result<(f64, f64), EvalError> {
     let owned = model_of(bytes)?;
-    let model = owned.model();
-    let mut words = instance(&model)?;
-    let mut state = words.state();
-    let mut out = vec![0.0f32; model.output_len()];
     let warm = (steps / 10).max(50);
-    let mut ns = Vec::with_capacity(steps);
-    for i in 0..warm + steps {
-        let t = Instant::now();
-        model
-            .step(&mut state, 1.0 / 60.0, black_box(load), black_box(&mut out))
-            .map_err(EvalError::step("timed step"))?;
-        if i >= warm {
-            ns.push(t.elapsed().as_nanos() as f64);
-        }
-    }
-    ns.sort_by(f64::total_cmp);
-    Ok((quantile(&ns, 0.5) / 1e3, quantile(&ns, 0.99) / 1e3))
+    let s = time_model(&owned.model(), load, true, (steps, warm), 1.0 / 60.0)?;
+    Ok((s.median / 1e3, s.p99 / 1e3))
 }
 
 /// Builds, scores and times every candidate (see the module doc), in order.

@@ -70,6 +70,7 @@
 //! ```
 
 pub mod baselines;
+pub mod bench;
 pub mod body;
 pub mod budget;
 pub mod compare;

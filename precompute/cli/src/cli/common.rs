@@ -9,7 +9,6 @@ use clap::Args;
 use deepwarp_eval::body::Body;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::asset::Provenance;
 use deepwarp_runtime::OwnedModel;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -61,19 +60,6 @@ impl BodyArgs {
         Ok(self
             .body()
             .build_with_progress(kind, require_anchor, &Bars::new())?)
-    }
-
-    /// The body an asset was built from, as its build provenance records it.
-    pub fn from_provenance(p: &Provenance) -> Self {
-        let b = Body::from_provenance(p);
-        Self {
-            mesh: b.mesh,
-            young: b.young,
-            poisson: b.poisson,
-            density: b.density,
-            fix: b.fix,
-            fix_file: b.fix_file,
-        }
     }
 }
 
