@@ -204,31 +204,16 @@ impl<'s> State<'s> {
     /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`],
     /// [`LoadError::BadState`] if it holds another model's state or invalid values.
     pub fn resume(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
-        let dims = StateDims::of(model);
-        if storage.len() < dims.len() {
-            return Err(LoadError::StorageTooSmall);
-        }
-        let state = Self::view(dims, storage);
-        let word = |i: usize| state.head.get(i).copied().unwrap_or(Real::NAN);
-        let Some(crc) = Self::header_crc(state.head) else {
-            return Err(LoadError::BadState);
-        };
-        let tag = |x: Real| x == 0.0 || x == 1.0;
+        let mut state = Self::attach(model, storage)?;
         let finite = state.head.iter().all(|x| x.is_finite())
             && [&*state.q, &*state.v, &*state.a, &*state.u, &*state.pd]
                 .iter()
                 .all(|xs| xs.iter().all(|x| x.is_finite()));
         let q_max = state.q.iter().fold(0.0 as Real, |m, x| m.max(x.abs()));
-        if crc != dims.crc
-            || !finite
-            || !tag(word(TANH))
-            || !tag(word(FIELD_TAG))
-            || q_max * model.row_bound > super::validate::OUTPUT_LIMIT
-        {
+        if !finite || q_max * model.row_bound > super::validate::OUTPUT_LIMIT {
             return Err(LoadError::BadState);
         }
         // The widened weights are the model's, whatever the words held.
-        let mut state = state;
         state.widen(model);
         Ok(state)
     }

@@ -242,6 +242,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         failed_registrations: s.failed_registrations,
         off_branch_poses: s.off_branch,
         branch_resolves: s.branch_resolves,
+        branch_jump_quantiles: s.branch_jump_quantiles(),
         fields: s.fields,
         nodes_per_pose: s.nodes_per_pose,
         train_pairs: set.train.rows(),
@@ -302,6 +303,8 @@ struct TrainDataReport<'a> {
     failed_registrations: usize,
     off_branch_poses: usize,
     branch_resolves: usize,
+    /// Median, 90th percentile and maximum branch jump over the poses with a continuation.
+    branch_jump_quantiles: Option<[f64; 3]>,
     fields: usize,
     nodes_per_pose: usize,
     train_pairs: usize,

@@ -428,6 +428,8 @@ pub struct FieldOutput {
     pub off_branch: usize,
     /// Poses that left the branch and came back to it when re-solved in small increments.
     pub resolved: usize,
+    /// The branch jump of each pose that had a secant continuation, in ramp order.
+    pub jumps: Vec<f64>,
     /// Newton solves run.
     pub solves: usize,
     /// Newton iterations, summed.
@@ -544,6 +546,7 @@ pub fn run_field(
         out.newton_iterations += reg.result.newton_iterations;
         if let (Some(g), Some((u_prev, _)), true) = (&guess, &warm, reg.result.converged) {
             let jump = branch_jump(&reg.result.u, u_prev, g);
+            out.jumps.push(jump);
             if jump > ctx.config.max_branch_jump {
                 let again = register_pose(
                     model,
@@ -636,7 +639,7 @@ impl Split {
 }
 
 /// Counts of a generation run.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Stats {
     /// Force fields run.
     pub fields: usize,
@@ -652,12 +655,26 @@ pub struct Stats {
     pub off_branch: usize,
     /// Poses that left the branch and were re-solved onto it.
     pub branch_resolves: usize,
+    /// The branch jump of every pose that had a secant continuation (module doc,
+    /// "Branches"), in field order, measured whether or not the check is on.
+    pub branch_jumps: Vec<f64>,
     /// Newton solves (retries included).
     pub solves: usize,
     /// Newton iterations.
     pub newton_iterations: usize,
     /// Nodes giving pairs per pose.
     pub nodes_per_pose: usize,
+}
+
+impl Stats {
+    /// The median, 90th percentile and maximum of [`Stats::branch_jumps`] (`None` without
+    /// any).
+    pub fn branch_jump_quantiles(&self) -> Option<[f64; 3]> {
+        let mut j = self.branch_jumps.clone();
+        j.sort_by(f64::total_cmp);
+        let at = |q: f64| j[((j.len() - 1) as f64 * q).round() as usize];
+        (!j.is_empty()).then(|| [at(0.5), at(0.9), at(1.0)])
+    }
 }
 
 /// A generated data set.
@@ -765,6 +782,7 @@ pub fn generate(
         s.failed_registrations += out.failed;
         s.off_branch += out.off_branch;
         s.branch_resolves += out.resolved;
+        s.branch_jumps.extend_from_slice(&out.jumps);
         s.solves += out.solves;
         s.newton_iterations += out.newton_iterations;
         let mut row = 0;
