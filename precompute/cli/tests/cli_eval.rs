@@ -304,3 +304,64 @@ fn circular_load_reaches_the_runtime_as_the_host_applies_it() {
         assert_fails(&out, needle, &[]);
     }
 }
+
+/// The deformation damping (`--deformation-damping`): the four methods it adds, and the
+/// claim behind it. A soft beam released from twice its static deflection, with damping that
+/// is mostly stiffness-proportional: the nonlinear truth loses its large swings far faster
+/// than linear modal damping can (K0 acting on the arcs the bent beam swings along), and the
+/// deformation damping recovers most of that.
+#[test]
+fn deformation_damping_follows_the_truth_s_decay() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let net =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/nets/tiny-neo-hookean.dwn");
+    let s = scene(&t, &mesh, "neo-hookean", Some(net.to_str().unwrap()), "");
+    let text = std::fs::read_to_string(&s)
+        .unwrap()
+        .replace("rayleigh = [0.1, 0.001]", "rayleigh = [0.01, 0.05]")
+        .replace("dt = 0.5\nsteps = 6", "dt = 0.5\nsteps = 160")
+        .replace("until = 1.5", "until = 8");
+    std::fs::write(&s, text).unwrap();
+    let json = t.path("e.json");
+    assert_ok(&deepwarp(&[
+        "eval",
+        "--scene",
+        &s,
+        "--json",
+        json.to_str().unwrap(),
+        "--deformation-damping",
+        "2",
+    ]));
+    let v = common::json(&json);
+    for name in [
+        "linear_modal_deformation_damping",
+        "modal_warping_deformation_damping",
+        "rotation_strain_deformation_damping",
+        "deepwarp_deformation_damping",
+    ] {
+        let m = method(&v, name, Some(8));
+        assert_eq!(m["non_finite"], 0, "{name}");
+        assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
+    }
+    // Measured: DeepWarp 1.47 → 0.37, linear modal 1.86 → 0.50.
+    let err = |name: &str| {
+        method(&v, name, Some(8))["relative_error"]
+            .as_f64()
+            .unwrap()
+    };
+    for (plain, deformed) in [
+        ("deepwarp", "deepwarp_deformation_damping"),
+        ("linear_modal", "linear_modal_deformation_damping"),
+    ] {
+        assert!(
+            err(deformed) < 0.5 * err(plain),
+            "{plain}: {} with the scene's damping, {} with deformation damping",
+            err(plain),
+            err(deformed)
+        );
+    }
+    // Zero modes to measure is refused before any work.
+    let out = deepwarp(&["eval", "--scene", &s, "--deformation-damping", "0"]);
+    assert_fails(&out, "at least 1 mode", &[]);
+}

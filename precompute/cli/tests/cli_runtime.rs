@@ -227,6 +227,91 @@ fn build_with_warping_then_play_works() {
     assert!(v["probe_trajectory"][24][2].as_f64().unwrap() < 0.0);
 }
 
+/// `build --deformation-damping`: per-mode coefficients in the JSON, the measured modes with
+/// a positive gain (a bending Neo-Hookean beam damps more as it deforms), the rest without; the
+/// asset plays, and under a suddenly applied large load it rings less about its equilibrium
+/// than the plain asset does.
+/// Inputs it cannot use fail cleanly without output.
+#[test]
+fn build_with_deformation_damping_then_play_works() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let (plain, _) = build(&t, &mesh, "plain", &["--warping"]);
+    let (asset, b) = build(
+        &t,
+        &mesh,
+        "deformed",
+        &["--warping", "--deformation-damping", "2"],
+    );
+    let c = b["deformation_damping"].as_array().unwrap();
+    assert_eq!(c.len(), 12);
+    for (j, m) in c.iter().enumerate() {
+        let (iota, gain) = (m[0].as_f64().unwrap(), m[1].as_f64().unwrap());
+        assert!(iota > 0.0, "mode {j}: {m:?}");
+        // Measured modes gain damping with the deformation; the others add none.
+        assert_eq!(gain > 0.0, j < 2, "mode {j}: {m:?}");
+    }
+    // A large load from rest: how far the tip still swings about its last position late on.
+    let swing = |asset: &str, name: &str| {
+        let j = t.s(name);
+        assert_ok(&deepwarp(&[
+            "play",
+            "--asset",
+            asset,
+            "--load",
+            "gravity:0,-10,0",
+            "--dt",
+            "0.01",
+            "--steps",
+            "200",
+            "--probe",
+            "x>=0.999",
+            "--json",
+            &j,
+        ]));
+        let v = json(Path::new(&j));
+        assert_eq!(v["nan_count"], 0);
+        let p = v["probe_trajectory"].as_array().unwrap();
+        let y = |k: usize| p[k][2].as_f64().unwrap();
+        (100..200)
+            .map(|k| (y(k) - y(199)).abs())
+            .fold(0.0, f64::max)
+    };
+    let (a, b) = (swing(&plain, "plain.json"), swing(&asset, "deformed.json"));
+    // Measured: 0.75 against 1.30.
+    assert!(
+        b < 0.8 * a,
+        "late swing {b} with deformation damping, {a} without"
+    );
+    for (extra, needle) in [
+        (vec!["--deformation-damping", "0"], "at least 1 mode"),
+        (
+            vec!["--deformation-damping", "2", "--rayleigh", "0.5,0"],
+            "B > 0",
+        ),
+    ] {
+        let out_path = t.path("bad.dwa");
+        let o = out_path.to_str().unwrap().to_string();
+        let mut args = build_args(&mesh, "12", &o);
+        if let Some(k) = extra.iter().position(|a| *a == "--rayleigh") {
+            // Replace the default arguments' damping rather than repeating the flag.
+            let at = args.iter().position(|a| *a == "--rayleigh").unwrap();
+            args[at + 1] = extra[k + 1];
+            args.extend(extra[..k].iter().copied());
+        } else {
+            args.extend(extra.iter().copied());
+        }
+        assert_fails(&deepwarp(&args), needle, &[&out_path]);
+    }
+    let out_path = t.path("bad.dwa");
+    let o = out_path.to_str().unwrap().to_string();
+    let mut args = build_args(&mesh, "12", &o);
+    args.extend(["--deformation-damping", "2"]);
+    let k = args.iter().position(|a| *a == "neo-hookean").unwrap();
+    args[k] = "linear";
+    assert_fails(&deepwarp(&args), "nonlinear --material", &[&out_path]);
+}
+
 #[test]
 fn bench_reports_positive_timings_and_ratios() {
     let t = Tmp::new();

@@ -74,6 +74,7 @@ pub mod bench;
 pub mod body;
 pub mod budget;
 pub mod compare;
+pub mod damping;
 pub mod error;
 pub mod metrics;
 pub mod output;

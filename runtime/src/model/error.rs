@@ -34,6 +34,8 @@ pub enum Section {
     NetStatic,
     /// The per-mode scales of `i16` mode rows (model assets only).
     ModeScales,
+    /// The deformation damping's per-mode coefficients.
+    DeformationDamping,
     /// Render-mesh barycentric weights.
     RenderWeights,
     /// Render-mesh rest positions.
@@ -61,6 +63,7 @@ impl fmt::Display for Section {
             Section::StencilWeights => "stencil weights",
             Section::NetStatic => "network static data",
             Section::ModeScales => "mode scales",
+            Section::DeformationDamping => "deformation damping",
             Section::RenderWeights => "render-mesh weights",
             Section::RenderPositions => "render-mesh rest positions",
             Section::RenderTriangles => "render-mesh triangles",

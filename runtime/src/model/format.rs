@@ -133,7 +133,7 @@ impl Element {
 }
 
 /// What a section holds. The numbering is part of the format: kinds are never renumbered,
-/// new ones take new numbers. Version 1 reads kinds 1–22 and the optional render mesh
+/// new ones take new numbers. Version 1 reads kinds 1–23 and the optional render mesh
 /// 0x100–0x103; the reserved ones name sections a later version adds (substructured bodies),
 /// which this runtime rejects ([`LoadError::UnsupportedSection`]) rather than ignores, since
 /// stepping without them would be wrong.
@@ -189,6 +189,9 @@ pub enum SectionKind {
     /// Per-mode scales s_j > 0 of `i16` mode rows, f32 × r (present exactly when the
     /// precision is [`PhiPrecision::I16`]).
     ModeScales = 22,
+    /// Deformation damping, f32 × 3 r: mode j's inverse squared amplitude scale ι_j, gain g_j
+    /// and saturation s_j at `3 j` (optional; see [`super::Model::deformation_damping`]).
+    DeformationDamping = 23,
     /// Render-mesh barycentric weights, f32 × 4 V: vertex v's four weights at `4 v`, summing
     /// to 1 (optional, with the other `Render*` sections).
     RenderWeights = 0x100,
@@ -207,7 +210,7 @@ pub enum SectionKind {
 }
 
 /// Kinds version 1 reads, in their canonical (writer) order; index = slot in [`Layout`].
-pub(crate) const KNOWN_KINDS: [SectionKind; 26] = [
+pub(crate) const KNOWN_KINDS: [SectionKind; 27] = [
     SectionKind::Eigenvalues,
     SectionKind::Damping,
     SectionKind::ModeRows,
@@ -230,6 +233,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 26] = [
     SectionKind::NetBiases,
     SectionKind::Metadata,
     SectionKind::ModeScales,
+    SectionKind::DeformationDamping,
     SectionKind::RenderWeights,
     SectionKind::RenderVertices,
     SectionKind::RenderTriangles,
@@ -237,7 +241,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 26] = [
 ];
 
 impl SectionKind {
-    /// The slot of a kind version 1 reads (its index in `KNOWN_KINDS`: 1–22 → 0–21, the
+    /// The slot of a kind version 1 reads (its index in `KNOWN_KINDS`: 1–23 → 0–22, the
     /// render kinds after them); `None` for the reserved ones.
     pub(crate) const fn slot(self) -> Option<usize> {
         let k = self as u32;
@@ -313,6 +317,7 @@ impl fmt::Display for SectionKind {
             K::NetBiases => "network biases",
             K::Metadata => "metadata",
             K::ModeScales => "mode scales",
+            K::DeformationDamping => "deformation damping",
             K::RenderWeights => "render-mesh weights",
             K::RenderVertices => "render-mesh rest positions",
             K::RenderTriangles => "render-mesh triangles",

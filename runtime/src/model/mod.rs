@@ -117,6 +117,8 @@
 //! weight node < N_o and every triangle index < V.
 
 mod align;
+#[cfg(test)]
+mod damping_tests;
 mod error;
 mod format;
 #[cfg(feature = "alloc")]
@@ -145,6 +147,7 @@ pub use phi::{
 };
 pub use render::RenderMesh;
 pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
+pub use step::DEFORMATION_RHO2_MAX;
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 
 use crate::Real;
@@ -206,6 +209,8 @@ pub struct Model<'a> {
     row_bound: Real,
     eigenvalues: &'a [Real],
     damping: &'a [Real],
+    /// Per mode (ι_j, g_j, s_j), or empty without deformation damping.
+    deformation_damping: &'a [Real],
     phi: PhiRows<'a>,
     projection: &'a [Real],
     masses: &'a [Real],
@@ -288,6 +293,7 @@ impl<'a> Model<'a> {
             row_bound: 0.0,
             eigenvalues: view(bytes, span(K::Eigenvalues)),
             damping: view(bytes, span(K::Damping)),
+            deformation_damping: view(bytes, span(K::DeformationDamping)),
             phi: match layout.precision {
                 PhiPrecision::F32 => PhiRows::F32(view(bytes, span(K::ModeRows))),
                 PhiPrecision::F16 => PhiRows::F16(view(bytes, span(K::ModeRows))),
@@ -321,6 +327,8 @@ impl<'a> Model<'a> {
         check_non_negative(self.eigenvalues, Section::Eigenvalues)?;
         check_finite(self.damping, Section::Damping)?;
         check_non_negative(self.damping, Section::Damping)?;
+        check_finite(self.deformation_damping, Section::DeformationDamping)?;
+        check_non_negative(self.deformation_damping, Section::DeformationDamping)?;
         let r = self.modes;
         let bound = match self.phi {
             PhiRows::F32(rows) => {
@@ -480,6 +488,21 @@ impl<'a> Model<'a> {
         self.damping
     }
 
+    /// The deformation damping's coefficients, per mode j at `3 j`: the inverse squared
+    /// amplitude scale ι_j, the gain g_j and the saturation s_j, all ≥ 0; empty when the asset
+    /// has none (the damping is then c_j alone). With them, each step damps mode j with
+    ///
+    /// ```text
+    /// c_j(q) = c_j + g_j ρ² / (1 + s_j ρ²),   ρ² = Σ_k ι_k q_k²
+    /// ```
+    ///
+    /// from the step's starting q: the stiffness-proportional damping a nonlinear body's
+    /// deformed poses see beyond the linear modes' (`docs/dynamics.md`), at most c_j + g_j / s_j
+    /// (or growing as ρ² where s_j = 0, ρ² capped at [`DEFORMATION_RHO2_MAX`]). O(r) per step.
+    pub fn deformation_damping(&self) -> &'a [Real] {
+        self.deformation_damping
+    }
+
     /// Φ rows of the stored nodes as `f32`: DOF (i, a) at `(3 i + a) r` — empty unless
     /// [`Model::phi_precision`] is [`PhiPrecision::F32`] ([`Model::phi_rows`] has every
     /// precision).
@@ -600,6 +623,9 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     set(K::NodeIds, words(n)?);
     set(K::OutputNodes, words(o)?);
     set(K::Metadata, Need::Optional);
+    if layout.span(K::DeformationDamping).is_some() {
+        set(K::DeformationDamping, words(mul(3, r)?)?);
+    }
     if has_stencil {
         set(
             K::StencilOffsets,

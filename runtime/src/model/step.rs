@@ -37,6 +37,10 @@ use crate::kernels::{Row, axpy3, node_displacement};
 use crate::load::{Load, StepError, node_force};
 use crate::newmark::{self, ModeState};
 
+/// The largest ρ² the deformation damping uses ([`Model::deformation_damping`]): far past any
+/// pose a network was trained on, and small enough that g_j ρ² stays finite in `f64`.
+pub const DEFORMATION_RHO2_MAX: f64 = 1e6;
+
 impl<'a> Model<'a> {
     /// Advances `state` one step of size `dt` (seconds) under `load` (at the end of the step)
     /// and writes the displacement of the output nodes into `out` ([`Model::output_len`]: 3
@@ -120,13 +124,15 @@ impl<'a> Model<'a> {
         // Each mode's update once: staged in the scratch (q over the spent force), checked,
         // then committed. |q_j| · bound ≤ limit for every j is the same test as
         // max_j |q_j| · bound ≤ limit, since rounding is monotone.
+        let rho2 = self.deformation_rho2(s.q);
         let modes = self
             .eigenvalues
             .iter()
             .zip(self.damping)
             .zip(s.q.iter().zip(s.v.iter()).zip(s.a.iter()))
             .zip(force.iter_mut().zip(v_new.iter_mut()).zip(a_new.iter_mut()));
-        for (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an)) in modes {
+        for (j, (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an))) in modes.enumerate() {
+            let c = self.deformed_damping(j, c, rho2);
             let n = newmark::step(ModeState { q, v, a }, lambda, c, *f, dt);
             if !(n.q.is_finite() && n.v.is_finite() && n.a.is_finite())
                 || n.q.abs() * self.row_bound > OUTPUT_LIMIT
@@ -153,6 +159,30 @@ impl<'a> Model<'a> {
         #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
         let _ = correct;
         Ok(())
+    }
+
+    /// ρ² = Σ_k ι_k q_k² of the deformation damping (0 without it), capped at
+    /// [`DEFORMATION_RHO2_MAX`].
+    fn deformation_rho2(&self, q: &[Real]) -> f64 {
+        let rho2: f64 = self
+            .deformation_damping
+            .chunks_exact(3)
+            .zip(q)
+            .map(|(d, &q)| f64::from(d[0]) * f64::from(q) * f64::from(q))
+            .sum();
+        rho2.min(DEFORMATION_RHO2_MAX)
+    }
+
+    /// Mode j's damping at ρ²: c_j + g_j ρ² / (1 + s_j ρ²), or c_j without deformation
+    /// damping; finite and ≥ 0 for any ρ² in [0, [`DEFORMATION_RHO2_MAX`]].
+    fn deformed_damping(&self, j: usize, c: Real, rho2: f64) -> Real {
+        match self.deformation_damping.get(3 * j..3 * j + 3) {
+            Some(&[_, g, s]) if rho2 > 0.0 => {
+                let extra = f64::from(g) * rho2 / (1.0 + f64::from(s) * rho2);
+                (f64::from(c) + extra).min(f64::from(Real::MAX)) as Real
+            }
+            _ => c,
+        }
     }
 
     /// `force = Φᵀ f` for the load; with warping, the rotations from the previous ũ `u`.

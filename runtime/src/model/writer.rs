@@ -114,6 +114,7 @@ pub struct AssetWriter<'a> {
     render: Option<RenderMesh<'a>>,
     metadata: &'a [u8],
     phi: Option<PhiRows<'a>>,
+    deformation_damping: &'a [Real],
 }
 
 /// Where a section's bytes come from.
@@ -252,6 +253,7 @@ impl<'a> AssetWriter<'a> {
             net: None,
             render: None,
             metadata: &[],
+            deformation_damping: &[],
             phi: None,
         }
     }
@@ -296,6 +298,15 @@ impl<'a> AssetWriter<'a> {
         }
     }
 
+    /// Adds the deformation damping: per mode j, (ι_j, g_j, s_j) at `3 j`, 3 r entries
+    /// ([`crate::Model::deformation_damping`]); an empty slice writes none.
+    pub fn deformation_damping(self, coefficients: &'a [Real]) -> Self {
+        Self {
+            deformation_damping: coefficients,
+            ..self
+        }
+    }
+
     /// Adds host-only metadata bytes (the runtime never reads them).
     pub fn metadata(self, metadata: &'a [u8]) -> Self {
         Self { metadata, ..self }
@@ -329,6 +340,9 @@ impl<'a> AssetWriter<'a> {
         let big = |a: usize, b: usize| a.checked_mul(b).ok_or(WriteError::TooLarge);
         p.reals(K::Eigenvalues, m.eigenvalues, r)?;
         p.reals(K::Damping, m.damping, r)?;
+        if !self.deformation_damping.is_empty() {
+            p.reals(K::DeformationDamping, self.deformation_damping, big(3, r)?)?;
+        }
         let entries = big(big(3, ns)?, r)?;
         if phi.len() != entries {
             return Err(WriteError::Shape(K::ModeRows));

@@ -138,6 +138,13 @@ pub struct BuildArgs {
     /// f32; with --budget-us, all three are tried unless given].
     #[arg(long, value_enum)]
     pub phi: Option<Phi>,
+    /// Deformation damping: the extra stiffness-proportional damping the nonlinear
+    /// `--material` shows in deformed poses (its own K0 acting on the arcs a bending body's
+    /// material swings along), measured on its static equilibria along the MODES lowest modes
+    /// (default 6) and applied by the runtime in O(r) per step as c_j + g_j ρ²/(1 + s_j ρ²).
+    /// Needs a nonlinear --material and --rayleigh with B > 0. Not with --budget-us.
+    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "6")]
+    pub deformation_damping: Option<usize>,
     #[command(flatten)]
     pub budget: BudgetArgs,
     /// The asset to write.
@@ -174,6 +181,24 @@ pub fn run(a: BuildArgs) -> Result<()> {
         );
     }
     let plan = budget::plan(&a.budget)?;
+    if let Some(measured) = a.deformation_damping {
+        if measured == 0 {
+            bail!("--deformation-damping must measure at least 1 mode");
+        }
+        if kind == MaterialKind::Linear {
+            bail!("--deformation-damping needs a nonlinear --material (a linear body has none)");
+        }
+        if beta <= 0.0 {
+            bail!(
+                "--deformation-damping scales the stiffness-proportional damping: give --rayleigh A,B with B > 0"
+            );
+        }
+        if plan.is_some() {
+            bail!(
+                "--deformation-damping is not measured by --budget-us: build without one of them"
+            );
+        }
+    }
     if a.render_mesh.is_some() && plan.is_some() {
         bail!(
             "--render-mesh fixes the output nodes, which --budget-us varies: build the render asset without --budget-us"
@@ -252,10 +277,28 @@ pub fn run(a: BuildArgs) -> Result<()> {
         let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
         asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
     }
+    if let Some(measured) = a.deformation_damping {
+        let truth = a.model.body.build_with(kind, true)?;
+        let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
+        let (coefficients, _) = deepwarp_eval::damping::coefficients(
+            &truth,
+            &model,
+            &buffers.rows,
+            &buffers.eigenvalues,
+            beta,
+            2.0 * data.sphere_radius,
+            measured,
+            &Bars::new(),
+        )?;
+        asset.deformation_damping = coefficients;
+    }
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
     let mut out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
     out.render = render.as_ref().map(render::Embedded::report);
+    if !asset.deformation_damping.is_empty() {
+        out.deformation_damping = Some(asset.deformation_damping.clone());
+    }
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &out)
 }
@@ -283,6 +326,9 @@ pub(super) struct BuildReport {
     /// The embedded render mesh, with `--render-mesh`.
     #[serde(skip_serializing_if = "Option::is_none")]
     render: Option<render::RenderReport>,
+    /// With `--deformation-damping`: per mode (ι_j, g_j, s_j), as the runtime applies them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    deformation_damping: Option<Vec<[f64; 3]>>,
     /// With `--budget-us`: the budget, µs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) budget_us: Option<f64>,
@@ -333,6 +379,7 @@ impl BuildReport {
                 .fold(0.0, |m: f64, &x| m.max(x)),
             wall_seconds: started.elapsed().as_secs_f64(),
             render: None,
+            deformation_damping: None,
             budget_us: None,
             budget_load: None,
             candidates: None,

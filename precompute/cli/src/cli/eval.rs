@@ -39,6 +39,13 @@ pub struct EvalArgs {
     /// checked on this one.
     #[arg(long)]
     pub damping_scale: Option<f64>,
+    /// Also run the modal methods at the largest r — linear modal, both baselines and DeepWarp
+    /// f32 — with the runtime's deformation damping (the scene's own Rayleigh coefficients; the
+    /// extra stiffness-proportional damping of deformed poses, measured on the truth's static
+    /// equilibria along the MODES lowest modes, default 6), reported as
+    /// `NAME_deformation_damping`.
+    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "6")]
+    pub deformation_damping: Option<usize>,
 }
 
 /// The methods as a plain-text table: method, r, weights, relative error, ms per step and
@@ -99,6 +106,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         frames: a.frames,
         calibrate_damping: a.calibrate_damping,
         damping_scale: a.damping_scale,
+        deformation_damping: a.deformation_damping,
     };
     opts.validate()?;
     if a.frames.is_some() && a.report.is_none() {

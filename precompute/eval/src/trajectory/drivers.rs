@@ -239,6 +239,8 @@ pub(crate) struct ModalRun<'a> {
     pub net: Option<&'a NetFile>,
     /// Storage of Φ in the asset.
     pub phi: PhiPrecision,
+    /// The deformation damping's (ι_j, g_j, s_j) for the first r modes or more (empty: none).
+    pub deformation: &'a [[f64; 3]],
 }
 
 /// One runtime run of `variant` with the scene's Rayleigh coefficients times `damping_scale`.
@@ -259,6 +261,7 @@ pub(crate) fn run_modal(
     };
     let warping = !matches!(variant, Variant::Linear);
     let mut asset = full.asset_for(&s.outputs, damping, warping)?;
+    asset.deformation_damping = m.deformation.iter().take(r).copied().collect();
     if let (Variant::DeepWarp(kind), Some(file)) = (variant, net_file) {
         let file = net::requantize(file.clone(), kind)?;
         asset = asset.with_net(&s.data, s.scene.poisson, file.to_bytes()?)?;

@@ -54,6 +54,10 @@ pub struct EvalOptions {
     /// Also run the modal methods at the largest r — linear modal, both baselines and
     /// DeepWarp f32 — with the Rayleigh coefficients times this factor: `NAME_damping_scaled`.
     pub damping_scale: Option<f64>,
+    /// Also run the modal methods at the largest r — linear modal, both baselines and
+    /// DeepWarp f32 — with the runtime's deformation damping ([`crate::damping`]) measured on
+    /// this many of the scene's lowest modes: `NAME_deformation_damping`.
+    pub deformation_damping: Option<usize>,
 }
 
 impl EvalOptions {
@@ -70,6 +74,9 @@ impl EvalOptions {
         }
         if self.frames == Some(0) {
             invalid!("--frames must be at least 1");
+        }
+        if self.deformation_damping == Some(0) {
+            invalid!("--deformation-damping must measure at least 1 mode");
         }
         Ok(())
     }
@@ -247,6 +254,7 @@ pub fn evaluate(
                     r,
                     net,
                     phi: PhiPrecision::F32,
+                    deformation: &[],
                 };
                 let mut variants = vec![Variant::Linear, Variant::Warped];
                 variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
@@ -279,6 +287,32 @@ pub fn evaluate(
                         for mut m in run_modal(&s, traj, &m, v, None, c, progress)? {
                             m.name = format!("{}_damping_scaled", m.name);
                             m.damping_scale = c;
+                            methods.push(m);
+                        }
+                    }
+                }
+                if let (Some(measured), true) = (opts.deformation_damping, r == r_max) {
+                    let (coefficients, _) = crate::damping::coefficients(
+                        &s.truth_model,
+                        &s.lin,
+                        &buffers.rows,
+                        &buffers.eigenvalues,
+                        s.scene.rayleigh[1],
+                        2.0 * s.data.sphere_radius,
+                        measured,
+                        progress,
+                    )?;
+                    let deformed = ModalRun {
+                        deformation: &coefficients,
+                        ..m
+                    };
+                    let mut variants = vec![Variant::Linear];
+                    if net.is_some() {
+                        variants.push(Variant::DeepWarp(WeightKind::F32));
+                    }
+                    for v in variants {
+                        for mut m in run_modal(&s, traj, &deformed, v, None, 1.0, progress)? {
+                            m.name = format!("{}_deformation_damping", m.name);
                             methods.push(m);
                         }
                     }

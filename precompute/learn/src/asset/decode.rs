@@ -159,6 +159,11 @@ impl ModalAsset {
                     .map(|t| [t[0], t[1], t[2]])
                     .collect(),
             }),
+            deformation_damping: m
+                .deformation_damping()
+                .chunks_exact(3)
+                .map(|c| [0, 1, 2].map(|k| f64::from(c[k])))
+                .collect(),
             metadata: m.metadata().to_vec(),
         })
     }
@@ -195,6 +200,7 @@ mod tests {
             warping: stencil,
             net: None,
             render: None,
+            deformation_damping: Vec::new(),
             metadata: b"{\"young\":1e5}".to_vec(),
         }
     }

@@ -84,6 +84,9 @@ pub struct ModalAsset {
     pub net: Option<NetSection>,
     /// The render mesh, if any ([`ModalAsset::with_render`]).
     pub render: Option<RenderSection>,
+    /// The deformation damping, per mode (ι_j, g_j, s_j) (see
+    /// `deepwarp_runtime::Model::deformation_damping`); empty for none.
+    pub deformation_damping: Vec<[f64; 3]>,
     /// Host-only metadata appended to the payload (the build's [`Provenance`], as
     /// [`Provenance::to_json`]); the runtime never reads it. Empty for none.
     pub metadata: Vec<u8>,
@@ -540,6 +543,14 @@ impl ModalAsset {
             None => None,
         };
 
+        if !self.deformation_damping.is_empty() {
+            expect_len("deformation damping", self.deformation_damping.len(), r)?;
+        }
+        let deformation = reals(
+            "deformation damping",
+            self.deformation_damping.iter().flatten().copied(),
+            true,
+        )?;
         let narrow =
             |e: deepwarp_runtime::model::NarrowError| AssetError::Encode(format!("Φ: {e}"));
         let (mut halves, mut ints, mut scales) = (Vec::new(), Vec::new(), Vec::new());
@@ -570,7 +581,8 @@ impl ModalAsset {
             },
         )
         .warping(self.warping)
-        .metadata(&self.metadata);
+        .metadata(&self.metadata)
+        .deformation_damping(&deformation);
         match phi {
             PhiPrecision::F16 => writer = writer.phi_rows(PhiRows::F16(&halves)),
             PhiPrecision::I16 => {
@@ -731,6 +743,7 @@ mod tests {
             warping: false,
             net: None,
             render: None,
+            deformation_damping: Vec::new(),
             metadata: Vec::new(),
         }
     }

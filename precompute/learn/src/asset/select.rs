@@ -139,6 +139,7 @@ impl FullModalData<'_> {
             warping,
             net: None,
             render: None,
+            deformation_damping: Vec::new(),
             metadata: Vec::new(),
         })
     }

@@ -1,0 +1,274 @@
+//! The damping a deformed pose sees: how much more the nonlinear reference dissipates than
+//! the linear modes do, measured on the reference's own static equilibria.
+//!
+//! The reference damps the motion it makes, C u̇ with C = αM + βK0 (K0 at rest), while the
+//! modal methods damp the modal velocity, (α + βλ_j) q̇_j. Moving along mode j, the nonlinear
+//! body's velocity is u̇ = J φ_j q̇ with J = ∂u/∂ũ: at rest J = I, but a deformed pose swings
+//! its material along arcs whose stretch components K0 counts as strain (a cantilever's tip
+//! moves back along its axis as it bends, and the axial stiffness is far above the bending
+//! one). Per unit kinetic energy the reference dissipates α + β λ_eff,j, with
+//!
+//! ```text
+//! λ_eff,j(ρ) = (J φ_j)ᵀ K0 (J φ_j) / ‖J φ_j‖²_M      (= λ_j at ρ = 0)
+//! ```
+//!
+//! measured here at the static equilibria u(s) under the loads f = s λ_j M φ_j whose linear
+//! answer is ũ = s φ_j, s = ρ a_j (a_j puts mode j's largest nodal displacement at `range`
+//! when ρ = 1), with J φ_j = du/ds by central differences of two Newton solves. [`fit`] turns
+//! each mode's ratios into λ_eff,j / λ_j − 1 ≈ κ_j ρ² / (1 + κ_j ρ² / S_j), and
+//! [`coefficients`] into the runtime's (ι_j, g_j, s_j) = (1 / a_j², β λ_j κ_j, κ_j / S_j)
+//! (`deepwarp_runtime::Model::deformation_damping`), applied in O(r) per step with ρ² =
+//! Σ_k q_k² / a_k². A linear material gives λ_eff = λ exactly, so no extra damping.
+
+use crate::error::EvalError;
+use deepwarp_fem::fem::Model;
+use deepwarp_fem::progress::Progress;
+use deepwarp_fem::solver::{NewtonOptions, solve_static};
+
+/// The amplitudes ρ at which each mode's ratio is measured (fractions of `range`).
+pub const AMPLITUDES: [f64; 6] = [0.05, 0.1, 0.2, 0.4, 0.7, 1.0];
+
+/// One mode's measurement: its amplitude scale a_j and λ_eff,j / λ_j at each converged
+/// amplitude of [`AMPLITUDES`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeRatios {
+    /// a_j: the modal coordinate of ρ = 1.
+    pub scale: f64,
+    /// (ρ, λ_eff / λ_j) for each amplitude whose two solves converged.
+    pub ratios: Vec<(f64, f64)>,
+}
+
+/// Mode j's ratios on the nonlinear `truth` model; `lin` is the same body's linear model (its
+/// energy is ½ xᵀK0x), `phi` the mode over all 3N DOFs (zero on anchors, mass-orthonormal).
+pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: f64) -> ModeRatios {
+    let peak = phi
+        .chunks_exact(3)
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max);
+    let scale = if peak > 0.0 { range / peak } else { 0.0 };
+    let masses = lin.lumped_mass();
+    let mut ratios = Vec::new();
+    if scale <= 0.0 || lambda <= 0.0 {
+        return ModeRatios { scale, ratios };
+    }
+    let mut last: Option<Vec<f64>> = None;
+    for &rho in &AMPLITUDES {
+        let s = rho * scale;
+        let h = 1e-2 * s;
+        let solve = |s: f64, from: Option<&Vec<f64>>, steps: usize| {
+            let f: Vec<f64> = phi
+                .iter()
+                .enumerate()
+                .map(|(d, p)| lambda * s * masses[d / 3] * p)
+                .collect();
+            let opts = NewtonOptions {
+                load_steps: steps,
+                ..Default::default()
+            };
+            let r = solve_static(truth, &f, &opts, from.map(Vec::as_slice));
+            r.converged.then_some(r.u)
+        };
+        let Some(plus) = solve(s + h, last.as_ref(), 8) else {
+            break;
+        };
+        let Some(minus) = solve(s - h, Some(&plus), 1) else {
+            break;
+        };
+        let jphi: Vec<f64> = plus
+            .iter()
+            .zip(&minus)
+            .map(|(a, b)| (a - b) / (2.0 * h))
+            .collect();
+        let mass: f64 = jphi
+            .chunks_exact(3)
+            .zip(masses)
+            .map(|(v, m)| m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+            .sum();
+        if mass > 0.0 {
+            ratios.push((rho, 2.0 * lin.energy(&jphi) / mass / lambda));
+        }
+        last = Some(plus);
+    }
+    ModeRatios { scale, ratios }
+}
+
+/// (κ, 1/S) of ratio − 1 ≈ κ ρ² / (1 + κ ρ² / S) by least squares on 1/(ratio − 1) =
+/// (1/κ)(1/ρ²) + 1/S, each point weighted by (ratio − 1)² so that the residuals are
+/// relative; points with ratio ≤ 1 are left out. (0, 0) when fewer than two points are left
+/// or the slope is not positive; 1/S ≥ 0 (no saturation when the fit asks for less).
+pub fn fit(ratios: &[(f64, f64)]) -> (f64, f64) {
+    let pts: Vec<(f64, f64, f64)> = ratios
+        .iter()
+        .filter(|&&(rho, r)| rho > 0.0 && r > 1.0 && r.is_finite())
+        .map(|&(rho, r)| (1.0 / (rho * rho), 1.0 / (r - 1.0), (r - 1.0) * (r - 1.0)))
+        .collect();
+    if pts.len() < 2 {
+        return (0.0, 0.0);
+    }
+    let sw: f64 = pts.iter().map(|p| p.2).sum();
+    let mx = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / sw;
+    let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / sw;
+    let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
+    if sxx <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    if !(slope > 0.0 && slope.is_finite()) {
+        return (0.0, 0.0);
+    }
+    let kappa = 1.0 / slope;
+    if intercept > 0.0 {
+        (kappa, intercept)
+    } else {
+        // No saturation: refit κ alone through the origin.
+        let num: f64 = pts.iter().map(|p| p.2 * p.0 * p.1).sum();
+        let den: f64 = pts.iter().map(|p| p.2 * p.0 * p.0).sum();
+        (if num > 0.0 { den / num } else { 0.0 }, 0.0)
+    }
+}
+
+/// The runtime's (ι_j, g_j, s_j) for all r modes of `rows` (3N × r, row-major, the asset's
+/// layout) with stiffness-proportional Rayleigh coefficient `beta`: the first `measured` modes
+/// measured by [`mode_ratios`] and fitted, the others contributing to ρ² with no extra
+/// damping of their own. Reports one tick per measured mode.
+///
+/// # Errors
+/// [`EvalError::Invalid`] for a negative or non-finite `beta` or `range`.
+#[allow(clippy::too_many_arguments)]
+pub fn coefficients(
+    truth: &Model,
+    lin: &Model,
+    rows: &[f64],
+    eigenvalues: &[f64],
+    beta: f64,
+    range: f64,
+    measured: usize,
+    progress: &dyn Progress,
+) -> Result<(Vec<[f64; 3]>, Vec<ModeRatios>), EvalError> {
+    if !(beta.is_finite() && beta >= 0.0 && range.is_finite() && range > 0.0) {
+        return Err(EvalError::Invalid(format!(
+            "deformation damping needs β ≥ 0 and a positive range (got β = {beta}, range = {range})"
+        )));
+    }
+    let r = eigenvalues.len();
+    let measured = measured.min(r);
+    progress.start("deformation damping (static solves)", Some(measured as u64));
+    let mut out = Vec::with_capacity(r);
+    let mut all = Vec::with_capacity(measured);
+    for (j, &lambda) in eigenvalues.iter().enumerate() {
+        let phi: Vec<f64> = rows.chunks_exact(r).map(|row| row[j]).collect();
+        if j < measured {
+            let m = mode_ratios(truth, lin, &phi, lambda, range);
+            let (kappa, inv_s) = fit(&m.ratios);
+            let iota = if m.scale > 0.0 {
+                1.0 / (m.scale * m.scale)
+            } else {
+                0.0
+            };
+            out.push([iota, beta * lambda * kappa, kappa * inv_s]);
+            all.push(m);
+            progress.advance(1);
+        } else {
+            let peak = phi
+                .chunks_exact(3)
+                .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+                .fold(0.0, f64::max);
+            out.push([(peak / range).powi(2), 0.0, 0.0]);
+        }
+    }
+    progress.finish();
+    Ok((out, all))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use deepwarp_fem::material::MaterialKind;
+    use deepwarp_fem::mesh::generate;
+    use deepwarp_fem::modal::{self, ModalOptions};
+    use deepwarp_fem::progress::Silent;
+    use deepwarp_learn::asset::ModelModes;
+
+    #[test]
+    fn fit_recovers_a_saturating_curve() {
+        let (kappa, s) = (800.0, 400.0);
+        let pts: Vec<(f64, f64)> = AMPLITUDES
+            .iter()
+            .map(|&rho| (rho, 1.0 + kappa * rho * rho / (1.0 + kappa * rho * rho / s)))
+            .collect();
+        let (k, inv_s) = fit(&pts);
+        assert!((k / kappa - 1.0).abs() < 1e-9, "{k}");
+        assert!((inv_s * s - 1.0).abs() < 1e-9, "{inv_s}");
+        // Growing without saturation: 1/S = 0 and κ through the origin.
+        let pts: Vec<(f64, f64)> = AMPLITUDES
+            .iter()
+            .map(|&rho| (rho, 1.0 + 5.0 * rho * rho))
+            .collect();
+        let (k, inv_s) = fit(&pts);
+        assert!((k / 5.0 - 1.0).abs() < 1e-9 && inv_s == 0.0, "{k} {inv_s}");
+        // Nothing above 1: no extra damping.
+        assert_eq!(fit(&[(0.1, 1.0), (0.5, 0.9)]), (0.0, 0.0));
+    }
+
+    /// A 6 × 1 × 1 cantilever's first bending mode: the linear body sees exactly its own
+    /// eigenvalue (J = I), the Neo-Hookean one an effective stiffness that starts at λ and
+    /// grows with the amplitude (the tip's axial motion).
+    #[test]
+    fn a_bending_cantilever_damps_more_as_it_deforms() {
+        let mesh = generate::beam([6.0, 1.0, 1.0], [12, 2, 2]);
+        let fixed: Vec<bool> = mesh
+            .nodes()
+            .iter()
+            .flat_map(|x| [x[0] <= 1e-9; 3])
+            .collect();
+        let build = |kind| {
+            deepwarp_fem::fem::Model::new(
+                mesh.clone(),
+                deepwarp_fem::material::make(kind, 1e5, 0.3).unwrap(),
+                1000.0,
+                fixed.clone(),
+            )
+            .unwrap()
+        };
+        let (lin, nh) = (build(MaterialKind::Linear), build(MaterialKind::NeoHookean));
+        let modes = modal::compute(&lin, 1, &ModalOptions::default()).unwrap();
+        let all = ModelModes::new(&lin, &modes);
+        let range = 6.0;
+        let linear = mode_ratios(&lin, &lin, &all.rows, all.eigenvalues[0], range);
+        assert_eq!(linear.ratios.len(), AMPLITUDES.len());
+        for &(rho, r) in &linear.ratios {
+            assert!((r - 1.0).abs() < 1e-6, "ρ = {rho}: {r}");
+        }
+        let m = mode_ratios(&nh, &lin, &all.rows, all.eigenvalues[0], range);
+        assert!(m.ratios.len() >= 4, "{m:?}");
+        let first = m.ratios[0].1;
+        assert!(first > 1.0 && first < 1.0 + 0.5 * m.ratios[1].1, "{m:?}");
+        assert!(m.ratios.windows(2).all(|w| w[1].1 > w[0].1), "{m:?}");
+        let (c, _) = coefficients(
+            &nh,
+            &lin,
+            &all.rows,
+            &all.eigenvalues,
+            1e-3,
+            range,
+            1,
+            &Silent,
+        )
+        .unwrap();
+        assert!(c[0][0] > 0.0 && c[0][1] > 0.0, "{c:?}");
+        let (c, _) = coefficients(
+            &lin,
+            &lin,
+            &all.rows,
+            &all.eigenvalues,
+            1e-3,
+            range,
+            1,
+            &Silent,
+        )
+        .unwrap();
+        assert_eq!(c[0][1], 0.0);
+    }
+}
