@@ -30,6 +30,13 @@ for S in "${SCENES[@]}"; do
   elif [ -n "$SCALE" ]; then
     EXTRA=(--damping-scale "$SCALE")
   fi
+  # The runtime's deformation damping (the scene's own Rayleigh coefficients; no fitting):
+  # measured on the truth's static equilibria along the 6 lowest modes, which on the dragon
+  # (15k nodes) would take longer than its whole evaluation, so it is left out there.
+  case "$N" in
+    dragon-*) ;;
+    *) EXTRA+=(--deformation-damping 6) ;;
+  esac
   "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" "${EXTRA[@]}" > /dev/null
   if [ "$N" = cylinder-dt50 ]; then
     SCALE=$(python3 -c "import json; m=[m for m in json.load(open('docs/scenes/$N/eval.json'))['methods'] if m['name']=='deepwarp_damping_matched']; print(m[0]['damping_scale'] if m else '')")
@@ -38,7 +45,7 @@ for S in "${SCENES[@]}"; do
 done
 python3 - <<'PY'
 import glob, json, os
-rows, checks, scaled_rows = [], [], []
+rows, checks, scaled_rows, deformed_rows, deformed_checks = [], [], [], [], []
 for path in sorted(glob.glob("docs/scenes/*/eval.json")):
     e = json.load(open(path))
     name = e["name"]
@@ -71,6 +78,21 @@ for path in sorted(glob.glob("docs/scenes/*/eval.json")):
             ok2 = m["relative_error"] <= 0.2 * lm["relative_error"]
             scaled_rows.append(f"| {name} | {r} | {m['damping_scale']:.3f} | {lm['relative_error']:.3f} | {mw['relative_error']:.3f} | {rsw['relative_error']:.3f} | {base['relative_error']:.3f} → {m['relative_error']:.3f} | {dt(truth['probe_log_decrement'])} | {dt(base['probe_log_decrement'])} → {dt(m['probe_log_decrement'])} |")
             checks.append(f"- {name}, r = {r}, with the damping factor fitted on cylinder-dt50 applied to every modal method: DeepWarp / best geometric warp = {m['relative_error']/best:.2f} ({'met' if ok1 else 'missed'}); DeepWarp / linear modal = {m['relative_error']/lm['relative_error']:.2f} ({'met' if ok2 else 'missed'}).")
+    for m in e["methods"]:
+        if m["name"] != "deepwarp_deformation_damping":
+            continue
+        r = m["modes"]
+        base = ms.get(("deepwarp", r, "f32"))
+        plain = [ms.get((n, r, None)) for n in ("linear_modal", "modal_warping", "rotation_strain")]
+        same = [ms.get((n + "_deformation_damping", r, None)) for n in ("linear_modal", "modal_warping", "rotation_strain")]
+        if not all(plain + same):
+            continue
+        e0 = m["relative_error"]
+        best_plain = min(plain[1]["relative_error"], plain[2]["relative_error"])
+        best_same = min(same[1]["relative_error"], same[2]["relative_error"])
+        deformed_rows.append(f"| {name} | {r} | {base['relative_error']:.3f} → {e0:.3f} | {plain[0]['relative_error']:.3f} / {same[0]['relative_error']:.3f} | {plain[1]['relative_error']:.3f} / {same[1]['relative_error']:.3f} | {plain[2]['relative_error']:.3f} / {same[2]['relative_error']:.3f} | {dt(truth['probe_log_decrement'])} | {dt(base['probe_log_decrement'])} → {dt(m['probe_log_decrement'])} | {base['ms_per_step']:.3f} → {m['ms_per_step']:.3f} |")
+        v = lambda x, t: f"{x:.2f} ({'met' if x <= t else 'missed'})"
+        deformed_checks.append(f"- {name}, r = {r}: against the scene-damped methods, DeepWarp / best geometric warp = {v(e0 / best_plain, 0.7)}, DeepWarp / linear modal = {v(e0 / plain[0]['relative_error'], 0.35)}; against the same methods with the deformation damping too, {v(e0 / best_same, 0.7)} and {v(e0 / same[0]['relative_error'], 0.35)}.")
     if "dragon" in name:
         dw = [m for m in e["methods"] if m["name"] == "deepwarp" and m["quant"] == "f32"]
         for m in dw:
@@ -84,6 +106,11 @@ scaled = [
     "|---|---|---|---|---|---|---|---|---|",
 ] + scaled_rows
 table += ["", "The same scenes with one factor on the Rayleigh coefficients of every modal method, fitted on `cylinder-dt50` so that DeepWarp's probe decay matches the truth's (`--calibrate-damping`) and applied unchanged here (`--damping-scale`): linear damping on the modes dissipates less than the nonlinear reference does.", ""] + scaled
+if deformed_rows:
+    table += ["", "The runtime's deformation damping (`build`/`eval --deformation-damping`, `docs/dynamics.md`): the scene's own Rayleigh coefficients, plus the stiffness-proportional damping the nonlinear body's deformed poses show, measured on the truth's static equilibria (no trajectory fitting). Each baseline column gives the scene-damped run / the same method with the deformation damping.", "",
+              "| scene | r | DeepWarp f32 (scene damping → deformation damping) | linear modal | modal warping | rotation-strain | truth log decrement | DeepWarp log decrement | DeepWarp ms/step |",
+              "|---|---|---|---|---|---|---|---|---|"] + deformed_rows
+    checks += ["", "Targets with the deformation damping (trajectory: DeepWarp ≤ 0.7 × the best geometric warp and ≤ 0.35 × linear modal at the same r):", ""] + deformed_checks
 text = "\n".join(table) + "\n\nRelative trajectory error against the full nonlinear Newmark truth (all steps, all output nodes); times are medians per step in the same run. Per-scene reports, plots and every method: `docs/scenes/NAME/report.md`. Regenerate with `bash tools/scenes.sh`.\n\nTargets:\n\n" + "\n".join(checks) + "\n"
 open("docs/scenes/README.md", "w").write("# Shipped scenes: error against run time\n\n" + text)
 readme = open("README.md").read()
