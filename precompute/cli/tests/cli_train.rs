@@ -276,3 +276,57 @@ fn tiny_pipeline_beats_linear_on_a_held_out_direction() {
     assert_eq!(e["deepwarp_i8"], e["deepwarp_runtime_i8"]);
     assert_eq!(e["deepwarp_i16"], e["deepwarp_runtime_i16"]);
 }
+
+/// `--data` twice: the folders' samples are trained on together — twice the training samples
+/// of one folder, both folders in the network's provenance — and a missing second folder fails
+/// cleanly without output.
+#[test]
+fn train_joins_several_data_folders() {
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let copy = t.path().join("copy");
+    std::fs::create_dir(&copy).unwrap();
+    for entry in std::fs::read_dir(&data).unwrap() {
+        let p = entry.unwrap().path();
+        std::fs::copy(&p, copy.join(p.file_name().unwrap())).unwrap();
+    }
+    let run = |folders: &[&str], name: &str| {
+        let net = t.path().join(format!("{name}.dwn"));
+        let json = t.path().join(format!("{name}.json"));
+        let mut args = vec!["train".to_string()];
+        for f in folders {
+            args.extend(["--data".to_string(), f.to_string()]);
+        }
+        for a in [
+            "--material",
+            "neo-hookean",
+            "--epochs",
+            "1",
+            "--quantize",
+            "f32",
+            "-o",
+        ] {
+            args.push(a.into());
+        }
+        args.push(net.to_string_lossy().into_owned());
+        args.extend(["--json".into(), json.to_string_lossy().into_owned()]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        (deepwarp(&refs), net, json)
+    };
+    let (out, _, one) = run(&[&data], "one");
+    assert_ok(&out);
+    let copy_s = copy.to_string_lossy().into_owned();
+    let (out, net, two) = run(&[&data, &copy_s], "two");
+    assert_ok(&out);
+    let samples = |p: &Path| common::json(p)["train_samples"].as_u64().unwrap();
+    assert_eq!(samples(&two), 2 * samples(&one));
+    let file = deepwarp_learn::net::NetFile::read(&net).unwrap();
+    let meta = String::from_utf8(file.metadata.clone()).unwrap();
+    assert!(
+        meta.contains("\"more_data\"") && meta.contains("copy"),
+        "{meta}"
+    );
+    let missing = t.path().join("missing").to_string_lossy().into_owned();
+    let (out, net, _) = run(&[&data, &missing], "bad");
+    assert_fails(&out, "missing", &[&net]);
+}

@@ -277,10 +277,11 @@ pub fn run(a: BuildArgs) -> Result<()> {
         let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
         asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
     }
+    let mut ratios = None;
     if let Some(measured) = a.deformation_damping {
         let truth = a.model.body.build_with(kind, true)?;
         let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
-        let (coefficients, _) = deepwarp_eval::damping::coefficients(
+        let (coefficients, measured) = deepwarp_eval::damping::coefficients(
             &truth,
             &model,
             &buffers.rows,
@@ -291,6 +292,12 @@ pub fn run(a: BuildArgs) -> Result<()> {
             &Bars::new(),
         )?;
         asset.deformation_damping = coefficients;
+        ratios = Some(
+            measured
+                .iter()
+                .map(|m| m.ratios.iter().map(|&(rho, r)| [rho, r]).collect())
+                .collect(),
+        );
     }
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
@@ -298,6 +305,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
     out.render = render.as_ref().map(render::Embedded::report);
     if !asset.deformation_damping.is_empty() {
         out.deformation_damping = Some(asset.deformation_damping.clone());
+        out.deformation_damping_ratios = ratios;
     }
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &out)
@@ -329,6 +337,10 @@ pub(super) struct BuildReport {
     /// With `--deformation-damping`: per mode (ι_j, g_j, s_j), as the runtime applies them.
     #[serde(skip_serializing_if = "Option::is_none")]
     deformation_damping: Option<Vec<[f64; 3]>>,
+    /// With `--deformation-damping`: per measured mode, `[ρ, λ_eff / λ_j]` at each amplitude
+    /// whose static solves converged (`deepwarp_eval::damping`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    deformation_damping_ratios: Option<Vec<Vec<[f64; 2]>>>,
     /// With `--budget-us`: the budget, µs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) budget_us: Option<f64>,
@@ -380,6 +392,7 @@ impl BuildReport {
             wall_seconds: started.elapsed().as_secs_f64(),
             render: None,
             deformation_damping: None,
+            deformation_damping_ratios: None,
             budget_us: None,
             budget_load: None,
             candidates: None,

@@ -28,8 +28,10 @@ pub enum Quantize {
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     /// Folder written by `deepwarp train-data` ({train,validation,test}_{features,targets}.npy).
-    #[arg(long)]
-    pub data: PathBuf,
+    /// Repeatable: the folders' samples are trained on together (bodies of several shapes or
+    /// anchorings in one network), each split joined across them.
+    #[arg(long, required = true)]
+    pub data: Vec<PathBuf>,
     /// Material the data was registered with: corotational, stvk or neo-hookean.
     #[arg(long)]
     pub material: String,
@@ -55,6 +57,20 @@ pub struct TrainArgs {
     /// Write the result as one JSON object.
     #[arg(long)]
     pub json: Option<PathBuf>,
+}
+
+/// One split of every folder in `dirs`, joined in the order given.
+fn load_sets(dirs: &[PathBuf], split: &str) -> Result<Dataset> {
+    let mut all = Dataset {
+        features: Vec::new(),
+        targets: Vec::new(),
+    };
+    for dir in dirs {
+        let d = load_set(dir, split)?;
+        all.features.extend(d.features);
+        all.targets.extend(d.targets);
+    }
+    Ok(all)
 }
 
 fn load_set(dir: &Path, split: &str) -> Result<Dataset> {
@@ -159,6 +175,9 @@ struct NetProvenance<'a> {
     epochs: usize,
     hidden: &'a [usize],
     material: &'a str,
+    /// The folders after the first (`--data` given more than once).
+    #[serde(skip_serializing_if = "<[PathBuf]>::is_empty")]
+    more_data: &'a [PathBuf],
     seed: u64,
     weights: &'a str,
 }
@@ -188,9 +207,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     {
         check_output(p)?;
     }
-    let train_set = load_set(&a.data, "train")?;
-    let val_set = load_set(&a.data, "validation")?;
-    let test_set = load_set(&a.data, "test")?;
+    let train_set = load_sets(&a.data, "train")?;
+    let val_set = load_sets(&a.data, "validation")?;
+    let test_set = load_sets(&a.data, "test")?;
 
     let (mlp, history): (Mlp, _) = train::train(&train_set, &val_set, &cfg, &Bars::new())?;
     let train_err = train::evaluate(&mlp, &train_set);
@@ -207,16 +226,19 @@ pub fn run(a: TrainArgs) -> Result<()> {
             (WeightKind::I8, variant_path(&a.output, "i8"), "i8"),
         ],
     };
+    let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
+    let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
     // Encode (and runtime-validate) every file before writing any.
     let mut files = Vec::new();
     let mut test_by_kind = BTreeMap::new();
     for (wk, path, name) in &kinds {
         let mut file = NetFile::from_mlp(&mlp, *wk, tag)?;
         file.metadata = serde_json::to_vec(&NetProvenance {
-            data: std::fs::canonicalize(&a.data).unwrap_or_else(|_| a.data.clone()),
+            data: a.data.first().map(canonical).unwrap_or_default(),
             epochs: cfg.epochs,
             hidden: &cfg.hidden,
             material: kind.name(),
+            more_data: &more_data,
             seed: cfg.seed,
             weights: name,
         })?;

@@ -37,6 +37,11 @@ impl Decay {
         log_decrement(path, self.axis, self.start)
     }
 
+    /// A method's swings (half amplitude, steps), measured as the truth's are.
+    pub fn swings_of(&self, path: &[[f64; 3]]) -> Vec<(f64, f64)> {
+        swings(path, self.axis, self.start)
+    }
+
     /// A method's period of free motion in steps, measured as the truth's is.
     pub fn period_of(&self, path: &[[f64; 3]]) -> Option<f64> {
         period_steps(path, self.axis, self.start)
@@ -126,6 +131,18 @@ pub fn period_steps(path: &[[f64; 3]], axis: usize, start: usize) -> Option<f64>
     (turns.len() >= 3).then(|| 2.0 * (last - first) as f64 / (turns.len() - 1) as f64)
 }
 
+/// The probe's swings along `axis` from step `start` on, one per pair of successive turning
+/// points ([`turning_points`]): (half the swing's extent, its duration in steps). How the
+/// half-period follows the amplitude is the frequency shift a nonlinear body shows and a
+/// linear mode does not.
+pub fn swings(path: &[[f64; 3]], axis: usize, start: usize) -> Vec<(f64, f64)> {
+    turning_points(path, axis, start)
+        .unwrap_or_default()
+        .windows(2)
+        .map(|w| (0.5 * (w[1].1 - w[0].1).abs(), (w[1].0 - w[0].0) as f64))
+        .collect()
+}
+
 /// Fits one factor c on the Rayleigh coefficients so that DeepWarp's (f32, r modes) probe
 /// decrement matches the truth's, both measured by `decay` (bisection on log c over
 /// [1/8, 8], 16 runs), and returns that run as `deepwarp_damping_matched`. `None` when either
@@ -212,6 +229,13 @@ mod tests {
         let steps = period_steps(&path, 0, 0).unwrap();
         let exact = 2.0 * std::f64::consts::PI / wd / dt;
         assert!((steps / exact - 1.0).abs() < 0.01, "{steps} vs {exact}");
+        // Every swing lasts half a period (to a step), and each is smaller than the one before.
+        let sw = swings(&path, 0, 0);
+        assert!(sw.len() >= 10, "{sw:?}");
+        for w in sw.windows(2) {
+            assert!((w[1].1 - 0.5 * exact).abs() <= 1.0, "{w:?}");
+            assert!(w[1].0 < w[0].0, "{w:?}");
+        }
         // Measured from a later start it is the same; a motionless probe has none.
         let later = period_steps(&path, 0, 700).unwrap();
         assert!((later / exact - 1.0).abs() < 0.01, "{later} vs {exact}");

@@ -170,6 +170,9 @@ pub struct MethodJson {
     pub probe_log_decrement: Option<f64>,
     /// The period of the probe's free motion, seconds (after the last load change).
     pub probe_period_s: Option<f64>,
+    /// The probe's free swings after the last load change, `[half amplitude, seconds]` each:
+    /// how the half-period follows the amplitude.
+    pub probe_swings: Vec<[f64; 2]>,
     /// Storage of Φ (`f32`, `f16`, `i16`) on the runtime; `null` in the full space.
     pub phi: Option<&'static str>,
     /// Network weights.
@@ -329,6 +332,11 @@ pub fn evaluate(
     for m in &mut methods {
         m.log_decrement = decay.of(&m.probe_path);
         m.period = decay.period_of(&m.probe_path).map(|p| p * s.scene.dt);
+        m.swings = decay
+            .swings_of(&m.probe_path)
+            .into_iter()
+            .map(|(a, steps)| (a, steps * s.scene.dt))
+            .collect();
     }
     Ok(Evaluation {
         truth_converged: truth.converged && done == s.steps,
@@ -374,6 +382,7 @@ impl Evaluation {
                     probe_error: m.probe_error,
                     probe_log_decrement: m.log_decrement,
                     probe_period_s: m.period,
+                    probe_swings: m.swings.iter().map(|&(a, t)| [a, t]).collect(),
                     phi: m.phi,
                     quant: m.quant,
                     relative_error: m.relative_error,

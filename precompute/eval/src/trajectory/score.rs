@@ -76,6 +76,8 @@ pub struct MethodResult {
     pub log_decrement: Option<f64>,
     /// The period of the probe's free motion in seconds, measured as the truth's is.
     pub period: Option<f64>,
+    /// The probe's free swings: (half amplitude in mesh units, duration in seconds).
+    pub swings: Vec<(f64, f64)>,
 }
 
 impl MethodResult {
@@ -131,6 +133,7 @@ impl Setup {
             damping_scale: 1.0,
             log_decrement: None,
             period: None,
+            swings: Vec::new(),
         }
     }
 }
