@@ -202,6 +202,10 @@ impl Base {
                 for l in &mut a.eigenvalues {
                     *l *= s;
                 }
+                // The deformation damping's gains are β λ_j κ_j: they scale with λ_j.
+                for c in &mut a.deformation_damping {
+                    c[1] *= s;
+                }
                 if let Some([alpha, beta]) = self.prov.rayleigh {
                     a.damping = Damping::Rayleigh { alpha, beta };
                 }
@@ -399,6 +403,7 @@ fn run_case(
     };
     if spec.undamped {
         asset.damping = Damping::PerMode(vec![0.0; asset.mode_count()]);
+        asset.deformation_damping.clear();
     }
     let context = |what: &str| {
         let name = spec.name.clone();
