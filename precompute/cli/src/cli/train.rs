@@ -44,6 +44,15 @@ pub struct TrainArgs {
     /// Seed for the initial weights and the shuffles.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Let Adam's learning rate fall from 1e-3 to this value along a half cosine over the run
+    /// [default: constant 1e-3].
+    #[arg(long)]
+    pub final_lr: Option<f64>,
+    /// Weight each sample's squared error by C² / (|y|² + C²), y = δu / |ũ| its relative
+    /// target: errors count relative to the correction's size above C (small loads fitted as
+    /// closely, relatively, as large ones) [default: every sample weighs 1].
+    #[arg(long, value_name = "C")]
+    pub relative_loss: Option<f64>,
     /// Output network. Without --quantize, NET.dwn holds f32 weights and NET.i16.dwn,
     /// NET.i8.dwn the quantized variants beside it.
     #[arg(short = 'o', long = "output")]
@@ -173,11 +182,17 @@ struct TrainReport<'a> {
 struct NetProvenance<'a> {
     data: PathBuf,
     epochs: usize,
+    /// `--final-lr`, when the learning rate decayed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    final_lr: Option<f64>,
     hidden: &'a [usize],
     material: &'a str,
     /// The folders after the first (`--data` given more than once).
     #[serde(skip_serializing_if = "<[PathBuf]>::is_empty")]
     more_data: &'a [PathBuf],
+    /// `--relative-loss`, when the loss was weighted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    relative_loss: Option<f64>,
     seed: u64,
     weights: &'a str,
 }
@@ -201,6 +216,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
     }
     cfg.epochs = a.epochs;
     cfg.seed = a.seed;
+    cfg.final_learning_rate = a.final_lr;
+    cfg.relative_floor = a.relative_loss;
     for p in [Some(&a.output), a.plot.as_ref(), a.json.as_ref()]
         .into_iter()
         .flatten()
@@ -236,9 +253,11 @@ pub fn run(a: TrainArgs) -> Result<()> {
         file.metadata = serde_json::to_vec(&NetProvenance {
             data: a.data.first().map(canonical).unwrap_or_default(),
             epochs: cfg.epochs,
+            final_lr: cfg.final_learning_rate,
             hidden: &cfg.hidden,
             material: kind.name(),
             more_data: &more_data,
+            relative_loss: cfg.relative_floor,
             seed: cfg.seed,
             weights: name,
         })?;

@@ -161,6 +161,16 @@ impl Normalisation {
         }
     }
 
+    /// The weight c² / (|y|² + c²) of a sample whose relative target is y = δu / s (the
+    /// network's output before normalisation): 1 for small corrections, falling as 1 / |y|²
+    /// past `floor`, so the loss counts each sample's error relative to its own size above
+    /// the floor ([`super::TrainConfig::relative_floor`]).
+    pub fn relative_weight(&self, f: &[f32; FEATURES], t: &[f32; TARGETS], floor: f64) -> f64 {
+        let s = divisor_of(f[0], self.feature_max[0]);
+        let y2: f64 = t.iter().map(|&v| (f64::from(v) / s).powi(2)).sum();
+        floor * floor / (y2 + floor * floor)
+    }
+
     /// Maps a network output back to δu and saturates it at the bound.
     pub fn denormalise_output(&self, f: &[f32; FEATURES], y: &[f64]) -> [f64; TARGETS] {
         let mut d = [0.0; TARGETS];
@@ -225,6 +235,8 @@ pub struct BatchCache {
     /// Back-propagated δ of the current and the previous layer.
     delta: Vec<f64>,
     delta_prev: Vec<f64>,
+    /// Per-sample loss weights of the batch (empty: every sample weighs 1).
+    pub weights: Vec<f64>,
 }
 
 /// Gradients (or Adam moments) with the shape of an [`Mlp`]'s parameters: per layer
@@ -363,11 +375,15 @@ impl Mlp {
         let y = &cache.acts[nl];
         let mut sse = 0.0;
         cache.delta.clear();
-        cache.delta.extend(y.iter().zip(t).map(|(&y, &t)| {
-            let e = y - t;
-            sse += e * e;
-            2.0 * e * scale
-        }));
+        let weights = &cache.weights;
+        cache
+            .delta
+            .extend(y.iter().zip(t).enumerate().map(|(k, (&y, &t))| {
+                let e = y - t;
+                let w = weights.get(k / TARGETS).copied().unwrap_or(1.0);
+                sse += w * e * e;
+                2.0 * w * e * scale
+            }));
         // Backward.
         for l in (0..nl).rev() {
             let layer = &self.layers[l];

@@ -105,8 +105,16 @@ pub struct TrainConfig {
     pub epochs: usize,
     /// Samples per Adam step.
     pub batch_size: usize,
-    /// Adam learning rate.
+    /// Adam learning rate (at the start, with [`Self::final_learning_rate`]).
     pub learning_rate: f64,
+    /// With a value, the learning rate falls from [`Self::learning_rate`] to this one along a
+    /// half cosine over the whole run (one value per Adam step); `None` keeps it constant.
+    pub final_learning_rate: Option<f64>,
+    /// With a value c, each sample's squared error is weighted by c² / (|y|² + c²), y its
+    /// relative target δu / s: the loss then counts errors relative to the correction's own
+    /// size above c, so the poses whose correction is small (small loads) are fitted as
+    /// closely, relatively, as the large ones. `None`: every sample weighs 1.
+    pub relative_floor: Option<f64>,
     /// Adam β1.
     pub beta1: f64,
     /// Adam β2.
@@ -124,6 +132,8 @@ impl Default for TrainConfig {
             epochs: 10,
             batch_size: 1024,
             learning_rate: 1e-3,
+            final_learning_rate: None,
+            relative_floor: None,
             beta1: 0.9,
             beta2: 0.999,
             eps: 1e-8,
@@ -160,6 +170,12 @@ impl TrainConfig {
         let pos = |x: f64| x.is_finite() && x > 0.0;
         if !pos(self.learning_rate) || !pos(self.eps) {
             return bad("learning rate and epsilon must be positive");
+        }
+        if self.relative_floor.is_some_and(|x| !pos(x)) {
+            return bad("the relative-loss floor must be positive");
+        }
+        if self.final_learning_rate.is_some_and(|x| !pos(x)) {
+            return bad("the final learning rate must be positive");
         }
         if !(0.0..1.0).contains(&self.beta1) || !(0.0..1.0).contains(&self.beta2) {
             return bad("Adam betas must be in [0, 1)");
@@ -338,10 +354,17 @@ pub fn train(
 
     let mut order: Vec<usize> = (0..train.len()).collect();
     let mut grads = Grads::zeros_like(&mlp);
+    let total_steps = (batches_per_epoch * cfg.epochs) as f64;
+    let mut step = 0usize;
     for epoch in 1..=cfg.epochs {
         let start = Instant::now();
         order.shuffle(&mut rng);
         for batch in order.chunks(cfg.batch_size) {
+            if let Some(end) = cfg.final_learning_rate {
+                let phase = std::f64::consts::PI * step as f64 / total_steps;
+                adam.lr = end + 0.5 * (cfg.learning_rate - end) * (1.0 + phase.cos());
+            }
+            step += 1;
             let scale = 1.0 / (TARGETS * batch.len()) as f64;
             let model = &mlp;
             let parts: Vec<Grads> = batch
@@ -350,6 +373,14 @@ pub fn train(
                     || (BatchCache::default(), Vec::new(), Vec::new()),
                     |(cache, x, t), idx| {
                         gather(train, &model.norm, idx, x, t);
+                        cache.weights.clear();
+                        if let Some(c) = cfg.relative_floor {
+                            cache.weights.extend(idx.iter().map(|&i| {
+                                model
+                                    .norm
+                                    .relative_weight(&train.features[i], &train.targets[i], c)
+                            }));
+                        }
                         let mut g = Grads::zeros_like(model);
                         model.accumulate_gradient(x, t, scale, cache, &mut g);
                         g

@@ -276,3 +276,77 @@ fn normalisation_handles_constant_features_and_the_guard_bounds_output() {
     assert_eq!(mlp.predict(&[1e6; 7]), mlp.predict(&[1e9; 7]));
     assert_eq!(mlp.predict(&[0.0, f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]), None);
 }
+
+/// Corrections that vanish with the displacement as a warp's do (δu ∝ |ũ|², so the relative
+/// target y = δu / |ũ| ∝ |ũ|): the relative loss (`relative_floor`) fits the samples whose
+/// correction is small far more closely, relative to their size, than the plain loss does,
+/// and pays for it on the large ones. Measured: small |ũ| 1.32 → 0.36, large 0.093 → 0.23.
+#[test]
+fn the_relative_loss_fits_small_corrections_relatively_as_well_as_large_ones() {
+    let quadratic = |n: usize, phase: f32| {
+        let mut d = synthetic_correction_set(n, phase);
+        for (f, t) in d.features.iter().zip(d.targets.iter_mut()) {
+            let u = f[0];
+            *t = [
+                u * u * (1.0 + 0.5 * f[3]),
+                u * u * (0.3 - f[4]),
+                0.2 * u * u * f[5].cos(),
+            ];
+        }
+        d
+    };
+    let (train_set, val) = (quadratic(20_000, 0.3), quadratic(4_000, 1.7));
+    let cfg = TrainConfig {
+        epochs: 6,
+        seed: 5,
+        ..TrainConfig::default()
+    };
+    // Relative error of δu on the validation samples with |ũ| below / above `cut`.
+    let group = |mlp: &Mlp, small: bool| {
+        let (mut num, mut den) = (0.0, 0.0);
+        for (f, t) in val.features.iter().zip(&val.targets) {
+            if (f[0] < 0.01) != small {
+                continue;
+            }
+            let p = mlp.predict(f).unwrap();
+            for c in 0..3 {
+                num += (p[c] - f64::from(t[c])).powi(2);
+                den += f64::from(t[c]).powi(2);
+            }
+        }
+        (num / den).sqrt()
+    };
+    let (plain, _) = train(&train_set, &val, &cfg, &Silent).unwrap();
+    let relative_cfg = TrainConfig {
+        relative_floor: Some(0.005),
+        ..cfg
+    };
+    let (relative, _) = train(&train_set, &val, &relative_cfg, &Silent).unwrap();
+    let (ps, pl) = (group(&plain, true), group(&plain, false));
+    let (rs, rl) = (group(&relative, true), group(&relative, false));
+    eprintln!("small |ũ|: plain {ps:.4}, relative {rs:.4}; large: plain {pl:.4}, relative {rl:.4}");
+    assert!(
+        rs < 0.5 * ps,
+        "small corrections: relative {rs} against plain {ps}"
+    );
+    assert!(
+        rl < 0.3,
+        "large corrections: relative {rl} against plain {pl}"
+    );
+    // Weights: 1 at zero correction, ½ where |y| = c, never above 1.
+    let n = &plain.norm;
+    let f = train_set.features[0];
+    assert_eq!(n.relative_weight(&f, &[0.0; 3], 0.05), 1.0);
+    let s = f64::from(f[0]);
+    let w = n.relative_weight(&f, &[(0.05 * s) as f32, 0.0, 0.0], 0.05);
+    assert!((w - 0.5).abs() < 1e-5, "{w}");
+    // A non-positive floor is refused.
+    let bad = TrainConfig {
+        relative_floor: Some(0.0),
+        ..TrainConfig::default()
+    };
+    assert!(matches!(
+        train(&train_set, &val, &bad, &Silent),
+        Err(TrainError::BadConfig(_))
+    ));
+}
