@@ -74,6 +74,7 @@
 //! | 20 | biases of every layer | f32 × Σ n_out | [`flags::NET`] |
 //! | 21 | host-only metadata (never read by the runtime) | bytes | optional |
 //! | 22 | mode scales s_j > 0: Φ_ij = Φ̂_ij s_j | f32 × r | precision i16 |
+//! | 23 | deformation damping (ι_j, g_j, s_j) ≥ 0 per mode at `3 j` ([`Model::deformation_damping`]) | f32 × 3 r | optional |
 //! | 0x100 | render-mesh barycentric weights w_vk, vertex v's four at `4 v`, each vertex's summing to 1 | f32 × 4 V | render mesh |
 //! | 0x101 | render-mesh rest positions x̄_v (V is this length / 3, ≥ 1) | f32 × 3 V | render mesh |
 //! | 0x102 | render-mesh triangles (render-vertex indices < V) | u32 × 3 T | render mesh |
@@ -104,17 +105,18 @@
 //! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic: short or long input, bad
 //! magic, other versions, nonzero reserved fields, a CRC mismatch, unknown flags, zero or
 //! inconsistent counts, a feature-gated flag whose cargo feature is off, any NaN or infinity
-//! (binary16 mode rows included), negative λ, c or m, a mode scale that is not > 0, Φ rows whose
-//! absolute sums overflow, an output or stencil index ≥ N_s, a stencil that is not a CSR partition
-//! or lists a node as its own neighbour, an output node without a stencil row when there is a
-//! network, a network `crate::net` rejects — and beyond that a misaligned slice, a section table
-//! that is not packed in order with zero padding, a section listed twice, of the wrong element type
-//! (the mode rows' must be the precision's), missing, or not allowed by the flags (the mode scales
-//! exactly with i16 rows), an unknown or reserved section kind and an unknown
-//! Φ precision. The overflow guard's row bound is computed from the decoded Φ. A render mesh
-//! must have all four of its sections with consistent lengths (V ≥ 1), finite weights and
-//! rest positions, each vertex's weights summing to 1 ([`LoadError::WeightSum`]), every
-//! weight node < N_o and every triangle index < V.
+//! (binary16 mode rows included), a negative λ, c, m or deformation-damping coefficient, a mode
+//! scale that is not > 0, Φ rows whose absolute sums overflow, an output or stencil index ≥ N_s,
+//! a stencil that is not a CSR partition or lists a node as its own neighbour, an output node
+//! without a stencil row when there is a network, a network `crate::net` rejects — and beyond
+//! that a misaligned slice, a section table that is not packed in order with zero padding, a
+//! section listed twice, of the wrong element type (the mode rows' must be the precision's),
+//! missing, or not allowed by the flags (the mode scales exactly with i16 rows), an unknown or
+//! reserved section kind and an unknown Φ precision. The overflow guard's row bound is computed
+//! from the decoded Φ. A render mesh must have all four of its sections with consistent lengths
+//! (V ≥ 1), finite weights and rest positions, each vertex's weights summing to 1
+//! ([`LoadError::WeightSum`]), every weight node < N_o and every triangle index < V. The
+//! deformation damping, when present, has exactly 3 r coefficients.
 
 mod align;
 #[cfg(test)]
