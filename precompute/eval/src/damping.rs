@@ -24,6 +24,7 @@ use crate::error::EvalError;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{NewtonOptions, solve_static};
+use deepwarp_learn::asset::ModelModes;
 
 /// The amplitudes ρ at which each mode's ratio is measured (fractions of `range`).
 pub const AMPLITUDES: [f64; 6] = [0.05, 0.1, 0.2, 0.4, 0.7, 1.0];
@@ -129,24 +130,23 @@ pub fn fit(ratios: &[(f64, f64)]) -> (f64, f64) {
     }
 }
 
-/// The runtime's (ι_j, g_j, s_j) for all r modes of `rows` (3N × r, row-major, the asset's
-/// layout) with stiffness-proportional Rayleigh coefficient `beta`: the first `measured` modes
-/// measured by [`mode_ratios`] and fitted, the others contributing to ρ² with no extra
-/// damping of their own. Reports one tick per measured mode.
+/// The runtime's (ι_j, g_j, s_j) for all r of `modes` (on `lin`, the linear model of the body
+/// `truth` is the nonlinear one) with stiffness-proportional Rayleigh coefficient `beta`: the
+/// first `measured` modes measured by [`mode_ratios`] and fitted, the others contributing to
+/// ρ² with no extra damping of their own. Reports one tick per measured mode.
 ///
 /// # Errors
 /// [`EvalError::Invalid`] for a negative or non-finite `beta` or `range`.
-#[allow(clippy::too_many_arguments)]
 pub fn coefficients(
     truth: &Model,
     lin: &Model,
-    rows: &[f64],
-    eigenvalues: &[f64],
+    modes: &ModelModes,
     beta: f64,
     range: f64,
     measured: usize,
     progress: &dyn Progress,
 ) -> Result<(Vec<[f64; 3]>, Vec<ModeRatios>), EvalError> {
+    let (rows, eigenvalues) = (&modes.rows, &modes.eigenvalues);
     if !(beta.is_finite() && beta >= 0.0 && range.is_finite() && range > 0.0) {
         return Err(EvalError::Invalid(format!(
             "deformation damping needs β ≥ 0 and a positive range (got β = {beta}, range = {range})"
@@ -189,7 +189,6 @@ mod tests {
     use deepwarp_fem::mesh::generate;
     use deepwarp_fem::modal::{self, ModalOptions};
     use deepwarp_fem::progress::Silent;
-    use deepwarp_learn::asset::ModelModes;
 
     #[test]
     fn fit_recovers_a_saturating_curve() {
@@ -246,29 +245,9 @@ mod tests {
         let first = m.ratios[0].1;
         assert!(first > 1.0 && first < 1.0 + 0.5 * m.ratios[1].1, "{m:?}");
         assert!(m.ratios.windows(2).all(|w| w[1].1 > w[0].1), "{m:?}");
-        let (c, _) = coefficients(
-            &nh,
-            &lin,
-            &all.rows,
-            &all.eigenvalues,
-            1e-3,
-            range,
-            1,
-            &Silent,
-        )
-        .unwrap();
+        let (c, _) = coefficients(&nh, &lin, &all, 1e-3, range, 1, &Silent).unwrap();
         assert!(c[0][0] > 0.0 && c[0][1] > 0.0, "{c:?}");
-        let (c, _) = coefficients(
-            &lin,
-            &lin,
-            &all.rows,
-            &all.eigenvalues,
-            1e-3,
-            range,
-            1,
-            &Silent,
-        )
-        .unwrap();
+        let (c, _) = coefficients(&lin, &lin, &all, 1e-3, range, 1, &Silent).unwrap();
         assert_eq!(c[0][1], 0.0);
     }
 }

@@ -284,8 +284,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         let (coefficients, measured) = deepwarp_eval::damping::coefficients(
             &truth,
             &model,
-            &buffers.rows,
-            &buffers.eigenvalues,
+            &buffers,
             beta,
             2.0 * data.sphere_radius,
             measured,

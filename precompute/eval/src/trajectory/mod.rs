@@ -298,8 +298,7 @@ pub fn evaluate(
                     let (coefficients, _) = crate::damping::coefficients(
                         &s.truth_model,
                         &s.lin,
-                        &buffers.rows,
-                        &buffers.eigenvalues,
+                        &buffers,
                         s.scene.rayleigh[1],
                         2.0 * s.data.sphere_radius,
                         measured,
