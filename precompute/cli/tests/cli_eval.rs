@@ -36,6 +36,26 @@ fn method<'a>(v: &'a serde_json::Value, name: &str, modes: Option<u64>) -> &'a s
         .unwrap_or_else(|| panic!("no method {name} {modes:?}"))
 }
 
+/// The small beam's Neo-Hookean scene with the tiny shipped network, its text edited by
+/// `edits` (pattern, replacement), evaluated with `flags`: the scene's path and the JSON.
+fn tiny_net_eval(t: &Tmp, edits: &[(&str, &str)], flags: &[&str]) -> (String, serde_json::Value) {
+    let mesh = small_beam(t);
+    let net =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/nets/tiny-neo-hookean.dwn");
+    let s = scene(t, &mesh, "neo-hookean", Some(net.to_str().unwrap()), "");
+    let mut text = std::fs::read_to_string(&s).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "the scene has no '{from}'");
+        text = text.replace(from, to);
+    }
+    std::fs::write(&s, text).unwrap();
+    let json = t.path("e.json");
+    let mut args = vec!["eval", "--scene", &s, "--json", json.to_str().unwrap()];
+    args.extend_from_slice(flags);
+    assert_ok(&deepwarp(&args));
+    (s.clone(), common::json(&json))
+}
+
 #[test]
 fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
     let t = Tmp::new();
@@ -135,23 +155,11 @@ fn linear_scene_has_every_method_and_linear_matches_a_linear_truth() {
 #[test]
 fn scene_with_a_network_evaluates_deepwarp_in_every_weight_kind() {
     let t = Tmp::new();
-    let mesh = small_beam(&t);
-    let net =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/nets/tiny-neo-hookean.dwn");
-    let s = scene(&t, &mesh, "neo-hookean", Some(net.to_str().unwrap()), "");
-    let text = std::fs::read_to_string(&s).unwrap();
-    std::fs::write(&s, text.replace("[0.0, -0.3, 0.0]", "[0.0, -2.0, 0.0]")).unwrap();
-    let json = t.path("e.json");
-    assert_ok(&deepwarp(&[
-        "eval",
-        "--scene",
-        &s,
-        "--json",
-        json.to_str().unwrap(),
-        "--damping-scale",
-        "2",
-    ]));
-    let v = common::json(&json);
+    let (_, v) = tiny_net_eval(
+        &t,
+        &[("[0.0, -0.3, 0.0]", "[0.0, -2.0, 0.0]")],
+        &["--damping-scale", "2"],
+    );
     let scaled = v["methods"]
         .as_array()
         .unwrap()
@@ -313,27 +321,15 @@ fn circular_load_reaches_the_runtime_as_the_host_applies_it() {
 #[test]
 fn deformation_damping_follows_the_truth_s_decay() {
     let t = Tmp::new();
-    let mesh = small_beam(&t);
-    let net =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/nets/tiny-neo-hookean.dwn");
-    let s = scene(&t, &mesh, "neo-hookean", Some(net.to_str().unwrap()), "");
-    let text = std::fs::read_to_string(&s)
-        .unwrap()
-        .replace("rayleigh = [0.1, 0.001]", "rayleigh = [0.01, 0.05]")
-        .replace("dt = 0.5\nsteps = 6", "dt = 0.5\nsteps = 160")
-        .replace("until = 1.5", "until = 8");
-    std::fs::write(&s, text).unwrap();
-    let json = t.path("e.json");
-    assert_ok(&deepwarp(&[
-        "eval",
-        "--scene",
-        &s,
-        "--json",
-        json.to_str().unwrap(),
-        "--deformation-damping",
-        "2",
-    ]));
-    let v = common::json(&json);
+    let (s, v) = tiny_net_eval(
+        &t,
+        &[
+            ("rayleigh = [0.1, 0.001]", "rayleigh = [0.01, 0.05]"),
+            ("dt = 0.5\nsteps = 6", "dt = 0.5\nsteps = 160"),
+            ("until = 1.5", "until = 8"),
+        ],
+        &["--deformation-damping", "2"],
+    );
     for name in [
         "linear_modal_deformation_damping",
         "modal_warping_deformation_damping",

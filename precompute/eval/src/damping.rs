@@ -20,14 +20,41 @@
 //! (`deepwarp_runtime::Model::deformation_damping`), applied in O(r) per step with ρ² =
 //! Σ_k q_k² / a_k². A linear material gives λ_eff = λ exactly, so no extra damping.
 
-use crate::error::EvalError;
+use crate::error::{EvalError, invalid};
 use deepwarp_fem::fem::Model;
+use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{NewtonOptions, solve_static};
 use deepwarp_learn::asset::ModelModes;
+use deepwarp_learn::features::StaticNodeData;
 
 /// The amplitudes ρ at which each mode's ratio is measured (fractions of `range`).
 pub const AMPLITUDES: [f64; 6] = [0.05, 0.1, 0.2, 0.4, 0.7, 1.0];
+
+/// The amplitude of ρ = 1 in units of the unit sphere's radius R: the networks' training
+/// ramps end at a linear max |ũ| of 2 R.
+pub const RANGE_IN_RADII: f64 = 2.0;
+
+/// Whether a body can have the deformation damping: a nonlinear `material`, a
+/// stiffness-proportional Rayleigh coefficient `beta` > 0 (the part it scales) and at least one
+/// mode to measure.
+///
+/// # Errors
+/// [`EvalError::Invalid`] naming what is missing.
+pub fn check(material: MaterialKind, beta: f64, measured: usize) -> Result<(), EvalError> {
+    if measured == 0 {
+        invalid!("--deformation-damping must measure at least 1 mode");
+    }
+    if material == MaterialKind::Linear {
+        invalid!("--deformation-damping needs a nonlinear --material (a linear body has none)");
+    }
+    if !(beta.is_finite() && beta > 0.0) {
+        invalid!(
+            "--deformation-damping scales the stiffness-proportional damping: give Rayleigh A,B with B > 0"
+        );
+    }
+    Ok(())
+}
 
 /// One mode's measurement: its amplitude scale a_j and λ_eff,j / λ_j at each converged
 /// amplitude of [`AMPLITUDES`].
@@ -37,6 +64,13 @@ pub struct ModeRatios {
     pub scale: f64,
     /// (ρ, λ_eff / λ_j) for each amplitude whose two solves converged.
     pub ratios: Vec<(f64, f64)>,
+}
+
+impl ModeRatios {
+    /// The ratios as `[ρ, λ_eff / λ_j]` pairs (the build report's form).
+    pub fn pairs(&self) -> Vec<[f64; 2]> {
+        self.ratios.iter().map(|&(rho, r)| [rho, r]).collect()
+    }
 }
 
 /// Mode j's ratios on the nonlinear `truth` model; `lin` is the same body's linear model (its
@@ -131,26 +165,26 @@ pub fn fit(ratios: &[(f64, f64)]) -> (f64, f64) {
 }
 
 /// The runtime's (ι_j, g_j, s_j) for all r of `modes` (on `lin`, the linear model of the body
-/// `truth` is the nonlinear one) with stiffness-proportional Rayleigh coefficient `beta`: the
+/// `truth` is the nonlinear one, `data` its static node data, whose sphere radius R sets
+/// ρ = 1 at [`RANGE_IN_RADII`] R) with stiffness-proportional Rayleigh coefficient `beta`: the
 /// first `measured` modes measured by [`mode_ratios`] and fitted, the others contributing to
 /// ρ² with no extra damping of their own. Reports one tick per measured mode.
 ///
 /// # Errors
-/// [`EvalError::Invalid`] for a negative or non-finite `beta` or `range`.
+/// [`EvalError::Invalid`] for a negative or non-finite `beta`.
 pub fn coefficients(
     truth: &Model,
     lin: &Model,
     modes: &ModelModes,
+    data: &StaticNodeData,
     beta: f64,
-    range: f64,
     measured: usize,
     progress: &dyn Progress,
 ) -> Result<(Vec<[f64; 3]>, Vec<ModeRatios>), EvalError> {
     let (rows, eigenvalues) = (&modes.rows, &modes.eigenvalues);
-    if !(beta.is_finite() && beta >= 0.0 && range.is_finite() && range > 0.0) {
-        return Err(EvalError::Invalid(format!(
-            "deformation damping needs β ≥ 0 and a positive range (got β = {beta}, range = {range})"
-        )));
+    let range = RANGE_IN_RADII * data.sphere_radius;
+    if !(beta.is_finite() && beta >= 0.0) {
+        invalid!("deformation damping needs β ≥ 0 (got {beta})");
     }
     let r = eigenvalues.len();
     let measured = measured.min(r);
@@ -185,10 +219,23 @@ pub fn coefficients(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use deepwarp_fem::material::MaterialKind;
     use deepwarp_fem::mesh::generate;
     use deepwarp_fem::modal::{self, ModalOptions};
     use deepwarp_fem::progress::Silent;
+
+    #[test]
+    fn check_names_what_is_missing() {
+        assert!(check(MaterialKind::NeoHookean, 1e-3, 6).is_ok());
+        for (material, beta, measured, needle) in [
+            (MaterialKind::NeoHookean, 1e-3, 0, "at least 1 mode"),
+            (MaterialKind::Linear, 1e-3, 6, "nonlinear --material"),
+            (MaterialKind::Stvk, 0.0, 6, "B > 0"),
+            (MaterialKind::Stvk, f64::NAN, 6, "B > 0"),
+        ] {
+            let e = check(material, beta, measured).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e}");
+        }
+    }
 
     #[test]
     fn fit_recovers_a_saturating_curve() {
@@ -234,7 +281,8 @@ mod tests {
         let (lin, nh) = (build(MaterialKind::Linear), build(MaterialKind::NeoHookean));
         let modes = modal::compute(&lin, 1, &ModalOptions::default()).unwrap();
         let all = ModelModes::new(&lin, &modes);
-        let range = 6.0;
+        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
+        let range = RANGE_IN_RADII * data.sphere_radius;
         let linear = mode_ratios(&lin, &lin, &all.rows, all.eigenvalues[0], range);
         assert_eq!(linear.ratios.len(), AMPLITUDES.len());
         for &(rho, r) in &linear.ratios {
@@ -245,9 +293,9 @@ mod tests {
         let first = m.ratios[0].1;
         assert!(first > 1.0 && first < 1.0 + 0.5 * m.ratios[1].1, "{m:?}");
         assert!(m.ratios.windows(2).all(|w| w[1].1 > w[0].1), "{m:?}");
-        let (c, _) = coefficients(&nh, &lin, &all, 1e-3, range, 1, &Silent).unwrap();
+        let (c, _) = coefficients(&nh, &lin, &all, &data, 1e-3, 1, &Silent).unwrap();
         assert!(c[0][0] > 0.0 && c[0][1] > 0.0, "{c:?}");
-        let (c, _) = coefficients(&lin, &lin, &all, 1e-3, range, 1, &Silent).unwrap();
+        let (c, _) = coefficients(&lin, &lin, &all, &data, 1e-3, 1, &Silent).unwrap();
         assert_eq!(c[0][1], 0.0);
     }
 }

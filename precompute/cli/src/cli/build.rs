@@ -12,6 +12,7 @@ use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_eval::budget::{Measured, phi_name};
+use deepwarp_eval::damping;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh::topology;
 use deepwarp_fem::modal::Modes;
@@ -182,17 +183,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
     }
     let plan = budget::plan(&a.budget)?;
     if let Some(measured) = a.deformation_damping {
-        if measured == 0 {
-            bail!("--deformation-damping must measure at least 1 mode");
-        }
-        if kind == MaterialKind::Linear {
-            bail!("--deformation-damping needs a nonlinear --material (a linear body has none)");
-        }
-        if beta <= 0.0 {
-            bail!(
-                "--deformation-damping scales the stiffness-proportional damping: give --rayleigh A,B with B > 0"
-            );
-        }
+        damping::check(kind, beta, measured)?;
         if plan.is_some() {
             bail!(
                 "--deformation-damping is not measured by --budget-us: build without one of them"
@@ -273,30 +264,26 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if let Some(r) = &render {
         asset = r.attach(model.mesh(), asset)?;
     }
-    if let Some((_, bytes)) = &network {
-        let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
-        asset = asset.with_net(&data, a.model.body.poisson, bytes.clone())?;
+    let data = (network.is_some() || a.deformation_damping.is_some())
+        .then(|| StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs()))
+        .transpose()?;
+    if let (Some((_, bytes)), Some(data)) = (&network, &data) {
+        asset = asset.with_net(data, a.model.body.poisson, bytes.clone())?;
     }
     let mut ratios = None;
-    if let Some(measured) = a.deformation_damping {
+    if let (Some(measured), Some(data)) = (a.deformation_damping, &data) {
         let truth = a.model.body.build_with(kind, true)?;
-        let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs())?;
-        let (coefficients, measured) = deepwarp_eval::damping::coefficients(
+        let (coefficients, modes) = deepwarp_eval::damping::coefficients(
             &truth,
             &model,
             &buffers,
+            data,
             beta,
-            2.0 * data.sphere_radius,
             measured,
             &Bars::new(),
         )?;
         asset.deformation_damping = coefficients;
-        ratios = Some(
-            measured
-                .iter()
-                .map(|m| m.ratios.iter().map(|&(rho, r)| [rho, r]).collect())
-                .collect(),
-        );
+        ratios = Some(modes.iter().map(damping::ModeRatios::pairs).collect());
     }
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;

@@ -75,9 +75,6 @@ impl EvalOptions {
         if self.frames == Some(0) {
             invalid!("--frames must be at least 1");
         }
-        if self.deformation_damping == Some(0) {
-            invalid!("--deformation-damping must measure at least 1 mode");
-        }
         Ok(())
     }
 }
@@ -199,6 +196,9 @@ pub fn evaluate(
 ) -> Result<Evaluation, EvalError> {
     let started = Instant::now();
     opts.validate()?;
+    if let Some(measured) = opts.deformation_damping {
+        crate::damping::check(scene.material, scene.rayleigh[1], measured)?;
+    }
     let s = Setup::new(scene, opts.steps)?;
     let net_file = match &s.scene.net {
         Some(p) => Some(
@@ -299,8 +299,8 @@ pub fn evaluate(
                         &s.truth_model,
                         &s.lin,
                         &buffers,
+                        &s.data,
                         s.scene.rayleigh[1],
-                        2.0 * s.data.sphere_radius,
                         measured,
                         progress,
                     )?;
