@@ -76,10 +76,7 @@ impl ModeRatios {
 /// Mode j's ratios on the nonlinear `truth` model; `lin` is the same body's linear model (its
 /// energy is ½ xᵀK0x), `phi` the mode over all 3N DOFs (zero on anchors, mass-orthonormal).
 pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: f64) -> ModeRatios {
-    let peak = phi
-        .chunks_exact(3)
-        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-        .fold(0.0, f64::max);
+    let peak = peak(phi);
     let scale = if peak > 0.0 { range / peak } else { 0.0 };
     let masses = lin.lumped_mass();
     let mut ratios = Vec::new();
@@ -125,6 +122,13 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
         last = Some(plus);
     }
     ModeRatios { scale, ratios }
+}
+
+/// A mode's largest nodal displacement.
+fn peak(phi: &[f64]) -> f64 {
+    phi.chunks_exact(3)
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max)
 }
 
 /// (κ, 1/S) of ratio − 1 ≈ κ ρ² / (1 + κ ρ² / S) by least squares on 1/(ratio − 1) =
@@ -193,23 +197,16 @@ pub fn coefficients(
     let mut all = Vec::with_capacity(measured);
     for (j, &lambda) in eigenvalues.iter().enumerate() {
         let phi: Vec<f64> = rows.chunks_exact(r).map(|row| row[j]).collect();
+        // ι_j = 1 / a_j²: every mode enters ρ², measured or not.
+        let iota = (peak(&phi) / range).powi(2);
         if j < measured {
             let m = mode_ratios(truth, lin, &phi, lambda, range);
             let (kappa, inv_s) = fit(&m.ratios);
-            let iota = if m.scale > 0.0 {
-                1.0 / (m.scale * m.scale)
-            } else {
-                0.0
-            };
             out.push([iota, beta * lambda * kappa, kappa * inv_s]);
             all.push(m);
             progress.advance(1);
         } else {
-            let peak = phi
-                .chunks_exact(3)
-                .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-                .fold(0.0, f64::max);
-            out.push([(peak / range).powi(2), 0.0, 0.0]);
+            out.push([iota, 0.0, 0.0]);
         }
     }
     progress.finish();
