@@ -1,5 +1,5 @@
 //! The per-node network correction, scalar against batched, in ns per node: 4,096 nodes with
-//! seeded random ũ and w (magnitudes over four decades, as a load ramp gives), random g, p, d,
+//! seeded random ũ and w (magnitudes over four decades, as a load ramp gives), random g, h, p, d,
 //! and random 7-16-16-3 and 7-16-16-16-3 networks of each weight kind (the cost does not depend
 //! on the weights' values).
 //!
@@ -109,11 +109,11 @@ fn net_bytes(kind: WeightKind, sizes: &[usize]) -> Vec<u8> {
     let mut buf = [0u8; NetHeader::MAX_ENCODED_LEN];
     let mut p = header.encode(&mut buf).expect("header fits").to_vec();
     let put = |p: &mut Vec<u8>, v: f32| p.extend_from_slice(&v.to_le_bytes());
-    let norm: [[f32; 7]; 4] = [
-        [0.05, 0.3, 1.5, 0.8, 0.5, 1.2, 0.35],
-        [0.05, 0.2, 0.8, 0.5, 0.3, 0.7, 0.1],
-        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3],
-        [0.2, 1.0, 3.0, 2.0, 1.0, 3.1, 0.45],
+    let norm: [[f32; 8]; 4] = [
+        [0.05, 0.3, 1.5, 0.8, 0.5, 1.2, 0.35, 0.3],
+        [0.05, 0.2, 0.8, 0.5, 0.3, 0.7, 0.1, 0.4],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.0],
+        [0.2, 1.0, 3.0, 2.0, 1.0, 3.1, 0.45, 1.0],
     ];
     for v in norm.iter().flatten() {
         put(&mut p, *v);
@@ -150,7 +150,8 @@ fn net_bytes(kind: WeightKind, sizes: &[usize]) -> Vec<u8> {
 struct Nodes {
     u: Vec<f32>,
     w: Vec<f32>,
-    g: Vec<f32>,
+    /// (g, h) per node.
+    gh: Vec<f32>,
     pd: Vec<f32>,
 }
 
@@ -159,7 +160,7 @@ fn nodes() -> Nodes {
     let mut n = Nodes {
         u: Vec::new(),
         w: Vec::new(),
-        g: Vec::new(),
+        gh: Vec::new(),
         pd: Vec::new(),
     };
     for _ in 0..NODES {
@@ -169,7 +170,7 @@ fn nodes() -> Nodes {
             n.u.push(rng.range(-su, su));
             n.w.push(rng.range(-sw, sw));
         }
-        n.g.push(rng.range(0.0, 2.2));
+        n.gh.extend_from_slice(&[rng.range(0.0, 2.2), rng.range(0.0, 1.0)]);
         n.pd.extend_from_slice(&[rng.range(0.0, 1.0), rng.range(0.0, 3.2)]);
     }
     n
@@ -181,8 +182,8 @@ fn bench(c: &mut Criterion<CpuTime>) {
     let mut group = c.benchmark_group("correction");
     group.throughput(Throughput::Elements(NODES as u64));
     for (shape, sizes) in [
-        ("7-16-16-3", &[7, 16, 16, 3][..]),
-        ("7-16-16-16-3", &[7, 16, 16, 16, 3][..]),
+        ("8-16-16-3", &[8, 16, 16, 3][..]),
+        ("8-16-16-16-3", &[8, 16, 16, 16, 3][..]),
     ] {
         for kind in [WeightKind::F32, WeightKind::I16, WeightKind::I8] {
             let bytes = net_bytes(kind, sizes);
@@ -192,17 +193,17 @@ fn bench(c: &mut Criterion<CpuTime>) {
             let net = Net::load(&bytes, &mut reals, &mut i16s, &mut i8s).expect("load");
             let mut wide_buf = vec![0.0; widened_len(&net)];
             let wide = widen_weights(&net, &mut wide_buf).expect("widen");
-            let Nodes { u, w, g, pd } = &nodes;
+            let Nodes { u, w, gh, pd } = &nodes;
             group.bench_function(format!("{shape}/{kind}/scalar"), |b| {
                 b.iter(|| {
-                    correct_scalar(&net, RADIUS, POISSON, black_box(u), w, g, pd, &mut du)
+                    correct_scalar(&net, RADIUS, POISSON, black_box(u), w, gh, pd, &mut du)
                         .expect("lengths");
                     black_box(&du);
                 })
             });
             group.bench_function(format!("{shape}/{kind}/batched"), |b| {
                 b.iter(|| {
-                    correct(&wide, RADIUS, POISSON, black_box(u), w, g, pd, &mut du)
+                    correct(&wide, RADIUS, POISSON, black_box(u), w, gh, pd, &mut du)
                         .expect("lengths");
                     black_box(&du);
                 })

@@ -5,7 +5,7 @@
 //! 1. w_k = axial(skew G_k), `G_k = Σ_j (ũ_j − ũ_k) w_kjᵀ` from the eq. 6 stencil;
 //! 2. the alignment of §5: with u = ũ_k / ρ (ρ the unit-sphere radius), Q has rows
 //!    (ê_x, ê_y, ê_z) = (ŵ_⊥, û, ŵ_⊥ × û), so Q u = |u| ŷ and Q w lies in the xy-plane on +x;
-//! 3. the seven features `[|u|, |w|, ∠(u, w), g_k, p_i, d_i, ν]` (the host's
+//! 3. the eight features `[|u|, |w|, ∠(u, w), g_k, p_i, d_i, ν, h_k]` (the host's
 //!    `precompute::features` order), the angle as `atan2(|u × w|, u · w)`;
 //! 4. the guarded forward pass `δ = N(features)` (`crate::net`: features clamped to the
 //!    training range, |δ| saturated);
@@ -179,7 +179,8 @@ pub(crate) fn node_features(
     let w = axial_vector(k, neighbours, weights, displacement);
     let (q, [un, wn, angle]) = align(u, w);
     let g = st.geodesic.get(k).copied().unwrap_or(0.0);
-    let f = [un, wn, angle, g, p, d, st.poisson];
+    let h = st.hold.get(k).copied().unwrap_or(0.0);
+    let f = [un, wn, angle, g, p, d, st.poisson, h];
     let finite = f.iter().all(|x| x.is_finite()) && q.iter().flatten().all(|x| x.is_finite());
     finite.then_some((f, q))
 }

@@ -71,7 +71,10 @@ fn host_reference(
     net: &deepwarp_learn::net::NetFile,
     shape: &FieldShape,
     ut: &[f32],
-) -> (Vec<[f64; 7]>, Vec<[f64; 3]>) {
+) -> (
+    Vec<[f64; deepwarp_learn::features::FEATURE_COUNT]>,
+    Vec<[f64; 3]>,
+) {
     let ids = &f.plain.node_ids;
     let mut u = vec![0.0f64; 3 * f.model.mesh().node_count()];
     for (s, &m) in ids.iter().enumerate() {
@@ -139,7 +142,7 @@ fn circular_features_and_correction_match_the_host() {
             for (o, (hf, hu)) in hf.iter().zip(&hu).enumerate() {
                 let rf = scene.correction_features(o).expect("finite features");
                 let skip_angle = hf[0] < 1e-4 || hf[1] < 1e-4;
-                for k in 0..7 {
+                for k in 0..deepwarp_learn::features::FEATURE_COUNT {
                     if k == 2 && skip_angle {
                         continue;
                     }

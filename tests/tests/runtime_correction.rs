@@ -1,6 +1,6 @@
 //! The runtime's network correction (paper §3.3, DESIGN.md step 11e) against the host:
 //!
-//! - the runtime's seven features equal the host's `features` pipeline on the same ũ;
+//! - the runtime's eight features equal the host's `features` pipeline on the same ũ;
 //! - the corrected u equals a host reference (host features → `NetFile::forward` → Qᵀ, ρ)
 //!   for every weight kind;
 //! - `step_linear` on a network asset equals `step` on the same asset without one, bit for
@@ -10,8 +10,8 @@
 mod correction_support;
 mod sim;
 
-use correction_support::{POISSON, fixture, networks, with_net};
-use deepwarp_learn::features::FieldShape;
+use correction_support::{POISSON, fixture, fixture_two_ends, networks, with_net};
+use deepwarp_learn::features::{FEATURE_COUNT, FieldShape};
 use deepwarp_runtime::model::{CRC_FIELD, HEADER_LEN, SECTION_ENTRY_LEN, SectionKind, model_crc};
 use deepwarp_runtime::{Load, LoadError};
 use nalgebra::Vector3;
@@ -21,7 +21,7 @@ const G: [f32; 3] = [2.0, -9.0, 1.5];
 
 /// Steps `bytes` 5 times under G (direction change midway) with correction; returns
 /// (ũ of stored nodes, corrected output, runtime features per output node).
-fn run(bytes: &[u8]) -> (Vec<f32>, Vec<f32>, Vec<Option<[f32; 7]>>) {
+fn run(bytes: &[u8]) -> (Vec<f32>, Vec<f32>, Vec<Option<[f32; FEATURE_COUNT]>>) {
     let mut scene = Sim::new(bytes);
     assert!(scene.has_net());
     let mut out = vec![0.0; 3 * scene.output_node_count()];
@@ -41,10 +41,28 @@ fn run(bytes: &[u8]) -> (Vec<f32>, Vec<f32>, Vec<Option<[f32; 7]>>) {
 /// floored at 1), corrected-u error ≤ 7.4e-10 with max |u| 1.1e-2 (6.5e-8 relative), max |δu|
 /// 2.2e-3 — f32 round-off. Asserted, as for the circular fields (`runtime_circular.rs`): 1e-6
 /// for the features and 1e-6 max |u| for u, a margin of about 14× and 15×.
+///
+/// The second fixture is the beam clamped at both ends (hold up to 1). Its mid-span nodes have
+/// w = 0 by symmetry: exactly 0 in the host's f64, about 1e-10 in f32, where the aligned frame's
+/// ê_x and the angle are undefined, so each side picks its own (the host the world axis, the
+/// runtime the direction of the round-off). Their corrected u is not compared (at most one
+/// node in eight, asserted); their features are, except the angle.
 #[test]
 fn runtime_features_and_correction_match_the_host() {
-    let f = fixture();
     let nets = networks();
+    let two_ends = fixture_two_ends();
+    let hold_max = two_ends.data.hold.iter().fold(0.0f64, |m, &h| m.max(h));
+    assert!(
+        hold_max > 0.9,
+        "mid-span is held from both sides: {hold_max}"
+    );
+    assert!(fixture().data.hold.iter().all(|&h| h == 0.0));
+    for f in [fixture(), two_ends] {
+        compare_with_host(&f, &nets);
+    }
+}
+
+fn compare_with_host(f: &correction_support::Fixture, nets: &[deepwarp_learn::net::NetFile]) {
     let ids = &f.plain.node_ids;
     let n = f.model.mesh().node_count();
     let shape = FieldShape::Directional {
@@ -52,9 +70,10 @@ fn runtime_features_and_correction_match_the_host() {
     };
     let pot = f.data.potential(&shape);
     let dig = f.data.digression(&shape);
-    for net in &nets {
-        let bytes = with_net(&f, net);
+    for net in nets {
+        let bytes = with_net(f, net);
         let (ut, out, feats) = run(&bytes);
+        let mut undefined_frames = 0;
         // Host ũ in mesh order from the runtime's stored-node ũ.
         let mut u = vec![0.0f64; 3 * n];
         for (s, &m) in ids.iter().enumerate() {
@@ -71,12 +90,16 @@ fn runtime_features_and_correction_match_the_host() {
             let rf = feats[o].expect("finite features");
             // The angle is ill-conditioned where ũ or w vanish (the anchors).
             let skip_angle = hf[0] < 1e-4 || hf[1] < 1e-4;
-            for k in 0..7 {
+            for k in 0..FEATURE_COUNT {
                 if k == 2 && skip_angle {
                     continue;
                 }
                 let e = (f64::from(rf[k]) - hf[k]).abs() / hf[k].abs().max(1.0);
                 worst_f = worst_f.max(e);
+            }
+            if hf[1] < 1e-6 && hf[0] > 1e-4 {
+                undefined_frames += 1;
+                continue;
             }
             // Host reference correction.
             let hf32 = hf.map(|x| x as f32);
@@ -91,6 +114,10 @@ fn runtime_features_and_correction_match_the_host() {
         eprintln!(
             "{}: feature err {worst_f:.2e}, |u| err {worst_u:.2e}, max|u| {umax:.3e}, max|δu| {dmax:.3e}",
             net.kind()
+        );
+        assert!(
+            8 * undefined_frames <= f.plain.output_nodes.len(),
+            "{undefined_frames} nodes with w = 0"
         );
         assert!(
             dmax > 100.0 * worst_u,

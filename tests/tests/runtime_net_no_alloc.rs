@@ -8,13 +8,13 @@ use counting_alloc::allocations_in;
 use deepwarp_fem::progress::Silent;
 
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
-use deepwarp_learn::train::{Dataset, TrainConfig, train};
+use deepwarp_learn::train::{Dataset, FEATURES, TrainConfig, train};
 use deepwarp_runtime::net::{Net, required_storage};
 
 fn data(n: usize, phase: f32) -> Dataset {
-    let features: Vec<[f32; 7]> = (0..n)
+    let features: Vec<[f32; FEATURES]> = (0..n)
         .map(|i| {
-            let mut f: [f32; 7] =
+            let mut f: [f32; FEATURES] =
                 std::array::from_fn(|k| ((i * 7 + k) as f32 * 0.37 + phase).sin());
             // Feature 0 is |ũ|: positive.
             f[0] = 0.55 + 0.45 * f[0];
@@ -60,7 +60,7 @@ fn net_load_and_forward_allocate_nothing() {
                 sum += out[0] + out[1] + out[2];
             }
             // The error path too.
-            let _ = net.forward(&[f32::NAN; 7], &mut out);
+            let _ = net.forward(&[f32::NAN; FEATURES], &mut out);
         });
         assert_eq!(n, 0, "{kind}: {n} allocations");
         assert!(sum.is_finite() && sum != 0.0);

@@ -85,7 +85,7 @@ fn train_writes_three_valid_networks_and_the_contract_fields() {
     ] {
         let file = deepwarp_learn::net::NetFile::read(&path)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(file.sizes(), vec![7, 16, 16, 3]);
+        assert_eq!(file.sizes(), vec![8, 16, 16, 3]);
     }
     // Same seed, same data: the same bytes.
     assert_ok(&deepwarp(&args));

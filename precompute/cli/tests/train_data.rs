@@ -87,14 +87,15 @@ fn tiny_run_writes_the_documented_files_and_is_deterministic() {
     assert_eq!(json["poses"], 12);
     assert_eq!(json["failed_registrations"], 0);
     assert_eq!(json["feature_names"][0], "u_norm");
-    assert_eq!(json["feature_names"].as_array().unwrap().len(), 7);
+    assert_eq!(json["feature_names"].as_array().unwrap().len(), 8);
+    assert_eq!(json["feature_names"][7], "hold");
 
     let mut total = 0;
     for split in ["train", "validation", "test"] {
         let (f, rows, cols) =
             read_f32_2d(&t.path("d1").join(format!("{split}_features.npy"))).unwrap();
-        assert_eq!(cols, 7);
-        assert_eq!(f.len(), rows * 7);
+        assert_eq!(cols, 8);
+        assert_eq!(f.len(), rows * 8);
         let (y, trows, tcols) =
             read_f32_2d(&t.path("d1").join(format!("{split}_targets.npy"))).unwrap();
         assert_eq!((trows, tcols), (rows, 3));

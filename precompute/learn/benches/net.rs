@@ -8,16 +8,16 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_fem::progress::Silent;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
-use deepwarp_learn::train::{Dataset, Mlp, TrainConfig, train};
+use deepwarp_learn::train::{Dataset, FEATURES, Mlp, TrainConfig, train};
 use deepwarp_runtime::net::{Net, required_storage};
 use std::hint::black_box;
 use std::time::Duration;
 
 /// A deterministic smooth data set (no RNG needed for a benchmark).
 fn data(n: usize, phase: f32) -> Dataset {
-    let features: Vec<[f32; 7]> = (0..n)
+    let features: Vec<[f32; FEATURES]> = (0..n)
         .map(|i| {
-            let mut f: [f32; 7] =
+            let mut f: [f32; FEATURES] =
                 std::array::from_fn(|k| ((i * 7 + k) as f32 * 0.618 + phase).sin());
             f[0] = 0.55 + 0.45 * f[0]; // |ũ| is positive
             f

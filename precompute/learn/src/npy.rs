@@ -1,5 +1,5 @@
 //! NumPy `.npy` files, format version 1.0, for 2-D little-endian `f32` arrays in C order —
-//! the exchange format of the training data (features n×7, targets n×3).
+//! the exchange format of the training data (features n×8, targets n×3).
 //!
 //! Layout (NumPy Enhancement Proposal 1, "A simple file format for NumPy arrays"):
 //! the magic `\x93NUMPY`, the version bytes `1 0`, a little-endian `u16` header length

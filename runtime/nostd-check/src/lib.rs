@@ -115,7 +115,10 @@ pub extern "C" fn deepwarp_check_forces_step(
 /// of δu (or NaN if loading or the forward pass failed).
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 #[unsafe(no_mangle)]
-pub extern "C" fn deepwarp_check_net_forward(bytes: &[u8; 4096], input: &[Real; 7]) -> Real {
+pub extern "C" fn deepwarp_check_net_forward(
+    bytes: &[u8; 4096],
+    input: &[Real; deepwarp_runtime::net::INPUTS],
+) -> Real {
     use deepwarp_runtime::net::Net;
     let mut reals = [0.0 as Real; 1024];
     let mut i16s = [0i16; 1024];
@@ -138,7 +141,7 @@ pub extern "C" fn deepwarp_check_batch_correct(
     bytes: &[u8; 4096],
     u: &[Real; 39],
     w: &[Real; 39],
-    geodesic: &[Real; 13],
+    gh: &[Real; 26],
     pd: &[Real; 26],
 ) -> Real {
     use deepwarp_runtime::batch::{correct, widen_weights};
@@ -154,7 +157,7 @@ pub extern "C" fn deepwarp_check_batch_correct(
         return Real::NAN;
     };
     let mut du = [0.0 as Real; 39];
-    match correct(&wide, 0.5, 0.3, u, w, geodesic, pd, &mut du) {
+    match correct(&wide, 0.5, 0.3, u, w, gh, pd, &mut du) {
         Ok(()) => du.iter().sum(),
         Err(_) => Real::NAN,
     }

@@ -3,11 +3,11 @@
 //! nodes (DESIGN.md step 11e; the scalar `crate::correction::correct_node` is its oracle).
 //!
 //! Per node, with ũ its linear displacement (mesh units), w the axial vector of its eq. 6
-//! stencil, g, p, d its static and load features, ν Poisson's ratio and ρ the unit-sphere
+//! stencil, g, h, p, d its static and load features, ν Poisson's ratio and ρ the unit-sphere
 //! radius:
 //!
 //! ```text
-//! u = ũ / ρ,   Q = rows(ŵ_⊥, û, ŵ_⊥ × û),   f = [|u|, |w|, atan2(|u × w|, u · w), g, p, d, ν]
+//! u = ũ / ρ,   Q = rows(ŵ_⊥, û, ŵ_⊥ × û),   f = [|u|, |w|, atan2(|u × w|, u · w), g, p, d, ν, h]
 //! δu = ρ Qᵀ N(f)       (N the guarded network of `crate::net`, output already × s = |u| capped)
 //! ```
 //!
@@ -70,8 +70,8 @@ const fn layer_len(n_in: usize, n_out: usize) -> usize {
 pub enum BatchError {
     /// The widened-weight buffer is shorter than [`widened_len`].
     StorageTooSmall,
-    /// The per-node slices disagree in length (3 per node for ũ, w and δu, 2 for p and d,
-    /// 1 for g).
+    /// The per-node slices disagree in length (3 per node for ũ, w and δu, 2 for g and h,
+    /// 2 for p and d).
     Length,
 }
 
@@ -175,24 +175,25 @@ pub fn widen_weights<'a>(net: &Net<'_>, dst: &'a mut [f32]) -> Result<WideNet<'a
     WideNet::view(net, dst).ok_or(BatchError::Length)
 }
 
-/// 3 per node in `u`, `w`, `du`, 2 in `pd`, 1 in `geodesic`.
+/// 3 per node in `u`, `w`, `du`, 2 in `gh` and `pd`.
 fn check_lengths(
     u: &[Real],
     w: &[Real],
-    geodesic: &[Real],
+    gh: &[Real],
     pd: &[Real],
     du: &[Real],
 ) -> Result<(), BatchError> {
-    let n = geodesic.len();
-    if u.len() != 3 * n || w.len() != 3 * n || pd.len() != 2 * n || du.len() != 3 * n {
+    let n = du.len() / 3;
+    let lengths = [u.len(), w.len(), du.len(), gh.len(), pd.len()];
+    if lengths != [3 * n, 3 * n, 3 * n, 2 * n, 2 * n] {
         return Err(BatchError::Length);
     }
     Ok(())
 }
 
 /// δu for every node, eight at a time (module doc). Per node i: `u[3i..3i+3]` its ũ (mesh
-/// units), `w[3i..3i+3]` its stencil axial vector, `geodesic[i]` its g, `pd[2i]`, `pd[2i+1]`
-/// its p and d; the correction goes to `du[3i..3i+3]` (0 for a node with a non-finite
+/// units), `w[3i..3i+3]` its stencil axial vector, `gh[2i]`, `gh[2i+1]` its geodesic g and
+/// hold h, `pd[2i]`, `pd[2i+1]` its p and d; the correction goes to `du[3i..3i+3]` (0 for a node with a non-finite
 /// feature), to be added to ũ. `radius` is ρ (> 0), `poisson` ν. A last batch of fewer than
 /// eight nodes is padded.
 ///
@@ -211,7 +212,7 @@ pub fn correct(
     poisson: Real,
     u: &[Real],
     w: &[Real],
-    geodesic: &[Real],
+    gh: &[Real],
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
@@ -219,7 +220,7 @@ pub fn correct(
     let lanes = simd::batch;
     #[cfg(feature = "batch-arrays")]
     let lanes = arrays::batch;
-    correct_with(lanes, net, radius, poisson, u, w, geodesic, pd, du)
+    correct_with(lanes, net, radius, poisson, u, w, gh, pd, du)
 }
 
 /// [`correct`] with the batch implementation `lanes`.
@@ -232,15 +233,15 @@ fn correct_with(
     poisson: Real,
     u: &[Real],
     w: &[Real],
-    geodesic: &[Real],
+    gh: &[Real],
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
-    check_lengths(u, w, geodesic, pd, du)?;
+    check_lengths(u, w, gh, pd, du)?;
     let nodes = u
         .chunks(3 * LANES)
         .zip(w.chunks(3 * LANES))
-        .zip(geodesic.chunks(LANES))
+        .zip(gh.chunks(2 * LANES))
         .zip(pd.chunks(2 * LANES));
     for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
         lanes(net, radius, poisson, u, w, g, pd, du);

@@ -16,7 +16,7 @@ fn node(
     poisson: Real,
     ut: &[Real],
     w: &[Real],
-    g: Real,
+    gh: &[Real],
     pd: &[Real],
 ) -> [Real; 3] {
     let three = |s: &[Real]| match s {
@@ -25,11 +25,12 @@ fn node(
     };
     let u = three(ut).map(|x| x / radius);
     let (q, [un, wn, angle]) = align(u, three(w));
-    let (p, d) = match pd {
-        [p, d] => (*p, *d),
+    let pair = |s: &[Real]| match s {
+        [a, b] => (*a, *b),
         _ => (0.0, 0.0),
     };
-    let f = [un, wn, angle, g, p, d, poisson];
+    let ((g, h), (p, d)) = (pair(gh), pair(pd));
+    let f = [un, wn, angle, g, p, d, poisson, h];
     if !(f.iter().all(|x| x.is_finite()) && q.iter().flatten().all(|x| x.is_finite())) {
         return [0.0; 3];
     }
@@ -52,18 +53,18 @@ pub fn correct_scalar(
     poisson: Real,
     u: &[Real],
     w: &[Real],
-    geodesic: &[Real],
+    gh: &[Real],
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
-    super::check_lengths(u, w, geodesic, pd, du)?;
+    super::check_lengths(u, w, gh, pd, du)?;
     let nodes = u
         .chunks_exact(3)
         .zip(w.chunks_exact(3))
-        .zip(geodesic)
+        .zip(gh.chunks_exact(2))
         .zip(pd.chunks_exact(2));
-    for ((((u, w), &g), pd), du) in nodes.zip(du.chunks_exact_mut(3)) {
-        du.copy_from_slice(&node(net, radius, poisson, u, w, g, pd));
+    for ((((u, w), gh), pd), du) in nodes.zip(du.chunks_exact_mut(3)) {
+        du.copy_from_slice(&node(net, radius, poisson, u, w, gh, pd));
     }
     Ok(())
 }

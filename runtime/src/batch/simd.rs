@@ -174,16 +174,16 @@ pub(super) fn batch(
     poisson: Real,
     u: &[Real],
     w: &[Real],
-    g: &[Real],
+    gh: &[Real],
     pd: &[Real],
     du: &mut [Real],
 ) {
     let u = gather3(u).unscale(splat(radius));
     let w = gather3(w);
-    let mut gl = [0.0; LANES];
+    let (mut gl, mut hl) = ([0.0; LANES], [0.0; LANES]);
     let (mut pl, mut dl) = ([0.0; LANES], [0.0; LANES]);
-    for (d, &s) in gl.iter_mut().zip(g) {
-        *d = s;
+    for ((g, h), s) in gl.iter_mut().zip(hl.iter_mut()).zip(gh.chunks_exact(2)) {
+        (*g, *h) = (s[0], s[1]);
     }
     for ((p, d), s) in pl.iter_mut().zip(dl.iter_mut()).zip(pd.chunks_exact(2)) {
         (*p, *d) = (s[0], s[1]);
@@ -197,6 +197,7 @@ pub(super) fn batch(
         W::from(pl),
         W::from(dl),
         splat(poisson),
+        W::from(hl),
     ];
     let mut ok = B::splat(true);
     for x in &f {

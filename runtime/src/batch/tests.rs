@@ -47,11 +47,11 @@ fn net_bytes(kind: WeightKind, sizes: &[usize], seed: u64) -> Vec<u8> {
     let mut buf = [0u8; NetHeader::MAX_ENCODED_LEN];
     let mut payload = header.encode(&mut buf).unwrap().to_vec();
     let put = |p: &mut Vec<u8>, v: f32| p.extend_from_slice(&v.to_le_bytes());
-    // μ_in, σ_in, f_min, f_max over [|u|, |w|, ∠, g, p, d, ν].
-    let mean = [0.05, 0.3, 1.5, 0.8, 0.5, 1.2, 0.35];
-    let std = [0.05, 0.2, 0.8, 0.5, 0.3, 0.7, 0.1];
-    let lo = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3];
-    let hi = [0.2, 1.0, 3.0, 2.0, 1.0, 3.1, 0.45];
+    // μ_in, σ_in, f_min, f_max over [|u|, |w|, ∠, g, p, d, ν, h].
+    let mean = [0.05, 0.3, 1.5, 0.8, 0.5, 1.2, 0.35, 0.3];
+    let std = [0.05, 0.2, 0.8, 0.5, 0.3, 0.7, 0.1, 0.4];
+    let lo = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.0];
+    let hi = [0.2, 1.0, 3.0, 2.0, 1.0, 3.1, 0.45, 0.9];
     for v in mean.iter().chain(&std).chain(&lo).chain(&hi) {
         put(&mut payload, *v);
     }
@@ -117,7 +117,7 @@ impl Store {
 
 /// Random nodes, one in five degenerate: ũ = 0, ũ below the 1e-14 threshold, w = 0, w
 /// parallel or antiparallel to ũ, ũ ∥ a world axis with w ∥ ũ, ũ that overflows |ũ|²,
-/// NaN in w or in ũ.
+/// NaN in w or in ũ. Returns ũ, w, (g, h) and (p, d) per node.
 fn nodes(n: usize, radius: f32, seed: u64) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
     let mut rng = Lcg(seed);
     let (mut u, mut w, mut g, mut pd) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -145,6 +145,7 @@ fn nodes(n: usize, radius: f32, seed: u64) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec
         u.extend_from_slice(&ui);
         w.extend_from_slice(&wi);
         g.push(rng.range(0.0, 2.2));
+        g.push(rng.range(0.0, 1.1));
         pd.push(rng.range(0.0, 1.0));
         pd.push(rng.range(0.0, 3.2));
     }
@@ -218,9 +219,9 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
 
 fn check_kind(kind: WeightKind) {
     for (sizes, seed) in [
-        (&[7, 16, 16, 3][..], 1),
-        (&[7, 16, 16, 16, 3][..], 2),
-        (&[7, 5, 3][..], 3),
+        (&[INPUTS, 16, 16, 3][..], 1),
+        (&[INPUTS, 16, 16, 16, 3][..], 2),
+        (&[INPUTS, 5, 3][..], 3),
     ] {
         let bytes = net_bytes(kind, sizes, seed);
         let mut store = Store::new(&bytes);
@@ -257,13 +258,19 @@ fn batched_matches_scalar_i8() {
 #[cfg(feature = "net-f32")]
 #[test]
 fn batched_matches_correct_node_on_a_stencil_mesh() {
-    let bytes = net_bytes(WeightKind::F32, &[7, 16, 16, 3], 7);
+    let bytes = net_bytes(WeightKind::F32, &[INPUTS, 16, 16, 3], 7);
     let mut store = Store::new(&bytes);
     let net = store.load(&bytes);
     let (radius, poisson, n) = (1.3f32, 0.3f32, 203usize);
     let mut rng = Lcg(99);
     let disp: Vec<f32> = (0..3 * n).map(|_| rng.range(-0.05, 0.05)).collect();
     let geodesic: Vec<f32> = (0..n).map(|_| rng.range(0.0, 2.0)).collect();
+    let hold: Vec<f32> = (0..n).map(|_| rng.range(0.0, 1.0)).collect();
+    let gh: Vec<f32> = geodesic
+        .iter()
+        .zip(&hold)
+        .flat_map(|(&g, &h)| [g, h])
+        .collect();
     let zeros = std::vec![0.0f32; 3 * n];
     let st = NetStatic {
         center: [0.0; 3],
@@ -273,6 +280,7 @@ fn batched_matches_correct_node_on_a_stencil_mesh() {
         rest_unit: &zeros,
         geodesic: &geodesic,
         nearest_anchor: &zeros,
+        hold: &hold,
     };
     let (mut w, mut pd, mut stencils) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..n {
@@ -285,19 +293,9 @@ fn batched_matches_correct_node_on_a_stencil_mesh() {
     let mut wide_buf = std::vec![0.0; widened_len(&net)];
     let wide = widen_weights(&net, &mut wide_buf).unwrap();
     let mut du = std::vec![0.0; 3 * n];
-    correct(&wide, radius, poisson, &disp, &w, &geodesic, &pd, &mut du).unwrap();
+    correct(&wide, radius, poisson, &disp, &w, &gh, &pd, &mut du).unwrap();
     let mut reference = std::vec![0.0; 3 * n];
-    correct_scalar(
-        &net,
-        radius,
-        poisson,
-        &disp,
-        &w,
-        &geodesic,
-        &pd,
-        &mut reference,
-    )
-    .unwrap();
+    correct_scalar(&net, radius, poisson, &disp, &w, &gh, &pd, &mut reference).unwrap();
     for (k, (nb, wt)) in stencils.iter().enumerate() {
         let want = correct_node(&net, &st, k, nb, wt, &disp, pd[2 * k], pd[2 * k + 1]).unwrap();
         // The scalar reference is correct_node less the stencil gradient, bit for bit.
@@ -323,10 +321,10 @@ fn batched_matches_correct_node_on_a_stencil_mesh() {
 fn widening_layout_and_refusals() {
     #[cfg(feature = "net-i8")]
     {
-        let bytes = net_bytes(WeightKind::I8, &[7, 16, 16, 3], 5);
+        let bytes = net_bytes(WeightKind::I8, &[INPUTS, 16, 16, 3], 5);
         let mut store = Store::new(&bytes);
         let net = store.load(&bytes);
-        assert_eq!(widened_len(&net), 16 * 9 + 16 * 18 + 4 * 18);
+        assert_eq!(widened_len(&net), 16 * 10 + 16 * 18 + 4 * 18);
         let mut short = std::vec![0.0; widened_len(&net) - 1];
         assert_eq!(
             widen_weights(&net, &mut short).unwrap_err(),
@@ -334,11 +332,11 @@ fn widening_layout_and_refusals() {
         );
         let mut buf = std::vec![f32::NAN; widened_len(&net) + 3];
         let wide = widen_weights(&net, &mut buf).unwrap();
-        // Layer 0, block 1 (outputs 4..8), input 2, output 5: at (1·7 + 2)·4 + 1.
-        assert_eq!(wide.weights[(7 + 2) * 4 + 1], net.weight(0, 5, 2));
+        // Layer 0, block 1 (outputs 4..8), input 2, output 5: at (1·8 + 2)·4 + 1.
+        assert_eq!(wide.weights[(8 + 2) * 4 + 1], net.weight(0, 5, 2));
         assert!(net.weight(0, 5, 2).fract() == 0.0 && net.weight(0, 5, 2) != 0.0);
         // The output layer's padding row is zero, weights, scale and bias.
-        let last = 16 * 9 + 16 * 18;
+        let last = 16 * 10 + 16 * 18;
         for j in 0..16 {
             assert_eq!(wide.weights[last + 4 * j + 3], 0.0);
         }
@@ -346,7 +344,7 @@ fn widening_layout_and_refusals() {
         assert_eq!(wide.weights[last + 4 * 17 + 3], 0.0);
         let mut du = [0.0; 6];
         let e = correct(
-            &wide, 1.0, 0.3, &[0.0; 6], &[0.0; 6], &[0.0; 2], &[0.0; 3], &mut du,
+            &wide, 1.0, 0.3, &[0.0; 6], &[0.0; 6], &[0.0; 4], &[0.0; 3], &mut du,
         );
         assert_eq!(e, Err(BatchError::Length));
         // Zero nodes is fine and writes nothing.
@@ -361,7 +359,7 @@ fn widening_layout_and_refusals() {
 #[cfg(feature = "net-f32")]
 #[test]
 fn zero_displacement_gives_zero_correction() {
-    let bytes = net_bytes(WeightKind::F32, &[7, 16, 16, 3], 11);
+    let bytes = net_bytes(WeightKind::F32, &[INPUTS, 16, 16, 3], 11);
     let mut store = Store::new(&bytes);
     let net = store.load(&bytes);
     let mut buf = std::vec![0.0; widened_len(&net)];
@@ -375,7 +373,7 @@ fn zero_displacement_gives_zero_correction() {
         0.3,
         &std::vec![0.0; 3 * n],
         &w,
-        &std::vec![0.5; n],
+        &std::vec![0.5; 2 * n],
         &std::vec![0.5; 2 * n],
         &mut du,
     )

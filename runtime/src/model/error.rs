@@ -153,8 +153,13 @@ impl fmt::Display for LoadError {
             LoadError::UnsupportedVersion(v) => {
                 write!(
                     f,
-                    "asset format version {v} is not supported (this runtime reads {})",
-                    crate::ASSET_FORMAT_VERSION
+                    "asset format version {v} is not supported (this runtime reads {}{})",
+                    crate::ASSET_FORMAT_VERSION,
+                    if *v == 1 {
+                        "; version 1 networks have seven inputs, no hold: rebuild the asset"
+                    } else {
+                        ""
+                    }
                 )
             }
             LoadError::ChecksumMismatch => f.write_str("asset checksum mismatch (corrupted)"),

@@ -1,4 +1,4 @@
-//! The byte layout of a model asset, format version 1, and the checks that need only its
+//! The byte layout of a model asset, format version 2, and the checks that need only its
 //! header and section table. See the [module documentation](super) for the tables.
 //!
 //! Everything here is O(1) in the array sizes except the CRC, one pass over the file.
@@ -10,7 +10,7 @@ use crate::crc::crc32_update;
 
 /// The model asset format version this runtime reads (`.dwa` files start with
 /// [`crate::ASSET_MAGIC`]).
-pub const MODEL_FORMAT_VERSION: u16 = 1;
+pub const MODEL_FORMAT_VERSION: u16 = 2;
 
 /// Bytes of the fixed little-endian header; the section table follows it.
 pub const HEADER_LEN: usize = 64;
@@ -29,7 +29,7 @@ pub const CRC_FIELD: core::ops::Range<usize> = 12..16;
 pub const NET_SHAPE_WORDS: usize = 12;
 
 /// Floats of the [`SectionKind::NetNormalisation`] section (`crate::net::NORM_FLOATS`).
-pub(crate) const NET_NORM_FLOATS: usize = 35;
+pub(crate) const NET_NORM_FLOATS: usize = 39;
 
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 const _: () = assert!(NET_NORM_FLOATS == crate::net::NORM_FLOATS);
@@ -174,7 +174,7 @@ pub enum SectionKind {
     NetNearestAnchor = 15,
     /// Network shape, u32 × [`NET_SHAPE_WORDS`].
     NetShape = 16,
-    /// Network normalisation, f32 × 35 (`net::NORM_FLOATS`, the `.dwn` order).
+    /// Network normalisation, f32 × 39 (`net::NORM_FLOATS`, the `.dwn` order).
     NetNormalisation = 17,
     /// Every layer's weights, concatenated, each layer input-major (`n_in` columns of
     /// `n_out`); f32, i16 or i8 by the shape's weight kind.
@@ -192,6 +192,9 @@ pub enum SectionKind {
     /// Deformation damping, f32 × 3 r: mode j's inverse squared amplitude scale ι_j, gain g_j
     /// and saturation s_j at `3 j` (optional; see [`super::Model::deformation_damping`]).
     DeformationDamping = 23,
+    /// Hold h per stored node, f32 × N_s (optional, with the network; absent means h = 0 at
+    /// every node, a body with one anchor group).
+    NetHold = 24,
     /// Render-mesh barycentric weights, f32 × 4 V: vertex v's four weights at `4 v`, summing
     /// to 1 (optional, with the other `Render*` sections).
     RenderWeights = 0x100,
@@ -209,8 +212,8 @@ pub enum SectionKind {
     InterfaceFrames = 0x201,
 }
 
-/// Kinds version 1 reads, in their canonical (writer) order; index = slot in [`Layout`].
-pub(crate) const KNOWN_KINDS: [SectionKind; 27] = [
+/// Kinds version 2 reads, in their canonical (writer) order; index = slot in [`Layout`].
+pub(crate) const KNOWN_KINDS: [SectionKind; 28] = [
     SectionKind::Eigenvalues,
     SectionKind::Damping,
     SectionKind::ModeRows,
@@ -234,6 +237,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 27] = [
     SectionKind::Metadata,
     SectionKind::ModeScales,
     SectionKind::DeformationDamping,
+    SectionKind::NetHold,
     SectionKind::RenderWeights,
     SectionKind::RenderVertices,
     SectionKind::RenderTriangles,
@@ -241,7 +245,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 27] = [
 ];
 
 impl SectionKind {
-    /// The slot of a kind version 1 reads (its index in `KNOWN_KINDS`: 1–23 → 0–22, the
+    /// The slot of a kind version 2 reads (its index in `KNOWN_KINDS`: 1–24 → 0–23, the
     /// render kinds after them); `None` for the reserved ones.
     pub(crate) const fn slot(self) -> Option<usize> {
         let k = self as u32;
@@ -255,7 +259,7 @@ impl SectionKind {
         None
     }
 
-    /// The element type version 1 stores this kind as (`None` for [`Self::ModeRows`] and
+    /// The element type version 2 stores this kind as (`None` for [`Self::ModeRows`] and
     /// [`Self::NetWeights`], whose types follow the Φ precision and the network's weight
     /// kind, and for reserved kinds).
     pub(crate) const fn element(self) -> Option<Element> {
@@ -318,6 +322,7 @@ impl fmt::Display for SectionKind {
             K::Metadata => "metadata",
             K::ModeScales => "mode scales",
             K::DeformationDamping => "deformation damping",
+            K::NetHold => "hold",
             K::RenderWeights => "render-mesh weights",
             K::RenderVertices => "render-mesh rest positions",
             K::RenderTriangles => "render-mesh triangles",

@@ -20,7 +20,7 @@
 //! # Ok(()) }
 //! ```
 //!
-//! # Layout (format version 1, all little-endian)
+//! # Layout (format version 2, all little-endian)
 //!
 //! A fixed 64-byte header, a section table, then the sections. A fixed little-endian header
 //! rather than a postcard-encoded one: every field sits at a known offset, so a C tool,
@@ -30,7 +30,7 @@
 //! | bytes | field |
 //! |---|---|
 //! | 0..4 | magic `DWA\0` ([`crate::ASSET_MAGIC`]) |
-//! | 4..6 | format version, `u16` = 1 ([`MODEL_FORMAT_VERSION`]) |
+//! | 4..6 | format version, `u16` = 2 ([`MODEL_FORMAT_VERSION`]) |
 //! | 6..8 | header length, `u16` = 64 ([`HEADER_LEN`]) |
 //! | 8..12 | file length in bytes, `u32` (the file is exactly this long) |
 //! | 12..16 | CRC-32/IEEE ([`crate::crc32`]'s variant) of every byte of the file except these four: bytes 0..12 then 16..end ([`model_crc`]) |
@@ -68,27 +68,28 @@
 //! | 14 | geodesic g | f32 × N_s | [`flags::NET`] |
 //! | 15 | nearest anchor's unit-sphere position | f32 × 3 N_s | [`flags::NET`] |
 //! | 16 | network shape: weight kind, material, layers L, widths (9) | u32 × 12 | [`flags::NET`] |
-//! | 17 | normalisation μ_in, σ_in, f_min, f_max (7 each), μ_out, σ_out (3 each), B | f32 × 35 | [`flags::NET`] |
+//! | 17 | normalisation μ_in, σ_in, f_min, f_max (8 each), μ_out, σ_out (3 each), B | f32 × 39 | [`flags::NET`] |
 //! | 18 | weights of every layer, each input-major | f32, i16 or i8 × Σ n_in n_out | [`flags::NET`] |
 //! | 19 | per-output-channel scales of every layer | f32 × Σ n_out | [`flags::NET`], i16/i8 weights |
 //! | 20 | biases of every layer | f32 × Σ n_out | [`flags::NET`] |
 //! | 21 | host-only metadata (never read by the runtime) | bytes | optional |
 //! | 22 | mode scales s_j > 0: Φ_ij = Φ̂_ij s_j | f32 × r | precision i16 |
 //! | 23 | deformation damping (ι_j, g_j, s_j) ≥ 0 per mode at `3 j` ([`Model::deformation_damping`]) | f32 × 3 r | optional |
+//! | 24 | hold h (absent: 0 at every node) | f32 × N_s | optional, [`flags::NET`] |
 //! | 0x100 | render-mesh barycentric weights w_vk, vertex v's four at `4 v`, each vertex's summing to 1 | f32 × 4 V | render mesh |
 //! | 0x101 | render-mesh rest positions x̄_v (V is this length / 3, ≥ 1) | f32 × 3 V | render mesh |
 //! | 0x102 | render-mesh triangles (render-vertex indices < V) | u32 × 3 T | render mesh |
 //! | 0x103 | render-mesh weight nodes: the output-node index (< N_o) each weight multiplies | u32 × 4 V | render mesh |
-//! | 0x200–0x201 | reserved: substructuring (domain table, interface frames) | – | rejected in v1 |
+//! | 0x200–0x201 | reserved: substructuring (domain table, interface frames) | – | rejected in v2 |
 //!
 //! # Extending the format
 //! A section kind is a number that is never reused. A body of several domains (paper §4,
 //! substructuring) is added as new kinds — a domain table listing per domain its modal
 //! subspace (its own eigenvalue, damping and mode-row sections, by table index), its parent
-//! and its interface frame — beside the version-1 kinds, which stay the single-domain case; a
+//! and its interface frame — beside the version-2 kinds, which stay the single-domain case; a
 //! render mesh is the optional group 0x100–0x103: all four sections or none ([`RenderMesh`],
 //! written into an engine's vertex buffer by [`Model::render_positions`]; an asset without
-//! them loads and steps as before). A version-1 reader rejects every
+//! them loads and steps as before). A version-2 reader rejects every
 //! kind it does not read ([`LoadError::UnsupportedSection`]), so it never steps a body it only
 //! half understands; a new Φ precision is a new [`PhiPrecision`] value, rejected the same way.
 //!
@@ -193,6 +194,9 @@ pub struct NetNodeData<'a> {
     pub geodesic: &'a [Real],
     /// Nearest anchor's unit-sphere position per stored node, 3 N_s entries.
     pub nearest_anchor: &'a [Real],
+    /// Hold h per stored node, N_s entries, or empty: h = 0 at every node (one anchor group;
+    /// the writer then leaves the section out).
+    pub hold: &'a [Real],
 }
 
 /// A validated model asset, borrowed in place: read-only, shared by every instance.
@@ -246,7 +250,7 @@ fn aligned(bytes: &[u8]) -> bool {
 }
 
 impl<'a> Model<'a> {
-    /// Validates the version-1 asset in `bytes` completely and borrows it in place.
+    /// Validates the version-2 asset in `bytes` completely and borrows it in place.
     ///
     /// # Errors
     /// [`LoadError::Misaligned`] unless `bytes` starts at a 16-byte-aligned address,
@@ -389,7 +393,13 @@ impl<'a> Model<'a> {
         let parts = net_parts(self.bytes, layout).ok_or(LoadError::BadNetwork)?;
         crate::net::Net::validate_parts(&parts).map_err(error::from_net)?;
         let statics = net_static(self.bytes, layout);
-        for xs in [statics.rest_unit, statics.geodesic, statics.nearest_anchor] {
+        let arrays = [
+            statics.rest_unit,
+            statics.geodesic,
+            statics.nearest_anchor,
+            statics.hold,
+        ];
+        for xs in arrays {
             check_finite(xs, Section::NetStatic)?;
         }
         let scalars: &[Real] = view(self.bytes, layout.span(SectionKind::NetScalars));
@@ -641,6 +651,9 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
         set(K::NetRestUnit, words(mul(3, n)?)?);
         set(K::NetGeodesic, words(n)?);
         set(K::NetNearestAnchor, words(mul(3, n)?)?);
+        if layout.span(K::NetHold).is_some() {
+            set(K::NetHold, words(n)?);
+        }
         set(K::NetShape, words(NET_SHAPE_WORDS)?);
         set(K::NetNormalisation, words(format::NET_NORM_FLOATS)?);
         set(K::NetWeights, Need::Present);
@@ -742,6 +755,7 @@ fn net_static<'a>(bytes: &'a [u8], layout: &Layout) -> crate::correction::NetSta
         rest_unit: view(bytes, layout.span(K::NetRestUnit)),
         geodesic: view(bytes, layout.span(K::NetGeodesic)),
         nearest_anchor: view(bytes, layout.span(K::NetNearestAnchor)),
+        hold: view(bytes, layout.span(K::NetHold)),
     }
 }
 

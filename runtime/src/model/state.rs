@@ -27,8 +27,8 @@ use crate::{LoadError, Real, StepError};
 pub const STATE_HEADER_WORDS: usize = 16;
 
 /// Scratch words of the batched per-node correction in the state of a model with a network:
-/// 8 lanes × (ũ 3, w 3, g 1, p and d 2, δu 3).
-pub const BATCH_SCRATCH_WORDS: usize = 8 * 12;
+/// 8 lanes × (ũ 3, w 3, g and h 2, p and d 2, δu 3).
+pub const BATCH_SCRATCH_WORDS: usize = 8 * 13;
 
 const CRC_LO: usize = 0;
 const CRC_HI: usize = 1;

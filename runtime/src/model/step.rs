@@ -432,7 +432,7 @@ impl<'a> Model<'a> {
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     /// The correction over batches of [`crate::batch::LANES`] output nodes in
     /// structure-of-arrays form (`crate::batch::correct`): per batch, gather ũ, w (from the
-    /// stencil), g and p, d into the scratch lanes, correct, and add δu to `out`.
+    /// stencil), g, h and p, d into the scratch lanes, correct, and add δu to `out`.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn correct_batched(
         &self,
@@ -447,7 +447,7 @@ impl<'a> Model<'a> {
         use crate::batch::LANES;
         let (u, rest) = scratch.split_at_mut((3 * LANES).min(scratch.len()));
         let (w, rest) = rest.split_at_mut((3 * LANES).min(rest.len()));
-        let (g, rest) = rest.split_at_mut(LANES.min(rest.len()));
+        let (gh, rest) = rest.split_at_mut((2 * LANES).min(rest.len()));
         let (pd, rest) = rest.split_at_mut((2 * LANES).min(rest.len()));
         let (du, _) = rest.split_at_mut((3 * LANES).min(rest.len()));
         let batches = out
@@ -460,7 +460,7 @@ impl<'a> Model<'a> {
             // scalar path leaves such a node uncorrected too).
             u.fill(0.0);
             w.fill(0.0);
-            g.fill(0.0);
+            gh.fill(0.0);
             for (i, &k) in nodes.iter().enumerate() {
                 let k = k as usize;
                 let (Some(&lo), Some(&hi)) = (st.offsets.get(k), st.offsets.get(k + 1)) else {
@@ -477,8 +477,9 @@ impl<'a> Model<'a> {
                     ud.copy_from_slice(uk);
                     wd.copy_from_slice(&wk);
                 }
-                if let Some(gd) = g.get_mut(i) {
-                    *gd = n.st.geodesic.get(k).copied().unwrap_or(0.0);
+                if let Some(d) = gh.get_mut(2 * i..2 * i + 2) {
+                    d[0] = n.st.geodesic.get(k).copied().unwrap_or(0.0);
+                    d[1] = n.st.hold.get(k).copied().unwrap_or(0.0);
                 }
             }
             if let Some(p) = pd.get_mut(..2 * m) {
@@ -487,7 +488,7 @@ impl<'a> Model<'a> {
             let (Some(ub), Some(wb), Some(gb), Some(pb), Some(db)) = (
                 u.get(..3 * m),
                 w.get(..3 * m),
-                g.get(..m),
+                gh.get(..2 * m),
                 pd.get(..2 * m),
                 du.get_mut(..3 * m),
             ) else {
@@ -501,7 +502,7 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// The seven network inputs `[|ũ|, |w|, ∠(ũ, w), g, p, d, ν]` of output node `output`
+    /// The eight network inputs `[|ũ|, |w|, ∠(ũ, w), g, p, d, ν, h]` of output node `output`
     /// for the state's current ũ and cached load direction (as the last [`Model::step`] used
     /// them, before the guard's clamp). `None` without a network, for a state of another
     /// model, an index out of range or a non-finite feature.

@@ -60,6 +60,7 @@ struct Content {
     rest_unit: Vec<f32>,
     geodesic: Vec<f32>,
     nearest: Vec<f32>,
+    hold: Vec<f32>,
     dwn: Vec<u8>,
     metadata: Vec<u8>,
     render: Option<RenderContent>,
@@ -111,7 +112,7 @@ impl RenderContent {
 }
 
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-const SIZES: [usize; 4] = [7, 16, 16, 3];
+const SIZES: [usize; 4] = [crate::net::INPUTS, 16, 16, 3];
 
 /// Without a network feature there is no `.dwn` writer to call (and no test asks for one).
 #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
@@ -139,16 +140,17 @@ fn dwn(rng: &mut Rng, kind: Kind) -> Vec<u8> {
     payload.truncate(n);
     let put = |p: &mut Vec<u8>, x: f32| p.extend_from_slice(&x.to_le_bytes());
     // μ_in, σ_in, f_min, f_max, μ_out, σ_out, B.
-    for _ in 0..7 {
+    use crate::net::INPUTS;
+    for _ in 0..INPUTS {
         put(&mut payload, rng.range(-0.2, 0.2));
     }
-    for _ in 0..7 {
+    for _ in 0..INPUTS {
         put(&mut payload, rng.range(0.5, 2.0));
     }
-    for _ in 0..7 {
+    for _ in 0..INPUTS {
         put(&mut payload, -4.0);
     }
-    for k in 0..7 {
+    for k in 0..INPUTS {
         put(&mut payload, if k == 0 { 20.0 } else { 4.0 });
     }
     for _ in 0..3 {
@@ -232,6 +234,7 @@ impl Content {
             .collect();
         let geodesic = (0..n).map(|_| rng.range(0.0, 1.0)).collect();
         let nearest = (0..3 * n).map(|_| rng.range(-0.6, 0.6)).collect();
+        let hold = (0..n).map(|_| rng.range(0.0, 1.0)).collect();
         let dwn = match net {
             Some(kind) => dwn(&mut rng, kind),
             None => Vec::new(),
@@ -257,6 +260,7 @@ impl Content {
             rest_unit,
             geodesic,
             nearest,
+            hold,
             dwn,
             metadata: b"{\"mesh\":\"synthetic\"}".to_vec(),
             render: None,
@@ -305,6 +309,7 @@ impl Content {
                         rest_unit: &self.rest_unit,
                         geodesic: &self.geodesic,
                         nearest_anchor: &self.nearest,
+                        hold: &self.hold,
                     },
                     network: &self.dwn,
                 })
@@ -313,7 +318,7 @@ impl Content {
         }
     }
 
-    /// The version-1 file.
+    /// The version-2 file.
     fn v1(&self) -> Vec<u8> {
         let w = self.writer();
         let mut out = vec![0u8; w.encoded_len().unwrap()];
@@ -523,8 +528,12 @@ fn header_errors() {
     b[0] = b'X';
     assert_eq!(load(&b).unwrap_err(), LoadError::BadMagic);
     let mut b = bytes.clone();
-    b[4] = 2;
-    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedVersion(2));
+    b[4] = 3;
+    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedVersion(3));
+    // Version 1 (seven network inputs, no hold) is refused, not misread.
+    let mut b = bytes.clone();
+    b[4] = 1;
+    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedVersion(1));
     let mut b = bytes.clone();
     let last = b.len() - 1;
     b[last] ^= 1;
@@ -725,13 +734,24 @@ fn value_errors() {
             LoadError::NonFinite(crate::Section::NetStatic)
         );
         let mut b = bytes.clone();
+        write_reals(&mut b, SectionKind::NetHold, 1, f32::INFINITY);
+        assert_eq!(
+            load(&b).unwrap_err(),
+            LoadError::NonFinite(crate::Section::NetStatic)
+        );
+        let mut b = bytes.clone();
         write_reals(&mut b, SectionKind::NetScalars, 3, 0.0);
         assert_eq!(load(&b).unwrap_err(), LoadError::BadNetwork);
         let mut b = bytes.clone();
         write_reals(&mut b, SectionKind::NetBiases, 0, f32::NAN);
         assert_eq!(load(&b).unwrap_err(), LoadError::BadNetwork);
         let mut b = bytes.clone();
-        write_reals(&mut b, SectionKind::NetNormalisation, 7, 0.0); // σ_in[0]
+        write_reals(
+            &mut b,
+            SectionKind::NetNormalisation,
+            crate::net::INPUTS,
+            0.0,
+        ); // σ_in[0]
         assert_eq!(load(&b).unwrap_err(), LoadError::BadNetwork);
         let mut b = bytes.clone();
         write_reals(&mut b, SectionKind::NetShape, 4, f32::from_bits(17)); // first hidden width
@@ -1183,6 +1203,37 @@ fn batched_correction_matches_the_scalar_one() {
     }
 }
 
+/// The hold is a network input: it changes the correction, and an asset without the hold
+/// section steps exactly like one whose hold is 0 at every node (and is smaller).
+#[cfg(feature = "net-f32")]
+#[test]
+fn absent_hold_is_zero_hold() {
+    let trajectory = |c: &Content| {
+        let bytes = c.v1();
+        let placed = Placed::new(&bytes, 0);
+        let m = Model::from_bytes(placed.bytes()).unwrap();
+        let mut words = vec![0.0f32; m.state_len()];
+        let mut s = State::new(&m, &mut words).unwrap();
+        let mut out = vec![0.0f32; m.output_len()];
+        let mut all = Vec::new();
+        for k in 0..20 {
+            let g = [0.3 * (k % 4) as f32, -9.81, 0.1];
+            m.step(&mut s, 1e-2, Load::uniform(g), &mut out).unwrap();
+            all.extend_from_slice(&out);
+        }
+        (bytes.len(), all)
+    };
+    let mut c = Content::new(23, cfg!(feature = "warping"), Some(Kind::F32));
+    let (_, held) = trajectory(&c);
+    c.hold.iter_mut().for_each(|h| *h = 0.0);
+    let (len_zero, zero) = trajectory(&c);
+    c.hold.clear();
+    let (len_absent, absent) = trajectory(&c);
+    assert_ne!(held, zero, "the hold changes the correction");
+    assert_eq!(zero, absent);
+    assert!(len_absent < len_zero);
+}
+
 // Φ precisions: the same content with Φ stored as f32, binary16 and i16 with per-mode scales.
 
 /// The load of step `k` of a trajectory: gravity turning every 100 steps, per-node forces on
@@ -1204,7 +1255,7 @@ fn load_at<'f>(k: usize, forces: &'f [f32]) -> crate::Load<'f> {
 }
 
 impl Content {
-    /// The version-1 file with Φ narrowed to `precision` by the public helpers.
+    /// The version-2 file with Φ narrowed to `precision` by the public helpers.
     fn v1_as(&self, precision: PhiPrecision) -> Vec<u8> {
         let r = self.eigenvalues.len();
         let mut halves = vec![0u16; self.mode_rows.len()];

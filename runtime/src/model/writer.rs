@@ -1,4 +1,4 @@
-//! The model asset writer: sections in, one version-1 file out, into a caller buffer.
+//! The model asset writer: sections in, one version-2 file out, into a caller buffer.
 //!
 //! `no_std` and allocation-free so that the host, a C tool through the FFI, and the tests
 //! produce byte-identical files from the same arrays. It checks only that the arrays agree
@@ -81,7 +81,7 @@ impl fmt::Display for WriteError {
 
 impl core::error::Error for WriteError {}
 
-/// Builds one version-1 model asset from borrowed sections.
+/// Builds one version-2 model asset from borrowed sections.
 ///
 /// ```
 /// use deepwarp_runtime::{AssetWriter, Model, ModeSections, NodeSections};
@@ -382,6 +382,9 @@ impl<'a> AssetWriter<'a> {
             p.reals(K::NetRestUnit, d.rest_unit, big(3, ns)?)?;
             p.reals(K::NetGeodesic, d.geodesic, ns)?;
             p.reals(K::NetNearestAnchor, d.nearest_anchor, big(3, ns)?)?;
+            if !d.hold.is_empty() {
+                p.reals(K::NetHold, d.hold, ns)?;
+            }
             plan_network(&mut p, net.network)?;
         }
         if let Some(mesh) = self.render {

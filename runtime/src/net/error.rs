@@ -55,7 +55,7 @@ pub enum NetError {
     /// The file's weight kind needs a cargo feature (`net-f32`, `net-i16`, `net-i8`) this
     /// build left out.
     FeatureDisabled(WeightKind),
-    /// The layer sizes do not chain 7 → … → 3, a layer count or width is 0 or above
+    /// The layer sizes do not chain 8 → … → 3, a layer count or width is 0 or above
     /// [`super::MAX_LAYERS`] / [`super::MAX_WIDTH`], or an unused size slot is not 0.
     BadShape,
     /// A storage slice offered is smaller than [`super::NetStorage`] says.
@@ -76,8 +76,13 @@ impl fmt::Display for NetError {
             NetError::BadMagic => f.write_str("not a DeepWarp network (bad magic)"),
             NetError::UnsupportedVersion(v) => write!(
                 f,
-                "network format version {v} is not supported (this runtime reads {})",
-                super::NET_FORMAT_VERSION
+                "network format version {v} is not supported (this runtime reads {}{})",
+                super::NET_FORMAT_VERSION,
+                if *v == 1 {
+                    "; version 1 has seven inputs, no hold: regenerate the data and retrain"
+                } else {
+                    ""
+                }
             ),
             NetError::ChecksumMismatch => f.write_str("network checksum mismatch (corrupted)"),
             NetError::BadHeader => f.write_str("network header is malformed"),

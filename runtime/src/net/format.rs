@@ -22,7 +22,7 @@ pub struct NetHeader {
     pub material: u8,
     /// Dense layers L, 1 ..= [`MAX_LAYERS`].
     pub layers: u8,
-    /// Layer widths: `sizes[0] = 7` inputs, `sizes[L] = 3` outputs, hidden widths between,
+    /// Layer widths: `sizes[0] = 8` inputs, `sizes[L] = 3` outputs, hidden widths between,
     /// each ≤ [`MAX_WIDTH`]; slots after `L` are 0.
     pub sizes: [u16; MAX_LAYERS + 1],
     /// Bytes of host-only metadata at the end of the payload (training provenance), covered

@@ -2,10 +2,10 @@
 //! (paper §3.3, Fig. 4; DESIGN.md step 11e), loaded from a validated `.dwn` file into caller
 //! storage.
 //!
-//! With L dense layers of widths n_0 = 7 → n_1 → … → n_L = 3:
+//! With L dense layers of widths n_0 = 8 → n_1 → … → n_L = 3:
 //!
 //! ```text
-//! x_0 = (clamp(f, f_min, f_max) − μ_in) / σ_in           (7 features, normalised)
+//! x_0 = (clamp(f, f_min, f_max) − μ_in) / σ_in           (8 features, normalised)
 //! x_l = tanh(W_l x_{l−1} + b_l),   l = 1 … L−1              (hidden layers, [`tanh`])
 //! z   = W_L x_{L−1} + b_L                                   (linear output)
 //! δu  = sat(μ_out + σ_out ⊙ z),  sat(y) = y · min(1, B / |y|)
@@ -24,20 +24,21 @@
 //! an extrapolated input; the network's output y (the correction *relative to |ũ|*, see below)
 //! is saturated to `|y| ≤ B`, B stored in the file (the host writes 1.5 × the largest
 //! |δu| / |ũ| in the training targets); and δu = s · y with s = |ũ| (feature 0) capped at its
-//! training maximum (so s = 0 at rest), so |δu| ≤ B · f_max\[0\] ([`Net::correction_bound`]). All are cheap (7 clamps,
+//! training maximum (so s = 0 at rest), so |δu| ≤ B · f_max\[0\] ([`Net::correction_bound`]). All are cheap (8 clamps,
 //! one norm, one multiply) and together make the correction bounded for any finite input.
 //!
-//! # Why the output is relative to |ũ| (format version 1)
+//! # Why the output is relative to |ũ|
 //! A network that predicts δu itself carries an absolute error (its bias) that does not vanish
 //! as the load does, so at small loads it dwarfs the motion (measured in `docs/training.md`).
 //! The correction of a physical warp vanishes with the displacement (δu = O(|ũ|²) for small
 //! ũ), so the network learns δu / |ũ| and the runtime multiplies back: the error is then
 //! relative to the motion. Version 0
-//! files (absolute outputs) are rejected rather than misread. A NaN or infinite input
+//! files (absolute outputs) and version 1 files (seven inputs, no hold) are rejected rather
+//! than misread. A NaN or infinite input
 //! returns [`ForwardError::NonFiniteInput`] and a **zero** correction (the linear result
 //! stands) — never NaN.
 //!
-//! # Layout (`.dwn`, format version 1, all little-endian)
+//! # Layout (`.dwn`, format version 2, all little-endian)
 //!
 //! | bytes | field |
 //! |---|---|
@@ -48,7 +49,7 @@
 //! | 12..16 | CRC-32/IEEE of the payload ([`crate::crc32`]) |
 //! | 16.. | payload: postcard [`NetHeader`], normalisation, layers, metadata |
 //!
-//! Normalisation, 35 × f32: μ_in (7), σ_in (7, > 0), f_min (7), f_max (7, ≥ f_min), μ_out (3),
+//! Normalisation, 39 × f32: μ_in (8), σ_in (8, > 0), f_min (8), f_max (8, ≥ f_min), μ_out (3),
 //! σ_out (3, > 0), B (1, > 0). Then for each layer l (n_in → n_out), in order: weights
 //! n_out × n_in row-major (f32, i16 or i8 by the header's kind), scales f32 × n_out (i16 and
 //! i8 only), biases f32 × n_out. Then `metadata_bytes` of host-only metadata.
@@ -57,7 +58,7 @@
 //! [`Net::load`] rejects, as a [`NetError`] and never a panic: short or long input, bad magic,
 //! other versions, nonzero reserved bytes, a CRC mismatch, a header that does not decode, an
 //! unknown kind or material tag, a kind whose cargo feature is off, a layer count outside
-//! 1 ..= [`MAX_LAYERS`], a width outside 1 ..= [`MAX_WIDTH`], sizes that do not start at 7 and
+//! 1 ..= [`MAX_LAYERS`], a width outside 1 ..= [`MAX_WIDTH`], sizes that do not start at 8 and
 //! end at 3, storage smaller than [`required_storage`], any NaN or infinity, σ, scales or B
 //! ≤ 0, f_min > f_max, any float above [`VALUE_LIMIT`] in magnitude, and a normalised training
 //! range above [`VALUE_LIMIT`]. These bounds keep every sum of the forward pass finite (with
@@ -82,13 +83,14 @@ use format::{Bytes, parse};
 pub const NET_MAGIC: [u8; 4] = *b"DWN\0";
 
 /// The network format version this runtime reads.
-pub const NET_FORMAT_VERSION: u16 = 1;
+pub const NET_FORMAT_VERSION: u16 = 2;
 
 /// Input features per node (paper §3.3), in the order of the host's
 /// `deepwarp_learn::features::FEATURE_NAMES` and of the correction's feature vector:
-/// `[|ũ|, |w|, ∠(ũ, w), g, p, d, ν]` (|ũ| in unit-sphere units, g the geodesic, p the
-/// potential, d the digression, ν Poisson's ratio).
-pub const INPUTS: usize = 7;
+/// `[|ũ|, |w|, ∠(ũ, w), g, p, d, ν, h]` (|ũ| in unit-sphere units, g the geodesic, p the
+/// potential, d the digression, ν Poisson's ratio, h the hold: how evenly two anchor groups
+/// hold the node, 0 with one group).
+pub const INPUTS: usize = 8;
 
 /// Outputs per node: δu in the aligned frame.
 pub const OUTPUTS: usize = 3;
@@ -603,7 +605,7 @@ impl<'a> Net<'a> {
         self.material
     }
 
-    /// Layer widths, 7 first and 3 last.
+    /// Layer widths, 8 first and 3 last.
     pub fn layer_sizes(&self) -> &[usize] {
         self.sizes.get(..=self.layers).unwrap_or(&[])
     }
@@ -623,7 +625,7 @@ impl<'a> Net<'a> {
         self.output_bound * self.feature_max[0].max(1e-12)
     }
 
-    /// The normalisation and guard in `.dwn` file order: μ_in, σ_in, f_min, f_max (7 each),
+    /// The normalisation and guard in `.dwn` file order: μ_in, σ_in, f_min, f_max (8 each),
     /// μ_out, σ_out (3 each), B.
     pub fn normalisation(&self) -> [f32; NORM_FLOATS] {
         let mut out = [0.0f32; NORM_FLOATS];

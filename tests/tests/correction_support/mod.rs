@@ -1,6 +1,7 @@
 //! A small real scene with an embedded correction network, shared by the correction tests:
-//! a linear cantilever beam clamped at x = 0, its lowest modes, every node output, the eq. 6
-//! stencil, the host's static feature data and a briefly trained network.
+//! a linear cantilever beam clamped at x = 0 (or at both ends, where the hold is not zero), its
+//! lowest modes, every node output, the eq. 6 stencil, the host's static feature data and a
+//! briefly trained network.
 #![allow(dead_code)]
 
 use deepwarp_fem::fem::Model;
@@ -23,11 +24,20 @@ pub struct Fixture {
 }
 
 pub fn fixture() -> Fixture {
+    fixture_anchored(false)
+}
+
+/// The beam clamped at x = 0 and at x = 2: two anchor groups.
+pub fn fixture_two_ends() -> Fixture {
+    fixture_anchored(true)
+}
+
+fn fixture_anchored(both_ends: bool) -> Fixture {
     let mesh = generate::beam([2.0, 0.5, 0.5], [8, 2, 2]);
     let fixed = mesh
         .nodes()
         .iter()
-        .flat_map(|p| [p[0] <= 1e-9; 3])
+        .flat_map(|p| [p[0] <= 1e-9 || (both_ends && p[0] >= 2.0 - 1e-9); 3])
         .collect();
     let law = material::make(MaterialKind::Linear, 1e5, POISSON).expect("constants");
     let model = Model::new(mesh, law, 1000.0, fixed).expect("model");

@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
 use deepwarp_learn::npy;
-use deepwarp_learn::train::{self, Dataset, Mlp, SetError, TrainConfig};
+use deepwarp_learn::train::{self, Dataset, FEATURES, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -87,16 +87,21 @@ fn load_set(dir: &Path, split: &str) -> Result<Dataset> {
     let tp = dir.join(format!("{split}_targets.npy"));
     let (f, fr, fc) = npy::read_f32_2d(&fp).with_context(|| format!("{}", fp.display()))?;
     let (t, tr, tc) = npy::read_f32_2d(&tp).with_context(|| format!("{}", tp.display()))?;
-    if fc != 7 || tc != 3 || fr != tr {
+    if fc != FEATURES || tc != 3 || fr != tr {
         bail!(
-            "{}: expected n×7 features and n×3 targets, got {fr}×{fc} and {tr}×{tc}",
-            dir.display()
+            "{}: expected n×{FEATURES} features and n×3 targets, got {fr}×{fc} and {tr}×{tc}{}",
+            dir.display(),
+            if fc == 7 {
+                " (seven features: data made before the hold input; regenerate it with train-data)"
+            } else {
+                ""
+            }
         );
     }
     Ok(Dataset {
         features: f
-            .chunks_exact(7)
-            .map(|c| c.try_into().unwrap_or([0.0; 7]))
+            .chunks_exact(FEATURES)
+            .map(|c| c.try_into().unwrap_or([0.0; FEATURES]))
             .collect(),
         targets: t
             .chunks_exact(3)

@@ -119,6 +119,7 @@ impl ModalAsset {
                 rest_unit: triples(d.rest_unit),
                 geodesic: widen(d.geodesic),
                 nearest_anchor: triples(d.nearest_anchor),
+                hold: widen(d.hold),
                 network: net_file(n)?
                     .to_bytes()
                     .map_err(|_| AssetError::Rejected(LoadError::BadHeader))?,

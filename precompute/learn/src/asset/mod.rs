@@ -111,6 +111,9 @@ pub struct NetSection {
     pub geodesic: Vec<f64>,
     /// The nearest anchor's unit-sphere rest position per stored node.
     pub nearest_anchor: Vec<[f64; 3]>,
+    /// Hold h ∈ [0, 1] per stored node, or empty where it is 0 at every node (one anchor
+    /// group): the asset then has no hold section.
+    pub hold: Vec<f64>,
     /// The `.dwn` network file, embedded verbatim (validated by the runtime on export).
     pub network: Vec<u8>,
 }
@@ -146,6 +149,11 @@ impl NetSection {
             rest_unit: node_ids.iter().map(|&i| data.rest_unit[i]).collect(),
             geodesic: node_ids.iter().map(|&i| data.geodesic[i]).collect(),
             nearest_anchor: node_ids.iter().map(|&i| data.nearest_anchor[i]).collect(),
+            hold: if data.hold.iter().all(|&h| h == 0.0) {
+                Vec::new()
+            } else {
+                node_ids.iter().map(|&i| data.hold[i]).collect()
+            },
             network,
         })
     }
@@ -440,6 +448,9 @@ impl ModalAsset {
             expect_len("network rest positions", net.rest_unit.len(), n)?;
             expect_len("network geodesic", net.geodesic.len(), n)?;
             expect_len("network nearest anchors", net.nearest_anchor.len(), n)?;
+            if !net.hold.is_empty() {
+                expect_len("network hold", net.hold.len(), n)?;
+            }
             if net.sphere_radius.is_nan() || net.sphere_radius <= 0.0 {
                 return Err(AssetError::Negative {
                     what: "sphere radius",
@@ -512,6 +523,7 @@ impl ModalAsset {
                         net.nearest_anchor.iter().flatten().copied(),
                         false,
                     )?,
+                    reals("network hold", net.hold.iter().copied(), false)?,
                 ))
             }
             None => None,
@@ -600,7 +612,7 @@ impl ModalAsset {
                 weights,
             });
         }
-        if let (Some((sc, rest_unit, geodesic, nearest)), Some(section)) = (&net, &self.net) {
+        if let (Some((sc, rest_unit, geodesic, nearest, hold)), Some(section)) = (&net, &self.net) {
             writer = writer.net(NetSections {
                 data: NetNodeData {
                     center: [sc[0], sc[1], sc[2]],
@@ -610,6 +622,7 @@ impl ModalAsset {
                     rest_unit,
                     geodesic,
                     nearest_anchor: nearest,
+                    hold,
                 },
                 network: &section.network,
             });

@@ -1,6 +1,7 @@
 //! Discriminative feature I, the geodesic (paper §3.3): the length of the shortest path along
 //! mesh edges from a node to its nearest anchor, by multi-source Dijkstra, divided by the
-//! largest such length so that g ∈ [0, 1] (anchors have g = 0).
+//! largest such length so that g ∈ [0, 1] (anchors have g = 0); and the hold ([`hold`]),
+//! which says how evenly a node is held by two anchor groups.
 
 use super::FeatureError;
 use deepwarp_fem::mesh::topology::adjacency_from_edges;
@@ -62,6 +63,93 @@ pub fn path_lengths(
     Ok(dist)
 }
 
+/// The anchor groups: the connected components of the anchored nodes, two anchors being
+/// connected when a mesh edge joins them. Returns each anchor's group (`anchors[k]` is in
+/// group `out[k]`), numbered 0, 1, … in order of each group's lowest anchor.
+pub fn anchor_groups(node_count: usize, edges: &[[usize; 2]], anchors: &[usize]) -> Vec<usize> {
+    const NONE: usize = usize::MAX;
+    let mut slot = vec![NONE; node_count];
+    for (k, &a) in anchors.iter().enumerate() {
+        slot[a] = k;
+    }
+    let (offsets, adjacency) = adjacency_from_edges(node_count, edges);
+    let mut group = vec![NONE; anchors.len()];
+    let mut next = 0;
+    let mut stack = Vec::new();
+    for start in 0..anchors.len() {
+        if group[start] != NONE {
+            continue;
+        }
+        group[start] = next;
+        stack.push(anchors[start]);
+        while let Some(i) = stack.pop() {
+            for &k in &adjacency[offsets[i]..offsets[i + 1]] {
+                let s = slot[k];
+                if s != NONE && group[s] == NONE {
+                    group[s] = next;
+                    stack.push(k);
+                }
+            }
+        }
+        next += 1;
+    }
+    group
+}
+
+/// The hold h_i = l₁ / l₂ ∈ [0, 1] of every node: l₁ the edge-path length to the nearest
+/// anchor group, l₂ to the second nearest ([`anchor_groups`]). h = 0 on the anchors and
+/// everywhere when there is one group (a cantilever); h = 1 where a node is equally far from
+/// two groups (the mid-span of a beam clamped at both ends). Found by one Dijkstra that
+/// settles each node at most twice, once per distinct group.
+///
+/// # Errors
+/// As [`path_lengths`].
+pub fn hold(
+    positions: &[[f64; 3]],
+    edges: &[[usize; 2]],
+    anchors: &[usize],
+) -> Result<Vec<f64>, FeatureError> {
+    if anchors.is_empty() {
+        return Err(FeatureError::NoAnchor);
+    }
+    let n = positions.len();
+    let groups = anchor_groups(n, edges, anchors);
+    let (offsets, adjacency) = adjacency_from_edges(n, edges);
+    // Per node its settled (length, group) pairs, nearest first.
+    let mut settled: Vec<Vec<(f64, usize)>> = vec![Vec::new(); n];
+    let mut heap = BinaryHeap::new();
+    for (&a, &g) in anchors.iter().zip(&groups) {
+        heap.push(Reverse(Labelled(Entry(0.0, a), g)));
+    }
+    while let Some(Reverse(Labelled(Entry(d, i), g))) = heap.pop() {
+        let s = &mut settled[i];
+        if s.len() == 2 || s.iter().any(|&(_, h)| h == g) {
+            continue;
+        }
+        s.push((d, g));
+        for &k in &adjacency[offsets[i]..offsets[i + 1]] {
+            let t = &settled[k];
+            if t.len() < 2 && t.iter().all(|&(_, h)| h != g) {
+                let nd = d + distance(positions[i], positions[k]);
+                heap.push(Reverse(Labelled(Entry(nd, k), g)));
+            }
+        }
+    }
+    settled
+        .iter()
+        .enumerate()
+        .map(|(node, s)| match s.as_slice() {
+            [] => Err(FeatureError::Unreachable { node }),
+            [_] => Ok(0.0),
+            [(l1, _), (l2, _), ..] => Ok(if *l2 > 0.0 { l1 / l2 } else { 0.0 }),
+        })
+        .collect()
+}
+
+/// A heap entry with the anchor group it came from (ties broken by group, deterministically).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Labelled(Entry, usize);
+
 /// g = path length / max path length ∈ [0, 1]; all zeros if every node is an anchor.
 pub fn normalise(lengths: &[f64]) -> Vec<f64> {
     let max = lengths.iter().copied().fold(0.0, f64::max);
@@ -96,6 +184,35 @@ mod tests {
         // Two anchors: the minimum over them.
         let d = path_lengths(&p, &e, &[1, 3]).unwrap();
         assert_eq!(d, vec![1.0, 0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn anchor_groups_are_the_connected_anchor_sets() {
+        // A path 0-1-2-3-4-5 anchored at 0, 1 (joined) and 4 (alone); 5 anchored, joined to 4.
+        let e = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5]];
+        assert_eq!(anchor_groups(6, &e, &[0, 1, 4, 5]), vec![0, 0, 1, 1]);
+        assert_eq!(anchor_groups(6, &e, &[0, 2, 4]), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn hold_on_a_path_is_the_ratio_of_the_two_group_distances() {
+        // Nodes at x = 0, 1, …, 6 along a path, both ends anchored.
+        let p: Vec<[f64; 3]> = (0..7).map(|i| [f64::from(i), 0.0, 0.0]).collect();
+        let e: Vec<[usize; 2]> = (0..6).map(|i| [i, i + 1]).collect();
+        let h = hold(&p, &e, &[0, 6]).unwrap();
+        let want = [0.0, 1.0 / 5.0, 2.0 / 4.0, 1.0, 2.0 / 4.0, 1.0 / 5.0, 0.0];
+        for (got, want) in h.iter().zip(want) {
+            assert!((got - want).abs() < 1e-15, "{h:?}");
+        }
+        // One group (two joined anchors): no node is held from two sides.
+        assert_eq!(hold(&p, &e, &[0, 1]).unwrap(), vec![0.0; 7]);
+        // Three groups: the two nearest count. Node 2 is 2 from 0, 1 from 3 and 4 from 6.
+        let h = hold(&p, &e, &[0, 3, 6]).unwrap();
+        assert!((h[2] - 0.5).abs() < 1e-15, "{h:?}");
+        assert!(matches!(
+            hold(&p[..3], &[[0, 1]], &[0]),
+            Err(FeatureError::Unreachable { node: 2 })
+        ));
     }
 
     #[test]

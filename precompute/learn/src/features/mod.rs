@@ -1,18 +1,22 @@
-//! The seven per-node network inputs of paper §3.3 and §5, and the static per-node data they
-//! are computed from (DESIGN.md steps 5 and 7).
+//! The per-node network inputs: the seven of paper §3.3 and §5 and the hold, and the static
+//! per-node data they are computed from (DESIGN.md steps 5 and 7).
 //!
 //! For node i with linear displacement ũ_i and rotation vector w_i = axial(skew G_i) (eq. 6),
 //! the feature vector, in this fixed order ([`FEATURE_NAMES`]), is
 //!
 //! ```text
-//! [ |ũ_i|, |w_i|, ∠(ũ_i, w_i), g_i, p_i, d_i, ν ]
+//! [ |ũ_i|, |w_i|, ∠(ũ_i, w_i), g_i, p_i, d_i, ν, h_i ]
 //! ```
 //!
 //! - |ũ_i| in unit-bounding-sphere units (the mesh scaled so that its bounding sphere has
 //!   radius 1), |w_i| and the angle from the alignment of §5 ([`align`]);
 //! - g_i the geodesic ([`geodesic`]), p_i the potential and d_i the digression (eq. 9)
 //!   ([`field`]), ν Poisson's ratio;
-//! - w_i from G_i, the eq. 6 least-squares gradient over the 1-ring ([`stencil`], [`rotation`]).
+//! - w_i from G_i, the eq. 6 least-squares gradient over the 1-ring ([`stencil`], [`rotation`]);
+//! - h_i the hold ([`geodesic::hold`]), not in the paper: the ratio of the edge-path lengths
+//!   to the nearest and the second-nearest anchor group, 0 for a body with one group. A beam
+//!   clamped at both ends bends by stretching, a cantilever by rotating, and without h the
+//!   mid-span node of the one has the features of the other's tip (`docs/training.md`).
 //!
 //! The network's output is δu_i = u_i − ũ_i, in unit-sphere units, expressed in the aligned
 //! frame ([`align::Alignment`]); it is rotated back by Qᵀ and scaled back by the radius.
@@ -40,7 +44,7 @@ use nalgebra::{Matrix3, Vector3};
 use stencil::{StencilData, StencilError, least_squares_stencil};
 
 /// Number of network inputs.
-pub const FEATURE_COUNT: usize = 7;
+pub const FEATURE_COUNT: usize = 8;
 
 /// The features, in input order.
 pub const FEATURE_NAMES: [&str; FEATURE_COUNT] = [
@@ -51,6 +55,7 @@ pub const FEATURE_NAMES: [&str; FEATURE_COUNT] = [
     "potential",
     "digression",
     "poisson",
+    "hold",
 ];
 
 /// Why the static per-node data could not be built.
@@ -96,6 +101,8 @@ pub struct StaticNodeData {
     pub anchor_centroid: [f64; 3],
     /// Geodesic g ∈ [0, 1] per node.
     pub geodesic: Vec<f64>,
+    /// Hold h ∈ [0, 1] per node ([`geodesic::hold`]); all 0 for one anchor group.
+    pub hold: Vec<f64>,
     /// Rest position of each node's closest anchor (Euclidean; lowest index on ties),
     /// unit-sphere coordinates.
     pub nearest_anchor: Vec<[f64; 3]>,
@@ -159,6 +166,7 @@ impl StaticNodeData {
             .collect();
         let edge_list = edges(mesh);
         let lengths = geodesic::path_lengths(&rest_unit, &edge_list, &anchors)?;
+        let hold = geodesic::hold(&rest_unit, &edge_list, &anchors)?;
         let mut centroid = Vector3::zeros();
         for &a in &anchors {
             centroid += Vector3::from(rest_unit[a]);
@@ -186,6 +194,7 @@ impl StaticNodeData {
             anchored: anchored.to_vec(),
             anchor_centroid: centroid.into(),
             geodesic: geodesic::normalise(&lengths),
+            hold,
             nearest_anchor,
             stencil,
         })
@@ -263,6 +272,7 @@ impl StaticNodeData {
                 potential,
                 digression,
                 poisson,
+                self.hold[i],
             ],
             a,
         )

@@ -76,8 +76,44 @@ fn rotation_vector_of_a_linear_field_is_exact() {
     assert!((r[0] - rotation::exp_so3(&want)).norm() < 1e-13);
 }
 
+/// On the same beam clamped at both ends, the path lengths to the two anchor faces are x and
+/// L − x, so the hold is min(x, L − x) / max(x, L − x): 0 on the faces, 1 at mid-span; with
+/// one anchored face it is 0 everywhere.
+#[test]
+fn hold_on_a_beam_clamped_at_both_ends() {
+    let mesh = beam([3.0, 1.0, 0.5], [12, 3, 2]);
+    let both: Vec<bool> = mesh
+        .nodes()
+        .iter()
+        .map(|x| x[0] <= 1e-9 || x[0] >= 3.0 - 1e-9)
+        .collect();
+    let data = StaticNodeData::new(&mesh, &both).unwrap();
+    for (i, x) in mesh.nodes().iter().enumerate() {
+        let (a, b) = (x[0], 3.0 - x[0]);
+        let want = a.min(b) / a.max(b);
+        assert!(
+            (data.hold[i] - want).abs() < 1e-12,
+            "node {i} at {x:?}: h = {}",
+            data.hold[i]
+        );
+    }
+    let one = StaticNodeData::new(&mesh, &anchored_at_x0(&mesh)).unwrap();
+    assert!(one.hold.iter().all(|&h| h == 0.0));
+    let u: Vec<f64> = mesh
+        .nodes()
+        .iter()
+        .flat_map(|x| field(x).data.0[0])
+        .collect();
+    let mid = (0..mesh.node_count())
+        .find(|&i| (mesh.nodes()[i][0] - 1.5).abs() < 1e-12)
+        .unwrap();
+    let (f, _) = data.node_features(mid, &u, 0.5, 1.0, 0.3);
+    assert_eq!(FEATURE_NAMES[7], "hold");
+    assert!((f[7] - 1.0).abs() < 1e-12);
+}
+
 /// Rotating and translating the whole configuration — rest shape, linear displacement, load
-/// direction or circular axis — leaves all seven features unchanged and rotates the
+/// direction or circular axis — leaves all eight features unchanged and rotates the
 /// world-frame correction with it.
 #[test]
 fn rotating_the_whole_configuration_leaves_features_unchanged() {

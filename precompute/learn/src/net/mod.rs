@@ -196,7 +196,7 @@ pub enum NetFileError {
     /// A value is not finite in f32, or outside the range the runtime accepts.
     #[error("network {0} has a value that is not finite in f32 or is out of range")]
     Value(&'static str),
-    /// The layer shapes do not chain 7 → … → 3 within the runtime's limits.
+    /// The layer shapes do not chain 8 → … → 3 within the runtime's limits.
     #[error("invalid network shape: {0}")]
     Shape(String),
     /// The runtime's validator rejected the bytes (for a writer this is a bug; for a reader,
@@ -292,7 +292,7 @@ impl NetFile {
             .map_or(WeightKind::F32, |l| l.weights.kind())
     }
 
-    /// Layer widths, 7 first and 3 last.
+    /// Layer widths, 8 first and 3 last.
     pub fn sizes(&self) -> Vec<usize> {
         let mut s = vec![self.layers.first().map_or(0, |l| l.inputs)];
         s.extend(self.layers.iter().map(|l| l.outputs));
@@ -306,7 +306,7 @@ impl NetFile {
             return shape("1 to 8 layers");
         }
         if sizes[0] != INPUTS || sizes[sizes.len() - 1] != OUTPUTS {
-            return shape("inputs must be 7 and outputs 3");
+            return shape("inputs must be 8 and outputs 3");
         }
         if sizes.iter().any(|&s| s == 0 || s > MAX_WIDTH) {
             return shape("widths must be 1..=64");

@@ -60,7 +60,7 @@ fn load_err(bytes: &[u8]) -> NetError {
     Net::load(bytes, &mut reals, &mut i16s, &mut i8s).unwrap_err()
 }
 
-/// Random features around and beyond the training range [−1, 1]⁷.
+/// Random features around and beyond the training range [−1, 1]⁸.
 fn inputs(n: usize, seed: u64, spread: f32) -> Vec<[f32; INPUTS]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..n)
@@ -88,15 +88,15 @@ fn bytes_round_trip_for_every_kind() {
         let back = NetFile::from_bytes(&bytes).unwrap();
         assert_eq!(back, file);
         assert_eq!(back.kind(), kind);
-        assert_eq!(back.sizes(), vec![7, 16, 16, 3]);
+        assert_eq!(back.sizes(), vec![8, 16, 16, 3]);
         with_runtime(&bytes, |net| {
             assert_eq!(net.kind(), kind);
             assert_eq!(net.material(), MaterialTag::Stvk);
-            assert_eq!(net.layer_sizes(), &[7, 16, 16, 3]);
+            assert_eq!(net.layer_sizes(), &[8, 16, 16, 3]);
         })
         .unwrap();
         let need = required_storage(&bytes).unwrap();
-        let weights = 7 * 16 + 16 * 16 + 16 * 3;
+        let weights = 8 * 16 + 16 * 16 + 16 * 3;
         let biases = 16 + 16 + 3; // = the scale count of a quantized net
         let per_kind = match kind {
             WeightKind::F32 => (weights + biases, 0, 0),
@@ -174,11 +174,11 @@ fn guard_bounds_output_far_beyond_the_training_range() {
                     .all(|(l, h)| *l >= -1.0 && *h <= 1.0 && l < h)
             );
             let mut corner = [0.0f32; 3];
-            net.forward(&[1.0; 7], &mut corner).unwrap();
+            net.forward(&[1.0; 8], &mut corner).unwrap();
             for f in
                 inputs(500, 3, 1e6)
                     .into_iter()
-                    .chain([[f32::MAX; 7], [-f32::MAX; 7], [1e6; 7]])
+                    .chain([[f32::MAX; 8], [-f32::MAX; 8], [1e6; 8]])
             {
                 let mut out = [0.0f32; 3];
                 net.forward(&f, &mut out).unwrap();
@@ -188,14 +188,14 @@ fn guard_bounds_output_far_beyond_the_training_range() {
             }
             // 1e6 × beyond the range is clamped onto the range's corner (max of every feature).
             let mut far = [0.0f32; 3];
-            net.forward(&[1e6; 7], &mut far).unwrap();
+            net.forward(&[1e6; 8], &mut far).unwrap();
             let mut at = [0.0f32; 3];
             net.forward(&hi.map(|v| v), &mut at).unwrap();
             assert_eq!(far, at);
             // A NaN or infinite feature: an error and a zero correction, never NaN.
             for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
                 let mut out = [7.0f32; 3];
-                let mut f = [0.5f32; 7];
+                let mut f = [0.5f32; 8];
                 f[4] = bad;
                 assert_eq!(net.forward(&f, &mut out), Err(ForwardError::NonFiniteInput));
                 assert_eq!(out, [0.0; 3]);
@@ -265,7 +265,7 @@ fn every_bit_flip_truncation_and_trailing_byte_is_rejected() {
 fn bad_headers_and_values_are_rejected_even_with_a_valid_crc() {
     let bytes = bytes_of(WeightKind::F32);
     let shape = |e: fn(&mut NetHeader)| load_err(&with_header(&bytes, e));
-    assert_eq!(shape(|h| h.sizes[0] = 8), NetError::BadShape);
+    assert_eq!(shape(|h| h.sizes[0] = 7), NetError::BadShape);
     assert_eq!(shape(|h| h.sizes[3] = 4), NetError::BadShape);
     assert_eq!(shape(|h| h.sizes[1] = 65), NetError::BadShape);
     assert_eq!(shape(|h| h.sizes[1] = 0), NetError::BadShape);
@@ -286,8 +286,11 @@ fn bad_headers_and_values_are_rejected_even_with_a_valid_crc() {
     // Version 0 (absolute outputs) is refused, not misread as relative.
     b[4] = 0;
     assert_eq!(load_err(&b), NetError::UnsupportedVersion(0));
-    b[4] = 2;
-    assert_eq!(load_err(&b), NetError::UnsupportedVersion(2));
+    // Version 1 (seven inputs, no hold) is refused too.
+    b[4] = 1;
+    assert_eq!(load_err(&b), NetError::UnsupportedVersion(1));
+    b[4] = 3;
+    assert_eq!(load_err(&b), NetError::UnsupportedVersion(3));
     let mut b = bytes.clone();
     b[6] = 1;
     assert_eq!(load_err(&b), NetError::BadHeader);
@@ -315,13 +318,16 @@ fn bad_headers_and_values_are_rejected_even_with_a_valid_crc() {
     );
     let norm = NetSection::Normalisation;
     assert_eq!(set(arrays, f32::NAN), NetError::NonFinite(norm)); // μ_in
-    assert_eq!(set(arrays + 4 * 7, 0.0), NetError::OutOfRange(norm)); // σ_in = 0
-    assert_eq!(set(arrays + 4 * 7, -1.0), NetError::OutOfRange(norm));
-    assert_eq!(set(arrays + 4 * 7, 1e-12), NetError::OutOfRange(norm)); // range → 1e12
-    assert_eq!(set(arrays + 4 * 14, 5.0), NetError::OutOfRange(norm)); // f_min > f_max
-    assert_eq!(set(arrays + 4 * 31, 0.0), NetError::OutOfRange(norm)); // σ_out
-    assert_eq!(set(arrays + 4 * 34, 0.0), NetError::OutOfRange(norm)); // B
-    assert_eq!(set(arrays + 4 * 34, -1.0), NetError::OutOfRange(norm));
+    // μ_in, σ_in, f_min, f_max (INPUTS each), μ_out, σ_out (3 each), B.
+    let (sigma_in, f_min) = (arrays + 4 * INPUTS, arrays + 8 * INPUTS);
+    let (sigma_out, bound) = (arrays + 4 * (4 * INPUTS + 3), arrays + 4 * (4 * INPUTS + 6));
+    assert_eq!(set(sigma_in, 0.0), NetError::OutOfRange(norm)); // σ_in = 0
+    assert_eq!(set(sigma_in, -1.0), NetError::OutOfRange(norm));
+    assert_eq!(set(sigma_in, 1e-12), NetError::OutOfRange(norm)); // range → 1e12
+    assert_eq!(set(f_min, 5.0), NetError::OutOfRange(norm)); // f_min > f_max
+    assert_eq!(set(sigma_out, 0.0), NetError::OutOfRange(norm));
+    assert_eq!(set(bound, 0.0), NetError::OutOfRange(norm));
+    assert_eq!(set(bound, -1.0), NetError::OutOfRange(norm));
     // The last four bytes are the output layer's last bias.
     assert_eq!(
         set(bytes.len() - 4, f32::NAN),
@@ -331,7 +337,7 @@ fn bad_headers_and_values_are_rejected_even_with_a_valid_crc() {
     // Quantized: a zero scale and the asymmetric minimum are rejected.
     let q = bytes_of(WeightKind::I8);
     let arrays = NET_PREAMBLE_LEN + header_len(&q);
-    let first_scale = arrays + 4 * NORM_FLOATS + 7 * 16;
+    let first_scale = arrays + 4 * NORM_FLOATS + 8 * 16;
     let mut b = q.clone();
     b[first_scale..first_scale + 4].copy_from_slice(&0.0f32.to_le_bytes());
     recrc(&mut b);

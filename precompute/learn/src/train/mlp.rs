@@ -277,7 +277,7 @@ impl Grads {
 }
 
 impl Mlp {
-    /// A fresh network `7 → hidden… → 3` with Glorot weights drawn from `rng` and the given
+    /// A fresh network `8 → hidden… → 3` with Glorot weights drawn from `rng` and the given
     /// normalisation.
     pub fn new(hidden: &[usize], norm: Normalisation, rng: &mut impl Rng) -> Self {
         let mut sizes = vec![FEATURES];
@@ -290,7 +290,7 @@ impl Mlp {
         Self { layers, norm }
     }
 
-    /// Layer widths, `7` first and `3` last.
+    /// Layer widths, `8` first and `3` last.
     pub fn sizes(&self) -> Vec<usize> {
         let mut s = vec![self.layers.first().map_or(0, |l| l.inputs)];
         s.extend(self.layers.iter().map(|l| l.outputs));
@@ -334,7 +334,7 @@ impl Mlp {
         )
     }
 
-    /// Forward and backward over one batch of normalised inputs `x` (`n × 7`) and targets `t`
+    /// Forward and backward over one batch of normalised inputs `x` (`n × 8`) and targets `t`
     /// (`n × 3`): adds `∂loss/∂θ` to `grads` where `loss` is the batch's squared error summed
     /// over samples and components, scaled by `scale` (pass `1 / (3 N)` for the MSE of an
     /// N-sample minibatch of which this batch is a part). Returns the unscaled squared error.

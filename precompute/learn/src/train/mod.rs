@@ -1,8 +1,8 @@
 //! Training the per-material correction network (paper §3.3 and §5; DESIGN.md step 8).
 //!
-//! One MLP per material maps the seven node features to the correction δu = u − ũ in the
-//! aligned frame: 7 → 16 → 16 → 3 with tanh hidden units for co-rotational and Neo-Hookean,
-//! 7 → 16 → 16 → 16 → 3 for StVK, a linear output, trained on the mean squared error
+//! One MLP per material maps the eight node features (the paper's seven and the hold,
+//! `crate::features`) to the correction δu = u − ũ in the aligned frame: 8 → 16 → 16 → 3
+//! with tanh hidden units for co-rotational and Neo-Hookean, 8 → 16 → 16 → 16 → 3 for StVK, a linear output, trained on the mean squared error
 //! `1/(3n) Σ |N(x_s) − δu_s|²` (in normalised target units) with Adam (lr 1e-3, β1 0.9,
 //! β2 0.999, ε 1e-8), minibatches of 1024 and about ten epochs — the paper's recipe.
 //!
@@ -34,8 +34,8 @@ use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::progress::Progress;
 pub use mlp::{BatchCache, Dense, Grads, Mlp, Normalisation};
 
-/// Input features per sample (paper §3.3).
-pub const FEATURES: usize = 7;
+/// Input features per sample (paper §3.3 and the hold; `crate::features::FEATURE_COUNT`).
+pub const FEATURES: usize = crate::features::FEATURE_COUNT;
 /// Targets per sample: δu in the aligned frame.
 pub const TARGETS: usize = 3;
 /// Samples per parallel gradient chunk (fixed, so the summation order is too).
@@ -43,11 +43,11 @@ pub const CHUNK: usize = 256;
 /// Widest hidden layer the runtime accepts.
 pub const MAX_HIDDEN_WIDTH: usize = deepwarp_runtime::net::MAX_WIDTH;
 
-/// Feature rows and their δu targets, in memory. The training-data files (`features` n × 7,
+/// Feature rows and their δu targets, in memory. The training-data files (`features` n × 8,
 /// `targets` n × 3, f32) map onto this one to one.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Dataset {
-    /// Seven features per sample.
+    /// Eight features per sample.
     pub features: Vec<[f32; FEATURES]>,
     /// δu per sample.
     pub targets: Vec<[f32; TARGETS]>,
@@ -96,7 +96,7 @@ impl Dataset {
     }
 }
 
-/// Hyper-parameters. [`Default`] is the paper's recipe for a 7 → 16 → 16 → 3 net.
+/// Hyper-parameters. [`Default`] is the paper's recipe, on the eight inputs: 8 → 16 → 16 → 3.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrainConfig {
     /// Hidden layer widths (each 1 ..= 64, at most 7 of them).
@@ -248,7 +248,7 @@ pub enum TrainError {
 
 /// Synthetic feature rows spanning the ranges the features take on a small beam (|ũ| up to
 /// 0.1, |w| up to 0.2, angles up to 3.2, geodesic and potential in [0, 1], digression up to
-/// 3.2, ν around 0.3), with smooth targets proportional to |ũ| as a warp's correction is: data
+/// 3.2, ν around 0.3, hold in [0, 1]), with smooth targets proportional to |ũ| as a warp's correction is: data
 /// for tests and benchmarks that need *a* trained network, not an accurate one. `phase`
 /// shifts the deterministic sequence (use different phases for training and validation).
 pub fn synthetic_correction_set(n: usize, phase: f32) -> Dataset {
@@ -263,6 +263,7 @@ pub fn synthetic_correction_set(n: usize, phase: f32) -> Dataset {
                 0.5 * (1.0 + s(4)),
                 1.6 * (1.0 + s(5)),
                 0.3 + 0.1 * s(6),
+                0.5 * (1.0 + s(7)),
             ]
         })
         .collect();

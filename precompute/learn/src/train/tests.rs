@@ -4,7 +4,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::*;
 
-/// A smooth 7 → 3 function of inputs in [0.1, 1] × [−1, 1]⁶ (feature 0 is |ũ|, a norm), the
+/// A smooth 8 → 3 function of inputs in [0.1, 1] × [−1, 1]⁷ (feature 0 is |ũ|, a norm), the
 /// synthetic target of the fit tests.
 pub(crate) fn synthetic(f: &[f32; FEATURES]) -> [f32; TARGETS] {
     // Proportional to |ũ| = x[0], as a warp's correction is.
@@ -12,7 +12,7 @@ pub(crate) fn synthetic(f: &[f32; FEATURES]) -> [f32; TARGETS] {
     [
         (x[0] * (x[0].sin() + 0.5 * x[1] * x[2])) as f32,
         (x[0] * ((x[3] - x[4]).tanh() + 0.2 * x[5] * x[5])) as f32,
-        (x[0] * (x[6].cos() * x[0] - 0.3 * x[2])) as f32,
+        (x[0] * (x[6].cos() * x[0] - 0.3 * x[2] + 0.2 * x[7])) as f32,
     ]
 }
 
@@ -144,7 +144,7 @@ fn training_fits_a_smooth_function_far_better_than_zero() {
         ..TrainConfig::default()
     };
     let (mlp, hist) = train(&train_set, &val, &cfg, &Silent).unwrap();
-    assert_eq!(mlp.sizes(), vec![7, 16, 16, 3]);
+    assert_eq!(mlp.sizes(), vec![8, 16, 16, 3]);
     assert_eq!(hist.epochs.len(), 10);
     let zero = val
         .targets
@@ -176,7 +176,7 @@ fn stvk_architecture_has_three_hidden_layers() {
         &Silent,
     )
     .unwrap();
-    assert_eq!(mlp.sizes(), vec![7, 16, 16, 16, 3]);
+    assert_eq!(mlp.sizes(), vec![8, 16, 16, 16, 3]);
     assert_eq!(
         TrainConfig::for_material(MaterialKind::NeoHookean).hidden,
         vec![16, 16]
@@ -273,8 +273,11 @@ fn normalisation_handles_constant_features_and_the_guard_bounds_output() {
         assert!(n <= mlp.norm.output_bound * mlp.norm.feature_max[0] * (1.0 + 1e-12));
     }
     // Far beyond the range the clamp makes every input equivalent to the range's corner.
-    assert_eq!(mlp.predict(&[1e6; 7]), mlp.predict(&[1e9; 7]));
-    assert_eq!(mlp.predict(&[0.0, f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]), None);
+    assert_eq!(mlp.predict(&[1e6; 8]), mlp.predict(&[1e9; 8]));
+    assert_eq!(
+        mlp.predict(&[0.0, f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        None
+    );
 }
 
 /// Corrections that vanish with the displacement as a warp's do (δu ∝ |ũ|², so the relative

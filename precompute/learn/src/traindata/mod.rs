@@ -12,7 +12,7 @@
 //! and Neo-Hookean data are identical to f32 precision with and without it; StVK, which has
 //! several equilibria at large loads, lands on another branch in about 6% of its poses
 //! either way). Each free node of each pose gives one pair
-//! (7 features, δu_i = u_i − ũ_i in the aligned frame, unit-sphere units) ([`crate::features`]).
+//! (8 features, δu_i = u_i − ũ_i in the aligned frame, unit-sphere units) ([`crate::features`]).
 //!
 //! **The linear sequence.** The paper marches strongly mass-damped linear dynamics so that ũ
 //! follows a trajectory; we take the quasi-static limit of that march: ũ_k = (k/S) ũ_max,

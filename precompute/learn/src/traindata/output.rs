@@ -1,4 +1,4 @@
-//! The data set on disk: `DIR/{train,validation,test}_{features,targets}.npy` (n×7 and n×3
+//! The data set on disk: `DIR/{train,validation,test}_{features,targets}.npy` (n×8 and n×3
 //! little-endian f32, C order) and `DIR/meta.json`. Written into a temporary folder beside
 //! `DIR` and renamed into place at the end, so a failure never leaves a partial data set; an
 //! existing `DIR` is replaced only if it holds nothing but these files.

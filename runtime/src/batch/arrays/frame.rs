@@ -1,4 +1,4 @@
-//! The alignment frame of paper §5 and the seven features, for eight nodes at once: the same
+//! The alignment frame of paper §5 and the eight features, for eight nodes at once: the same
 //! arithmetic as `crate::correction::align`, with each branch computed for every lane and
 //! chosen by a mask, so the time does not depend on the data.
 

@@ -37,23 +37,32 @@ pub(super) fn batch(
     poisson: Real,
     u: &[Real],
     w: &[Real],
-    g: &[Real],
+    gh: &[Real],
     pd: &[Real],
     du: &mut [Real],
 ) {
     let ut = gather3(u);
     let u = V3(ut.0.map(|c| c / radius));
     let w = gather3(w);
-    let mut gl = [0.0; LANES];
+    let (mut gl, mut hl) = ([0.0; LANES], [0.0; LANES]);
     let (mut pl, mut dl) = ([0.0; LANES], [0.0; LANES]);
-    for (d, &s) in gl.iter_mut().zip(g) {
-        *d = s;
+    for ((g, h), s) in gl.iter_mut().zip(hl.iter_mut()).zip(gh.chunks_exact(2)) {
+        (*g, *h) = (s[0], s[1]);
     }
     for ((p, d), s) in pl.iter_mut().zip(dl.iter_mut()).zip(pd.chunks_exact(2)) {
         (*p, *d) = (s[0], s[1]);
     }
     let (q, [un, wn, angle]) = frame::align(u, w);
-    let mut f = [un, wn, angle, F8(gl), F8(pl), F8(dl), F8::splat(poisson)];
+    let mut f = [
+        un,
+        wn,
+        angle,
+        F8(gl),
+        F8(pl),
+        F8(dl),
+        F8::splat(poisson),
+        F8(hl),
+    ];
     let ok = frame::finite(&f, &q);
     // A non-finite lane computes on zeros (no NaN or infinity in the network) and gets δu = 0.
     let zero = F8::splat(0.0);
