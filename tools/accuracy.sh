@@ -175,6 +175,7 @@ size = lambda r: next((f for f in ("0.02", "0.1", "0.3", "0.5") if f"{f} of rang
 print(f"- Misses by load size: {group(size)}.")
 print(f"- Misses by shape: {group(lambda r: r[1].split(',')[0])}.")
 print(f"- Misses by material: {group(lambda r: r[0])}.")
+print("- What dominates each miss: `docs/training.md`, \"The misses that are left\".")
 print()
 def misses(rs, target):
     return [f"{r[0]} / {r[1]} {r[2]} ({float(r[11]):.3f})" for r in rs if not float(r[11]) <= target]
