@@ -480,3 +480,40 @@ fn bad_modal_inputs_fail_cleanly() {
     assert_fails(&modes("271", true), "271", &[&j]);
     assert_fails(&modes("4", false), "no anchored node", &[&j]);
 }
+
+/// A network trained on one anchor group (the shipped tiny one: hold range [0, 0]) on a body
+/// clamped at both ends: `build` warns once on stderr and still writes the asset, with the
+/// hold section (a two-group body); on the cantilever it says nothing.
+#[test]
+fn a_one_group_network_on_a_two_group_body_is_warned_about() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let net = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/nets/tiny-neo-hookean.dwn")
+        .to_string_lossy()
+        .into_owned();
+    let (one, two) = (t.s("one.dwa"), t.s("two.dwa"));
+    let mut args = build_args(&mesh, "6", &one);
+    args.extend(["--net", &net]);
+    let out = deepwarp(&args);
+    assert_ok(&out);
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("anchor groups"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut args = build_args(&mesh, "6", &two);
+    args.extend(["--net", &net, "--fix", "x>=0.999"]);
+    let out = deepwarp(&args);
+    assert_ok(&out);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 1, "{err}");
+    assert!(warnings[0].contains("several anchor groups"), "{err}");
+    // The two-group asset carries the hold (4 bytes per stored node, padded), the other not.
+    let (a, b) = (
+        std::fs::metadata(&one).unwrap(),
+        std::fs::metadata(&two).unwrap(),
+    );
+    assert!(b.len() > a.len(), "{} vs {}", b.len(), a.len());
+}

@@ -324,6 +324,9 @@ pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareRe
         direction: total.normalize().into(),
     };
     let data = StaticNodeData::from_fixed_dofs(lin_model.mesh(), lin_model.fixed_dofs())?;
+    if let Some(w) = net.hold_warning(&data) {
+        progress.warn(&w);
+    }
     let diagonal = diagonal(lin_model.mesh().bbox());
 
     let mut ms = BTreeMap::new();

@@ -268,6 +268,9 @@ pub fn run(a: BuildArgs) -> Result<()> {
         .then(|| StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs()))
         .transpose()?;
     if let (Some((_, bytes)), Some(data)) = (&network, &data) {
+        if let Some(w) = net_file.as_ref().and_then(|f| f.hold_warning(data)) {
+            deepwarp_fem::progress::Progress::warn(&Bars::new(), &w);
+        }
         asset = asset.with_net(data, a.model.body.poisson, bytes.clone())?;
     }
     let mut ratios = None;

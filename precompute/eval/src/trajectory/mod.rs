@@ -206,6 +206,9 @@ pub fn evaluate(
         ),
         None => None,
     };
+    if let Some(w) = net_file.as_ref().and_then(|f| f.hold_warning(&s.data)) {
+        progress.warn(&w);
+    }
     let kinds: Vec<WeightKind> = s
         .scene
         .quant

@@ -58,6 +58,10 @@ pub const FEATURE_NAMES: [&str; FEATURE_COUNT] = [
     "hold",
 ];
 
+/// Index of the hold h in the feature vector.
+pub const HOLD: usize = 7;
+const _: () = assert!(matches!(FEATURE_NAMES[HOLD].as_bytes(), b"hold"));
+
 /// Why the static per-node data could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum FeatureError {
@@ -198,6 +202,11 @@ impl StaticNodeData {
             nearest_anchor,
             stencil,
         })
+    }
+
+    /// The largest hold over the nodes: 0 for a body with one anchor group.
+    pub fn hold_max(&self) -> f64 {
+        self.hold.iter().copied().fold(0.0, f64::max)
     }
 
     /// Number of nodes.

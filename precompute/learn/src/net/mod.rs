@@ -218,6 +218,22 @@ fn narrow<const N: usize>(x: &[f64; N]) -> [f32; N] {
 }
 
 impl NetFile {
+    /// A warning when the body is held by several anchor groups (`data`'s hold reaches above
+    /// 0) but the network never saw one (its training range of the hold is [0, 0]): its guard
+    /// then clamps the hold to 0, and the correction is a cantilever's. `None` otherwise.
+    pub fn hold_warning(&self, data: &crate::features::StaticNodeData) -> Option<String> {
+        let hold = crate::features::HOLD;
+        let body = data.hold_max();
+        let trained = self.norm.feature_max[hold];
+        (body > 0.0 && trained <= 0.0).then(|| {
+            format!(
+                "the body has several anchor groups (hold up to {body:.2}) but the network was \
+                 trained on bodies with one (hold range [0, 0]): its correction ignores the \
+                 second group; train it on data with several (`train --data` repeated)"
+            )
+        })
+    }
+
     /// Narrows `mlp` to f32 and stores its weights as `kind` (quantizing per output channel
     /// for i16 and i8).
     ///
