@@ -5,7 +5,8 @@
 //!
 //! Module map, in data-flow order (see `ARCHITECTURE.md`):
 //! - [`features`]: static per-node data (geodesic, unit-sphere rest shape, eq. 6 stencil) and
-//!   the eight network inputs (the paper's seven and the hold) with the rotation-invariant alignment (paper §3.3, §5).
+//!   the eight network inputs (the paper's seven and the hold) with the rotation-invariant
+//!   alignment (paper §3.3, §5).
 //! - [`traindata`]: registered linear/nonlinear training pairs (paper §3.2, eq. 7).
 //! - [`npy`]: NumPy `.npy` files for the training data.
 //! - [`train`]: the per-material correction MLP, its training (Adam) and training curve.

@@ -193,8 +193,8 @@ fn check_lengths(
 
 /// δu for every node, eight at a time (module doc). Per node i: `u[3i..3i+3]` its ũ (mesh
 /// units), `w[3i..3i+3]` its stencil axial vector, `gh[2i]`, `gh[2i+1]` its geodesic g and
-/// hold h, `pd[2i]`, `pd[2i+1]` its p and d; the correction goes to `du[3i..3i+3]` (0 for a node with a non-finite
-/// feature), to be added to ũ. `radius` is ρ (> 0), `poisson` ν. A last batch of fewer than
+/// hold h, `pd[2i]`, `pd[2i+1]` its p and d; the correction goes to `du[3i..3i+3]` (0 for a
+/// node with a non-finite feature), to be added to ũ. `radius` is ρ (> 0), `poisson` ν. A last batch of fewer than
 /// eight nodes is padded.
 ///
 /// Costs per node one eighth of a batch: about 30 lane operations for the frame, three fast

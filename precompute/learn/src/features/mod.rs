@@ -169,8 +169,8 @@ impl StaticNodeData {
             .map(|x| ((Vector3::from(*x) - center) / radius).into())
             .collect();
         let edge_list = edges(mesh);
-        let lengths = geodesic::path_lengths(&rest_unit, &edge_list, &anchors)?;
-        let hold = geodesic::hold(&rest_unit, &edge_list, &anchors)?;
+        let lengths = geodesic::group_lengths(&rest_unit, &edge_list, &anchors)?;
+        let to_nearest: Vec<f64> = lengths.iter().map(|l| l[0]).collect();
         let mut centroid = Vector3::zeros();
         for &a in &anchors {
             centroid += Vector3::from(rest_unit[a]);
@@ -197,8 +197,8 @@ impl StaticNodeData {
             rest_unit,
             anchored: anchored.to_vec(),
             anchor_centroid: centroid.into(),
-            geodesic: geodesic::normalise(&lengths),
-            hold,
+            geodesic: geodesic::normalise(&to_nearest),
+            hold: geodesic::hold(&lengths),
             nearest_anchor,
             stencil,
         })

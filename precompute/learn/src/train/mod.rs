@@ -2,9 +2,10 @@
 //!
 //! One MLP per material maps the eight node features (the paper's seven and the hold,
 //! `crate::features`) to the correction δu = u − ũ in the aligned frame: 8 → 16 → 16 → 3
-//! with tanh hidden units for co-rotational and Neo-Hookean, 8 → 16 → 16 → 16 → 3 for StVK, a linear output, trained on the mean squared error
-//! `1/(3n) Σ |N(x_s) − δu_s|²` (in normalised target units) with Adam (lr 1e-3, β1 0.9,
-//! β2 0.999, ε 1e-8), minibatches of 1024 and about ten epochs — the paper's recipe.
+//! with tanh hidden units for co-rotational and Neo-Hookean, 8 → 16 → 16 → 16 → 3 for StVK,
+//! a linear output, trained on the mean squared error `1/(3n) Σ |N(x_s) − δu_s|²` (in
+//! normalised target units) with Adam (lr 1e-3, β1 0.9, β2 0.999, ε 1e-8), minibatches of 1024
+//! and about ten epochs — the paper's recipe.
 //!
 //! - [`mlp`]: the network, its normalisation, and the hand-written batched forward/backward.
 //!   Hand-written rather than a framework because at this size the framework is all overhead
@@ -248,9 +249,10 @@ pub enum TrainError {
 
 /// Synthetic feature rows spanning the ranges the features take on a small beam (|ũ| up to
 /// 0.1, |w| up to 0.2, angles up to 3.2, geodesic and potential in [0, 1], digression up to
-/// 3.2, ν around 0.3, hold in [0, 1]), with smooth targets proportional to |ũ| as a warp's correction is: data
-/// for tests and benchmarks that need *a* trained network, not an accurate one. `phase`
-/// shifts the deterministic sequence (use different phases for training and validation).
+/// 3.2, ν around 0.3, hold in [0, 1]), with smooth targets proportional to |ũ| as a warp's
+/// correction is: data for tests and benchmarks that need *a* trained network, not an
+/// accurate one. `phase` shifts the deterministic sequence (use different phases for
+/// training and validation).
 pub fn synthetic_correction_set(n: usize, phase: f32) -> Dataset {
     let features: Vec<[f32; FEATURES]> = (0..n)
         .map(|i| {
