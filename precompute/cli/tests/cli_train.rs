@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn tiny_data(dir: &Path) -> String {
     let mesh = dir.join("b.msh").to_string_lossy().into_owned();
@@ -167,6 +167,22 @@ fn train_rejects_bad_input_without_output() {
                 n,
             ],
             "--hidden",
+        ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "stvk",
+                "--qat-epochs",
+                "1",
+                "--qat-lr",
+                "0",
+                "-o",
+                n,
+            ],
+            "--qat-lr",
         ),
     ] {
         let out = deepwarp(&args);
@@ -329,4 +345,118 @@ fn train_joins_several_data_folders() {
     let missing = t.path().join("missing").to_string_lossy().into_owned();
     let (out, net, _) = run(&[&data, &missing], "bad");
     assert_fails(&out, "missing", &[&net]);
+}
+
+/// `--qat-epochs`: the i8 file is tuned (not the f32 network quantized), the f32 and i16 files
+/// are the same bytes as without it, the provenance and the JSON say so; `compare --net-i8`
+/// runs the runtime's i8 rows on that file and refuses a file that is not i8.
+#[test]
+fn quantization_aware_i8_file_and_compare_net_i8() {
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let train = |out: &Path, extra: &[&str]| {
+        let json = out.with_extension("json");
+        let mut a = vec![
+            "train",
+            "--data",
+            &data,
+            "--material",
+            "neo-hookean",
+            "--epochs",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ];
+        a.extend(extra);
+        assert_ok(&deepwarp(&a));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        v
+    };
+    let plain = t.path().join("plain.dwn");
+    let tuned = t.path().join("tuned.dwn");
+    let vp = train(&plain, &[]);
+    let vt = train(&tuned, &["--qat-epochs", "2", "--qat-lr", "1e-3"]);
+    assert_eq!(vp["qat_epochs"], 0);
+    assert_eq!(vp["qat_history"].as_array().map(Vec::len), Some(0));
+    assert_eq!(vt["qat_epochs"], 2);
+    assert_eq!(vt["qat_history"].as_array().map(Vec::len), Some(2));
+    let read = |p: PathBuf| deepwarp_learn::net::NetFile::read(&p).unwrap();
+    let (f_plain, f_tuned) = (read(plain.clone()), read(tuned.clone()));
+    assert_eq!(
+        f_plain.layers, f_tuned.layers,
+        "the f32 network is unaffected"
+    );
+    let i16 = |stem: &str| read(t.path().join(format!("{stem}.i16.dwn")));
+    assert_eq!(i16("plain").layers, i16("tuned").layers);
+    let i8_plain = read(t.path().join("plain.i8.dwn"));
+    let i8_tuned = read(t.path().join("tuned.i8.dwn"));
+    assert_ne!(i8_plain.layers, i8_tuned.layers, "the i8 network was tuned");
+    let meta = String::from_utf8(i8_tuned.metadata.clone()).unwrap();
+    assert!(meta.contains("\"qat_epochs\":2"), "{meta}");
+    assert!(
+        !String::from_utf8(f_tuned.metadata.clone())
+            .unwrap()
+            .contains("qat")
+    );
+
+    let mesh = t.path().join("b.msh").to_string_lossy().into_owned();
+    let compare = |extra: &[&str]| {
+        let json = t.path().join("c.json");
+        let _ = std::fs::remove_file(&json);
+        let mut a = vec![
+            "compare",
+            "--mesh",
+            &mesh,
+            "--material",
+            "neo-hookean",
+            "--young",
+            "1e5",
+            "--poisson",
+            "0.3",
+            "--fix",
+            "x<=0.001",
+            "--load",
+            "gravity:0.3,-0.5,0.2",
+            "--net",
+            plain.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ];
+        a.extend(extra);
+        let out = deepwarp(&a);
+        (out, json)
+    };
+    let i8_path = t.path().join("tuned.i8.dwn").to_string_lossy().into_owned();
+    let errors = |extra: &[&str]| {
+        let (out, json) = compare(extra);
+        assert_ok(&out);
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+        v["relative_error"].clone()
+    };
+    let quantized = errors(&["--modes", "6"]);
+    let given = errors(&["--modes", "6", "--net-i8", &i8_path]);
+    assert_eq!(quantized["deepwarp_runtime"], given["deepwarp_runtime"]);
+    assert_ne!(
+        quantized["deepwarp_runtime_i8"],
+        given["deepwarp_runtime_i8"]
+    );
+    assert_eq!(given["deepwarp_i8"], given["deepwarp_runtime_i8"]);
+    for (extra, needle) in [
+        (
+            vec!["--modes", "6", "--net-i8", plain.to_str().unwrap()],
+            "not i8",
+        ),
+        (vec!["--net-i8", i8_path.as_str()], "--modes"),
+    ] {
+        let (out, json) = compare(&extra);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{extra:?} should fail");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
+        assert!(!json.exists(), "no partial output");
+    }
 }

@@ -254,6 +254,9 @@ pub struct CompareCase<'a> {
     pub net: &'a NetFile,
     /// The network file's path (reported).
     pub net_path: PathBuf,
+    /// The i8 network of the runtime's i8 rows (a quantization-aware tuned file); `None`
+    /// quantizes [`Self::net`].
+    pub net_i8: Option<&'a NetFile>,
     /// Poisson's ratio (a feature of the network).
     pub poisson: f64,
     /// Also the r-mode variants and the runtime.
@@ -418,7 +421,11 @@ pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareRe
             }
             let t = Instant::now();
             progress.start(name, None);
-            let (u, steps) = runtime_static(&full, &outputs, &data, net, kind, &f, c.poisson)?;
+            let source = match c.net_i8 {
+                Some(tuned) if kind == WeightKind::I8 => tuned,
+                _ => net,
+            };
+            let (u, steps) = runtime_static(&full, &outputs, &data, source, kind, &f, c.poisson)?;
             progress.finish();
             let elapsed = t.elapsed().as_secs_f64() * 1e3;
             fixed_point.insert(name.into(), steps);

@@ -9,7 +9,7 @@ use clap::Args;
 use deepwarp_eval::compare::{CompareCase, compare};
 use deepwarp_fem::load::Load;
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::NetFile;
+use deepwarp_learn::net::{NetFile, WeightKind};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -22,6 +22,10 @@ pub struct CompareArgs {
     /// The trained network (.dwn) for the scene's material.
     #[arg(long)]
     pub net: PathBuf,
+    /// The i8 network of the runtime's i8 rows, e.g. the quantization-aware NET.i8.dwn of
+    /// `deepwarp train --qat-epochs` (same material as --net) [default: --net quantized to i8].
+    #[arg(long, value_name = "NET_I8")]
+    pub net_i8: Option<PathBuf>,
     /// Also evaluate the r-mode linear and DeepWarp variants.
     #[arg(long)]
     pub modes: Option<usize>,
@@ -48,6 +52,31 @@ pub fn run(a: CompareArgs) -> Result<()> {
         check_output(p)?;
     }
     let net = NetFile::read(&a.net).map_err(|e| anyhow::anyhow!("{}: {e}", a.net.display()))?;
+    let net_i8 = match &a.net_i8 {
+        None => None,
+        Some(p) => {
+            let f = NetFile::read(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+            if f.kind() != WeightKind::I8 {
+                bail!(
+                    "--net-i8 {}: holds {} weights, not i8",
+                    p.display(),
+                    f.kind()
+                );
+            }
+            if f.material != net.material {
+                bail!(
+                    "--net-i8 {}: trained for {:?}, but --net for {:?}",
+                    p.display(),
+                    f.material,
+                    net.material
+                );
+            }
+            Some(f)
+        }
+    };
+    if a.modes.is_none() && net_i8.is_some() {
+        bail!("--net-i8 needs --modes (the runtime rows)");
+    }
     let truth_model = a.model.build(true)?;
     let lin_model = a.model.body.build_with(MaterialKind::Linear, true)?;
     let case = CompareCase {
@@ -56,6 +85,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         loads: &loads,
         net: &net,
         net_path: a.net.clone(),
+        net_i8: net_i8.as_ref(),
         poisson: a.model.body.poisson,
         modes: a.modes,
         load_steps: a.load_steps,

@@ -53,6 +53,15 @@ pub struct TrainArgs {
     /// closely, relatively, as large ones) [default: every sample weighs 1].
     #[arg(long, value_name = "C")]
     pub relative_loss: Option<f64>,
+    /// Quantization-aware tuning of the i8 network: this many more epochs whose forward pass
+    /// runs on the i8 weights (the gradient applied to the f32 ones), from the trained f32
+    /// network. The f32 and i16 files are unaffected [default: 0, the i8 file is the f32
+    /// network quantized].
+    #[arg(long, default_value_t = 0, value_name = "EPOCHS")]
+    pub qat_epochs: usize,
+    /// Adam's learning rate of the quantization-aware tuning (constant).
+    #[arg(long, default_value_t = 1e-4, value_name = "LR")]
+    pub qat_lr: f64,
     /// Output network. Without --quantize, NET.dwn holds f32 weights and NET.i16.dwn,
     /// NET.i8.dwn the quantized variants beside it.
     #[arg(short = 'o', long = "output")]
@@ -176,6 +185,9 @@ struct TrainReport<'a> {
     epochs: usize,
     hidden: &'a [usize],
     history: &'a [train::EpochRecord],
+    /// `--qat-epochs` (0: none) and the tuning's per-epoch errors of the i8 network.
+    qat_epochs: usize,
+    qat_history: &'a [train::EpochRecord],
     train_samples: usize,
     files: Vec<FileReport<'a>>,
     wall_seconds: f64,
@@ -195,6 +207,11 @@ struct NetProvenance<'a> {
     /// The folders after the first (`--data` given more than once).
     #[serde(skip_serializing_if = "<[PathBuf]>::is_empty")]
     more_data: &'a [PathBuf],
+    /// `--qat-epochs` and `--qat-lr` of an i8 file that was tuned.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    qat_epochs: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    qat_lr: Option<f64>,
     /// `--relative-loss`, when the loss was weighted.
     #[serde(skip_serializing_if = "Option::is_none")]
     relative_loss: Option<f64>,
@@ -223,6 +240,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     cfg.seed = a.seed;
     cfg.final_learning_rate = a.final_lr;
     cfg.relative_floor = a.relative_loss;
+    if !(a.qat_lr.is_finite() && a.qat_lr > 0.0) {
+        bail!("--qat-lr must be a positive number");
+    }
     for p in [Some(&a.output), a.plot.as_ref(), a.json.as_ref()]
         .into_iter()
         .flatten()
@@ -248,13 +268,34 @@ pub fn run(a: TrainArgs) -> Result<()> {
             (WeightKind::I8, variant_path(&a.output, "i8"), "i8"),
         ],
     };
+    let tune = a.qat_epochs > 0 && kinds.iter().any(|(wk, _, _)| *wk == WeightKind::I8);
+    let tuned = if tune {
+        let qat = TrainConfig {
+            epochs: a.qat_epochs,
+            learning_rate: a.qat_lr,
+            final_learning_rate: None,
+            ..cfg.clone()
+        };
+        Some(train::fine_tune_quantized(
+            &mlp,
+            &train_set,
+            &val_set,
+            &qat,
+            WeightKind::I8.qmax(),
+            &Bars::new(),
+        )?)
+    } else {
+        None
+    };
     let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
     let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
     // Encode (and runtime-validate) every file before writing any.
     let mut files = Vec::new();
     let mut test_by_kind = BTreeMap::new();
     for (wk, path, name) in &kinds {
-        let mut file = NetFile::from_mlp(&mlp, *wk, tag)?;
+        let tuned_i8 = tuned.as_ref().filter(|_| *wk == WeightKind::I8);
+        let source = tuned_i8.map_or(&mlp, |(m, _)| m);
+        let mut file = NetFile::from_mlp(source, *wk, tag)?;
         file.metadata = serde_json::to_vec(&NetProvenance {
             data: a.data.first().map(canonical).unwrap_or_default(),
             epochs: cfg.epochs,
@@ -262,6 +303,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
             hidden: &cfg.hidden,
             material: kind.name(),
             more_data: &more_data,
+            qat_epochs: tuned_i8.map(|_| a.qat_epochs),
+            qat_lr: tuned_i8.map(|_| a.qat_lr),
             relative_loss: cfg.relative_floor,
             seed: cfg.seed,
             weights: name,
@@ -293,6 +336,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
         epochs: cfg.epochs,
         hidden: &cfg.hidden,
         history: &history.epochs,
+        qat_epochs: if tune { a.qat_epochs } else { 0 },
+        qat_history: tuned.as_ref().map_or(&[], |(_, h)| &h.epochs),
         train_samples: train_set.len(),
         files: files
             .iter()

@@ -297,6 +297,25 @@ impl Mlp {
         s
     }
 
+    /// A copy whose weights are their per-output-channel quantization to `qmax` levels
+    /// (`crate::net::quantize_row`), dequantized: `s_o · Q_oj`, what a quantized file's
+    /// forward pass uses. Biases and normalisation are kept. The forward pass of
+    /// quantization-aware training.
+    pub fn fake_quantized(&self, qmax: i32) -> Mlp {
+        let mut out = self.clone();
+        for layer in &mut out.layers {
+            let n_in = layer.inputs;
+            for row in layer.w.chunks_exact_mut(n_in.max(1)) {
+                let (q, scale) = crate::net::quantize_row(row, qmax);
+                let s = f64::from(scale);
+                for (w, qi) in row.iter_mut().zip(q) {
+                    *w = s * f64::from(qi);
+                }
+            }
+        }
+        out
+    }
+
     /// Number of trainable parameters.
     pub fn parameter_count(&self) -> usize {
         self.layers.iter().map(|l| l.w.len() + l.b.len()).sum()

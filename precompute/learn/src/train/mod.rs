@@ -333,35 +333,107 @@ pub fn train(
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let norm = Normalisation::fit(&train.features, &train.targets);
     let mut mlp = Mlp::new(&cfg.hidden, norm, &mut rng);
-    let mut adam = Adam::new(&mlp, cfg.learning_rate, cfg.beta1, cfg.beta2, cfg.eps);
-    let train_probe = train.strided(train.len().div_ceil(100_000));
+    let history = optimise(
+        &mut mlp, train, val, cfg, &mut rng, None, "training", progress,
+    );
+    Ok((mlp, history))
+}
 
-    let record = |mlp: &Mlp, epoch: usize, seconds: f64| EpochRecord {
-        epoch,
-        train: evaluate(mlp, &train_probe),
-        validation: evaluate(mlp, val),
-        seconds,
-        samples_per_second: if seconds > 0.0 {
-            train.len() as f64 / seconds
-        } else {
-            0.0
-        },
+/// Quantization-aware fine-tuning of a trained `mlp` for weights quantized per output channel
+/// to `qmax` levels (127 for i8): `cfg.epochs` more epochs of the same loss and minibatches
+/// (without `cfg.hidden`, which `mlp` fixes), each step's forward and backward pass run on
+/// the network's quantized weights ([`Mlp::fake_quantized`]) and its gradient applied to the
+/// unquantized ones (the straight-through estimator), so that the weights settle where their
+/// quantization, not they themselves, fits the data. Quantize the result
+/// (`crate::net::NetFile::from_mlp`) to get the network it was tuned for; the history's
+/// errors are those of that quantized network. Reported to `progress` as the stage
+/// `"quantization-aware tuning"`.
+///
+/// # Errors
+/// As [`train`], and [`TrainError::BadConfig`] for `qmax` < 1.
+pub fn fine_tune_quantized(
+    mlp: &Mlp,
+    train: &Dataset,
+    val: &Dataset,
+    cfg: &TrainConfig,
+    qmax: i32,
+    progress: &dyn Progress,
+) -> Result<(Mlp, TrainHistory), TrainError> {
+    let cfg = TrainConfig {
+        hidden: mlp.sizes()[1..mlp.sizes().len() - 1].to_vec(),
+        ..cfg.clone()
+    };
+    cfg.check()?;
+    if qmax < 1 {
+        return Err(TrainError::BadConfig(
+            "quantization needs at least one level".into(),
+        ));
+    }
+    train.check("training")?;
+    val.check("validation")?;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut tuned = mlp.clone();
+    let history = optimise(
+        &mut tuned,
+        train,
+        val,
+        &cfg,
+        &mut rng,
+        Some(qmax),
+        "quantization-aware tuning",
+        progress,
+    );
+    Ok((tuned, history))
+}
+
+/// The minibatch Adam loop of [`train`] and [`fine_tune_quantized`] over `cfg.epochs` epochs
+/// (one shuffle each from `rng`), on `mlp` itself or, with `quantize`, on its quantized
+/// weights with the gradient applied to `mlp`'s.
+#[allow(clippy::too_many_arguments)]
+fn optimise(
+    mlp: &mut Mlp,
+    train: &Dataset,
+    val: &Dataset,
+    cfg: &TrainConfig,
+    rng: &mut ChaCha8Rng,
+    quantize: Option<i32>,
+    stage: &str,
+    progress: &dyn Progress,
+) -> TrainHistory {
+    let mut adam = Adam::new(mlp, cfg.learning_rate, cfg.beta1, cfg.beta2, cfg.eps);
+    let train_probe = train.strided(train.len().div_ceil(100_000));
+    let effective = |mlp: &Mlp| quantize.map(|q| mlp.fake_quantized(q));
+
+    let record = |mlp: &Mlp, epoch: usize, seconds: f64| {
+        let q = effective(mlp);
+        let m = q.as_ref().unwrap_or(mlp);
+        EpochRecord {
+            epoch,
+            train: evaluate(m, &train_probe),
+            validation: evaluate(m, val),
+            seconds,
+            samples_per_second: if seconds > 0.0 {
+                train.len() as f64 / seconds
+            } else {
+                0.0
+            },
+        }
     };
     let mut history = TrainHistory {
-        initial: Some(record(&mlp, 0, 0.0)),
+        initial: Some(record(mlp, 0, 0.0)),
         epochs: Vec::with_capacity(cfg.epochs),
     };
 
     let batches_per_epoch = train.len().div_ceil(cfg.batch_size);
-    progress.start("training", Some((batches_per_epoch * cfg.epochs) as u64));
+    progress.start(stage, Some((batches_per_epoch * cfg.epochs) as u64));
 
     let mut order: Vec<usize> = (0..train.len()).collect();
-    let mut grads = Grads::zeros_like(&mlp);
+    let mut grads = Grads::zeros_like(mlp);
     let total_steps = (batches_per_epoch * cfg.epochs) as f64;
     let mut step = 0usize;
     for epoch in 1..=cfg.epochs {
         let start = Instant::now();
-        order.shuffle(&mut rng);
+        order.shuffle(rng);
         for batch in order.chunks(cfg.batch_size) {
             if let Some(end) = cfg.final_learning_rate {
                 let phase = std::f64::consts::PI * step as f64 / total_steps;
@@ -369,7 +441,8 @@ pub fn train(
             }
             step += 1;
             let scale = 1.0 / (TARGETS * batch.len()) as f64;
-            let model = &mlp;
+            let quantized = effective(mlp);
+            let model = quantized.as_ref().unwrap_or(mlp);
             let parts: Vec<Grads> = batch
                 .par_chunks(CHUNK)
                 .map_init(
@@ -394,11 +467,11 @@ pub fn train(
             for g in &parts {
                 grads.add(g);
             }
-            adam.step(&mut mlp, &grads);
+            adam.step(mlp, &grads);
             progress.advance(1);
         }
         let seconds = start.elapsed().as_secs_f64();
-        let rec = record(&mlp, epoch, seconds);
+        let rec = record(mlp, epoch, seconds);
         progress.message(&format!(
             "epoch {epoch}: train {:.3e}, validation {:.3e}",
             rec.train.mse, rec.validation.mse
@@ -406,7 +479,7 @@ pub fn train(
         history.epochs.push(rec);
     }
     progress.finish();
-    Ok((mlp, history))
+    history
 }
 
 /// Normalised inputs and targets of the samples `idx`, row-major, into `x` and `t`.

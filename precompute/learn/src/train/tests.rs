@@ -3,6 +3,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
+use crate::net::{MaterialTag, WeightKind};
 
 /// A smooth 8 → 3 function of inputs in [0.1, 1] × [−1, 1]⁷ (feature 0 is |ũ|, a norm), the
 /// synthetic target of the fit tests.
@@ -352,4 +353,87 @@ fn the_relative_loss_fits_small_corrections_relatively_as_well_as_large_ones() {
         train(&train_set, &val, &bad, &Silent),
         Err(TrainError::BadConfig(_))
     ));
+}
+
+#[test]
+fn fake_quantized_weights_are_the_quantized_files_weights() {
+    let (mlp, _) = train(
+        &synthetic_set(2000, 11),
+        &synthetic_set(200, 12),
+        &TrainConfig {
+            epochs: 1,
+            ..TrainConfig::default()
+        },
+        &Silent,
+    )
+    .unwrap();
+    let q = mlp.fake_quantized(WeightKind::I8.qmax());
+    let file =
+        crate::net::NetFile::from_mlp(&mlp, WeightKind::I8, MaterialTag::NeoHookean).unwrap();
+    for (l, (ql, fl)) in q.layers.iter().zip(&file.layers).enumerate() {
+        assert_eq!(ql.b, mlp.layers[l].b, "biases are kept");
+        for o in 0..ql.outputs {
+            for j in 0..ql.inputs {
+                let stored = fl.weights.value(ql.inputs, o, j);
+                assert_eq!(
+                    ql.w[o * ql.inputs + j],
+                    stored,
+                    "layer {l} weight ({o}, {j})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn quantization_aware_tuning_beats_quantizing_a_longer_trained_network() {
+    // Ternary weights (−s, 0, s): coarse enough that the quantization, not the fit, dominates
+    // (quantized, this net's error is a third above its f32 error; tuned, it is back at it).
+    let qmax = 1;
+    let train_set = synthetic_set(6000, 13);
+    let val = synthetic_set(1000, 14);
+    let cfg = TrainConfig {
+        epochs: 4,
+        batch_size: 128,
+        seed: 7,
+        ..TrainConfig::default()
+    };
+    let (mlp, _) = train(&train_set, &val, &cfg, &Silent).unwrap();
+    let more = TrainConfig {
+        epochs: 3,
+        ..cfg.clone()
+    };
+    let (tuned, hist) = fine_tune_quantized(&mlp, &train_set, &val, &more, qmax, &Silent).unwrap();
+    let (longer, _) = train(&train_set, &val, &TrainConfig { epochs: 7, ..cfg }, &Silent).unwrap();
+    let quantized = |m: &Mlp| evaluate(&m.fake_quantized(qmax), &val).relative;
+    let (t, l, start) = (quantized(&tuned), quantized(&longer), quantized(&mlp));
+    assert!(
+        t < 0.7 * l,
+        "tuned {t:.4} vs quantized after as many epochs {l:.4}"
+    );
+    assert!(
+        t < 0.7 * start,
+        "tuned {t:.4} vs quantized before tuning {start:.4}"
+    );
+    // The history reports the quantized network.
+    let last = hist.epochs.last().unwrap().validation.relative;
+    assert!((last - t).abs() <= 1e-12 * t.max(1.0), "{last} vs {t}");
+    assert_eq!(tuned.sizes(), mlp.sizes());
+}
+
+#[test]
+fn quantization_aware_tuning_refuses_no_levels() {
+    let data = synthetic_set(300, 1);
+    let (mlp, _) = train(
+        &data,
+        &data,
+        &TrainConfig {
+            epochs: 1,
+            ..TrainConfig::default()
+        },
+        &Silent,
+    )
+    .unwrap();
+    let err = fine_tune_quantized(&mlp, &data, &data, &TrainConfig::default(), 0, &Silent);
+    assert!(matches!(err, Err(TrainError::BadConfig(_))));
 }
