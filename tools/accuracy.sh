@@ -26,20 +26,23 @@ import json, sys
 mat, shape, load, path = sys.argv[1:]
 c = json.load(open(path)); e = c["relative_error"]
 f = lambda k: f"{e[k]:.3f}" if k in e else "–"
+# The runtime columns to four decimals: the i8 check compares them at errors down to 0.003.
+f4 = lambda k: f"{e[k]:.4f}" if k in e else "–"
 dw, lin = e["deepwarp"], e["linear"]
 best = min(e["modal_warping"], e["rotation_strain"])
 warp_ok = dw <= 0.5 * best or (best < 0.02 and dw <= 0.01)
 target = "met" if warp_ok and dw <= lin / 3 else "**missed**"
-print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f('deepwarp_runtime')} | {f('deepwarp_i8')} | {dw/lin:.3f} | {dw/best:.2f} | {target} |")
+print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f4('deepwarp_runtime')} | {f4('deepwarp_i8')} | {dw/lin:.3f} | {dw/best:.2f} | {target} |")
 PY
 }
 HEADER="| material | shape | load | max truth (m) | linear | modal warping | rotation-strain | warped linear | DeepWarp (host) | DeepWarp runtime f32, r = $MODES | runtime i8 | DeepWarp / linear | DeepWarp / best warp | target |
 |---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for MAT in corotational stvk neo-hookean; do
   NET=fixtures/nets/$MAT.dwn
+  NET_I8=fixtures/nets/$MAT.i8.dwn
   for L in "${BEAM_LOADS[@]}"; do
     "$D" compare --mesh fixtures/meshes/beam.msh "${COMMON[@]}" --material "$MAT" --fix "x<=0.001" \
-      --load "$L" --net "$NET" --modes $MODES --json "$W/c.json" >/dev/null
+      --load "$L" --net "$NET" --net-i8 "$NET_I8" --modes $MODES --json "$W/c.json" >/dev/null
     row "$MAT" "training beam" "$L" "$W/c.json" >> "$W/beam.md"
   done
   while IFS=$'\t' read -r NAME MESH FIX _ _; do
@@ -79,6 +82,7 @@ PY
 }
 for MAT in corotational stvk neo-hookean; do
   NET=fixtures/nets/$MAT.dwn
+  NET_I8=fixtures/nets/$MAT.i8.dwn
   {
     printf 'training beam\tfixtures/meshes/beam.msh\t--fix "x<=0.001"\n'
     tail -n +2 "$W/shapes.tsv" | cut -f1-3
@@ -95,7 +99,7 @@ for MAT in corotational stvk neo-hookean; do
     for F in 0.1 0.3; do
       L=$(scaled "nodes:x>=5.999" "$PD" "$F" fixtures/meshes/beam.msh --fix "x<=0.001")
       "$D" compare --mesh fixtures/meshes/beam.msh "${COMMON[@]}" --material "$MAT" \
-        --fix "x<=0.001" --load "$L" --net "$NET" --modes $MODES --json "$W/c.json" >/dev/null
+        --fix "x<=0.001" --load "$L" --net "$NET" --net-i8 "$NET_I8" --modes $MODES --json "$W/c.json" >/dev/null
       row "$MAT" "training beam, tip, $F of range" "$L" "$W/c.json" >> "$W/tip.md"
     done
   done
@@ -103,7 +107,7 @@ for MAT in corotational stvk neo-hookean; do
     for F in 0.1 0.3; do
       L=$(scaled gravity "$DIR" "$F" fixtures/meshes/beam.msh --fix "x<=0.001")
       "$D" compare --mesh fixtures/meshes/beam.msh --young 1e5 --poisson $NU --density 1000 \
-        --material "$MAT" --fix "x<=0.001" --load "$L" --net "$NET" --modes $MODES \
+        --material "$MAT" --fix "x<=0.001" --load "$L" --net "$NET" --net-i8 "$NET_I8" --modes $MODES \
         --json "$W/c.json" >/dev/null
       row "$MAT" "training beam, ν = $NU, $F of range" "$L" "$W/c.json" >> "$W/nu.md"
     done
@@ -120,7 +124,8 @@ done
   echo "\`warped linear\` is stiffness warping at its static equilibrium without the network;"
   echo "\`DeepWarp (host)\` adds the f32 network in f64 on the host; the runtime columns are the no_std"
   echo "runtime itself (r = $MODES modes, warping, the embedded net, f32 or i8 weights) stepped to"
-  echo "static equilibrium. The last column is DeepWarp (host) over linear."
+  echo "static equilibrium; the i8 weights are the shipped quantization-aware \`fixtures/nets/MATERIAL.i8.dwn\`."
+  echo "The last column is DeepWarp (host) over linear."
   echo
   echo "## Held-out load directions on the training beam"
   echo

@@ -347,9 +347,10 @@ fn train_joins_several_data_folders() {
     assert_fails(&out, "missing", &[&net]);
 }
 
-/// `--qat-epochs`: the i8 file is tuned (not the f32 network quantized), the f32 and i16 files
-/// are the same bytes as without it, the provenance and the JSON say so; `compare --net-i8`
-/// runs the runtime's i8 rows on that file and refuses a file that is not i8.
+/// `--qat-epochs`: the i8 network is tuned and written if it beats the f32 network quantized on
+/// the validation split (else the quantized one is), the f32 and i16 files are the same as
+/// without it, the provenance and the JSON say which; `compare --net-i8` runs the runtime's i8
+/// rows on a given i8 file and refuses a file that is not i8.
 #[test]
 fn quantization_aware_i8_file_and_compare_net_i8() {
     let t = tempfile::tempdir().unwrap();
@@ -381,8 +382,13 @@ fn quantization_aware_i8_file_and_compare_net_i8() {
     let vt = train(&tuned, &["--qat-epochs", "2", "--qat-lr", "1e-3"]);
     assert_eq!(vp["qat_epochs"], 0);
     assert_eq!(vp["qat_history"].as_array().map(Vec::len), Some(0));
+    assert_eq!(vp["qat_kept"], false);
+    assert!(vp.get("qat_validation").is_none());
     assert_eq!(vt["qat_epochs"], 2);
     assert_eq!(vt["qat_history"].as_array().map(Vec::len), Some(2));
+    let val = |k: &str| vt["qat_validation"][k].as_f64().unwrap();
+    let kept = val("tuned") < val("quantized");
+    assert_eq!(vt["qat_kept"], kept);
     let read = |p: PathBuf| deepwarp_learn::net::NetFile::read(&p).unwrap();
     let (f_plain, f_tuned) = (read(plain.clone()), read(tuned.clone()));
     assert_eq!(
@@ -393,9 +399,17 @@ fn quantization_aware_i8_file_and_compare_net_i8() {
     assert_eq!(i16("plain").layers, i16("tuned").layers);
     let i8_plain = read(t.path().join("plain.i8.dwn"));
     let i8_tuned = read(t.path().join("tuned.i8.dwn"));
-    assert_ne!(i8_plain.layers, i8_tuned.layers, "the i8 network was tuned");
     let meta = String::from_utf8(i8_tuned.metadata.clone()).unwrap();
-    assert!(meta.contains("\"qat_epochs\":2"), "{meta}");
+    if kept {
+        assert_ne!(i8_plain.layers, i8_tuned.layers, "the i8 network was tuned");
+        assert!(meta.contains("\"qat_epochs\":2"), "{meta}");
+    } else {
+        assert_eq!(
+            i8_plain.layers, i8_tuned.layers,
+            "the quantized network was kept"
+        );
+        assert!(!meta.contains("qat"), "{meta}");
+    }
     assert!(
         !String::from_utf8(f_tuned.metadata.clone())
             .unwrap()
@@ -429,7 +443,10 @@ fn quantization_aware_i8_file_and_compare_net_i8() {
         let out = deepwarp(&a);
         (out, json)
     };
-    let i8_path = t.path().join("tuned.i8.dwn").to_string_lossy().into_owned();
+    // Another seed's i8 network: the runtime's i8 rows must change with it.
+    let other = t.path().join("other.dwn");
+    train(&other, &["--seed", "9"]);
+    let i8_path = t.path().join("other.i8.dwn").to_string_lossy().into_owned();
     let errors = |extra: &[&str]| {
         let (out, json) = compare(extra);
         assert_ok(&out);

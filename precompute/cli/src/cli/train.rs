@@ -55,8 +55,9 @@ pub struct TrainArgs {
     pub relative_loss: Option<f64>,
     /// Quantization-aware tuning of the i8 network: this many more epochs whose forward pass
     /// runs on the i8 weights (the gradient applied to the f32 ones), from the trained f32
-    /// network. The f32 and i16 files are unaffected [default: 0, the i8 file is the f32
-    /// network quantized].
+    /// network. The tuned network is written only if its error on the validation split is
+    /// below that of the f32 network quantized as it is (the JSON's `qat_kept`). The f32 and
+    /// i16 files are unaffected [default: 0, the i8 file is the f32 network quantized].
     #[arg(long, default_value_t = 0, value_name = "EPOCHS")]
     pub qat_epochs: usize,
     /// Adam's learning rate of the quantization-aware tuning (constant).
@@ -188,9 +189,21 @@ struct TrainReport<'a> {
     /// `--qat-epochs` (0: none) and the tuning's per-epoch errors of the i8 network.
     qat_epochs: usize,
     qat_history: &'a [train::EpochRecord],
+    /// The i8 network's relative validation error quantized as it is and tuned (with
+    /// `--qat-epochs`), and whether the tuned one was written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    qat_validation: Option<QatValidation>,
+    qat_kept: bool,
     train_samples: usize,
     files: Vec<FileReport<'a>>,
     wall_seconds: f64,
+}
+
+/// The i8 network's validation error without and with quantization-aware tuning.
+#[derive(Debug, Serialize)]
+struct QatValidation {
+    quantized: f64,
+    tuned: f64,
 }
 
 /// The training provenance a `.dwn` file carries as metadata. Fields in alphabetical order,
@@ -287,14 +300,31 @@ pub fn run(a: TrainArgs) -> Result<()> {
     } else {
         None
     };
+    // Validation error of the i8 network quantized as it is and tuned: the tuned one is kept
+    // only if it is better.
+    let qat_validation = match &tuned {
+        Some((m, _)) => {
+            let plain = file_error(&NetFile::from_mlp(&mlp, WeightKind::I8, tag)?, &val_set);
+            let tuned_err = file_error(&NetFile::from_mlp(m, WeightKind::I8, tag)?, &val_set);
+            Some(QatValidation {
+                quantized: plain,
+                tuned: tuned_err,
+            })
+        }
+        None => None,
+    };
+    let qat_kept = qat_validation
+        .as_ref()
+        .is_some_and(|v| v.tuned < v.quantized);
+    let tuned_i8 = tuned.as_ref().filter(|_| qat_kept).map(|(m, _)| m);
     let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
     let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
     // Encode (and runtime-validate) every file before writing any.
     let mut files = Vec::new();
     let mut test_by_kind = BTreeMap::new();
     for (wk, path, name) in &kinds {
-        let tuned_i8 = tuned.as_ref().filter(|_| *wk == WeightKind::I8);
-        let source = tuned_i8.map_or(&mlp, |(m, _)| m);
+        let tuned_i8 = tuned_i8.filter(|_| *wk == WeightKind::I8);
+        let source = tuned_i8.unwrap_or(&mlp);
         let mut file = NetFile::from_mlp(source, *wk, tag)?;
         file.metadata = serde_json::to_vec(&NetProvenance {
             data: a.data.first().map(canonical).unwrap_or_default(),
@@ -338,6 +368,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
         history: &history.epochs,
         qat_epochs: if tune { a.qat_epochs } else { 0 },
         qat_history: tuned.as_ref().map_or(&[], |(_, h)| &h.epochs),
+        qat_validation,
+        qat_kept,
         train_samples: train_set.len(),
         files: files
             .iter()
