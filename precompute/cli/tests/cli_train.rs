@@ -184,6 +184,22 @@ fn train_rejects_bad_input_without_output() {
             ],
             "--qat-lr",
         ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "stvk",
+                "--qat-epochs",
+                "1",
+                "--quantize",
+                "f32",
+                "-o",
+                n,
+            ],
+            "--qat-epochs",
+        ),
     ] {
         let out = deepwarp(&args);
         let err = String::from_utf8_lossy(&out.stderr);

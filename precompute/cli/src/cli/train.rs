@@ -57,7 +57,8 @@ pub struct TrainArgs {
     /// runs on the i8 weights (the gradient applied to the f32 ones), from the trained f32
     /// network. The tuned network is written only if its error on the validation split is
     /// below that of the f32 network quantized as it is (the JSON's `qat_kept`). The f32 and
-    /// i16 files are unaffected [default: 0, the i8 file is the f32 network quantized].
+    /// i16 files are unaffected; not with --quantize f32 or i16 [default: 0, the i8 file is the
+    /// f32 network quantized].
     #[arg(long, default_value_t = 0, value_name = "EPOCHS")]
     pub qat_epochs: usize,
     /// Adam's learning rate of the quantization-aware tuning (constant).
@@ -253,6 +254,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     cfg.seed = a.seed;
     cfg.final_learning_rate = a.final_lr;
     cfg.relative_floor = a.relative_loss;
+    if a.qat_epochs > 0 && matches!(a.quantize, Some(Quantize::F32 | Quantize::I16)) {
+        bail!("--qat-epochs tunes the i8 network, but --quantize writes only another kind");
+    }
     if !(a.qat_lr.is_finite() && a.qat_lr > 0.0) {
         bail!("--qat-lr must be a positive number");
     }
@@ -281,7 +285,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             (WeightKind::I8, variant_path(&a.output, "i8"), "i8"),
         ],
     };
-    let tune = a.qat_epochs > 0 && kinds.iter().any(|(wk, _, _)| *wk == WeightKind::I8);
+    let tune = a.qat_epochs > 0;
     let tuned = if tune {
         let qat = TrainConfig {
             epochs: a.qat_epochs,
