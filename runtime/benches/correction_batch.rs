@@ -93,7 +93,7 @@ impl Lcg {
 }
 
 /// A valid `.dwn` with random weights of `kind` and the given widths.
-fn net_bytes(kind: WeightKind, sizes: &[usize]) -> Vec<u8> {
+fn net_bytes(kind: WeightKind, sizes: &[usize], base: u8) -> Vec<u8> {
     let mut rng = Lcg(17);
     let mut hs = [0u16; MAX_LAYERS + 1];
     for (d, &s) in hs.iter_mut().zip(sizes) {
@@ -105,6 +105,7 @@ fn net_bytes(kind: WeightKind, sizes: &[usize]) -> Vec<u8> {
         layers: (sizes.len() - 1) as u8,
         sizes: hs,
         metadata_bytes: 0,
+        base,
     };
     let mut buf = [0u8; NetHeader::MAX_ENCODED_LEN];
     let mut p = header.encode(&mut buf).expect("header fits").to_vec();
@@ -186,7 +187,7 @@ fn bench(c: &mut Criterion<CpuTime>) {
         ("8-16-16-16-3", &[8, 16, 16, 16, 3][..]),
     ] {
         for kind in [WeightKind::F32, WeightKind::I16, WeightKind::I8] {
-            let bytes = net_bytes(kind, sizes);
+            let bytes = net_bytes(kind, sizes, 0);
             let need = required_storage(&bytes).expect("valid net");
             let (mut reals, mut i16s, mut i8s) =
                 (vec![0.0; need.reals], vec![0; need.i16s], vec![0; need.i8s]);
@@ -210,6 +211,35 @@ fn bench(c: &mut Criterion<CpuTime>) {
             });
         }
     }
+    // The same f32 net correcting modal warping's W_MW(w) ũ (one more sine and cosine per node).
+    let bytes = net_bytes(WeightKind::F32, &[8, 16, 16, 3], 1);
+    let need = required_storage(&bytes).expect("valid net");
+    let (mut reals, mut i16s, mut i8s) =
+        (vec![0.0; need.reals], vec![0; need.i16s], vec![0; need.i8s]);
+    let net = Net::load(&bytes, &mut reals, &mut i16s, &mut i8s).expect("load");
+    let mut wide_buf = vec![0.0; widened_len(&net)];
+    let wide = widen_weights(&net, &mut wide_buf).expect("widen");
+    let Nodes { u, w, gh, pd } = &nodes;
+    group.bench_function("8-16-16-3/f32/batched, modal-warping base", |b| {
+        b.iter(|| {
+            correct(&wide, RADIUS, POISSON, black_box(u), w, gh, pd, &mut du).expect("lengths");
+            black_box(&du);
+        })
+    });
+    // Every |w| = 1: every node takes the closed form (sine, cosine) instead of the series.
+    let w1: Vec<f32> = w
+        .chunks_exact(3)
+        .flat_map(|v| {
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-12);
+            [v[0] / n, v[1] / n, v[2] / n]
+        })
+        .collect();
+    group.bench_function("8-16-16-3/f32/batched, modal-warping base, |w| = 1", |b| {
+        b.iter(|| {
+            correct(&wide, RADIUS, POISSON, black_box(u), &w1, gh, pd, &mut du).expect("lengths");
+            black_box(&du);
+        })
+    });
     group.finish();
 }
 

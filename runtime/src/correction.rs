@@ -32,7 +32,7 @@
 //! finite (a displacement near `f32::MAX`) skips the correction: the linear ũ stands.
 
 use crate::Real;
-use crate::net::{INPUTS, Net, OUTPUTS};
+use crate::net::{CorrectionBase, INPUTS, Net, OUTPUTS};
 use crate::vec3::{at, cross, dot, norm};
 use crate::warping::axial_vector;
 
@@ -185,6 +185,45 @@ pub(crate) fn node_features(
     finite.then_some((f, q))
 }
 
+/// Modal warping's change of a node's displacement, W_MW(w) u − u = a (w × u) + b (w × (w × u))
+/// (paper eq. 4, static form) with a = (1 − cos θ)/θ², b = (θ − sin θ)/θ³, θ = |w|: the base
+/// a [`crate::net::CorrectionBase::ModalWarping`] network corrects. Below θ = 2 both
+/// coefficients come from their series to θ¹² (no cancellation, and no sine: most nodes of a
+/// deformed body), above it from the closed form. |a θ| ≤ 0.73 and |b θ²| ≤ 1.22 for every θ, so the change stays within
+/// 2 |u| however large w is; zero if anything is not finite.
+pub(crate) fn modal_warp_delta(u: [Real; 3], w: [Real; 3]) -> [Real; 3] {
+    let t2 = dot(w, w);
+    let (a, b) = if t2 < 4.0 {
+        // a = Σ (−θ²)^k / (2k + 2)!, b = Σ (−θ²)^k / (2k + 3)!, k ≤ 6: the first omitted
+        // terms are below 8e-10 for θ < 2.
+        let a = 1.0 / 2.0
+            - t2 * (1.0 / 24.0
+                - t2 * (1.0 / 720.0
+                    - t2 * (1.0 / 40_320.0
+                        - t2 * (1.0 / 3_628_800.0
+                            - t2 * (1.0 / 479_001_600.0 - t2 / 87_178_291_200.0)))));
+        let b = 1.0 / 6.0
+            - t2 * (1.0 / 120.0
+                - t2 * (1.0 / 5_040.0
+                    - t2 * (1.0 / 362_880.0
+                        - t2 * (1.0 / 39_916_800.0
+                            - t2 * (1.0 / 6_227_020_800.0 - t2 / 1_307_674_368_000.0)))));
+        (a, b)
+    } else {
+        let t = libm::sqrtf(t2);
+        let s = libm::sinf(0.5 * t) / (0.5 * t);
+        (0.5 * s * s, (t - libm::sinf(t)) / (t2 * t))
+    };
+    let wu = cross(w, u);
+    let wwu = cross(w, wu);
+    let d = core::array::from_fn(|i| a * wu[i] + b * wwu[i]);
+    if d.iter().all(|x: &Real| x.is_finite()) {
+        d
+    } else {
+        [0.0; 3]
+    }
+}
+
 /// The world-frame, mesh-unit correction ρ Qᵀ δ for the aligned-frame network output δ.
 #[inline]
 pub(crate) fn to_world(radius: Real, q: &[[Real; 3]; 3], delta: [Real; OUTPUTS]) -> [Real; 3] {
@@ -193,7 +232,9 @@ pub(crate) fn to_world(radius: Real, q: &[[Real; 3]; 3], delta: [Real; OUTPUTS])
     })
 }
 
-/// One node's corrected displacement; `None` leaves ũ.
+/// One node's corrected displacement: the base (ũ, or modal warping's W_MW(w) ũ) plus the
+/// network's correction. `None` leaves ũ: a linear-base network whose features are not finite.
+/// With the modal-warping base such a node keeps the base.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn correct_node(
@@ -206,10 +247,92 @@ pub(crate) fn correct_node(
     p: Real,
     d: Real,
 ) -> Option<[Real; 3]> {
-    let (f, q) = node_features(st, k, neighbours, weights, displacement, p, d)?;
-    let mut delta = [0.0; OUTPUTS];
-    net.forward(&f, &mut delta).ok()?;
-    let du = to_world(st.radius, &q, delta);
     let ut = at(displacement, k);
-    Some([ut[0] + du[0], ut[1] + du[1], ut[2] + du[2]])
+    let base = match net.base() {
+        CorrectionBase::Linear => ut,
+        CorrectionBase::ModalWarping => {
+            let w = axial_vector(k, neighbours, weights, displacement);
+            let dm = modal_warp_delta(ut, w);
+            [ut[0] + dm[0], ut[1] + dm[1], ut[2] + dm[2]]
+        }
+    };
+    let Some((f, q)) = node_features(st, k, neighbours, weights, displacement, p, d) else {
+        return (net.base() == CorrectionBase::ModalWarping).then_some(base);
+    };
+    let mut delta = [0.0; OUTPUTS];
+    if net.forward(&f, &mut delta).is_err() {
+        return (net.base() == CorrectionBase::ModalWarping).then_some(base);
+    }
+    let du = to_world(st.radius, &q, delta);
+    Some([base[0] + du[0], base[1] + du[1], base[2] + du[2]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// W_MW(w) u − u from the matrix ∫₀¹ exp(s[w]×) ds by the midpoint rule in f64 (the
+    /// integrand is smooth: 4000 points give ≈ 1e-8 relative).
+    fn reference(u: [f64; 3], w: [f64; 3]) -> [f64; 3] {
+        let cr = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let t = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+        let n = 4000;
+        let mut acc = [0.0; 3];
+        for i in 0..n {
+            let s = (i as f64 + 0.5) / n as f64;
+            // exp(s[w]×) u − u by Rodrigues with angle s θ.
+            let (st, ct) = ((s * t).sin(), (s * t).cos());
+            let k = if t > 0.0 { w.map(|x| x / t) } else { [0.0; 3] };
+            let ku = cr(k, u);
+            let kku = cr(k, ku);
+            for a in 0..3 {
+                acc[a] += (st * ku[a] + (1.0 - ct) * kku[a]) / n as f64;
+            }
+        }
+        acc
+    }
+
+    #[test]
+    fn modal_warp_delta_matches_the_integral_on_both_branches() {
+        let u = [0.3, -1.2, 0.7];
+        for t in [0.0, 1e-4, 0.3, 1.0, 1.999, 2.0, 2.001, 3.0, 6.0, 40.0] {
+            let dir = [0.48, 0.6, -0.64]; // unit
+            let w = dir.map(|x| x * t);
+            let got = modal_warp_delta(u.map(|x| x as f32), w.map(|x| x as f32));
+            let want = reference(u, w);
+            let scale = 1.4; // |u|
+            for a in 0..3 {
+                let e = (f64::from(got[a]) - want[a]).abs();
+                assert!(
+                    e < 2e-6 * scale,
+                    "θ = {t}: component {a}: {} vs {}",
+                    got[a],
+                    want[a]
+                );
+            }
+            let n = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            assert!(
+                n(got.map(f64::from)) <= 2.0 * scale,
+                "bounded by 2 |u| at θ = {t}"
+            );
+        }
+    }
+
+    #[test]
+    fn modal_warp_delta_is_zero_when_not_finite_and_bounded_when_huge() {
+        let u = [1.0, 2.0, -0.5];
+        assert_eq!(modal_warp_delta(u, [f32::NAN, 0.0, 0.0]), [0.0; 3]);
+        assert_eq!(modal_warp_delta(u, [f32::INFINITY, 0.0, 0.0]), [0.0; 3]);
+        assert_eq!(modal_warp_delta([f32::MAX; 3], [1.0, 1.0, 1.0]), [0.0; 3]);
+        let d = modal_warp_delta(u, [3e18, -1e18, 2e18]);
+        assert!(d.iter().all(|x| x.is_finite()));
+        assert!(norm(d) <= 2.0 * norm(u), "{d:?}");
+        assert_eq!(modal_warp_delta(u, [0.0; 3]), [0.0; 3]);
+    }
 }

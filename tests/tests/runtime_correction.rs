@@ -2,7 +2,9 @@
 //!
 //! - the runtime's eight features equal the host's `features` pipeline on the same ũ;
 //! - the corrected u equals a host reference (host features → `NetFile::forward` → Qᵀ, ρ)
-//!   for every weight kind;
+//!   for every weight kind, added to the linear ũ or to modal warping's W_MW(w) ũ (the
+//!   network's base); with a network whose output is zero, the modal-warping base gives modal
+//!   warping itself;
 //! - `step_linear` on a network asset equals `step` on the same asset without one, bit for
 //!   bit, and a network adds only its cache and scratch to the state;
 //! - a corrupted embedded network and a missing stencil are rejected.
@@ -11,7 +13,8 @@ mod correction_support;
 mod sim;
 
 use correction_support::{POISSON, fixture, fixture_two_ends, networks, with_net};
-use deepwarp_learn::features::{FEATURE_COUNT, FieldShape};
+use deepwarp_learn::features::{FEATURE_COUNT, FieldShape, rotation};
+use deepwarp_learn::net::CorrectionBase;
 use deepwarp_runtime::model::{CRC_FIELD, HEADER_LEN, SECTION_ENTRY_LEN, SectionKind, model_crc};
 use deepwarp_runtime::{Load, LoadError};
 use nalgebra::Vector3;
@@ -57,9 +60,57 @@ fn runtime_features_and_correction_match_the_host() {
         "mid-span is held from both sides: {hold_max}"
     );
     assert!(fixture().data.hold.iter().all(|&h| h == 0.0));
+    let mut all = nets.clone();
+    all.extend(nets.into_iter().map(|mut n| {
+        n.base = CorrectionBase::ModalWarping;
+        n
+    }));
     for f in [fixture(), two_ends] {
-        compare_with_host(&f, &nets);
+        compare_with_host(&f, &all);
     }
+}
+
+/// A modal-warping-base network whose last layer is zero (δu = 0 whatever the features): the
+/// runtime's output is modal warping's W_MW(w) ũ on every output node, from the host's f64
+/// formula to f32 round-off.
+#[test]
+fn a_zero_correction_on_the_modal_warping_base_is_modal_warping() {
+    let f = fixture();
+    let mut net = networks().swap_remove(0);
+    net.base = CorrectionBase::ModalWarping;
+    let last = net.layers.last_mut().expect("layers");
+    if let deepwarp_learn::net::LayerWeights::F32(w) = &mut last.weights {
+        w.iter_mut().for_each(|v| *v = 0.0);
+    }
+    last.biases.iter_mut().for_each(|v| *v = 0.0);
+    net.norm.output_mean = [0.0; 3];
+    let (ut, out, _) = run(&with_net(&f, &net));
+    let ids = &f.plain.node_ids;
+    let mut u = vec![0.0f64; 3 * f.model.mesh().node_count()];
+    for (s, &m) in ids.iter().enumerate() {
+        for a in 0..3 {
+            u[3 * m + a] = f64::from(ut[3 * s + a]);
+        }
+    }
+    let umax = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (mut worst, mut dmax) = (0.0f64, 0.0f64);
+    for (o, &s) in f.plain.output_nodes.iter().enumerate() {
+        let m = ids[s];
+        let um = Vector3::new(u[3 * m], u[3 * m + 1], u[3 * m + 2]);
+        let dm = rotation::modal_warp_delta(&um, &f.data.rotation_vector(m, &u));
+        dmax = dmax.max(dm.norm());
+        for a in 0..3 {
+            worst = worst.max((f64::from(out[3 * o + a]) - (um[a] + dm[a])).abs());
+        }
+    }
+    assert!(
+        dmax > 100.0 * worst,
+        "modal warping must be visible: {dmax} vs {worst}"
+    );
+    assert!(
+        worst < 1e-6 * umax,
+        "differs from modal warping by {worst} (max |u| {umax})"
+    );
 }
 
 fn compare_with_host(f: &correction_support::Fixture, nets: &[deepwarp_learn::net::NetFile]) {
@@ -106,14 +157,22 @@ fn compare_with_host(f: &correction_support::Fixture, nets: &[deepwarp_learn::ne
             let d = net.forward(&hf32).expect("finite");
             let du = f.data.correction(&al, Vector3::from(d));
             dmax = dmax.max(du.norm());
+            let base = match net.base {
+                CorrectionBase::Linear => Vector3::zeros(),
+                CorrectionBase::ModalWarping => {
+                    let um = Vector3::new(u[3 * m], u[3 * m + 1], u[3 * m + 2]);
+                    rotation::modal_warp_delta(&um, &f.data.rotation_vector(m, &u))
+                }
+            };
             for a in 0..3 {
-                let want = u[3 * m + a] + du[a];
+                let want = u[3 * m + a] + base[a] + du[a];
                 worst_u = worst_u.max((f64::from(out[3 * o + a]) - want).abs());
             }
         }
         eprintln!(
-            "{}: feature err {worst_f:.2e}, |u| err {worst_u:.2e}, max|u| {umax:.3e}, max|δu| {dmax:.3e}",
-            net.kind()
+            "{} {:?}: feature err {worst_f:.2e}, |u| err {worst_u:.2e}, max|u| {umax:.3e}, max|δu| {dmax:.3e}",
+            net.kind(),
+            net.base
         );
         assert!(
             8 * undefined_frames <= f.plain.output_nodes.len(),

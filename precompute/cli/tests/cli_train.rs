@@ -432,33 +432,7 @@ fn quantization_aware_i8_file_and_compare_net_i8() {
             .contains("qat")
     );
 
-    let mesh = t.path().join("b.msh").to_string_lossy().into_owned();
-    let compare = |extra: &[&str]| {
-        let json = t.path().join("c.json");
-        let _ = std::fs::remove_file(&json);
-        let mut a = vec![
-            "compare",
-            "--mesh",
-            &mesh,
-            "--material",
-            "neo-hookean",
-            "--young",
-            "1e5",
-            "--poisson",
-            "0.3",
-            "--fix",
-            "x<=0.001",
-            "--load",
-            "gravity:0.3,-0.5,0.2",
-            "--net",
-            plain.to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-        ];
-        a.extend(extra);
-        let out = deepwarp(&a);
-        (out, json)
-    };
+    let compare = |extra: &[&str]| compare_tiny(t.path(), &plain, extra);
     // Another seed's i8 network: the runtime's i8 rows must change with it.
     let other = t.path().join("other.dwn");
     train(&other, &["--seed", "9"]);
@@ -492,4 +466,84 @@ fn quantization_aware_i8_file_and_compare_net_i8() {
         assert!(err.contains(needle), "{extra:?}: {err}");
         assert!(!json.exists(), "no partial output");
     }
+}
+
+/// `--base modal-warping`: the file says so (header and provenance), the network differs from
+/// the linear-base one on the same data, and `compare` evaluates it the same way on the host
+/// and in the runtime (the r-mode host DeepWarp against the runtime's, same ũ).
+#[test]
+fn modal_warping_base_is_written_and_evaluated_alike_on_host_and_runtime() {
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let net = |name: &str, extra: &[&str]| {
+        let out = t.path().join(name);
+        let mut a = vec![
+            "train",
+            "--data",
+            &data,
+            "--material",
+            "neo-hookean",
+            "--epochs",
+            "3",
+            "--quantize",
+            "f32",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        a.extend(extra);
+        assert_ok(&deepwarp(&a));
+        out
+    };
+    let lin = net("lin.dwn", &[]);
+    let mw = net("mw.dwn", &["--base", "modal-warping"]);
+    let read = |p: &Path| deepwarp_learn::net::NetFile::read(p).unwrap();
+    let (fl, fm) = (read(&lin), read(&mw));
+    use deepwarp_learn::net::CorrectionBase;
+    assert_eq!(fl.base, CorrectionBase::Linear);
+    assert_eq!(fm.base, CorrectionBase::ModalWarping);
+    assert_ne!(fl.layers, fm.layers, "trained on other targets");
+    let meta = String::from_utf8(fm.metadata.clone()).unwrap();
+    assert!(meta.contains("\"base\":\"modal-warping\""), "{meta}");
+    let (out, json) = compare_tiny(t.path(), &mw, &["--modes", "6"]);
+    assert_ok(&out);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let e = &v["relative_error"];
+    let (host, rt) = (
+        e["deepwarp_modal"].as_f64().unwrap(),
+        e["deepwarp_runtime"].as_f64().unwrap(),
+    );
+    assert!(
+        (host - rt).abs() <= 1e-3 * host.max(1e-3),
+        "host {host} vs runtime {rt}"
+    );
+}
+
+/// `compare` on the tiny data's beam (`dir/b.msh`) with `net` under one held-out gravity load,
+/// writing `dir/c.json` (removed first): the output and the JSON's path.
+fn compare_tiny(dir: &Path, net: &Path, extra: &[&str]) -> (std::process::Output, PathBuf) {
+    let mesh = dir.join("b.msh").to_string_lossy().into_owned();
+    let json = dir.join("c.json");
+    let _ = std::fs::remove_file(&json);
+    let mut a = vec![
+        "compare",
+        "--mesh",
+        &mesh,
+        "--material",
+        "neo-hookean",
+        "--young",
+        "1e5",
+        "--poisson",
+        "0.3",
+        "--fix",
+        "x<=0.001",
+        "--load",
+        "gravity:0.3,-0.5,0.2",
+        "--net",
+        net.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ];
+    a.extend(extra);
+    (deepwarp(&a), json)
 }

@@ -69,7 +69,7 @@ use deepwarp_fem::fem::Model;
 use deepwarp_fem::fem::element::TetGeometry;
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::features::rotation::{
-    axial_vector, cross_matrix, displacement_gradient, exp_so3,
+    axial_vector, cross_matrix, displacement_gradient, exp_so3, modal_warp_coefficients,
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -82,23 +82,10 @@ use faer::{Conj, Par, Side};
 use nalgebra::{Matrix3, Vector3};
 
 /// W_MW(w) = ∫₀¹ exp(s[w]×) ds = I + a [w]× + b [w]×², a = (1 − cos θ)/θ²,
-/// b = (θ − sin θ)/θ³ (eq. 4, static form).
-///
-/// Precision: a is computed as ½ (sin(θ/2)/(θ/2))², free of the cancellation in 1 − cos θ;
-/// b's numerator cancels (relative error ≈ 6ε/θ²), so below θ² = 10⁻² both come from their
-/// Taylor series to θ⁸ (next terms < 10⁻¹⁹), and above it the closed form is good to ≈ 10⁻¹³.
+/// b = (θ − sin θ)/θ³ (eq. 4, static form; coefficients and their precision:
+/// [`modal_warp_coefficients`]).
 pub fn modal_warp_matrix(w: &Vector3<f64>) -> Matrix3<f64> {
-    let t2 = w.norm_squared();
-    let (a, b) = if t2 < 1e-2 {
-        (
-            0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))),
-            1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0))),
-        )
-    } else {
-        let t = t2.sqrt();
-        let s = (0.5 * t).sin() / (0.5 * t);
-        (0.5 * s * s, (t - t.sin()) / (t2 * t))
-    };
+    let (a, b) = modal_warp_coefficients(w.norm_squared());
     let k = cross_matrix(w);
     Matrix3::identity() + a * k + b * (k * k)
 }

@@ -35,8 +35,8 @@ use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{self, NewtonOptions};
 use deepwarp_learn::asset::{Damping, FullModalData, ModalAsset, ModelModes};
-use deepwarp_learn::features::{FieldShape, StaticNodeData};
-use deepwarp_learn::net::{self, NetFile, WeightKind};
+use deepwarp_learn::features::{FieldShape, StaticNodeData, rotation};
+use deepwarp_learn::net::{self, CorrectionBase, NetFile, WeightKind};
 use deepwarp_runtime::{Load as RuntimeLoad, PhiPrecision};
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -125,7 +125,8 @@ fn warped_equilibrium(
     (u, iterations)
 }
 
-/// u = ũ + δu on every free node.
+/// u = base + δu on every free node: the base ũ, or modal warping's W_MW(w) ũ for a network
+/// trained on it (as the runtime).
 fn corrected(
     model: &Model,
     data: &StaticNodeData,
@@ -143,10 +144,15 @@ fn corrected(
         }
         let (x, align) = data.node_features(i, u_lin, p[i], d[i], poisson);
         let x32 = x.map(|v| v as f32);
-        let Some(du) = net.forward(&x32) else {
-            continue;
-        };
-        let du = data.correction(&align, Vector3::new(du[0], du[1], du[2]));
+        // The base the correction is added to, which stands where the network gives none.
+        let mut du = Vector3::zeros();
+        if net.base == CorrectionBase::ModalWarping {
+            let ui = Vector3::new(u_lin[3 * i], u_lin[3 * i + 1], u_lin[3 * i + 2]);
+            du += rotation::modal_warp_delta(&ui, &data.rotation_vector(i, u_lin));
+        }
+        if let Some(y) = net.forward(&x32) {
+            du += data.correction(&align, Vector3::new(y[0], y[1], y[2]));
+        }
         for k in 0..3 {
             u[3 * i + k] += du[k];
         }

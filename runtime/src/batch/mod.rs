@@ -98,6 +98,7 @@ pub struct WideNet<'a> {
     output_mean: [f32; OUTPUTS],
     output_std: [f32; OUTPUTS],
     output_bound: f32,
+    base: crate::net::CorrectionBase,
     weights: &'a [f32],
 }
 
@@ -125,6 +126,7 @@ impl<'a> WideNet<'a> {
             output_mean,
             output_std,
             output_bound: net.output_bound(),
+            base: net.base(),
             weights: widened,
         })
     }
@@ -245,6 +247,16 @@ fn correct_with(
         .zip(pd.chunks(2 * LANES));
     for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
         lanes(net, radius, poisson, u, w, g, pd, du);
+        if net.base == crate::net::CorrectionBase::ModalWarping {
+            let node = u.chunks_exact(3).zip(w.chunks_exact(3));
+            for ((ui, wi), di) in node.zip(du.chunks_exact_mut(3)) {
+                let dm = crate::correction::modal_warp_delta(
+                    [ui[0], ui[1], ui[2]],
+                    [wi[0], wi[1], wi[2]],
+                );
+                di.iter_mut().zip(dm).for_each(|(d, m)| *d += m);
+            }
+        }
     }
     Ok(())
 }

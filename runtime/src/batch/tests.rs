@@ -43,6 +43,7 @@ fn net_bytes(kind: WeightKind, sizes: &[usize], seed: u64) -> Vec<u8> {
         layers: (sizes.len() - 1) as u8,
         sizes: header_sizes,
         metadata_bytes: 0,
+        base: 0,
     };
     let mut buf = [0u8; NetHeader::MAX_ENCODED_LEN];
     let mut payload = header.encode(&mut buf).unwrap().to_vec();

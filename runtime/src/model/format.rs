@@ -48,8 +48,11 @@ pub mod flags {
     /// The asset carries a correction network and its static per-node data (the `Net*`
     /// sections); needs [`STENCIL`] and one of the `net-*` cargo features.
     pub const NET: u32 = 1 << 2;
+    /// The network's correction is added to modal warping's W_MW(w) ũ, not to ũ
+    /// (`crate::net::CorrectionBase::ModalWarping`); needs [`NET`].
+    pub const MODAL_WARPING_BASE: u32 = 1 << 3;
     /// Every bit this runtime understands.
-    pub const KNOWN: u32 = STENCIL | WARPING | NET;
+    pub const KNOWN: u32 = STENCIL | WARPING | NET | MODAL_WARPING_BASE;
 }
 
 /// How the mode rows Φ are stored (the header's precision field): the asset's per-scene

@@ -34,7 +34,7 @@
 //! | 6..8 | header length, `u16` = 64 ([`HEADER_LEN`]) |
 //! | 8..12 | file length in bytes, `u32` (the file is exactly this long) |
 //! | 12..16 | CRC-32/IEEE ([`crate::crc32`]'s variant) of every byte of the file except these four: bytes 0..12 then 16..end ([`model_crc`]) |
-//! | 16..20 | [`flags`]: stencil, warping, network |
+//! | 16..20 | [`flags`]: stencil, warping, network, the network's modal-warping base |
 //! | 20..24 | r, modes |
 //! | 24..28 | N_s, stored nodes (output nodes plus the stencil neighbours they need) |
 //! | 28..32 | N_o, output nodes |
@@ -592,7 +592,7 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     let has_stencil = layout.has(flags::STENCIL);
     let warping = layout.has(flags::WARPING);
     let net = layout.has(flags::NET);
-    if (warping || net) && !has_stencil {
+    if ((warping || net) && !has_stencil) || (layout.has(flags::MODAL_WARPING_BASE) && !net) {
         return Err(LoadError::BadCounts);
     }
     if warping && !cfg!(feature = "warping") {
@@ -724,6 +724,7 @@ fn net_parts<'a>(bytes: &'a [u8], layout: &Layout) -> Option<crate::net::NetPart
         layers: byte(2)?,
         sizes,
         metadata_bytes: 0,
+        base: u8::from(layout.has(flags::MODAL_WARPING_BASE)),
     };
     let span = layout.span(K::NetWeights)?;
     let weights = match span.element {

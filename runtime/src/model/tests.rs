@@ -7,6 +7,8 @@ use std::vec;
 use std::vec::Vec;
 
 use super::*;
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+use crate::net::CorrectionBase;
 use crate::{Load, StepError};
 
 /// A small deterministic generator (64-bit LCG, top bits).
@@ -134,6 +136,7 @@ fn dwn(rng: &mut Rng, kind: Kind) -> Vec<u8> {
         layers: (SIZES.len() - 1) as u8,
         sizes,
         metadata_bytes: 3,
+        base: 0,
     };
     let mut payload = vec![0u8; NetHeader::MAX_ENCODED_LEN];
     let n = header.encode(&mut payload).unwrap().len();
@@ -1169,8 +1172,14 @@ fn batched_correction_matches_the_scalar_one() {
         (cfg!(feature = "net-i16"), Kind::I16),
         (cfg!(feature = "net-i8"), Kind::I8),
     ];
-    for (_, kind) in kinds.into_iter().filter(|(on, _)| *on) {
-        let c = Content::new(21, cfg!(feature = "warping"), Some(kind));
+    let bases = [CorrectionBase::Linear, CorrectionBase::ModalWarping];
+    for ((_, kind), base) in kinds
+        .into_iter()
+        .filter(|(on, _)| *on)
+        .flat_map(|k| bases.map(|b| (k, b)))
+    {
+        let mut c = Content::new(21, cfg!(feature = "warping"), Some(kind));
+        c.dwn = with_base(&c.dwn, base as u8);
         let placed = Placed::new(&c.v1(), 0);
         let m = Model::from_bytes(placed.bytes()).unwrap();
         let mut words = vec![0.0f32; m.state_len()];
@@ -1196,11 +1205,61 @@ fn batched_correction_matches_the_scalar_one() {
             }
             assert_ne!(a, lin, "the correction does something");
         }
+        assert_eq!(m.net.as_ref().map(|n| n.net.base()), Some(base));
         assert!(
             worst <= 1e-6 * scale,
-            "{kind:?}: {worst:e} vs max |u| {scale:e}"
+            "{kind:?} {base:?}: {worst:e} vs max |u| {scale:e}"
         );
     }
+}
+
+/// `dwn` with its header's base tag set to `base` (payload and preamble rewritten).
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+fn with_base(dwn: &[u8], base: u8) -> Vec<u8> {
+    use crate::net::{NET_PREAMBLE_LEN, NetHeader, net_preamble};
+    let (mut h, rest) = NetHeader::decode(&dwn[NET_PREAMBLE_LEN..]).unwrap();
+    h.base = base;
+    let mut buf = [0u8; NetHeader::MAX_ENCODED_LEN];
+    let mut payload = h.encode(&mut buf).unwrap().to_vec();
+    payload.extend_from_slice(rest);
+    let mut out = net_preamble(&payload).unwrap().to_vec();
+    out.extend_from_slice(&payload);
+    out
+}
+
+/// A network's base travels with it into the asset (the header flag), an asset claiming the
+/// modal-warping base without a network is refused, and an unknown base tag is refused.
+#[cfg(feature = "net-f32")]
+#[test]
+fn the_correction_base_is_a_flag_of_the_asset() {
+    let mut c = Content::new(29, cfg!(feature = "warping"), Some(Kind::F32));
+    c.dwn = with_base(&c.dwn, CorrectionBase::ModalWarping as u8);
+    let bytes = c.v1();
+    let flags = u32::from_le_bytes(bytes[16..20].try_into().unwrap());
+    assert_ne!(flags & format::flags::MODAL_WARPING_BASE, 0);
+    let placed = Placed::new(&bytes, 0);
+    let m = Model::from_bytes(placed.bytes()).unwrap();
+    assert_eq!(
+        m.net.as_ref().map(|n| n.net.base()),
+        Some(CorrectionBase::ModalWarping)
+    );
+    let plain = Content::new(29, cfg!(feature = "warping"), None).v1();
+    let mut claimed = plain.clone();
+    let f = u32::from_le_bytes(claimed[16..20].try_into().unwrap());
+    claimed[16..20].copy_from_slice(&(f | format::flags::MODAL_WARPING_BASE).to_le_bytes());
+    let crc = format::model_crc(&claimed);
+    claimed[format::CRC_FIELD].copy_from_slice(&crc.to_le_bytes());
+    let placed = Placed::new(&claimed, 0);
+    assert_eq!(
+        Model::from_bytes(placed.bytes()).err(),
+        Some(LoadError::BadCounts)
+    );
+    // A base tag the runtime does not know.
+    let bad = with_base(&c.dwn, 2);
+    assert_eq!(
+        crate::net::required_storage(&bad).err(),
+        Some(crate::net::NetError::BadHeader)
+    );
 }
 
 /// The hold is a network input: it changes the correction, and an asset without the hold

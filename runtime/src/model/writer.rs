@@ -559,6 +559,9 @@ fn fill_network(dst: &mut [u8], part: DwnPart, view: &DwnView<'_>) {
 fn plan_network<'a>(p: &mut Plan<'a>, dwn: &'a [u8]) -> Result<(), WriteError> {
     use SectionKind as K;
     let (shape, arrays) = crate::net::parse_file(dwn).map_err(|_| WriteError::BadNetwork)?;
+    if shape.base == crate::net::CorrectionBase::ModalWarping {
+        p.header[0] |= flags::MODAL_WARPING_BASE;
+    }
     let mut sizes = [0usize; 9];
     sizes.copy_from_slice(&shape.sizes);
     let view = DwnView {

@@ -76,7 +76,7 @@ impl fmt::Display for NetError {
             NetError::BadMagic => f.write_str("not a DeepWarp network (bad magic)"),
             NetError::UnsupportedVersion(v) => write!(
                 f,
-                "network format version {v} is not supported (this runtime reads {}{})",
+                "network format version {v} is not supported (this runtime reads 2 and {}{})",
                 super::NET_FORMAT_VERSION,
                 if *v == 1 {
                     "; version 1 has seven inputs, no hold: regenerate the data and retrain"

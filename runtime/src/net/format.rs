@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    INPUTS, MAX_LAYERS, MAX_WIDTH, MaterialTag, NET_FORMAT_VERSION, NET_MAGIC, NORM_FLOATS,
-    NetError, OUTPUTS, WeightKind,
+    CorrectionBase, INPUTS, MAX_LAYERS, MAX_WIDTH, MaterialTag, NET_FORMAT_VERSION, NET_MAGIC,
+    NORM_FLOATS, NetError, OUTPUTS, WeightKind,
 };
 use crate::crc::crc32;
 
@@ -13,7 +13,8 @@ use crate::crc::crc32;
 /// (u32), payload CRC-32 (u32), all little-endian — the same preamble as the `.dwa` asset.
 pub const NET_PREAMBLE_LEN: usize = 16;
 
-/// The postcard-encoded header after the preamble.
+/// The postcard-encoded header after the preamble (format version 3; version 2 files have
+/// the same header without [`Self::base`], which then reads as 0).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct NetHeader {
     /// [`WeightKind`] tag: 0 f32, 1 i16, 2 i8.
@@ -28,11 +29,24 @@ pub struct NetHeader {
     /// Bytes of host-only metadata at the end of the payload (training provenance), covered
     /// by the CRC and never read by the runtime.
     pub metadata_bytes: u32,
+    /// [`super::CorrectionBase`] tag: what the correction is added to, 0 the linear ũ, 1 modal
+    /// warping's W_MW(w) ũ.
+    pub base: u8,
+}
+
+/// The version 2 header: [`NetHeader`] without the base.
+#[derive(Deserialize)]
+struct NetHeaderV2 {
+    kind: u8,
+    material: u8,
+    layers: u8,
+    sizes: [u16; MAX_LAYERS + 1],
+    metadata_bytes: u32,
 }
 
 impl NetHeader {
-    /// An upper bound on the encoded size (3 one-byte fields, 9 u16 and one u32 varint).
-    pub const MAX_ENCODED_LEN: usize = 3 + 3 * (MAX_LAYERS + 1) + 5;
+    /// An upper bound on the encoded size (4 one-byte fields, 9 u16 and one u32 varint).
+    pub const MAX_ENCODED_LEN: usize = 4 + 3 * (MAX_LAYERS + 1) + 5;
 
     /// Postcard-encodes the header into `buf`, or `None` if `buf` is too short (it never is
     /// at [`Self::MAX_ENCODED_LEN`]).
@@ -44,6 +58,26 @@ impl NetHeader {
     /// Checks nothing beyond the encoding (see [`super::Net::load`] for validation).
     pub fn decode(payload: &[u8]) -> Option<(Self, &[u8])> {
         postcard::take_from_bytes(payload).ok()
+    }
+
+    /// [`Self::decode`] for a file of format `version`: version 2 headers have no base (0).
+    pub fn decode_version(payload: &[u8], version: u16) -> Option<(Self, &[u8])> {
+        match version {
+            NET_FORMAT_VERSION => Self::decode(payload),
+            2 => {
+                let (h, rest) = postcard::take_from_bytes::<NetHeaderV2>(payload).ok()?;
+                let header = Self {
+                    kind: h.kind,
+                    material: h.material,
+                    layers: h.layers,
+                    sizes: h.sizes,
+                    metadata_bytes: h.metadata_bytes,
+                    base: 0,
+                };
+                Some((header, rest))
+            }
+            _ => None,
+        }
     }
 }
 
@@ -81,6 +115,7 @@ impl NetStorage {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Shape {
     pub kind: WeightKind,
+    pub base: CorrectionBase,
     pub material: MaterialTag,
     pub layers: usize,
     pub sizes: [usize; MAX_LAYERS + 1],
@@ -116,8 +151,10 @@ impl Shape {
             return Err(NetError::BadShape);
         }
         let metadata = usize::try_from(h.metadata_bytes).map_err(|_| NetError::BadHeader)?;
+        let base = CorrectionBase::from_tag(h.base).ok_or(NetError::BadHeader)?;
         Ok(Self {
             kind,
+            base,
             material,
             layers,
             sizes,
@@ -183,7 +220,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<(Shape, &[u8]), NetError> {
         return Err(NetError::BadMagic);
     }
     let version = u16::from_le_bytes([pre[4], pre[5]]);
-    if version != NET_FORMAT_VERSION {
+    if version != NET_FORMAT_VERSION && version != 2 {
         return Err(NetError::UnsupportedVersion(version));
     }
     if pre[6] != 0 || pre[7] != 0 {
@@ -198,7 +235,8 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<(Shape, &[u8]), NetError> {
     if crc32(payload) != word(12) {
         return Err(NetError::ChecksumMismatch);
     }
-    let (header, arrays) = NetHeader::decode(payload).ok_or(NetError::BadHeader)?;
+    let (header, arrays) =
+        NetHeader::decode_version(payload, version).ok_or(NetError::BadHeader)?;
     let shape = Shape::from_header(&header)?;
     let need = shape.array_bytes().ok_or(NetError::BadShape)?;
     let total = need

@@ -35,15 +35,21 @@
 //! relative to the motion. Version 0
 //! files (absolute outputs) and version 1 files (seven inputs, no hold) are rejected rather
 //! than misread. A NaN or infinite input
-//! returns [`ForwardError::NonFiniteInput`] and a **zero** correction (the linear result
-//! stands) — never NaN.
+//! returns [`ForwardError::NonFiniteInput`] and a **zero** correction (the base stands) —
+//! never NaN.
 //!
-//! # Layout (`.dwn`, format version 2, all little-endian)
+//! # What the correction is added to
+//! The header's [`CorrectionBase`]: the linear ũ (the paper's, and every version 2 file), or
+//! modal warping's W_MW(w) ũ (paper eq. 4), which the runtime computes per node from the same
+//! stencil rotation w the features use (`crate::correction::modal_warp_delta`). The forward
+//! pass itself is the same; the base is added by the correction around it.
+//!
+//! # Layout (`.dwn`, format version 3, all little-endian)
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 0..4 | magic `DWN\0` ([`NET_MAGIC`]) |
-//! | 4..6 | format version, `u16` ([`NET_FORMAT_VERSION`]) |
+//! | 4..6 | format version, `u16` ([`NET_FORMAT_VERSION`]; version 2 is read too: the header without its `base`, a correction of the linear ũ) |
 //! | 6..8 | reserved, must be 0 |
 //! | 8..12 | payload length in bytes, `u32` (the file is exactly 16 + this long) |
 //! | 12..16 | CRC-32/IEEE of the payload ([`crate::crc32`]) |
@@ -57,7 +63,7 @@
 //! # Validation
 //! [`Net::load`] rejects, as a [`NetError`] and never a panic: short or long input, bad magic,
 //! other versions, nonzero reserved bytes, a CRC mismatch, a header that does not decode, an
-//! unknown kind or material tag, a kind whose cargo feature is off, a layer count outside
+//! unknown kind, material or base tag, a kind whose cargo feature is off, a layer count outside
 //! 1 ..= [`MAX_LAYERS`], a width outside 1 ..= [`MAX_WIDTH`], sizes that do not start at 8 and
 //! end at 3, storage smaller than [`required_storage`], any NaN or infinity, σ, scales or B
 //! ≤ 0, f_min > f_max, any float above [`VALUE_LIMIT`] in magnitude, and a normalised training
@@ -82,8 +88,9 @@ use format::{Bytes, parse};
 /// Magic bytes that open every network file (`.dwn`).
 pub const NET_MAGIC: [u8; 4] = *b"DWN\0";
 
-/// The network format version this runtime reads.
-pub const NET_FORMAT_VERSION: u16 = 2;
+/// The network format version this runtime writes; it reads this one and version 2 (the same
+/// layout without the header's base: a correction of the linear ũ).
+pub const NET_FORMAT_VERSION: u16 = 3;
 
 /// Input features per node (paper §3.3), in the order of the host's
 /// `deepwarp_learn::features::FEATURE_NAMES` and of the correction's feature vector:
@@ -109,6 +116,30 @@ pub const VALUE_LIMIT: f32 = 1e6;
 
 /// Floats of normalisation at the start of the arrays.
 pub const NORM_FLOATS: usize = 4 * INPUTS + 2 * OUTPUTS + 1;
+
+/// What the network's correction is added to (the header's `base`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[repr(u8)]
+pub enum CorrectionBase {
+    /// The linear displacement: u = ũ + δu (the paper's).
+    #[default]
+    Linear = 0,
+    /// Modal warping's displacement (paper eq. 4, static form): u = W_MW(w) ũ + δu with
+    /// W_MW(w) = I + a [w]× + b [w]×², w the node's stencil rotation vector — where the guard
+    /// saturates the correction, modal warping's answer stands instead of linear's.
+    ModalWarping = 1,
+}
+
+impl CorrectionBase {
+    /// The base with header tag `tag`.
+    pub const fn from_tag(tag: u8) -> Option<Self> {
+        match tag {
+            0 => Some(Self::Linear),
+            1 => Some(Self::ModalWarping),
+            _ => None,
+        }
+    }
+}
 
 /// How the weights are stored.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -304,6 +335,7 @@ const EMPTY_LAYER: Layer<'static> = Layer {
 pub struct Net<'a> {
     kind: WeightKind,
     material: MaterialTag,
+    base: CorrectionBase,
     layers: usize,
     sizes: [usize; MAX_LAYERS + 1],
     input_mean: [f32; INPUTS],
@@ -449,6 +481,7 @@ impl<'a> Net<'a> {
         let mut net = Self {
             kind: shape.kind,
             material: shape.material,
+            base: shape.base,
             layers: shape.layers,
             sizes: shape.sizes,
             input_mean: [0.0; INPUTS],
@@ -603,6 +636,11 @@ impl<'a> Net<'a> {
     /// The material the network was trained for.
     pub fn material(&self) -> MaterialTag {
         self.material
+    }
+
+    /// What the correction is added to.
+    pub fn base(&self) -> CorrectionBase {
+        self.base
     }
 
     /// Layer widths, 8 first and 3 last.

@@ -6,13 +6,23 @@ use super::progress::Bars;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::{self, NetFile, WeightKind};
+use deepwarp_learn::net::{self, CorrectionBase, NetFile, WeightKind};
 use deepwarp_learn::npy;
 use deepwarp_learn::train::{self, Dataset, FEATURES, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// What the network's correction is added to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Base {
+    /// The linear displacement ũ (the paper's).
+    Linear,
+    /// Modal warping's W_MW(w) ũ (paper eq. 4): where the guard saturates the correction, modal
+    /// warping's answer stands instead of linear's.
+    ModalWarping,
+}
 
 /// Weight storage of the written network.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -53,6 +63,10 @@ pub struct TrainArgs {
     /// closely, relatively, as large ones) [default: every sample weighs 1].
     #[arg(long, value_name = "C")]
     pub relative_loss: Option<f64>,
+    /// What the correction is added to: the data's targets are re-targeted to it (the data
+    /// itself is the same) and the file says which, for the runtime.
+    #[arg(long, value_enum, default_value_t = Base::Linear)]
+    pub base: Base,
     /// Quantization-aware tuning of the i8 network: this many more epochs whose forward pass
     /// runs on the i8 weights (the gradient applied to the f32 ones), from the trained f32
     /// network. The tuned network is written only if its error on the validation split is
@@ -211,6 +225,9 @@ struct QatValidation {
 /// the order of the keys in the encoded JSON.
 #[derive(Debug, Serialize)]
 struct NetProvenance<'a> {
+    /// `--base`, when it is not the linear ũ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    base: Option<&'static str>,
     data: PathBuf,
     epochs: usize,
     /// `--final-lr`, when the learning rate decayed.
@@ -266,9 +283,16 @@ pub fn run(a: TrainArgs) -> Result<()> {
     {
         check_output(p)?;
     }
-    let train_set = load_sets(&a.data, "train")?;
-    let val_set = load_sets(&a.data, "validation")?;
-    let test_set = load_sets(&a.data, "test")?;
+    let base = match a.base {
+        Base::Linear => CorrectionBase::Linear,
+        Base::ModalWarping => CorrectionBase::ModalWarping,
+    };
+    let mut train_set = load_sets(&a.data, "train")?;
+    let mut val_set = load_sets(&a.data, "validation")?;
+    let mut test_set = load_sets(&a.data, "test")?;
+    for set in [&mut train_set, &mut val_set, &mut test_set] {
+        train::rebase_targets(set, base);
+    }
 
     let (mlp, history): (Mlp, _) = train::train(&train_set, &val_set, &cfg, &Bars::new())?;
     let train_err = train::evaluate(&mlp, &train_set);
@@ -308,6 +332,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     // only if it is better.
     let qat_validation = match &tuned {
         Some((m, _)) => {
+            // The base does not enter the error: it is the same for both.
             let plain = file_error(&NetFile::from_mlp(&mlp, WeightKind::I8, tag)?, &val_set);
             let tuned_err = file_error(&NetFile::from_mlp(m, WeightKind::I8, tag)?, &val_set);
             Some(QatValidation {
@@ -330,7 +355,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
         let tuned_i8 = tuned_i8.filter(|_| *wk == WeightKind::I8);
         let source = tuned_i8.unwrap_or(&mlp);
         let mut file = NetFile::from_mlp(source, *wk, tag)?;
+        file.base = base;
         file.metadata = serde_json::to_vec(&NetProvenance {
+            base: (base == CorrectionBase::ModalWarping).then_some("modal-warping"),
             data: a.data.first().map(canonical).unwrap_or_default(),
             epochs: cfg.epochs,
             final_lr: cfg.final_learning_rate,

@@ -82,6 +82,7 @@ fn net_file(net: &Net<'_>) -> Result<NetFile, AssetError> {
     };
     Ok(NetFile {
         material: net.material(),
+        base: net.base(),
         norm,
         layers,
         metadata: Vec::new(),

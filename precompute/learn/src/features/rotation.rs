@@ -32,6 +32,33 @@ pub fn axial_vector(g: &Matrix3<f64>) -> Vector3<f64> {
     )
 }
 
+/// The coefficients (a, b) of modal warping's W_MW(w) = ∫₀¹ exp(s[w]×) ds = I + a [w]× +
+/// b [w]×² (paper eq. 4, static form) for t2 = |w|²: a = (1 − cos θ)/θ², b = (θ − sin θ)/θ³.
+///
+/// Precision: a is computed as ½ (sin(θ/2)/(θ/2))², free of the cancellation in 1 − cos θ;
+/// b's numerator cancels (relative error ≈ 6ε/θ²), so below θ² = 10⁻² both come from their
+/// Taylor series to θ⁸ (next terms < 10⁻¹⁹), and above it the closed form is good to ≈ 10⁻¹³.
+pub fn modal_warp_coefficients(t2: f64) -> (f64, f64) {
+    if t2 < 1e-2 {
+        (
+            0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))),
+            1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0))),
+        )
+    } else {
+        let t = t2.sqrt();
+        let s = (0.5 * t).sin() / (0.5 * t);
+        (0.5 * s * s, (t - t.sin()) / (t2 * t))
+    }
+}
+
+/// W_MW(w) u − u = a (w × u) + b (w × (w × u)): modal warping's change of a node's
+/// displacement u under its rotation vector w ([`modal_warp_coefficients`]).
+pub fn modal_warp_delta(u: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> {
+    let (a, b) = modal_warp_coefficients(w.norm_squared());
+    let wu = w.cross(u);
+    a * wu + b * w.cross(&wu)
+}
+
 /// The cross-product matrix [w]×, [w]× v = w × v.
 pub fn cross_matrix(w: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)

@@ -17,7 +17,7 @@ use deepwarp_runtime::net::{
     self as rt, INPUTS, MAX_LAYERS, MAX_WIDTH, NET_PREAMBLE_LEN, NORM_FLOATS, NetError, NetHeader,
     OUTPUTS, VALUE_LIMIT, net_preamble,
 };
-pub use deepwarp_runtime::net::{MaterialTag, WeightKind};
+pub use deepwarp_runtime::net::{CorrectionBase, MaterialTag, WeightKind};
 
 use crate::train::Mlp;
 use deepwarp_fem::material::MaterialKind;
@@ -182,6 +182,8 @@ impl NetNormalisation {
 pub struct NetFile {
     /// The material the network was trained for.
     pub material: MaterialTag,
+    /// What the correction is added to: the linear ũ or modal warping's W_MW(w) ũ.
+    pub base: CorrectionBase,
     /// Normalisation and guard.
     pub norm: NetNormalisation,
     /// Dense layers, input first; all of one [`WeightKind`].
@@ -293,6 +295,7 @@ impl NetFile {
             .collect();
         let file = Self {
             material,
+            base: CorrectionBase::Linear,
             norm,
             layers,
             metadata: Vec::new(),
@@ -378,6 +381,7 @@ impl NetFile {
             sizes: header_sizes,
             metadata_bytes: u32::try_from(self.metadata.len())
                 .map_err(|_| NetFileError::Shape("metadata too long".into()))?,
+            base: self.base as u8,
         };
         let mut buf = [0u8; NetHeader::MAX_ENCODED_LEN];
         let head = header
@@ -420,7 +424,8 @@ impl NetFile {
         validate(bytes)?;
         let bad = || NetFileError::Runtime(NetError::BadHeader);
         let payload = bytes.get(NET_PREAMBLE_LEN..).ok_or_else(bad)?;
-        let (h, mut rest) = NetHeader::decode(payload).ok_or_else(bad)?;
+        let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+        let (h, mut rest) = NetHeader::decode_version(payload, version).ok_or_else(bad)?;
         let mut take = |n: usize| -> Result<&[u8], NetFileError> {
             let (a, b) = rest.split_at_checked(n).ok_or_else(bad)?;
             rest = b;
@@ -476,6 +481,7 @@ impl NetFile {
         let metadata = rest.to_vec();
         Ok(Self {
             material: MaterialTag::from_tag(h.material).ok_or_else(bad)?,
+            base: CorrectionBase::from_tag(h.base).ok_or_else(bad)?,
             norm,
             layers,
             metadata,

@@ -278,6 +278,7 @@ fn bad_headers_and_values_are_rejected_even_with_a_valid_crc() {
     assert_eq!(shape(|h| h.kind = 3), NetError::UnknownKind(3));
     assert_eq!(shape(|h| h.material = 9), NetError::UnknownMaterial(9));
     assert_eq!(shape(|h| h.metadata_bytes = 5), NetError::Truncated);
+    assert_eq!(shape(|h| h.base = 2), NetError::BadHeader);
 
     let mut b = bytes.clone();
     b[0] = b'X';
@@ -289,8 +290,8 @@ fn bad_headers_and_values_are_rejected_even_with_a_valid_crc() {
     // Version 1 (seven inputs, no hold) is refused too.
     b[4] = 1;
     assert_eq!(load_err(&b), NetError::UnsupportedVersion(1));
-    b[4] = 3;
-    assert_eq!(load_err(&b), NetError::UnsupportedVersion(3));
+    b[4] = 4;
+    assert_eq!(load_err(&b), NetError::UnsupportedVersion(4));
     let mut b = bytes.clone();
     b[6] = 1;
     assert_eq!(load_err(&b), NetError::BadHeader);
@@ -411,4 +412,60 @@ fn file_read_and_write_round_trip() {
         NetFile::read(&dir.path().join("missing.dwn")),
         Err(NetFileError::Io { .. })
     ));
+}
+
+#[test]
+fn the_base_round_trips_and_version_2_files_read_as_linear() {
+    let mut file = NetFile::from_mlp(trained(), WeightKind::F32, MaterialTag::NeoHookean).unwrap();
+    assert_eq!(file.base, CorrectionBase::Linear);
+    file.base = CorrectionBase::ModalWarping;
+    let bytes = file.to_bytes().unwrap();
+    assert_eq!(
+        u16::from_le_bytes([bytes[4], bytes[5]]),
+        3,
+        "written as version 3"
+    );
+    let back = NetFile::from_bytes(&bytes).unwrap();
+    assert_eq!(back, file);
+    assert_eq!(
+        with_runtime(&bytes, |n| n.base()).unwrap(),
+        CorrectionBase::ModalWarping
+    );
+    // A version 2 file: the same payload with the version 2 header (no base byte).
+    let linear = NetFile::from_mlp(trained(), WeightKind::F32, MaterialTag::NeoHookean).unwrap();
+    let v3 = linear.to_bytes().unwrap();
+    let h = header_len(&v3);
+    let mut payload = v3[NET_PREAMBLE_LEN..NET_PREAMBLE_LEN + h - 1].to_vec();
+    assert_eq!(
+        v3[NET_PREAMBLE_LEN + h - 1],
+        0,
+        "the base is the header's last byte"
+    );
+    payload.extend_from_slice(&v3[NET_PREAMBLE_LEN + h..]);
+    let mut v2 = net_preamble(&payload).unwrap().to_vec();
+    v2[4..6].copy_from_slice(&2u16.to_le_bytes());
+    v2.extend_from_slice(&payload);
+    let read = NetFile::from_bytes(&v2).unwrap();
+    assert_eq!(read, linear);
+    assert_eq!(
+        with_runtime(&v2, |n| n.base()).unwrap(),
+        CorrectionBase::Linear
+    );
+    // The tiny golden network is a version 2 file.
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/nets/tiny-neo-hookean.dwn"
+    );
+    let bytes = std::fs::read(shipped).unwrap();
+    assert_eq!(u16::from_le_bytes([bytes[4], bytes[5]]), 2);
+    assert_eq!(
+        NetFile::from_bytes(&bytes).unwrap().base,
+        CorrectionBase::Linear
+    );
+    // Versions 1 and 4 are refused.
+    for v in [1u16, 4] {
+        let mut b = v2.clone();
+        b[4..6].copy_from_slice(&v.to_le_bytes());
+        assert_eq!(load_err(&b), NetError::UnsupportedVersion(v));
+    }
 }

@@ -33,6 +33,7 @@ use rayon::prelude::*;
 pub use adam::Adam;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::progress::Progress;
+pub use deepwarp_runtime::net::CorrectionBase;
 pub use mlp::{BatchCache, Dense, Grads, Mlp, Normalisation};
 
 /// Input features per sample (paper §3.3 and the hold; `crate::features::FEATURE_COUNT`).
@@ -280,6 +281,28 @@ pub fn synthetic_correction_set(n: usize, phase: f32) -> Dataset {
         })
         .collect();
     Dataset { features, targets }
+}
+
+/// Re-targets a data set whose targets are δu = u − ũ (as `train-data` writes them) to the
+/// correction of `base`: for [`CorrectionBase::ModalWarping`], δu' = u − W_MW(w) ũ =
+/// δu − (W_MW(w) ũ − ũ). In the aligned frame of a sample ũ = (0, |ũ|, 0) and
+/// w = |w| (sin θ, cos θ, 0) (features 0, 1, 2), so W_MW(w) ũ − ũ = a (w × ũ) + b (w × (w × ũ))
+/// = |ũ| (b w_x w_y, −b w_x², a w_x), with a, b of
+/// [`crate::features::rotation::modal_warp_coefficients`]: the features alone give it, in the
+/// targets' unit-sphere units. [`CorrectionBase::Linear`] leaves the data as it is.
+pub fn rebase_targets(data: &mut Dataset, base: CorrectionBase) {
+    if base == CorrectionBase::Linear {
+        return;
+    }
+    for (f, t) in data.features.iter().zip(data.targets.iter_mut()) {
+        let (u, w, angle) = (f64::from(f[0]), f64::from(f[1]), f64::from(f[2]));
+        let (wx, wy) = (w * angle.sin(), w * angle.cos());
+        let (a, b) = crate::features::rotation::modal_warp_coefficients(w * w);
+        let change = [b * wx * wy * u, -b * wx * wx * u, a * wx * u];
+        for (v, c) in t.iter_mut().zip(change) {
+            *v = (f64::from(*v) - c) as f32;
+        }
+    }
 }
 
 /// Guarded prediction error of `mlp` on `data` (parallel, deterministic reduction).
