@@ -41,7 +41,8 @@
 //! per mode with Newmark average acceleration (β = ¼, γ = ½) — unconditionally stable, and with
 //! every mode kept identical up to `f32` round-off to the host's full-space Newmark on
 //! M ü + C u̇ + K u = f — then writes ũ = Φ q for the output nodes, or with a network the
-//! corrected u = ũ + δu, into a caller buffer ([`Model::step`]). An asset may add the
+//! corrected u = ũ + δu (or W_MW(w) ũ + δu for a network trained on modal warping,
+//! `net::CorrectionBase`), into a caller buffer ([`Model::step`]). An asset may add the
 //! deformation damping: c_j grows with the pose as a nonlinear body's damping does, in O(r)
 //! per step ([`Model::deformation_damping`]).
 //!
