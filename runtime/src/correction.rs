@@ -185,6 +185,48 @@ pub(crate) fn node_features(
     finite.then_some((f, q))
 }
 
+/// Modal warping's coefficients (a, b) for t2 = θ² (see [`modal_warp_delta`]).
+#[inline]
+pub(crate) fn modal_warp_coefficients(t2: Real) -> (Real, Real) {
+    if t2 < MW_SERIES {
+        // a = Σ (−θ²)^k / (2k + 2)!, b = Σ (−θ²)^k / (2k + 3)!, k ≤ 6: the first omitted
+        // terms are below 8e-10 for θ < 2.
+        let [a, b] = MW_SERIES_TERMS.map(|c| {
+            c[0] - t2 * (c[1] - t2 * (c[2] - t2 * (c[3] - t2 * (c[4] - t2 * (c[5] - t2 * c[6])))))
+        });
+        (a, b)
+    } else {
+        let t = libm::sqrtf(t2);
+        let s = libm::sinf(0.5 * t) / (0.5 * t);
+        (0.5 * s * s, (t - libm::sinf(t)) / (t2 * t))
+    }
+}
+
+/// θ² below which [`modal_warp_coefficients`] sums the series.
+pub(crate) const MW_SERIES: Real = 4.0;
+
+/// The series coefficients 1/(2k + 2)! (a) and 1/(2k + 3)! (b), k = 0 … 6.
+pub(crate) const MW_SERIES_TERMS: [[Real; 7]; 2] = [
+    [
+        1.0 / 2.0,
+        1.0 / 24.0,
+        1.0 / 720.0,
+        1.0 / 40_320.0,
+        1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 87_178_291_200.0,
+    ],
+    [
+        1.0 / 6.0,
+        1.0 / 120.0,
+        1.0 / 5_040.0,
+        1.0 / 362_880.0,
+        1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        1.0 / 1_307_674_368_000.0,
+    ],
+];
+
 /// Modal warping's change of a node's displacement, W_MW(w) u − u = a (w × u) + b (w × (w × u))
 /// (paper eq. 4, static form) with a = (1 − cos θ)/θ², b = (θ − sin θ)/θ³, θ = |w|: the base
 /// a [`crate::net::CorrectionBase::ModalWarping`] network corrects. Below θ = 2 both
@@ -192,28 +234,7 @@ pub(crate) fn node_features(
 /// deformed body), above it from the closed form. |a θ| ≤ 0.73 and |b θ²| ≤ 1.22 for every θ, so the change stays within
 /// 2 |u| however large w is; zero if anything is not finite.
 pub(crate) fn modal_warp_delta(u: [Real; 3], w: [Real; 3]) -> [Real; 3] {
-    let t2 = dot(w, w);
-    let (a, b) = if t2 < 4.0 {
-        // a = Σ (−θ²)^k / (2k + 2)!, b = Σ (−θ²)^k / (2k + 3)!, k ≤ 6: the first omitted
-        // terms are below 8e-10 for θ < 2.
-        let a = 1.0 / 2.0
-            - t2 * (1.0 / 24.0
-                - t2 * (1.0 / 720.0
-                    - t2 * (1.0 / 40_320.0
-                        - t2 * (1.0 / 3_628_800.0
-                            - t2 * (1.0 / 479_001_600.0 - t2 / 87_178_291_200.0)))));
-        let b = 1.0 / 6.0
-            - t2 * (1.0 / 120.0
-                - t2 * (1.0 / 5_040.0
-                    - t2 * (1.0 / 362_880.0
-                        - t2 * (1.0 / 39_916_800.0
-                            - t2 * (1.0 / 6_227_020_800.0 - t2 / 1_307_674_368_000.0)))));
-        (a, b)
-    } else {
-        let t = libm::sqrtf(t2);
-        let s = libm::sinf(0.5 * t) / (0.5 * t);
-        (0.5 * s * s, (t - libm::sinf(t)) / (t2 * t))
-    };
+    let (a, b) = modal_warp_coefficients(dot(w, w));
     let wu = cross(w, u);
     let wwu = cross(w, wu);
     let d = core::array::from_fn(|i| a * wu[i] + b * wwu[i]);

@@ -247,18 +247,19 @@ fn correct_with(
         .zip(pd.chunks(2 * LANES));
     for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
         lanes(net, radius, poisson, u, w, g, pd, du);
-        if net.base == crate::net::CorrectionBase::ModalWarping {
-            let node = u.chunks_exact(3).zip(w.chunks_exact(3));
-            for ((ui, wi), di) in node.zip(du.chunks_exact_mut(3)) {
-                let dm = crate::correction::modal_warp_delta(
-                    [ui[0], ui[1], ui[2]],
-                    [wi[0], wi[1], wi[2]],
-                );
-                di.iter_mut().zip(dm).for_each(|(d, m)| *d += m);
-            }
-        }
     }
     Ok(())
+}
+
+/// Adds modal warping's W_MW(w) ũ − ũ (`crate::correction::modal_warp_delta`) node by node to
+/// `du`: the base of a [`crate::net::CorrectionBase::ModalWarping`] network, for the paths
+/// that do not compute it in their lanes.
+fn add_modal_warping(u: &[Real], w: &[Real], du: &mut [Real]) {
+    let node = u.chunks_exact(3).zip(w.chunks_exact(3));
+    for ((ui, wi), di) in node.zip(du.chunks_exact_mut(3)) {
+        let dm = crate::correction::modal_warp_delta([ui[0], ui[1], ui[2]], [wi[0], wi[1], wi[2]]);
+        di.iter_mut().zip(dm).for_each(|(d, m)| *d += m);
+    }
 }
 
 #[cfg(test)]

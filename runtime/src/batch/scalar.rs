@@ -66,5 +66,8 @@ pub fn correct_scalar(
     for ((((u, w), gh), pd), du) in nodes.zip(du.chunks_exact_mut(3)) {
         du.copy_from_slice(&node(net, radius, poisson, u, w, gh, pd));
     }
+    if net.base() == crate::net::CorrectionBase::ModalWarping {
+        super::add_modal_warping(u, w, du);
+    }
     Ok(())
 }

@@ -7,11 +7,14 @@
 //! lane functions of [`super::math`], applied to the eight lanes of a vector.
 
 use nalgebra::Vector3;
-use simba::simd::{SimdComplexField, SimdPartialOrd, SimdValue, WideBoolF32x8, WideF32x8};
+use simba::simd::{
+    SimdBool, SimdComplexField, SimdPartialOrd, SimdValue, WideBoolF32x8, WideF32x8,
+};
 
 use super::math::{LANES, atan2, tanh};
 use super::{BLOCK, WideNet};
 use crate::Real;
+use crate::correction::{MW_SERIES, MW_SERIES_TERMS, modal_warp_coefficients};
 use crate::net::{INPUTS, MAX_WIDTH, OUTPUTS};
 use core::f32::consts::FRAC_PI_2;
 
@@ -165,6 +168,37 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
     y.map(|v| v * k * scale)
 }
 
+/// `crate::correction::modal_warp_delta` for eight lanes: the series of a and b where every
+/// lane has θ < 2, the closed form lane by lane otherwise; zero in a lane that is not finite.
+#[inline(always)]
+pub(super) fn modal_warp_delta(u: &V, w: &V) -> V {
+    let t2 = w.dot(w);
+    let (a, b) = if t2.simd_lt(splat(MW_SERIES)).all() {
+        // The scalar path's series, term for term in the same order.
+        let [a, b] = MW_SERIES_TERMS.map(|c| {
+            let c = c.map(splat);
+            c[0] - t2 * (c[1] - t2 * (c[2] - t2 * (c[3] - t2 * (c[4] - t2 * (c[5] - t2 * c[6])))))
+        });
+        (a, b)
+    } else {
+        let ab: [(f32, f32); LANES] = {
+            let t: [f32; LANES] = t2.into();
+            t.map(modal_warp_coefficients)
+        };
+        (W::from(ab.map(|p| p.0)), W::from(ab.map(|p| p.1)))
+    };
+    let wu = w.cross(u);
+    let wwu = w.cross(&wu);
+    let d = wu * a + wwu * b;
+    let ok = finite(d.x) & finite(d.y) & finite(d.z);
+    let zero = splat(0.0);
+    V::new(
+        d.x.select(ok, zero),
+        d.y.select(ok, zero),
+        d.z.select(ok, zero),
+    )
+}
+
 /// One batch of at most eight nodes (fewer lanes are padded with zeros and discarded).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -178,7 +212,8 @@ pub(super) fn batch(
     pd: &[Real],
     du: &mut [Real],
 ) {
-    let u = gather3(u).unscale(splat(radius));
+    let ut = gather3(u);
+    let u = ut.unscale(splat(radius));
     let w = gather3(w);
     let (mut gl, mut hl) = ([0.0; LANES], [0.0; LANES]);
     let (mut pl, mut dl) = ([0.0; LANES], [0.0; LANES]);
@@ -215,11 +250,16 @@ pub(super) fn batch(
     let y = forward(net, &f);
     let r = splat(radius);
     let world = (q[0] * y[0] + q[1] * y[1] + q[2] * y[2]) * r;
-    let [x, y, z]: [[f32; LANES]; 3] = [
-        world.x.select(ok, zero).into(),
-        world.y.select(ok, zero).into(),
-        world.z.select(ok, zero).into(),
-    ];
+    let mut world = V::new(
+        world.x.select(ok, zero),
+        world.y.select(ok, zero),
+        world.z.select(ok, zero),
+    );
+    // The base stands where the network gives nothing.
+    if net.base == crate::net::CorrectionBase::ModalWarping {
+        world += modal_warp_delta(&ut, &w);
+    }
+    let [x, y, z]: [[f32; LANES]; 3] = [world.x.into(), world.y.into(), world.z.into()];
     for (((o, x), y), z) in du.chunks_exact_mut(3).zip(x).zip(y).zip(z) {
         o.copy_from_slice(&[x, y, z]);
     }

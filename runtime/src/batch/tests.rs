@@ -32,6 +32,11 @@ impl Lcg {
 /// A `.dwn` of the given widths and kind with random weights (scaled 1/√n_in) and a
 /// normalisation whose training ranges clip some of the random features.
 fn net_bytes(kind: WeightKind, sizes: &[usize], seed: u64) -> Vec<u8> {
+    net_bytes_on(kind, sizes, seed, 0)
+}
+
+/// [`net_bytes`] with the header's base tag `base`.
+fn net_bytes_on(kind: WeightKind, sizes: &[usize], seed: u64, base: u8) -> Vec<u8> {
     let mut rng = Lcg(seed);
     let mut header_sizes = [0u16; MAX_LAYERS + 1];
     for (d, &s) in header_sizes.iter_mut().zip(sizes) {
@@ -43,7 +48,7 @@ fn net_bytes(kind: WeightKind, sizes: &[usize], seed: u64) -> Vec<u8> {
         layers: (sizes.len() - 1) as u8,
         sizes: header_sizes,
         metadata_bytes: 0,
-        base: 0,
+        base,
     };
     let mut buf = [0u8; NetHeader::MAX_ENCODED_LEN];
     let mut payload = header.encode(&mut buf).unwrap().to_vec();
@@ -219,12 +224,16 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
 }
 
 fn check_kind(kind: WeightKind) {
+    check_kind_on(kind, 0);
+}
+
+fn check_kind_on(kind: WeightKind, base: u8) {
     for (sizes, seed) in [
         (&[INPUTS, 16, 16, 3][..], 1),
         (&[INPUTS, 16, 16, 16, 3][..], 2),
         (&[INPUTS, 5, 3][..], 3),
     ] {
-        let bytes = net_bytes(kind, sizes, seed);
+        let bytes = net_bytes_on(kind, sizes, seed, base);
         let mut store = Store::new(&bytes);
         let net = store.load(&bytes);
         // 4001 nodes: 500 full batches and a tail of one; 13 nodes: one batch and a tail of 5.
@@ -239,6 +248,18 @@ fn check_kind(kind: WeightKind) {
 #[test]
 fn batched_matches_scalar_f32() {
     check_kind(WeightKind::F32);
+}
+
+/// The same with the modal-warping base: both lane implementations add W_MW(w) ũ − ũ as the
+/// scalar path does (these nodes have |w| < 1.8: the series; the closed form is checked lane
+/// by lane below).
+#[cfg(feature = "net-f32")]
+#[test]
+fn batched_matches_scalar_on_the_modal_warping_base() {
+    check_kind_on(
+        WeightKind::F32,
+        crate::net::CorrectionBase::ModalWarping as u8,
+    );
 }
 
 #[cfg(feature = "net-i16")]
@@ -380,4 +401,47 @@ fn zero_displacement_gives_zero_correction() {
     )
     .unwrap();
     assert!(du.iter().all(|x| *x == 0.0));
+}
+
+/// The lanes' modal-warping change against the scalar one, in batches whose |w| spans both
+/// branches (series below θ = 2, closed form in a batch with any lane above), with a NaN lane.
+#[cfg(not(feature = "batch-arrays"))]
+#[test]
+fn lane_modal_warp_delta_matches_the_scalar_one() {
+    use nalgebra::Vector3;
+    use simba::simd::WideF32x8;
+    let mut rng = Lcg(41);
+    for batch in 0..40 {
+        let top = if batch % 2 == 0 { 1.9 } else { 12.0 };
+        let mut us = [[0.0f32; 3]; LANES];
+        let mut ws = [[0.0f32; 3]; LANES];
+        for (u, w) in us.iter_mut().zip(ws.iter_mut()) {
+            *u = rng.vec3(2.0);
+            let d = rng.vec3(1.0);
+            let n = libm::sqrtf(d.iter().map(|x| x * x).sum::<f32>()).max(1e-6);
+            let t = rng.range(0.0, top);
+            *w = d.map(|x| x / n * t);
+        }
+        if batch == 7 {
+            ws[3] = [f32::NAN, 0.0, 0.0];
+        }
+        let col = |v: &[[f32; 3]; LANES], a: usize| WideF32x8::from(v.map(|x| x[a]));
+        let (u, w) = (
+            Vector3::new(col(&us, 0), col(&us, 1), col(&us, 2)),
+            Vector3::new(col(&ws, 0), col(&ws, 1), col(&ws, 2)),
+        );
+        let d = simd::modal_warp_delta(&u, &w);
+        let lanes: [[f32; LANES]; 3] = [d.x.into(), d.y.into(), d.z.into()];
+        for l in 0..LANES {
+            let want = crate::correction::modal_warp_delta(us[l], ws[l]);
+            for a in 0..3 {
+                let got = lanes[a][l];
+                assert!(
+                    (got - want[a]).abs() <= 1e-6 * 4.0,
+                    "batch {batch} lane {l}: {got} vs {}",
+                    want[a]
+                );
+            }
+        }
+    }
 }

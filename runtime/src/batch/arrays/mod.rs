@@ -41,6 +41,7 @@ pub(super) fn batch(
     pd: &[Real],
     du: &mut [Real],
 ) {
+    let (u_in, w_in) = (u, w);
     let ut = gather3(u);
     let u = V3(ut.0.map(|c| c / radius));
     let w = gather3(w);
@@ -79,5 +80,8 @@ pub(super) fn batch(
     let [x, y, z] = world;
     for (((o, x), y), z) in du.chunks_exact_mut(3).zip(x.0).zip(y.0).zip(z.0) {
         o.copy_from_slice(&[x, y, z]);
+    }
+    if net.base == crate::net::CorrectionBase::ModalWarping {
+        super::add_modal_warping(u_in, w_in, du);
     }
 }
