@@ -32,6 +32,8 @@ dw, lin = e["deepwarp"], e["linear"]
 best = min(e["modal_warping"], e["rotation_strain"])
 warp_ok = dw <= 0.5 * best or (best < 0.02 and dw <= 0.01)
 target = "met" if warp_ok and dw <= lin / 3 else "**missed**"
+if not all(c["warping_converged"].values()):
+    target += " (warping not converged)"
 print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f4('deepwarp_runtime')} | {f4('deepwarp_i8')} | {dw/lin:.3f} | {dw/best:.2f} | {target} |")
 PY
 }
@@ -121,7 +123,10 @@ done
   echo "\`fixtures/README.md\`). Each row is one \`deepwarp compare\` at k = 1e5, ν = 0.3, ρ = 1000:"
   echo "relative nodal L2 error against the nonlinear static truth (load-stepped Newton), all nodes."
   echo "\`modal warping\` and \`rotation-strain\` are the paper's eq. 4 and eq. 5 on the full linear ũ;"
-  echo "\`warped linear\` is stiffness warping at its static equilibrium without the network;"
+  echo "\`warped linear\` is stiffness warping at its static equilibrium without the network (the"
+  echo "equilibrium DeepWarp (host) corrects: a fixed point from the linear answer, or where that does"
+  echo "not converge the load applied again from rest in 16 steps, the branch a body follows as it is"
+  echo "loaded; a row whose fixed point still does not converge says so);"
   echo "\`DeepWarp (host)\` adds the f32 network in f64 on the host; the runtime columns are the no_std"
   echo "runtime itself (r = $MODES modes, warping, the embedded net, f32 or i8 weights) stepped to"
   echo "static equilibrium; the i8 weights are the shipped quantization-aware \`fixtures/nets/MATERIAL.i8.dwn\`."

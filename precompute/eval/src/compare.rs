@@ -83,22 +83,86 @@ fn linear_response(model: &Model, solver: &mut LinearSolve<'_>, f: &[f64]) -> Ve
     u
 }
 
-/// Stiffness warping at static equilibrium: ũ = K⁻¹ Rᵀ(ũ) f, by a relaxed fixed point.
+/// A warped static equilibrium and how it was reached.
+struct Warped {
+    u: Vec<f64>,
+    iterations: usize,
+    converged: bool,
+}
+
+/// Iterations of one relaxed fixed point before it is given up.
+const WARP_CAP: usize = 200;
+/// Stages of the gradual loading that follows a fixed point which did not converge.
+const WARP_STAGES: usize = 16;
+
+/// Stiffness warping at static equilibrium: ũ = K⁻¹ Rᵀ(ũ) f.
+///
+/// First by a fixed point relaxed by ½ from the linear answer, which converges in under 100
+/// iterations wherever the warped system has one equilibrium near that answer. Where it does
+/// not converge within [`WARP_CAP`] (large rotations: the warped system may have several
+/// equilibria and the iteration cycles among them), the load is applied again from rest in
+/// [`WARP_STAGES`] equal steps, each stage starting from the last one's equilibrium and halving
+/// its relaxation whenever the change grows: the branch a body follows as it is loaded.
 fn warped_equilibrium(
     model: &Model,
     data: &StaticNodeData,
     solver: &mut LinearSolve<'_>,
     f: &[f64],
-) -> (Vec<f64>, usize) {
-    let mut u = linear_response(model, solver, f);
-    let scale = u
+) -> Warped {
+    let start = linear_response(model, solver, f);
+    let first = relax(model, data, solver, f, start, false);
+    if first.converged {
+        return first;
+    }
+    let mut u = vec![0.0; model.dof_count()];
+    let mut iterations = first.iterations;
+    let mut converged = false;
+    for k in 1..=WARP_STAGES {
+        let s = k as f64 / WARP_STAGES as f64;
+        let fk: Vec<f64> = f.iter().map(|x| s * x).collect();
+        let stage = relax(model, data, solver, &fk, u, true);
+        iterations += stage.iterations;
+        converged = stage.converged;
+        u = stage.u;
+    }
+    Warped {
+        u,
+        iterations,
+        converged,
+    }
+}
+
+fn warn_unconverged(progress: &dyn Progress, name: &str, w: &Warped) {
+    if !w.converged {
+        progress.warn(&format!(
+            "the stiffness-warped equilibrium of {name} did not converge in {} iterations; \
+             warped_linear and {name} are scored at the last iterate",
+            w.iterations
+        ));
+    }
+}
+
+/// The relaxed fixed point u ← (1 − a) u + a K⁻¹ Rᵀ(u) f from `u`, a = ½; `adaptive` halves a
+/// (down to 1/64) each time the change grows.
+fn relax(
+    model: &Model,
+    data: &StaticNodeData,
+    solver: &mut LinearSolve<'_>,
+    f: &[f64],
+    mut u: Vec<f64>,
+    adaptive: bool,
+) -> Warped {
+    let scale = linear_response(model, solver, f)
         .iter()
         .map(|x| x * x)
         .sum::<f64>()
         .sqrt()
         .max(f64::MIN_POSITIVE);
+    let mut a: f64 = 0.5;
+    let mut last = f64::INFINITY;
     let mut iterations = 0;
-    for _ in 0..200 {
+    let mut converged = false;
+    while iterations < WARP_CAP {
         iterations += 1;
         let rot = data.rotations(&u);
         let mut fw = vec![0.0; f.len()];
@@ -114,15 +178,24 @@ fn warped_equilibrium(
             .map(|(a, b)| (a - b) * (a - b))
             .sum::<f64>()
             .sqrt();
+        if adaptive && change > last {
+            a = (0.5 * a).max(1.0 / 64.0);
+        }
+        last = change;
         // Under-relaxed: large rotations make the plain iteration overshoot.
         for (ui, ni) in u.iter_mut().zip(&next) {
-            *ui = 0.5 * *ui + 0.5 * ni;
+            *ui = (1.0 - a) * *ui + a * ni;
         }
         if change <= 1e-9 * scale {
+            converged = true;
             break;
         }
     }
-    (u, iterations)
+    Warped {
+        u,
+        iterations,
+        converged,
+    }
 }
 
 /// u = base + δu on every free node: the base ũ, or modal warping's W_MW(w) ũ for a network
@@ -306,6 +379,9 @@ pub struct CompareReport {
     pub truth_converged: bool,
     /// The truth's Newton iterations.
     pub truth_newton_iterations: usize,
+    /// Whether each host warped equilibrium (`deepwarp`, `deepwarp_modal`) converged; one that
+    /// did not leaves its method's error against the last iterate.
+    pub warping_converged: BTreeMap<String, bool>,
     /// Fixed-point iterations of the warped equilibria, and runtime steps of the runtime runs.
     pub warping_fixed_point_iterations: BTreeMap<String, usize>,
 }
@@ -378,12 +454,14 @@ pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareRe
     results.push(("rotation_strain", u_rsw));
 
     let t = Instant::now();
-    let (u_w, it_full) = warped_equilibrium(lin_model, &data, &mut full, &f);
-    let u_dw = corrected(lin_model, &data, net, &u_w, &shape, c.poisson);
+    let w = warped_equilibrium(lin_model, &data, &mut full, &f);
+    warn_unconverged(progress, "deepwarp", &w);
+    let u_dw = corrected(lin_model, &data, net, &w.u, &shape, c.poisson);
     ms.insert("deepwarp".into(), t.elapsed().as_secs_f64() * 1e3);
-    results.push(("warped_linear", u_w));
+    results.push(("warped_linear", w.u));
     results.push(("deepwarp", u_dw));
-    let mut fixed_point = BTreeMap::from([("deepwarp".to_string(), it_full)]);
+    let mut fixed_point = BTreeMap::from([("deepwarp".to_string(), w.iterations)]);
+    let mut warping_converged = BTreeMap::from([("deepwarp".to_string(), w.converged)]);
 
     if let Some(r) = c.modes {
         let t = Instant::now();
@@ -397,15 +475,17 @@ pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareRe
         let u_m = linear_response(lin_model, &mut reduced, &f);
         ms.insert("linear_modal".into(), t.elapsed().as_secs_f64() * 1e3);
         let t = Instant::now();
-        let (u_mw, it_m) = warped_equilibrium(lin_model, &data, &mut reduced, &f);
-        let u_mdw = corrected(lin_model, &data, net, &u_mw, &shape, c.poisson);
+        let wm = warped_equilibrium(lin_model, &data, &mut reduced, &f);
+        warn_unconverged(progress, "deepwarp_modal", &wm);
+        let u_mdw = corrected(lin_model, &data, net, &wm.u, &shape, c.poisson);
         ms.insert("deepwarp_modal".into(), t.elapsed().as_secs_f64() * 1e3);
         let (u_mmw, u_mrsw) = baselines(&data, &mut rsw, &u_m, "_modal", &mut ms);
         results.push(("linear_modal", u_m));
         results.push(("deepwarp_modal", u_mdw));
         results.push(("modal_warping_modal", u_mmw));
         results.push(("rotation_strain_modal", u_mrsw));
-        fixed_point.insert("deepwarp_modal".into(), it_m);
+        fixed_point.insert("deepwarp_modal".into(), wm.iterations);
+        warping_converged.insert("deepwarp_modal".into(), wm.converged);
 
         // The runtime itself (f32, i16, i8 weights): an r-mode asset with warping and the
         // network, stepped to its static equilibrium.
@@ -462,6 +542,85 @@ pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareRe
         relative_error: rel,
         truth_converged: truth.converged,
         truth_newton_iterations: truth.newton_iterations,
+        warping_converged,
         warping_fixed_point_iterations: fixed_point,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use deepwarp_fem::material::{self, MaterialKind};
+    use deepwarp_fem::mesh::generate;
+
+    /// A 6 × 1 × 1 linear cantilever (clamped at x = 0), factorized, and a downward force of
+    /// `per_node` on every node.
+    fn cantilever(per_node: f64) -> (Model, StaticNodeData, Vec<f64>) {
+        let mesh = generate::beam([6.0, 1.0, 1.0], [12, 2, 2]);
+        let fixed: Vec<bool> = mesh
+            .nodes()
+            .iter()
+            .flat_map(|x| [x[0] <= 1e-9; 3])
+            .collect();
+        let f: Vec<f64> = (0..mesh.node_count())
+            .flat_map(|_| [0.0, -per_node, 0.0])
+            .collect();
+        let model = Model::new(
+            mesh,
+            material::make(MaterialKind::Linear, 1e5, 0.3).unwrap(),
+            1000.0,
+            fixed,
+        )
+        .unwrap();
+        let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs()).unwrap();
+        (model, data, f)
+    }
+
+    /// |K⁻¹ Rᵀ(u) f − u| / |K⁻¹ f|: zero at a warped equilibrium.
+    fn residual(
+        model: &Model,
+        data: &StaticNodeData,
+        s: &mut LinearSolve<'_>,
+        f: &[f64],
+        u: &[f64],
+    ) -> f64 {
+        let rot = data.rotations(u);
+        let mut fw = vec![0.0; f.len()];
+        for (i, r) in rot.iter().enumerate() {
+            let w = r.transpose() * Vector3::new(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
+            fw[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
+        }
+        let next = linear_response(model, s, &fw);
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let d: Vec<f64> = next.iter().zip(u).map(|(a, b)| a - b).collect();
+        norm(&d) / norm(&linear_response(model, s, f))
+    }
+
+    /// At a moderate load the plain fixed point converges and is the answer; at a linear tip
+    /// displacement of 3.4 beam lengths it does not, and the gradual loading reaches an
+    /// equilibrium the plain iterate is not.
+    #[test]
+    fn loads_too_large_for_the_plain_fixed_point_are_applied_gradually() {
+        for (per_node, plain_converges) in [(10.0, true), (100.0, false)] {
+            let (model, data, f) = cantilever(per_node);
+            let mut ch = SparseCholesky::new(&model).unwrap();
+            ch.factorize(&model, model.rest_stiffness().val()).unwrap();
+            let mut s = LinearSolve::Full(ch);
+            let start = linear_response(&model, &mut s, &f);
+            let plain = relax(&model, &data, &mut s, &f, start, false);
+            assert_eq!(plain.converged, plain_converges, "{per_node}");
+            let w = warped_equilibrium(&model, &data, &mut s, &f);
+            assert!(w.converged, "{per_node}");
+            assert!(
+                residual(&model, &data, &mut s, &f, &w.u) < 1e-8,
+                "{per_node}"
+            );
+            if plain_converges {
+                assert_eq!((w.u, w.iterations), (plain.u, plain.iterations));
+            } else {
+                assert!(w.iterations > WARP_CAP, "{}", w.iterations);
+                assert!(residual(&model, &data, &mut s, &f, &plain.u) > 1e-3);
+            }
+        }
+    }
 }
