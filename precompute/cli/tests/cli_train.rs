@@ -508,6 +508,9 @@ fn modal_warping_base_is_written_and_evaluated_alike_on_host_and_runtime() {
     assert_ok(&out);
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for method in ["deepwarp", "deepwarp_modal"] {
+        assert_eq!(v["warping_converged"][method], true, "{method}");
+    }
     let e = &v["relative_error"];
     let (host, rt) = (
         e["deepwarp_modal"].as_f64().unwrap(),
