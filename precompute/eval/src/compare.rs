@@ -142,6 +142,16 @@ fn warn_unconverged(progress: &dyn Progress, name: &str, w: &Warped) {
     }
 }
 
+/// Rᵀ(u) f: each node's force turned back by the node's rotation at `u`.
+fn unrotated(data: &StaticNodeData, f: &[f64], u: &[f64]) -> Vec<f64> {
+    let mut fw = vec![0.0; f.len()];
+    for (i, r) in data.rotations(u).iter().enumerate() {
+        let w = r.transpose() * Vector3::new(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
+        fw[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
+    }
+    fw
+}
+
 /// The relaxed fixed point u ← (1 − a) u + a K⁻¹ Rᵀ(u) f from `u`, a = ½; `adaptive` halves a
 /// (down to 1/64) each time the change grows.
 fn relax(
@@ -164,14 +174,7 @@ fn relax(
     let mut converged = false;
     while iterations < WARP_CAP {
         iterations += 1;
-        let rot = data.rotations(&u);
-        let mut fw = vec![0.0; f.len()];
-        for (i, r) in rot.iter().enumerate() {
-            let fi = Vector3::new(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
-            let w = r.transpose() * fi;
-            fw[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
-        }
-        let next = linear_response(model, solver, &fw);
+        let next = linear_response(model, solver, &unrotated(data, f, &u));
         let change = next
             .iter()
             .zip(&u)
@@ -584,13 +587,7 @@ mod tests {
         f: &[f64],
         u: &[f64],
     ) -> f64 {
-        let rot = data.rotations(u);
-        let mut fw = vec![0.0; f.len()];
-        for (i, r) in rot.iter().enumerate() {
-            let w = r.transpose() * Vector3::new(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
-            fw[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
-        }
-        let next = linear_response(model, s, &fw);
+        let next = linear_response(model, s, &unrotated(data, f, u));
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let d: Vec<f64> = next.iter().zip(u).map(|(a, b)| a - b).collect();
         norm(&d) / norm(&linear_response(model, s, f))
