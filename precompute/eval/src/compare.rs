@@ -553,28 +553,16 @@ pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareRe
 #[cfg(test)]
 mod tests {
     use super::*;
-    use deepwarp_fem::material::{self, MaterialKind};
-    use deepwarp_fem::mesh::generate;
+    use crate::test_bodies;
+    use deepwarp_fem::material::MaterialKind;
 
-    /// A 6 × 1 × 1 linear cantilever (clamped at x = 0), factorized, and a downward force of
-    /// `per_node` on every node.
+    /// The linear test cantilever, its static node data and a downward force of `per_node` on
+    /// every node.
     fn cantilever(per_node: f64) -> (Model, StaticNodeData, Vec<f64>) {
-        let mesh = generate::beam([6.0, 1.0, 1.0], [12, 2, 2]);
-        let fixed: Vec<bool> = mesh
-            .nodes()
-            .iter()
-            .flat_map(|x| [x[0] <= 1e-9; 3])
-            .collect();
-        let f: Vec<f64> = (0..mesh.node_count())
+        let model = test_bodies::cantilever(MaterialKind::Linear);
+        let f: Vec<f64> = (0..model.mesh().node_count())
             .flat_map(|_| [0.0, -per_node, 0.0])
             .collect();
-        let model = Model::new(
-            mesh,
-            material::make(MaterialKind::Linear, 1e5, 0.3).unwrap(),
-            1000.0,
-            fixed,
-        )
-        .unwrap();
         let data = StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs()).unwrap();
         (model, data, f)
     }

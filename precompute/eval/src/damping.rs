@@ -216,7 +216,7 @@ pub fn coefficients(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use deepwarp_fem::mesh::generate;
+    use crate::test_bodies::cantilever;
     use deepwarp_fem::modal::{self, ModalOptions};
     use deepwarp_fem::progress::Silent;
 
@@ -260,22 +260,10 @@ mod tests {
     /// grows with the amplitude (the tip's axial motion).
     #[test]
     fn a_bending_cantilever_damps_more_as_it_deforms() {
-        let mesh = generate::beam([6.0, 1.0, 1.0], [12, 2, 2]);
-        let fixed: Vec<bool> = mesh
-            .nodes()
-            .iter()
-            .flat_map(|x| [x[0] <= 1e-9; 3])
-            .collect();
-        let build = |kind| {
-            deepwarp_fem::fem::Model::new(
-                mesh.clone(),
-                deepwarp_fem::material::make(kind, 1e5, 0.3).unwrap(),
-                1000.0,
-                fixed.clone(),
-            )
-            .unwrap()
-        };
-        let (lin, nh) = (build(MaterialKind::Linear), build(MaterialKind::NeoHookean));
+        let (lin, nh) = (
+            cantilever(MaterialKind::Linear),
+            cantilever(MaterialKind::NeoHookean),
+        );
         let modes = modal::compute(&lin, 1, &ModalOptions::default()).unwrap();
         let all = ModelModes::new(&lin, &modes);
         let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();

@@ -82,6 +82,8 @@ pub mod plot;
 pub mod scene;
 pub mod stability;
 pub mod storage;
+#[cfg(test)]
+mod test_bodies;
 pub mod trajectory;
 
 pub use error::EvalError;

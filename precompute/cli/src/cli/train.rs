@@ -3,12 +3,11 @@
 
 use super::common::{check_output, emit_json, write_atomic};
 use super::progress::Bars;
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_learn::net::{self, CorrectionBase, NetFile, WeightKind};
-use deepwarp_learn::npy;
-use deepwarp_learn::train::{self, Dataset, FEATURES, Mlp, SetError, TrainConfig};
+use deepwarp_learn::train::{self, Dataset, I8Tuning, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -93,48 +92,6 @@ pub struct TrainArgs {
     pub json: Option<PathBuf>,
 }
 
-/// One split of every folder in `dirs`, joined in the order given.
-fn load_sets(dirs: &[PathBuf], split: &str) -> Result<Dataset> {
-    let mut all = Dataset {
-        features: Vec::new(),
-        targets: Vec::new(),
-    };
-    for dir in dirs {
-        let d = load_set(dir, split)?;
-        all.features.extend(d.features);
-        all.targets.extend(d.targets);
-    }
-    Ok(all)
-}
-
-fn load_set(dir: &Path, split: &str) -> Result<Dataset> {
-    let fp = dir.join(format!("{split}_features.npy"));
-    let tp = dir.join(format!("{split}_targets.npy"));
-    let (f, fr, fc) = npy::read_f32_2d(&fp).with_context(|| format!("{}", fp.display()))?;
-    let (t, tr, tc) = npy::read_f32_2d(&tp).with_context(|| format!("{}", tp.display()))?;
-    if fc != FEATURES || tc != 3 || fr != tr {
-        bail!(
-            "{}: expected n×{FEATURES} features and n×3 targets, got {fr}×{fc} and {tr}×{tc}{}",
-            dir.display(),
-            if fc == 7 {
-                " (seven features: data made before the hold input; regenerate it with train-data)"
-            } else {
-                ""
-            }
-        );
-    }
-    Ok(Dataset {
-        features: f
-            .chunks_exact(FEATURES)
-            .map(|c| c.try_into().unwrap_or([0.0; FEATURES]))
-            .collect(),
-        targets: t
-            .chunks_exact(3)
-            .map(|c| c.try_into().unwrap_or([0.0; 3]))
-            .collect(),
-    })
-}
-
 /// The sibling path `NET.<tag>.dwn` of `NET.dwn`.
 fn variant_path(output: &Path, tag: &str) -> PathBuf {
     let stem = output
@@ -142,20 +99,6 @@ fn variant_path(output: &Path, tag: &str) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "net".into());
     output.with_file_name(format!("{stem}.{tag}.dwn"))
-}
-
-/// Relative L2 error of a network file's (runtime-rules) forward pass on a data set.
-fn file_error(file: &NetFile, data: &Dataset) -> f64 {
-    let (mut num, mut den) = (0.0f64, 0.0f64);
-    for (x, y) in data.features.iter().zip(&data.targets) {
-        let p = file.forward(x).unwrap_or([0.0; 3]);
-        for k in 0..3 {
-            let d = p[k] - f64::from(y[k]);
-            num += d * d;
-            den += f64::from(y[k]) * f64::from(y[k]);
-        }
-    }
-    (num / den.max(f64::MIN_POSITIVE)).sqrt()
 }
 
 /// One set's error, as the report gives it.
@@ -287,9 +230,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
         Base::Linear => CorrectionBase::Linear,
         Base::ModalWarping => CorrectionBase::ModalWarping,
     };
-    let mut train_set = load_sets(&a.data, "train")?;
-    let mut val_set = load_sets(&a.data, "validation")?;
-    let mut test_set = load_sets(&a.data, "test")?;
+    let mut train_set = Dataset::load(&a.data, "train")?;
+    let mut val_set = Dataset::load(&a.data, "validation")?;
+    let mut test_set = Dataset::load(&a.data, "test")?;
     for set in [&mut train_set, &mut val_set, &mut test_set] {
         train::rebase_targets(set, base);
     }
@@ -309,43 +252,21 @@ pub fn run(a: TrainArgs) -> Result<()> {
             (WeightKind::I8, variant_path(&a.output, "i8"), "i8"),
         ],
     };
-    let tune = a.qat_epochs > 0;
-    let tuned = if tune {
-        let qat = TrainConfig {
-            epochs: a.qat_epochs,
-            learning_rate: a.qat_lr,
-            final_learning_rate: None,
-            ..cfg.clone()
-        };
-        Some(train::fine_tune_quantized(
+    let tuning = if a.qat_epochs > 0 {
+        Some(train::tune_i8(
             &mlp,
             &train_set,
             &val_set,
-            &qat,
-            WeightKind::I8.qmax(),
+            &cfg,
+            a.qat_epochs,
+            a.qat_lr,
+            tag,
             &Bars::new(),
         )?)
     } else {
         None
     };
-    // Validation error of the i8 network quantized as it is and tuned: the tuned one is kept
-    // only if it is better.
-    let qat_validation = match &tuned {
-        Some((m, _)) => {
-            // The base does not enter the error: it is the same for both.
-            let plain = file_error(&NetFile::from_mlp(&mlp, WeightKind::I8, tag)?, &val_set);
-            let tuned_err = file_error(&NetFile::from_mlp(m, WeightKind::I8, tag)?, &val_set);
-            Some(QatValidation {
-                quantized: plain,
-                tuned: tuned_err,
-            })
-        }
-        None => None,
-    };
-    let qat_kept = qat_validation
-        .as_ref()
-        .is_some_and(|v| v.tuned < v.quantized);
-    let tuned_i8 = tuned.as_ref().filter(|_| qat_kept).map(|(m, _)| m);
+    let tuned_i8 = tuning.as_ref().and_then(I8Tuning::kept_mlp);
     let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
     let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
     // Encode (and runtime-validate) every file before writing any.
@@ -371,7 +292,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             weights: name,
         })?;
         let bytes = file.to_bytes()?;
-        test_by_kind.insert(*name, file_error(&file, &test_set));
+        test_by_kind.insert(*name, file.relative_error(&test_set));
         files.push((path.clone(), bytes, *name));
     }
     let svg = a
@@ -397,10 +318,13 @@ pub fn run(a: TrainArgs) -> Result<()> {
         epochs: cfg.epochs,
         hidden: &cfg.hidden,
         history: &history.epochs,
-        qat_epochs: if tune { a.qat_epochs } else { 0 },
-        qat_history: tuned.as_ref().map_or(&[], |(_, h)| &h.epochs),
-        qat_validation,
-        qat_kept,
+        qat_epochs: if tuning.is_some() { a.qat_epochs } else { 0 },
+        qat_history: tuning.as_ref().map_or(&[], |t| &t.history.epochs),
+        qat_validation: tuning.as_ref().map(|t| QatValidation {
+            quantized: t.quantized,
+            tuned: t.tuned,
+        }),
+        qat_kept: tuning.as_ref().is_some_and(I8Tuning::kept),
         train_samples: train_set.len(),
         files: files
             .iter()

@@ -19,7 +19,7 @@ use deepwarp_runtime::net::{
 };
 pub use deepwarp_runtime::net::{CorrectionBase, MaterialTag, WeightKind};
 
-use crate::train::Mlp;
+use crate::train::{Dataset, Mlp};
 use deepwarp_fem::material::MaterialKind;
 pub use quantize::quantize_row;
 
@@ -510,6 +510,21 @@ impl NetFile {
             source,
         })?;
         Self::from_bytes(&bytes)
+    }
+
+    /// Relative L2 error of [`NetFile::forward`] against the targets of `data` (a sample whose
+    /// features are not finite counts as a zero prediction).
+    pub fn relative_error(&self, data: &Dataset) -> f64 {
+        let (mut num, mut den) = (0.0f64, 0.0f64);
+        for (x, y) in data.features.iter().zip(&data.targets) {
+            let p = self.forward(x).unwrap_or([0.0; OUTPUTS]);
+            for k in 0..OUTPUTS {
+                let d = p[k] - f64::from(y[k]);
+                num += d * d;
+                den += f64::from(y[k]) * f64::from(y[k]);
+            }
+        }
+        (num / den.max(f64::MIN_POSITIVE)).sqrt()
     }
 
     /// The file's network evaluated on the host in f64 with the runtime's semantics (guard,

@@ -21,7 +21,9 @@
 //! count.
 
 pub mod adam;
+mod data;
 pub mod mlp;
+mod tune;
 
 use std::time::Instant;
 
@@ -31,10 +33,12 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 pub use adam::Adam;
+pub use data::LoadError;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::progress::Progress;
 pub use deepwarp_runtime::net::CorrectionBase;
 pub use mlp::{BatchCache, Dense, Grads, Mlp, Normalisation};
+pub use tune::{I8Tuning, TuneError, tune_i8};
 
 /// Input features per sample (paper §3.3 and the hold; `crate::features::FEATURE_COUNT`).
 pub const FEATURES: usize = crate::features::FEATURE_COUNT;

@@ -1,0 +1,77 @@
+//! Quantization-aware tuning of the i8 network, kept only where it lowers the validation error.
+
+use super::{Dataset, Mlp, TrainConfig, TrainError, TrainHistory, fine_tune_quantized};
+use crate::net::{MaterialTag, NetFile, NetFileError, WeightKind};
+use deepwarp_fem::progress::Progress;
+
+/// The i8 network tuned through its quantization, and whether that helped.
+#[derive(Clone, Debug)]
+pub struct I8Tuning {
+    /// The tuned network (f64; its i8 file is what was scored).
+    pub mlp: Mlp,
+    /// The tuning's epochs.
+    pub history: TrainHistory,
+    /// Validation error of the trained network's i8 file, quantized as it is.
+    pub quantized: f64,
+    /// Validation error of the tuned network's i8 file.
+    pub tuned: f64,
+}
+
+impl I8Tuning {
+    /// Whether the tuned i8 file is better than the plainly quantized one.
+    pub fn kept(&self) -> bool {
+        self.tuned < self.quantized
+    }
+
+    /// The network the i8 file should be made from: the tuned one if it was kept.
+    pub fn kept_mlp(&self) -> Option<&Mlp> {
+        self.kept().then_some(&self.mlp)
+    }
+}
+
+/// Why the tuning failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TuneError {
+    /// The fine-tuning itself (data or configuration).
+    #[error(transparent)]
+    Train(#[from] TrainError),
+    /// A network could not be exported to an i8 file for scoring.
+    #[error(transparent)]
+    Export(#[from] NetFileError),
+}
+
+/// Fine-tunes `mlp` through i8 fake quantization for `epochs` at learning rate `lr` (the rest
+/// of `cfg` as trained), then scores both i8 files on `val` with the runtime's rules. The
+/// correction base does not enter the comparison: it is the same for both.
+///
+/// # Errors
+/// [`TuneError`] for invalid data or configuration, or a network that cannot be exported.
+#[allow(clippy::too_many_arguments)]
+pub fn tune_i8(
+    mlp: &Mlp,
+    train: &Dataset,
+    val: &Dataset,
+    cfg: &TrainConfig,
+    epochs: usize,
+    lr: f64,
+    tag: MaterialTag,
+    progress: &dyn Progress,
+) -> Result<I8Tuning, TuneError> {
+    let qat = TrainConfig {
+        epochs,
+        learning_rate: lr,
+        final_learning_rate: None,
+        ..cfg.clone()
+    };
+    let (tuned, history) =
+        fine_tune_quantized(mlp, train, val, &qat, WeightKind::I8.qmax(), progress)?;
+    let score = |m: &Mlp| -> Result<f64, NetFileError> {
+        Ok(NetFile::from_mlp(m, WeightKind::I8, tag)?.relative_error(val))
+    };
+    Ok(I8Tuning {
+        quantized: score(mlp)?,
+        tuned: score(&tuned)?,
+        mlp: tuned,
+        history,
+    })
+}
