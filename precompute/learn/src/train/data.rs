@@ -77,3 +77,34 @@ fn load_one(dir: &Path, split: &str) -> Result<Dataset, LoadError> {
             .collect(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, split: &str, rows: usize, cols: usize, first: f32) {
+        let f: Vec<f32> = (0..rows * cols).map(|i| first + i as f32).collect();
+        let t: Vec<f32> = (0..rows * TARGETS).map(|i| -(first + i as f32)).collect();
+        npy::write_f32_2d(&dir.join(format!("{split}_features.npy")), &f, rows, cols).unwrap();
+        npy::write_f32_2d(&dir.join(format!("{split}_targets.npy")), &t, rows, TARGETS).unwrap();
+    }
+
+    #[test]
+    fn folders_are_joined_in_order_and_bad_shapes_refused() {
+        let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+        write(a.path(), "train", 2, FEATURES, 0.0);
+        write(b.path(), "train", 1, FEATURES, 100.0);
+        let dirs = [a.path().to_path_buf(), b.path().to_path_buf()];
+        let d = Dataset::load(&dirs, "train").unwrap();
+        assert_eq!(d.len(), 3);
+        assert_eq!(d.features[1][0], FEATURES as f32);
+        assert_eq!(d.features[2][0], 100.0);
+        assert_eq!(d.targets[2][0], -100.0);
+
+        write(a.path(), "test", 2, 7, 0.0);
+        let e = Dataset::load(&dirs[..1], "test").unwrap_err().to_string();
+        assert!(e.contains("2×7") && e.contains("seven features"), "{e}");
+        let e = Dataset::load(&dirs[..1], "validation").unwrap_err();
+        assert!(matches!(e, LoadError::Npy(_)), "{e}");
+    }
+}
