@@ -363,6 +363,103 @@ fn train_joins_several_data_folders() {
     assert_fails(&out, "missing", &[&net]);
 }
 
+/// `--i8-rounding`: by default the i8 levels are fitted to the data and kept only where they
+/// deviate less from the f32 network on the validation split, which the JSON reports and the
+/// provenance records; `nearest` writes the f32 network's plain quantization; an unknown mode
+/// is refused.
+#[test]
+fn fitted_i8_rounding_is_reported_and_nearest_is_the_plain_quantization() {
+    use deepwarp_learn::net::{LayerWeights, NetFile};
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let train = |stem: &str, extra: &[&str]| {
+        let out = t.path().join(format!("{stem}.dwn"));
+        let json = t.path().join(format!("{stem}.json"));
+        let mut a = vec![
+            "train",
+            "--data",
+            &data,
+            "--material",
+            "neo-hookean",
+            "--epochs",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ];
+        a.extend(extra);
+        let o = deepwarp(&a);
+        assert_ok(&o);
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        v
+    };
+    let read = |stem: &str| NetFile::read(&t.path().join(format!("{stem}.dwn"))).unwrap();
+
+    let v = train("fitted", &[]);
+    let r = &v["i8_rounding"];
+    let f = |k: &str| r[k].as_f64().unwrap();
+    assert!(f("train_fitted") < f("train_nearest"), "{r}");
+    println!("{r}");
+    let kept = f("validation_fitted") < f("validation_nearest");
+    assert_eq!(r["kept"], kept);
+    assert!(r["passes"].as_u64().unwrap() >= 1);
+    // Weights further than half a step from the f32 network's: none for the plain
+    // quantization, some for fitted levels.
+    let off_nearest = |f32_stem: &str, i8_stem: &str| {
+        let (w, q) = (read(f32_stem), read(i8_stem));
+        let mut n = 0;
+        for (a, b) in w.layers.iter().zip(&q.layers) {
+            let LayerWeights::I8 { scales, .. } = &b.weights else {
+                panic!("{i8_stem}: i8 weights expected");
+            };
+            for k in 0..a.inputs * a.outputs {
+                let (o, j) = (k / a.inputs, k % a.inputs);
+                let d = (a.weights.value(a.inputs, o, j) - b.weights.value(b.inputs, o, j)).abs();
+                n += usize::from(d > 0.5 * f64::from(scales[o]) * (1.0 + 1e-4));
+            }
+        }
+        n
+    };
+    let meta = String::from_utf8(read("fitted.i8").metadata).unwrap();
+    if kept {
+        assert!(r["changed_weights"].as_u64().unwrap() > 0);
+        assert!(off_nearest("fitted", "fitted.i8") > 0);
+        assert!(meta.contains("\"i8_rounding\":\"fitted\""), "{meta}");
+    } else {
+        assert_eq!(off_nearest("fitted", "fitted.i8"), 0);
+        assert!(!meta.contains("i8_rounding"), "{meta}");
+    }
+    for stem in ["fitted", "fitted.i16"] {
+        let m = String::from_utf8(read(stem).metadata).unwrap();
+        assert!(!m.contains("i8_rounding"), "{stem}: {m}");
+    }
+
+    let v = train("nearest", &["--i8-rounding", "nearest"]);
+    assert!(v.get("i8_rounding").is_none(), "{v}");
+    assert_eq!(off_nearest("nearest", "nearest.i8"), 0);
+    assert_eq!(read("nearest").layers, read("fitted").layers);
+    assert_eq!(read("nearest.i16").layers, read("fitted.i16").layers);
+
+    let v = train("only-f32", &["--quantize", "f32"]);
+    assert!(v.get("i8_rounding").is_none(), "{v}");
+
+    let out = t.path().join("bad.dwn");
+    let o = deepwarp(&[
+        "train",
+        "--data",
+        &data,
+        "--material",
+        "neo-hookean",
+        "--i8-rounding",
+        "stochastic",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_fails(&o, "stochastic", &[&out]);
+}
+
 /// `--qat-epochs`: the i8 network is tuned and written if it beats the f32 network quantized on
 /// the validation split (else the quantized one is), the f32 and i16 files are the same as
 /// without it, the provenance and the JSON say which; `compare --net-i8` runs the runtime's i8

@@ -6,7 +6,7 @@ use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::{self, CorrectionBase, NetFile, WeightKind};
+use deepwarp_learn::net::{self, CorrectionBase, NetFile, RoundingConfig, RoundingFit, WeightKind};
 use deepwarp_learn::train::{self, Dataset, I8Tuning, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -21,6 +21,17 @@ pub enum Base {
     /// Modal warping's W_MW(w) ũ (paper eq. 4): where the guard saturates the correction, modal
     /// warping's answer stands instead of linear's.
     ModalWarping,
+}
+
+/// How the i8 weights are rounded to their levels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Rounding {
+    /// Each weight to its nearest level.
+    Nearest,
+    /// Each weight down or up, whichever keeps the network's corrections closer to the f32
+    /// network's on the training data (relative to each correction's size); kept only if it
+    /// deviates less on the validation split too.
+    Fitted,
 }
 
 /// Weight storage of the written network.
@@ -77,6 +88,9 @@ pub struct TrainArgs {
     /// Adam's learning rate of the quantization-aware tuning (constant).
     #[arg(long, default_value_t = 1e-4, value_name = "LR")]
     pub qat_lr: f64,
+    /// How the i8 file's weights are rounded (after any --qat-epochs tuning).
+    #[arg(long, value_enum, default_value_t = Rounding::Fitted)]
+    pub i8_rounding: Rounding,
     /// Output network. Without --quantize, NET.dwn holds f32 weights and NET.i16.dwn,
     /// NET.i8.dwn the quantized variants beside it.
     #[arg(short = 'o', long = "output")]
@@ -152,6 +166,9 @@ struct TrainReport<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     qat_validation: Option<QatValidation>,
     qat_kept: bool,
+    /// The fitted rounding of the i8 weights (`--i8-rounding fitted` with an i8 file).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    i8_rounding: Option<RoundingReport>,
     train_samples: usize,
     files: Vec<FileReport<'a>>,
     wall_seconds: f64,
@@ -162,6 +179,33 @@ struct TrainReport<'a> {
 struct QatValidation {
     quantized: f64,
     tuned: f64,
+}
+
+/// What fitting the i8 levels did: the weighted RMS deviation of the i8 network's δu / |ũ|
+/// from the f32 network's, with the nearest and the fitted levels.
+#[derive(Debug, Serialize)]
+struct RoundingReport {
+    kept: bool,
+    changed_weights: usize,
+    passes: usize,
+    train_nearest: f64,
+    train_fitted: f64,
+    validation_nearest: f64,
+    validation_fitted: f64,
+}
+
+impl From<&RoundingFit> for RoundingReport {
+    fn from(f: &RoundingFit) -> Self {
+        Self {
+            kept: f.kept(),
+            changed_weights: f.changed,
+            passes: f.passes,
+            train_nearest: f.train_nearest,
+            train_fitted: f.train_fitted,
+            validation_nearest: f.validation_nearest,
+            validation_fitted: f.validation_fitted,
+        }
+    }
 }
 
 /// The training provenance a `.dwn` file carries as metadata. Fields in alphabetical order,
@@ -177,6 +221,9 @@ struct NetProvenance<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     final_lr: Option<f64>,
     hidden: &'a [usize],
+    /// `"fitted"` for an i8 file whose levels were fitted to the data.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    i8_rounding: Option<&'static str>,
     material: &'a str,
     /// The folders after the first (`--data` given more than once).
     #[serde(skip_serializing_if = "<[PathBuf]>::is_empty")]
@@ -267,6 +314,29 @@ pub fn run(a: TrainArgs) -> Result<()> {
         None
     };
     let tuned_i8 = tuning.as_ref().and_then(I8Tuning::kept_mlp);
+    let writes_i8 = kinds.iter().any(|(wk, ..)| *wk == WeightKind::I8);
+    let rounding = if writes_i8 && a.i8_rounding == Rounding::Fitted {
+        let reference = NetFile::from_mlp(&mlp, WeightKind::F32, tag)?;
+        let source = NetFile::from_mlp(tuned_i8.unwrap_or(&mlp), WeightKind::F32, tag)?;
+        let rc = RoundingConfig {
+            floor: cfg
+                .relative_floor
+                .unwrap_or(RoundingConfig::default().floor),
+            ..RoundingConfig::default()
+        };
+        Some(net::fit_rounding(
+            &reference,
+            &source,
+            WeightKind::I8,
+            &train_set,
+            &val_set,
+            &rc,
+            &Bars::new(),
+        )?)
+    } else {
+        None
+    };
+    let fitted_i8 = rounding.as_ref().filter(|f| f.kept()).map(|f| &f.file);
     let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
     let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
     // Encode (and runtime-validate) every file before writing any.
@@ -275,7 +345,11 @@ pub fn run(a: TrainArgs) -> Result<()> {
     for (wk, path, name) in &kinds {
         let tuned_i8 = tuned_i8.filter(|_| *wk == WeightKind::I8);
         let source = tuned_i8.unwrap_or(&mlp);
-        let mut file = NetFile::from_mlp(source, *wk, tag)?;
+        let fitted = fitted_i8.filter(|_| *wk == WeightKind::I8);
+        let mut file = match fitted {
+            Some(f) => f.clone(),
+            None => NetFile::from_mlp(source, *wk, tag)?,
+        };
         file.base = base;
         file.metadata = serde_json::to_vec(&NetProvenance {
             base: (base == CorrectionBase::ModalWarping).then_some("modal-warping"),
@@ -283,6 +357,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             epochs: cfg.epochs,
             final_lr: cfg.final_learning_rate,
             hidden: &cfg.hidden,
+            i8_rounding: fitted.map(|_| "fitted"),
             material: kind.name(),
             more_data: &more_data,
             qat_epochs: tuned_i8.map(|_| a.qat_epochs),
@@ -325,6 +400,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             tuned: t.tuned,
         }),
         qat_kept: tuning.as_ref().is_some_and(I8Tuning::kept),
+        i8_rounding: rounding.as_ref().map(RoundingReport::from),
         train_samples: train_set.len(),
         files: files
             .iter()

@@ -10,6 +10,7 @@
 //! runtime's validation.
 
 pub mod quantize;
+pub mod rounding;
 
 use std::path::Path;
 
@@ -22,6 +23,7 @@ pub use deepwarp_runtime::net::{CorrectionBase, MaterialTag, WeightKind};
 use crate::train::{Dataset, Mlp};
 use deepwarp_fem::material::MaterialKind;
 pub use quantize::quantize_row;
+pub use rounding::{RoundingConfig, RoundingFit, fit_rounding};
 
 /// The runtime tag of a host material (`None` for linear elasticity, which needs no network).
 pub fn material_tag(kind: MaterialKind) -> Option<MaterialTag> {
@@ -527,20 +529,25 @@ impl NetFile {
         (num / den.max(f64::MIN_POSITIVE)).sqrt()
     }
 
-    /// The file's network evaluated on the host in f64 with the runtime's semantics (guard,
-    /// `s_o · Q_oj` weights): the reference the runtime's forward pass is tested against.
-    /// `None` for a non-finite feature.
-    pub fn forward(&self, features: &[f32; INPUTS]) -> Option<[f64; OUTPUTS]> {
+    /// The features clamped to the training range and normalised, as the first layer sees
+    /// them; `None` for a non-finite feature.
+    pub fn normalised_input(&self, features: &[f32; INPUTS]) -> Option<[f64; INPUTS]> {
         if !features.iter().all(|v| v.is_finite()) {
             return None;
         }
         let n = &self.norm;
-        let mut cur: Vec<f64> = (0..INPUTS)
-            .map(|k| {
-                let v = features[k].max(n.feature_min[k]).min(n.feature_max[k]);
-                (f64::from(v) - f64::from(n.input_mean[k])) / f64::from(n.input_std[k])
-            })
-            .collect();
+        Some(std::array::from_fn(|k| {
+            let v = features[k].max(n.feature_min[k]).min(n.feature_max[k]);
+            (f64::from(v) - f64::from(n.input_mean[k])) / f64::from(n.input_std[k])
+        }))
+    }
+
+    /// The file's network evaluated on the host in f64 with the runtime's semantics (guard,
+    /// `s_o · Q_oj` weights): the reference the runtime's forward pass is tested against.
+    /// `None` for a non-finite feature.
+    pub fn forward(&self, features: &[f32; INPUTS]) -> Option<[f64; OUTPUTS]> {
+        let n = &self.norm;
+        let mut cur = self.normalised_input(features)?.to_vec();
         let last = self.layers.len() - 1;
         for (li, l) in self.layers.iter().enumerate() {
             cur = (0..l.outputs)
