@@ -401,7 +401,6 @@ fn fitted_i8_rounding_is_reported_and_nearest_is_the_plain_quantization() {
     let r = &v["i8_rounding"];
     let f = |k: &str| r[k].as_f64().unwrap();
     assert!(f("train_fitted") < f("train_nearest"), "{r}");
-    println!("{r}");
     let kept = f("validation_fitted") < f("validation_nearest");
     assert_eq!(r["kept"], kept);
     assert!(r["passes"].as_u64().unwrap() >= 1);

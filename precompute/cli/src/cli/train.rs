@@ -192,11 +192,13 @@ struct RoundingReport {
     train_fitted: f64,
     validation_nearest: f64,
     validation_fitted: f64,
+    wall_seconds: f64,
 }
 
-impl From<&RoundingFit> for RoundingReport {
-    fn from(f: &RoundingFit) -> Self {
+impl RoundingReport {
+    fn new(f: &RoundingFit, wall_seconds: f64) -> Self {
         Self {
+            wall_seconds,
             kept: f.kept(),
             changed_weights: f.changed,
             passes: f.passes,
@@ -315,6 +317,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     let tuned_i8 = tuning.as_ref().and_then(I8Tuning::kept_mlp);
     let writes_i8 = kinds.iter().any(|(wk, ..)| *wk == WeightKind::I8);
+    let fit_started = Instant::now();
     let rounding = if writes_i8 && a.i8_rounding == Rounding::Fitted {
         let reference = NetFile::from_mlp(&mlp, WeightKind::F32, tag)?;
         let source = NetFile::from_mlp(tuned_i8.unwrap_or(&mlp), WeightKind::F32, tag)?;
@@ -336,6 +339,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     } else {
         None
     };
+    let fit_seconds = fit_started.elapsed().as_secs_f64();
     let fitted_i8 = rounding.as_ref().filter(|f| f.kept()).map(|f| &f.file);
     let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
     let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
@@ -400,7 +404,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
             tuned: t.tuned,
         }),
         qat_kept: tuning.as_ref().is_some_and(I8Tuning::kept),
-        i8_rounding: rounding.as_ref().map(RoundingReport::from),
+        i8_rounding: rounding
+            .as_ref()
+            .map(|f| RoundingReport::new(f, fit_seconds)),
         train_samples: train_set.len(),
         files: files
             .iter()

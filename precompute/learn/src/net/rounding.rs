@@ -113,6 +113,7 @@ pub fn fit_rounding(
     }
     let train_nearest = work.objective().sqrt();
     let validation_nearest = held.objective().sqrt();
+    drop(held);
 
     let ranges = level_ranges(source, &nearest, kind.qmax());
     let total: usize = ranges.iter().map(Vec::len).sum();
@@ -290,6 +291,19 @@ fn output_of(layers: &[Layer], x: &[f64]) -> [f64; OUTPUTS] {
     y
 }
 
+/// Samples per chunk of [`ordered_sum`].
+const SUM_CHUNK: usize = 1024;
+
+/// Σ_{i < n} f(i), chunks summed in parallel and the chunk sums added in order: the same bits
+/// whatever the thread count, so the fit (which compares such sums) is deterministic.
+fn ordered_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let parts: Vec<f64> = (0..n.div_ceil(SUM_CHUNK))
+        .into_par_iter()
+        .map(|c| (c * SUM_CHUNK..n.min((c + 1) * SUM_CHUNK)).map(&f).sum())
+        .collect();
+    parts.iter().sum()
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -367,18 +381,15 @@ impl Work {
     /// Σ_i w_i |σ ⊙ (y − y_ref)|² / Σ_i w_i.
     fn objective(&self) -> f64 {
         let y_at = self.pre_at[self.layers.len() - 1];
-        let (num, den) = (0..self.n)
-            .into_par_iter()
-            .map(|i| {
-                let y = &self.state[i * self.stride + y_at..][..OUTPUTS];
-                let r = &self.reference[i * OUTPUTS..][..OUTPUTS];
-                let e: f64 = (0..OUTPUTS)
-                    .map(|c| self.output_std2[c] * (y[c] - r[c]).powi(2))
-                    .sum();
-                (self.weight[i] * e, self.weight[i])
-            })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
-        num / den.max(f64::MIN_POSITIVE)
+        let num = ordered_sum(self.n, |i| {
+            let y = &self.state[i * self.stride + y_at..][..OUTPUTS];
+            let r = &self.reference[i * OUTPUTS..][..OUTPUTS];
+            let e: f64 = (0..OUTPUTS)
+                .map(|c| self.output_std2[c] * (y[c] - r[c]).powi(2))
+                .sum();
+            self.weight[i] * e
+        });
+        num / self.weight.iter().sum::<f64>().max(f64::MIN_POSITIVE)
     }
 
     fn level(&self, l: usize, k: usize) -> i32 {
@@ -391,11 +402,7 @@ impl Work {
         let layer = &self.layers[l];
         let (o, j) = (k / layer.inputs, k % layer.inputs);
         let dw = layer.scales[o] * f64::from(cand - layer.q[k]);
-        let change = (0..self.n)
-            .into_par_iter()
-            .with_min_len(512)
-            .map(|i| self.change_of(i, l, o, j, dw))
-            .sum::<f64>();
+        let change = ordered_sum(self.n, |i| self.change_of(i, l, o, j, dw));
         // A relative margin keeps rounding noise in the sums from accepting no-ops.
         if change >= -1e-9 * self.num {
             return false;
@@ -611,6 +618,15 @@ mod tests {
             }
         }
         fit.file.to_bytes().unwrap();
+
+        // The same levels whatever the thread count.
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| fit_rounding(&net, &net, WeightKind::I8, &train_set, &val, &cfg, &Silent))
+            .unwrap();
+        assert_eq!(one.file, fit.file);
     }
 
     #[test]
