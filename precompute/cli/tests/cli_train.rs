@@ -459,6 +459,123 @@ fn fitted_i8_rounding_is_reported_and_nearest_is_the_plain_quantization() {
     assert_fails(&o, "stochastic", &[&out]);
 }
 
+/// `deepwarp quantize`: an existing f32 network fitted on the same data gets the levels `train`
+/// gives it; `--rounding nearest` is the plain quantization, also to i16; bad input gets one
+/// line and no output.
+#[test]
+fn quantize_fits_an_existing_network_as_train_does() {
+    use deepwarp_learn::net::{NetFile, WeightKind, requantize};
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let net = t.path().join("nh.dwn");
+    let json = t.path().join("train.json");
+    assert_ok(&deepwarp(&[
+        "train",
+        "--data",
+        &data,
+        "--material",
+        "neo-hookean",
+        "--epochs",
+        "2",
+        "-o",
+        net.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]));
+    let trained: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let path = |name: &str| t.path().join(name).to_string_lossy().into_owned();
+    let quantize = |extra: &[&str]| {
+        let mut a = vec!["quantize", "--net", net.to_str().unwrap()];
+        a.extend(extra);
+        deepwarp(&a)
+    };
+    let read = |name: &str| NetFile::read(&t.path().join(name)).unwrap();
+
+    let (q, qj) = (path("q.i8.dwn"), path("q.json"));
+    assert_ok(&quantize(&["--data", &data, "-o", &q, "--json", &qj]));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&qj).unwrap()).unwrap();
+    assert_eq!(v["weights"], "i8");
+    assert_eq!(v["rounding"], "fitted");
+    for k in [
+        "kept",
+        "changed_weights",
+        "validation_fitted",
+        "validation_nearest",
+    ] {
+        assert_eq!(v["fit"][k], trained["i8_rounding"][k], "{k}");
+    }
+    assert_eq!(read("q.i8.dwn").layers, read("nh.i8.dwn").layers);
+    let meta = String::from_utf8(read("q.i8.dwn").metadata).unwrap();
+    assert!(meta.contains("\"weights\":\"i8\""), "{meta}");
+    assert_eq!(
+        meta.contains("\"i8_rounding\":\"fitted\""),
+        v["fit"]["kept"] == true,
+        "{meta}"
+    );
+
+    for (weights, kind) in [("i8", WeightKind::I8), ("i16", WeightKind::I16)] {
+        let out = path(&format!("n.{weights}.dwn"));
+        assert_ok(&quantize(&[
+            "--rounding",
+            "nearest",
+            "--weights",
+            weights,
+            "-o",
+            &out,
+        ]));
+        let plain = requantize(read("nh.dwn"), kind).unwrap();
+        assert_eq!(read(&format!("n.{weights}.dwn")).layers, plain.layers);
+    }
+
+    let out = path("bad.dwn");
+    let i8_net = path("nh.i8.dwn");
+    let missing = path("none.dwn");
+    let other = path("wide.dwn");
+    assert_ok(&deepwarp(&[
+        "train",
+        "--data",
+        &data,
+        "--material",
+        "neo-hookean",
+        "--epochs",
+        "1",
+        "--hidden",
+        "8",
+        "--quantize",
+        "f32",
+        "-o",
+        &other,
+    ]));
+    for (args, needle) in [
+        (vec!["-o", out.as_str()], "--data"),
+        (
+            vec!["--data", &data, "--from", &other, "-o", &out],
+            "differ",
+        ),
+        (
+            vec!["--data", &data, "--relative-loss", "0", "-o", &out],
+            "--relative-loss",
+        ),
+        (vec!["--data", &missing, "-o", &out], "none.dwn"),
+    ] {
+        assert_fails(&quantize(&args), needle, &[Path::new(&out)]);
+    }
+    for (net_arg, needle) in [(&i8_net, "f32"), (&missing, "none.dwn")] {
+        let o = deepwarp(&[
+            "quantize",
+            "--net",
+            net_arg,
+            "--rounding",
+            "nearest",
+            "-o",
+            &out,
+        ]);
+        assert_fails(&o, needle, &[Path::new(&out)]);
+    }
+}
+
 /// `--qat-epochs`: the i8 network is tuned and written if it beats the f32 network quantized on
 /// the validation split (else the quantized one is), the f32 and i16 files are the same as
 /// without it, the provenance and the JSON say which; `compare --net-i8` runs the runtime's i8

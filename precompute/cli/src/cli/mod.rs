@@ -13,6 +13,7 @@ mod mesh;
 mod modes;
 mod play;
 mod progress;
+mod quantize;
 mod render;
 mod solve;
 mod stress;
@@ -53,6 +54,8 @@ enum Command {
     Eval(Box<eval::EvalArgs>),
     /// Train the per-material correction network on a train-data folder; write .dwn files.
     Train(Box<train::TrainArgs>),
+    /// Quantize an f32 network file to i8 or i16, its levels fitted to the training data.
+    Quantize(Box<quantize::QuantizeArgs>),
     /// Run the runtime on stiff and extreme cases (k up to 1e9, ν 0.49, dt 1 and 1e-5, huge and zero loads, 1e6 steps); with --host the nonlinear solver too.
     Stress(Box<stress::StressArgs>),
     /// Mesh a cantilever, solve it linear and Neo-Hookean under a large tip load, write .vtu.
@@ -71,6 +74,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Demo(a) => demo::run(a),
         Command::TrainData(a) => train_data::run(*a),
         Command::Train(a) => train::run(*a),
+        Command::Quantize(a) => quantize::run(*a),
         Command::Compare(a) => compare::run(*a),
         Command::Eval(a) => eval::run(*a),
         Command::Stress(a) => stress::run(*a),

@@ -184,8 +184,8 @@ struct QatValidation {
 /// What fitting the i8 levels did: the weighted RMS deviation of the i8 network's δu / |ũ|
 /// from the f32 network's, with the nearest and the fitted levels.
 #[derive(Debug, Serialize)]
-struct RoundingReport {
-    kept: bool,
+pub(super) struct RoundingReport {
+    pub(super) kept: bool,
     changed_weights: usize,
     passes: usize,
     train_nearest: f64,
@@ -196,7 +196,7 @@ struct RoundingReport {
 }
 
 impl RoundingReport {
-    fn new(f: &RoundingFit, wall_seconds: f64) -> Self {
+    pub(super) fn new(f: &RoundingFit, wall_seconds: f64) -> Self {
         Self {
             wall_seconds,
             kept: f.kept(),
