@@ -515,6 +515,16 @@ fn quantize_fits_an_existing_network_as_train_does() {
         "{meta}"
     );
 
+    // No pass: no level moves (only the output biases are re-centred).
+    let (p0, p0j) = (path("p0.i8.dwn"), path("p0.json"));
+    assert_ok(&quantize(&[
+        "--data", &data, "--passes", "0", "-o", &p0, "--json", &p0j,
+    ]));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p0j).unwrap()).unwrap();
+    assert_eq!(v["fit"]["passes"], 0);
+    assert_eq!(v["fit"]["changed_weights"], 0);
+
     for (weights, kind) in [("i8", WeightKind::I8), ("i16", WeightKind::I16)] {
         let out = path(&format!("n.{weights}.dwn"));
         assert_ok(&quantize(&[

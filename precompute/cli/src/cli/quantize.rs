@@ -40,6 +40,9 @@ pub struct QuantizeArgs {
     /// `--relative-loss` from its provenance, else 0.05].
     #[arg(long, value_name = "C")]
     pub relative_loss: Option<f64>,
+    /// Most passes of the fit over every weight (it stops earlier when a pass moves none).
+    #[arg(long, default_value_t = RoundingConfig::default().passes, value_name = "N")]
+    pub passes: usize,
     /// Start the levels from this network instead of --net (an f32 file of the same shape, e.g.
     /// a quantization-aware tuned one); the fit still follows --net.
     #[arg(long)]
@@ -146,6 +149,7 @@ pub fn run(a: QuantizeArgs) -> Result<()> {
                     .relative_loss
                     .or_else(|| trained_floor(&reference))
                     .unwrap_or(RoundingConfig::default().floor),
+                passes: a.passes,
                 ..RoundingConfig::default()
             };
             let fit_started = Instant::now();
