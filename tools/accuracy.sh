@@ -51,7 +51,7 @@ for MAT in corotational stvk neo-hookean; do
     [ "$NAME" = name ] && continue
     eval "FIXES=($FIX)"
     "$D" compare --mesh "$MESH" "${COMMON[@]}" --material "$MAT" "${FIXES[@]}" \
-      --load "$SHAPE_LOAD" --net "$NET" --json "$W/c.json" >/dev/null
+      --load "$SHAPE_LOAD" --net "$NET" --net-i8 "$NET_I8" --modes $MODES --json "$W/c.json" >/dev/null
     row "$MAT" "$NAME" "$SHAPE_LOAD" "$W/c.json" >> "$W/shapes.md"
   done < "$W/shapes.tsv"
 done
@@ -93,7 +93,7 @@ for MAT in corotational stvk neo-hookean; do
     for F in "${FRACTIONS[@]}"; do
       L=$(scaled gravity "$DIR" "$F" "$MESH" "${FIXES[@]}")
       "$D" compare --mesh "$MESH" "${COMMON[@]}" --material "$MAT" "${FIXES[@]}" \
-        --load "$L" --net "$NET" --json "$W/c.json" >/dev/null
+        --load "$L" --net "$NET" --net-i8 "$NET_I8" --modes $MODES --json "$W/c.json" >/dev/null
       row "$MAT" "$NAME, $F of range" "$L" "$W/c.json" >> "$W/sizes.md"
     done
   done
@@ -140,7 +140,7 @@ done
   echo "## The paper's Fig. 5 shapes (network trained on the beam only)"
   echo
   echo "Shapes from \`bash tools/fig5_meshes.sh DIR\` (see \`fixtures/meshes/README.md\`), load \`$SHAPE_LOAD\`;"
-  echo "host evaluation only (the runtime path is measured on the training beam above)."
+  echo "the runtime columns as above."
   echo
   echo "$HEADER"
   cat "$W/shapes.md"
@@ -148,7 +148,7 @@ done
   echo "## Load sizes: 0.02, 0.1, 0.3 and 0.5 of the training range"
   echo
   echo "Every shape, direction \`$DIR\`, scaled so that the linear max displacement is the fraction f of"
-  echo "the training ramps' 2 R (R: half the bounding-box diagonal; see the script); host evaluation."
+  echo "the training ramps' 2 R (R: half the bounding-box diagonal; see the script)."
   echo
   echo "$HEADER"
   cat "$W/sizes.md"
@@ -197,7 +197,8 @@ m = misses(beam, 0.2)
 print(f"- Training beam, misses of 1/5: {'; '.join(m) if m else 'none'}.")
 m = misses(shapes, 1 / 3)
 print(f"- Fig. 5 shapes, misses of 1/3: {'; '.join(m) if m else 'none'}.")
-print(f"- Rows where i8 adds more than 10 %: {'; '.join(i8) if i8 else 'none'}.")
+checked = sum(r[9] != "–" for r in every)
+print(f"- Rows where i8 adds more than 10 % (of {checked} with runtime columns): {'; '.join(i8) if i8 else 'none'}.")
 PY
 } > docs/accuracy.md
 echo "wrote docs/accuracy.md"
