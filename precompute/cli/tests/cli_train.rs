@@ -38,6 +38,28 @@ fn tiny_data(dir: &Path) -> String {
     data
 }
 
+/// `deepwarp train` for two epochs on `data` (Neo-Hookean), writing `out` and its JSON beside
+/// it (`out` with the extension `json`); the JSON, parsed.
+fn train_tiny(data: &str, out: &Path, extra: &[&str]) -> serde_json::Value {
+    let json = out.with_extension("json");
+    let mut a = vec![
+        "train",
+        "--data",
+        data,
+        "--material",
+        "neo-hookean",
+        "--epochs",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ];
+    a.extend(extra);
+    assert_ok(&deepwarp(&a));
+    common::json(&json)
+}
+
 #[test]
 fn train_writes_three_valid_networks_and_the_contract_fields() {
     let t = tempfile::tempdir().unwrap();
@@ -63,8 +85,7 @@ fn train_writes_three_valid_networks_and_the_contract_fields() {
         json.to_str().unwrap(),
     ];
     assert_ok(&deepwarp(&args));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = common::json(Path::new(&json));
     for key in [
         "train_error",
         "validation_error",
@@ -264,8 +285,7 @@ fn tiny_pipeline_beats_linear_on_a_held_out_direction() {
         &json,
     ]);
     assert_ok(&deepwarp(&a));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = common::json(Path::new(&json));
     assert_eq!(v["truth_converged"], true);
     let e = &v["relative_error"];
     let (lin, warped, dw) = (
@@ -373,27 +393,7 @@ fn fitted_i8_rounding_is_reported_and_nearest_is_the_plain_quantization() {
     let t = tempfile::tempdir().unwrap();
     let data = tiny_data(t.path());
     let train = |stem: &str, extra: &[&str]| {
-        let out = t.path().join(format!("{stem}.dwn"));
-        let json = t.path().join(format!("{stem}.json"));
-        let mut a = vec![
-            "train",
-            "--data",
-            &data,
-            "--material",
-            "neo-hookean",
-            "--epochs",
-            "2",
-            "-o",
-            out.to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-        ];
-        a.extend(extra);
-        let o = deepwarp(&a);
-        assert_ok(&o);
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-        v
+        train_tiny(&data, &t.path().join(format!("{stem}.dwn")), extra)
     };
     let read = |stem: &str| NetFile::read(&t.path().join(format!("{stem}.dwn"))).unwrap();
 
@@ -468,22 +468,7 @@ fn quantize_fits_an_existing_network_as_train_does() {
     let t = tempfile::tempdir().unwrap();
     let data = tiny_data(t.path());
     let net = t.path().join("nh.dwn");
-    let json = t.path().join("train.json");
-    assert_ok(&deepwarp(&[
-        "train",
-        "--data",
-        &data,
-        "--material",
-        "neo-hookean",
-        "--epochs",
-        "2",
-        "-o",
-        net.to_str().unwrap(),
-        "--json",
-        json.to_str().unwrap(),
-    ]));
-    let trained: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let trained = train_tiny(&data, &net, &[]);
     let path = |name: &str| t.path().join(name).to_string_lossy().into_owned();
     let quantize = |extra: &[&str]| {
         let mut a = vec!["quantize", "--net", net.to_str().unwrap()];
@@ -494,8 +479,7 @@ fn quantize_fits_an_existing_network_as_train_does() {
 
     let (q, qj) = (path("q.i8.dwn"), path("q.json"));
     assert_ok(&quantize(&["--data", &data, "-o", &q, "--json", &qj]));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&qj).unwrap()).unwrap();
+    let v = common::json(Path::new(&qj));
     assert_eq!(v["weights"], "i8");
     assert_eq!(v["rounding"], "fitted");
     for k in [
@@ -520,8 +504,7 @@ fn quantize_fits_an_existing_network_as_train_does() {
     assert_ok(&quantize(&[
         "--data", &data, "--passes", "0", "-o", &p0, "--json", &p0j,
     ]));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&p0j).unwrap()).unwrap();
+    let v = common::json(Path::new(&p0j));
     assert_eq!(v["fit"]["passes"], 0);
     assert_eq!(v["fit"]["changed_weights"], 0);
 
@@ -594,27 +577,7 @@ fn quantize_fits_an_existing_network_as_train_does() {
 fn quantization_aware_i8_file_and_compare_net_i8() {
     let t = tempfile::tempdir().unwrap();
     let data = tiny_data(t.path());
-    let train = |out: &Path, extra: &[&str]| {
-        let json = out.with_extension("json");
-        let mut a = vec![
-            "train",
-            "--data",
-            &data,
-            "--material",
-            "neo-hookean",
-            "--epochs",
-            "2",
-            "-o",
-            out.to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-        ];
-        a.extend(extra);
-        assert_ok(&deepwarp(&a));
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-        v
-    };
+    let train = |out: &Path, extra: &[&str]| train_tiny(&data, out, extra);
     let plain = t.path().join("plain.dwn");
     let tuned = t.path().join("tuned.dwn");
     let vp = train(&plain, &[]);
@@ -663,8 +626,7 @@ fn quantization_aware_i8_file_and_compare_net_i8() {
     let errors = |extra: &[&str]| {
         let (out, json) = compare(extra);
         assert_ok(&out);
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+        let v = common::json(&json);
         v["relative_error"].clone()
     };
     let quantized = errors(&["--modes", "6"]);
@@ -729,8 +691,7 @@ fn modal_warping_base_is_written_and_evaluated_alike_on_host_and_runtime() {
     assert!(meta.contains("\"base\":\"modal-warping\""), "{meta}");
     let (out, json) = compare_tiny(t.path(), &mw, &["--modes", "6"]);
     assert_ok(&out);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = common::json(Path::new(&json));
     for method in ["deepwarp", "deepwarp_modal"] {
         assert_eq!(v["warping_converged"][method], true, "{method}");
     }

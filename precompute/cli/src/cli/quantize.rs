@@ -3,14 +3,54 @@
 
 use super::common::{check_output, emit_json, write_atomic};
 use super::progress::Bars;
-use super::train::{Rounding, RoundingReport};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use deepwarp_learn::net::{self, NetFile, RoundingConfig, WeightKind};
+use deepwarp_learn::net::{self, NetFile, RoundingConfig, RoundingFit, WeightKind};
 use deepwarp_learn::train::{self, Dataset};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// How quantized weights are rounded to their levels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Rounding {
+    /// Each weight to its nearest level.
+    Nearest,
+    /// Each weight down or up, whichever keeps the network's corrections closer to the f32
+    /// network's on the training data (relative to each correction's size); kept only if it
+    /// deviates less on the validation split too.
+    Fitted,
+}
+
+/// What fitting the levels did: the weighted RMS deviation of the quantized network's δu / |ũ|
+/// from the f32 network's, with the nearest and the fitted levels (`train`'s `i8_rounding`,
+/// `quantize`'s `fit`).
+#[derive(Debug, Serialize)]
+pub(super) struct RoundingReport {
+    kept: bool,
+    changed_weights: usize,
+    passes: usize,
+    train_nearest: f64,
+    train_fitted: f64,
+    validation_nearest: f64,
+    validation_fitted: f64,
+    wall_seconds: f64,
+}
+
+impl From<&RoundingFit> for RoundingReport {
+    fn from(f: &RoundingFit) -> Self {
+        Self {
+            kept: f.kept(),
+            changed_weights: f.changed,
+            passes: f.passes,
+            train_nearest: f.train_nearest,
+            train_fitted: f.train_fitted,
+            validation_nearest: f.validation_nearest,
+            validation_fitted: f.validation_fitted,
+            wall_seconds: f.wall_seconds,
+        }
+    }
+}
 
 /// The quantized weight kinds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -145,14 +185,9 @@ pub fn run(a: QuantizeArgs) -> Result<()> {
                 train::rebase_targets(set, reference.base);
             }
             let cfg = RoundingConfig {
-                floor: a
-                    .relative_loss
-                    .or_else(|| trained_floor(&reference))
-                    .unwrap_or(RoundingConfig::default().floor),
                 passes: a.passes,
-                ..RoundingConfig::default()
+                ..RoundingConfig::with_floor(a.relative_loss.or_else(|| trained_floor(&reference)))
             };
-            let fit_started = Instant::now();
             let fit = net::fit_rounding(
                 &reference,
                 &source,
@@ -162,7 +197,7 @@ pub fn run(a: QuantizeArgs) -> Result<()> {
                 &cfg,
                 &Bars::new(),
             )?;
-            let report = RoundingReport::new(&fit, fit_started.elapsed().as_secs_f64());
+            let report = RoundingReport::from(&fit);
             let file = if fit.kept() {
                 fit.file
             } else {

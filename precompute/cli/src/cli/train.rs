@@ -3,10 +3,11 @@
 
 use super::common::{check_output, emit_json, write_atomic};
 use super::progress::Bars;
+use super::quantize::{Rounding, RoundingReport};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::{self, CorrectionBase, NetFile, RoundingConfig, RoundingFit, WeightKind};
+use deepwarp_learn::net::{self, CorrectionBase, NetFile, WeightKind};
 use deepwarp_learn::train::{self, Dataset, I8Tuning, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -21,17 +22,6 @@ pub enum Base {
     /// Modal warping's W_MW(w) ũ (paper eq. 4): where the guard saturates the correction, modal
     /// warping's answer stands instead of linear's.
     ModalWarping,
-}
-
-/// How the i8 weights are rounded to their levels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Rounding {
-    /// Each weight to its nearest level.
-    Nearest,
-    /// Each weight down or up, whichever keeps the network's corrections closer to the f32
-    /// network's on the training data (relative to each correction's size); kept only if it
-    /// deviates less on the validation split too.
-    Fitted,
 }
 
 /// Weight storage of the written network.
@@ -181,35 +171,6 @@ struct QatValidation {
     tuned: f64,
 }
 
-/// What fitting the i8 levels did: the weighted RMS deviation of the i8 network's δu / |ũ|
-/// from the f32 network's, with the nearest and the fitted levels.
-#[derive(Debug, Serialize)]
-pub(super) struct RoundingReport {
-    pub(super) kept: bool,
-    changed_weights: usize,
-    passes: usize,
-    train_nearest: f64,
-    train_fitted: f64,
-    validation_nearest: f64,
-    validation_fitted: f64,
-    wall_seconds: f64,
-}
-
-impl RoundingReport {
-    pub(super) fn new(f: &RoundingFit, wall_seconds: f64) -> Self {
-        Self {
-            wall_seconds,
-            kept: f.kept(),
-            changed_weights: f.changed,
-            passes: f.passes,
-            train_nearest: f.train_nearest,
-            train_fitted: f.train_fitted,
-            validation_nearest: f.validation_nearest,
-            validation_fitted: f.validation_fitted,
-        }
-    }
-}
-
 /// The training provenance a `.dwn` file carries as metadata. Fields in alphabetical order,
 /// the order of the keys in the encoded JSON.
 #[derive(Debug, Serialize)]
@@ -317,29 +278,21 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     let tuned_i8 = tuning.as_ref().and_then(I8Tuning::kept_mlp);
     let writes_i8 = kinds.iter().any(|(wk, ..)| *wk == WeightKind::I8);
-    let fit_started = Instant::now();
     let rounding = if writes_i8 && a.i8_rounding == Rounding::Fitted {
-        let reference = NetFile::from_mlp(&mlp, WeightKind::F32, tag)?;
-        let source = NetFile::from_mlp(tuned_i8.unwrap_or(&mlp), WeightKind::F32, tag)?;
-        let rc = RoundingConfig {
-            floor: cfg
-                .relative_floor
-                .unwrap_or(RoundingConfig::default().floor),
-            ..RoundingConfig::default()
-        };
-        Some(net::fit_rounding(
-            &reference,
-            &source,
-            WeightKind::I8,
+        let floor = cfg.relative_floor;
+        let fit = train::fit_i8(
+            &mlp,
+            tuned_i8,
             &train_set,
             &val_set,
-            &rc,
+            floor,
+            tag,
             &Bars::new(),
-        )?)
+        );
+        Some(fit?)
     } else {
         None
     };
-    let fit_seconds = fit_started.elapsed().as_secs_f64();
     let fitted_i8 = rounding.as_ref().filter(|f| f.kept()).map(|f| &f.file);
     let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
     let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
@@ -404,9 +357,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             tuned: t.tuned,
         }),
         qat_kept: tuning.as_ref().is_some_and(I8Tuning::kept),
-        i8_rounding: rounding
-            .as_ref()
-            .map(|f| RoundingReport::new(f, fit_seconds)),
+        i8_rounding: rounding.as_ref().map(RoundingReport::from),
         train_samples: train_set.len(),
         files: files
             .iter()

@@ -52,6 +52,17 @@ impl Default for RoundingConfig {
     }
 }
 
+impl RoundingConfig {
+    /// The default configuration with the network's relative-loss floor, where it had one.
+    pub fn with_floor(floor: Option<f64>) -> Self {
+        let d = Self::default();
+        Self {
+            floor: floor.unwrap_or(d.floor),
+            ..d
+        }
+    }
+}
+
 /// A fitted quantized network and what the fit achieved.
 #[derive(Clone, Debug)]
 pub struct RoundingFit {
@@ -69,6 +80,8 @@ pub struct RoundingFit {
     pub validation_nearest: f64,
     /// √J of the fitted levels on the validation split.
     pub validation_fitted: f64,
+    /// Wall time of the fit.
+    pub wall_seconds: f64,
 }
 
 impl RoundingFit {
@@ -94,6 +107,7 @@ pub fn fit_rounding(
     cfg: &RoundingConfig,
     progress: &dyn Progress,
 ) -> Result<RoundingFit, NetFileError> {
+    let started = std::time::Instant::now();
     let shape = |m: &str| Err(NetFileError::Shape(m.to_string()));
     if reference.kind() != WeightKind::F32 || source.kind() != WeightKind::F32 {
         return shape("fitted rounding starts from f32 networks");
@@ -160,6 +174,7 @@ pub fn fit_rounding(
         changed: count_changed(&nearest, &file),
         passes,
         file,
+        wall_seconds: started.elapsed().as_secs_f64(),
     })
 }
 

@@ -1,7 +1,9 @@
 //! Quantization-aware tuning of the i8 network, kept only where it lowers the validation error.
 
 use super::{Dataset, Mlp, TrainConfig, TrainError, TrainHistory, fine_tune_quantized};
-use crate::net::{MaterialTag, NetFile, NetFileError, WeightKind};
+use crate::net::{
+    MaterialTag, NetFile, NetFileError, RoundingConfig, RoundingFit, WeightKind, fit_rounding,
+};
 use deepwarp_fem::progress::Progress;
 
 /// The i8 network tuned through its quantization, and whether that helped.
@@ -74,4 +76,32 @@ pub fn tune_i8(
         mlp: tuned,
         history,
     })
+}
+
+/// Fits the i8 levels of a trained network (`crate::net::rounding`): starting from `tuned`
+/// where the quantization-aware tuning was kept, else from `trained`, and following `trained`,
+/// with the relative loss's floor it was trained with.
+///
+/// # Errors
+/// [`NetFileError`] for a network that cannot be exported, or data without a finite sample.
+pub fn fit_i8(
+    trained: &Mlp,
+    tuned: Option<&Mlp>,
+    train: &Dataset,
+    val: &Dataset,
+    relative_floor: Option<f64>,
+    tag: MaterialTag,
+    progress: &dyn Progress,
+) -> Result<RoundingFit, NetFileError> {
+    let reference = NetFile::from_mlp(trained, WeightKind::F32, tag)?;
+    let source = NetFile::from_mlp(tuned.unwrap_or(trained), WeightKind::F32, tag)?;
+    fit_rounding(
+        &reference,
+        &source,
+        WeightKind::I8,
+        train,
+        val,
+        &RoundingConfig::with_floor(relative_floor),
+        progress,
+    )
 }
