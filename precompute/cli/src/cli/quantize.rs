@@ -197,13 +197,7 @@ pub fn run(a: QuantizeArgs) -> Result<()> {
                 &cfg,
                 &Bars::new(),
             )?;
-            let report = RoundingReport::from(&fit);
-            let file = if fit.kept() {
-                fit.file
-            } else {
-                net::requantize(source.clone(), kind)?
-            };
-            (file, Some(report))
+            (fit.best().clone(), Some(RoundingReport::from(&fit)))
         }
     };
     let fitted = fit.as_ref().is_some_and(|f| f.kept);

@@ -293,7 +293,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     } else {
         None
     };
-    let fitted_i8 = rounding.as_ref().filter(|f| f.kept()).map(|f| &f.file);
+
     let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
     let more_data: Vec<PathBuf> = a.data.iter().skip(1).map(canonical).collect();
     // Encode (and runtime-validate) every file before writing any.
@@ -302,9 +302,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     for (wk, path, name) in &kinds {
         let tuned_i8 = tuned_i8.filter(|_| *wk == WeightKind::I8);
         let source = tuned_i8.unwrap_or(&mlp);
-        let fitted = fitted_i8.filter(|_| *wk == WeightKind::I8);
-        let mut file = match fitted {
-            Some(f) => f.clone(),
+        let fit = rounding.as_ref().filter(|_| *wk == WeightKind::I8);
+        let mut file = match fit {
+            Some(f) => f.best().clone(),
             None => NetFile::from_mlp(source, *wk, tag)?,
         };
         file.base = base;
@@ -314,7 +314,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             epochs: cfg.epochs,
             final_lr: cfg.final_learning_rate,
             hidden: &cfg.hidden,
-            i8_rounding: fitted.map(|_| "fitted"),
+            i8_rounding: fit.filter(|f| f.kept()).map(|_| "fitted"),
             material: kind.name(),
             more_data: &more_data,
             qat_epochs: tuned_i8.map(|_| a.qat_epochs),

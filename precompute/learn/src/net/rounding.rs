@@ -68,6 +68,8 @@ impl RoundingConfig {
 pub struct RoundingFit {
     /// The network with fitted levels (and the last layer's biases re-centred).
     pub file: NetFile,
+    /// The same network rounded to the nearest levels.
+    pub nearest: NetFile,
     /// Weights whose level differs from the nearest rounding's.
     pub changed: usize,
     /// Passes run.
@@ -88,6 +90,15 @@ impl RoundingFit {
     /// Whether the fitted levels deviate less from the f32 network on the validation split.
     pub fn kept(&self) -> bool {
         self.validation_fitted < self.validation_nearest
+    }
+
+    /// The file to write: the fitted levels if [`Self::kept`], else the nearest ones.
+    pub fn best(&self) -> &NetFile {
+        if self.kept() {
+            &self.file
+        } else {
+            &self.nearest
+        }
     }
 }
 
@@ -174,6 +185,7 @@ pub fn fit_rounding(
         changed: count_changed(&nearest, &file),
         passes,
         file,
+        nearest,
         wall_seconds: started.elapsed().as_secs_f64(),
     })
 }
@@ -575,10 +587,12 @@ mod tests {
         assert!(fit.changed > 0);
         assert!(fit.train_fitted < 0.9 * fit.train_nearest);
         assert!(fit.kept(), "held-out samples must gain too");
+        assert_eq!(fit.best(), &fit.file);
 
         // The scored figures are what the files do: recompute them independently, with the
         // host's reference evaluation of each file.
         let nearest = requantize(net.clone(), WeightKind::I8).unwrap();
+        assert_eq!(nearest, fit.nearest);
         let score = |q: &NetFile| {
             let (mut num, mut den) = (0.0, 0.0);
             for (f, t) in val.features.iter().zip(&val.targets) {
