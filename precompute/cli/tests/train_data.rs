@@ -124,6 +124,36 @@ fn tiny_run_writes_the_documented_files_and_is_deterministic() {
     );
 }
 
+/// `--ramp warped` registers stiffness warping's equilibria instead of the linear responses:
+/// the run says so in its JSON and meta.json, and its pairs are other ones.
+#[test]
+fn the_warped_ramp_is_recorded_and_gives_other_pairs() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let (d1, j1, d2, j2) = (t.s("d1"), t.s("j1.json"), t.s("d2"), t.s("j2.json"));
+    assert_ok(&deepwarp(&args(&mesh, &d1, &j1)));
+    let mut warped = args(&mesh, &d2, &j2);
+    warped.extend(["--ramp", "warped"]);
+    assert_ok(&deepwarp(&warped));
+    let read = |p: PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (plain, json) = (read(t.path("j1.json")), read(t.path("j2.json")));
+    assert_eq!(plain["unwarped_poses"], 0);
+    let unwarped = json["unwarped_poses"].as_u64().unwrap();
+    assert_eq!(
+        json["poses"].as_u64().unwrap() + unwarped + json["skipped_poses"].as_u64().unwrap(),
+        json["attempted_poses"].as_u64().unwrap() - json["failed_registrations"].as_u64().unwrap()
+    );
+    assert_eq!(read(t.path("d1").join("meta.json"))["ramp"], "linear");
+    let meta = read(t.path("d2").join("meta.json"));
+    assert_eq!(meta["ramp"], "warped");
+    assert_eq!(meta["unwarped_poses"], unwarped);
+    let a = std::fs::read(t.path("d1").join("train_features.npy")).unwrap();
+    let b = std::fs::read(t.path("d2").join("train_features.npy")).unwrap();
+    assert_ne!(a, b);
+}
+
 #[test]
 fn bad_inputs_fail_with_one_line_and_write_nothing() {
     let t = Tmp::new();
@@ -164,6 +194,9 @@ fn bad_inputs_fail_with_one_line_and_write_nothing() {
         &outputs,
     );
     assert_fails(&run_with(&[("--steps", "0")]), "--steps", &outputs);
+    let mut a = args(&mesh, &out, &json);
+    a.extend(["--ramp", "sideways"]);
+    assert_fails(&deepwarp(&a), "--ramp", &outputs);
     for bad in ["0", "-1", "NaN"] {
         let mut a = args(&mesh, &out, &json);
         a.extend(["--max-branch-jump", bad]);

@@ -37,6 +37,7 @@ use deepwarp_fem::solver::{self, NewtonOptions};
 use deepwarp_learn::asset::{Damping, FullModalData, ModalAsset, ModelModes};
 use deepwarp_learn::features::{FieldShape, StaticNodeData, rotation};
 use deepwarp_learn::net::{self, CorrectionBase, NetFile, WeightKind};
+use deepwarp_learn::warping::{self, Warped};
 use deepwarp_runtime::{Load as RuntimeLoad, PhiPrecision};
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -83,15 +84,6 @@ fn linear_response(model: &Model, solver: &mut LinearSolve<'_>, f: &[f64]) -> Ve
     u
 }
 
-/// A warped static equilibrium and how it was reached.
-struct Warped {
-    u: Vec<f64>,
-    iterations: usize,
-    converged: bool,
-}
-
-/// Iterations of one relaxed fixed point before it is given up.
-const WARP_CAP: usize = 200;
 /// Stages of the gradual loading that follows a fixed point which did not converge.
 const WARP_STAGES: usize = 16;
 
@@ -99,7 +91,7 @@ const WARP_STAGES: usize = 16;
 ///
 /// First by a fixed point relaxed by ½ from the linear answer, which converges in under 100
 /// iterations wherever the warped system has one equilibrium near that answer. Where it does
-/// not converge within [`WARP_CAP`] (large rotations: the warped system may have several
+/// not converge within [`warping::WARP_CAP`] (large rotations: the warped system may have several
 /// equilibria and the iteration cycles among them), the load is applied again from rest in
 /// [`WARP_STAGES`] equal steps, each stage starting from the last one's equilibrium and halving
 /// its relaxation whenever the change grows: the branch a body follows as it is loaded.
@@ -142,63 +134,22 @@ fn warn_unconverged(progress: &dyn Progress, name: &str, w: &Warped) {
     }
 }
 
-/// Rᵀ(u) f: each node's force turned back by the node's rotation at `u`.
-fn unrotated(data: &StaticNodeData, f: &[f64], u: &[f64]) -> Vec<f64> {
-    let mut fw = vec![0.0; f.len()];
-    for (i, r) in data.rotations(u).iter().enumerate() {
-        let w = r.transpose() * Vector3::new(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
-        fw[3 * i..3 * i + 3].copy_from_slice(w.as_slice());
-    }
-    fw
-}
-
-/// The relaxed fixed point u ← (1 − a) u + a K⁻¹ Rᵀ(u) f from `u`, a = ½; `adaptive` halves a
-/// (down to 1/64) each time the change grows.
+/// The relaxed fixed point of [`warping::relax`] with `solver` as K⁻¹.
 fn relax(
     model: &Model,
     data: &StaticNodeData,
     solver: &mut LinearSolve<'_>,
     f: &[f64],
-    mut u: Vec<f64>,
+    u: Vec<f64>,
     adaptive: bool,
 ) -> Warped {
-    let scale = linear_response(model, solver, f)
-        .iter()
-        .map(|x| x * x)
-        .sum::<f64>()
-        .sqrt()
-        .max(f64::MIN_POSITIVE);
-    let mut a: f64 = 0.5;
-    let mut last = f64::INFINITY;
-    let mut iterations = 0;
-    let mut converged = false;
-    while iterations < WARP_CAP {
-        iterations += 1;
-        let next = linear_response(model, solver, &unrotated(data, f, &u));
-        let change = next
-            .iter()
-            .zip(&u)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum::<f64>()
-            .sqrt();
-        if adaptive && change > last {
-            a = (0.5 * a).max(1.0 / 64.0);
-        }
-        last = change;
-        // Under-relaxed: large rotations make the plain iteration overshoot.
-        for (ui, ni) in u.iter_mut().zip(&next) {
-            *ui = (1.0 - a) * *ui + a * ni;
-        }
-        if change <= 1e-9 * scale {
-            converged = true;
-            break;
-        }
-    }
-    Warped {
+    warping::relax(
+        data,
+        &mut |b: &[f64]| linear_response(model, solver, b),
+        f,
         u,
-        iterations,
-        converged,
-    }
+        adaptive,
+    )
 }
 
 /// u = base + δu on every free node: the base ũ, or modal warping's W_MW(w) ũ for a network
@@ -555,6 +506,7 @@ mod tests {
     use super::*;
     use crate::test_bodies;
     use deepwarp_fem::material::MaterialKind;
+    use deepwarp_learn::warping::{WARP_CAP, unrotated};
 
     /// The linear test cantilever, its static node data and a downward force of `per_node` on
     /// every node.

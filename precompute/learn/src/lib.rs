@@ -8,6 +8,7 @@
 //!   the eight network inputs (the paper's seven and the hold) with the rotation-invariant
 //!   alignment (paper §3.3, §5).
 //! - [`traindata`]: registered linear/nonlinear training pairs (paper §3.2, eq. 7).
+//! - [`warping`]: stiffness warping's static equilibrium K ũ = Rᵀ(ũ) f on the host.
 //! - [`npy`]: NumPy `.npy` files for the training data.
 //! - [`train`]: the per-material correction MLP, its training (Adam) and training curve.
 //! - [`net`]: quantization and the `.dwn` network file the runtime loads.
@@ -19,3 +20,4 @@ pub mod net;
 pub mod npy;
 pub mod train;
 pub mod traindata;
+pub mod warping;

@@ -9,7 +9,7 @@ use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh;
 use deepwarp_fem::solver::NewtonOptions;
 use deepwarp_learn::features::{FEATURE_COUNT, FEATURE_NAMES};
-use deepwarp_learn::traindata::{self, Body, TrainDataConfig};
+use deepwarp_learn::traindata::{self, Body, Ramp, TrainDataConfig};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -89,6 +89,35 @@ pub struct TrainDataArgs {
     /// laws (whose equilibrium along a ramp is unique).
     #[arg(long, allow_negative_numbers = true)]
     pub max_branch_jump: Option<f64>,
+    /// Which linear displacement ũ each pose registers: "linear", the linear response to the
+    /// ramp's load (the paper's sequence), or "warped", stiffness warping's static equilibrium
+    /// K ũ = Rᵀ(ũ) f under the same load — the ũ the runtime corrects. A warped pose whose
+    /// fixed point does not converge is dropped and counted (`unwarped_poses`).
+    #[arg(long, value_enum, default_value_t = RampArg::Linear)]
+    pub ramp: RampArg,
+}
+
+/// `--ramp`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RampArg {
+    Linear,
+    Warped,
+}
+
+impl RampArg {
+    fn ramp(self) -> Ramp {
+        match self {
+            RampArg::Linear => Ramp::Linear,
+            RampArg::Warped => Ramp::Warped,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            RampArg::Linear => "linear",
+            RampArg::Warped => "warped",
+        }
+    }
 }
 
 fn parse_poisson(text: &str) -> Result<Vec<f64>> {
@@ -186,6 +215,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         surface_only: a.surface_only,
         min_relative_change: a.min_relative_change,
         max_branch_jump,
+        ramp: a.ramp.ramp(),
         newton: NewtonOptions {
             rel_tol: a.rel_tol,
             max_iterations: a.max_iterations,
@@ -222,6 +252,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         max_iterations: a.max_iterations,
         min_relative_change: a.min_relative_change,
         max_branch_jump,
+        ramp: a.ramp.name(),
     };
     set.write_dir(&a.output, &serde_json::to_value(&extra)?)?;
     let wall = started.elapsed().as_secs_f64();
@@ -242,6 +273,7 @@ pub fn run(a: TrainDataArgs) -> Result<()> {
         failed_registrations: s.failed_registrations,
         off_branch_poses: s.off_branch,
         branch_resolves: s.branch_resolves,
+        unwarped_poses: s.unwarped,
         branch_jump_quantiles: s.branch_jump_quantiles(),
         fields: s.fields,
         nodes_per_pose: s.nodes_per_pose,
@@ -282,6 +314,7 @@ struct GenerationRecord<'a> {
     max_iterations: usize,
     min_relative_change: f64,
     max_branch_jump: f64,
+    ramp: &'static str,
 }
 
 /// What `deepwarp train-data` reports (`--json`).
@@ -303,6 +336,7 @@ struct TrainDataReport<'a> {
     failed_registrations: usize,
     off_branch_poses: usize,
     branch_resolves: usize,
+    unwarped_poses: usize,
     /// Median, 90th percentile and maximum branch jump over the poses with a continuation.
     branch_jump_quantiles: Option<[f64; 3]>,
     fields: usize,

@@ -26,6 +26,19 @@
 //! both. Known difference: shapes visited only by underdamped transients (at run time, an
 //! undamped scene's overshoot) are not in the data.
 //!
+//! **The warped ramp** ([`Ramp::Warped`], `train-data --ramp warped`). The runtime does not
+//! correct the linear response K⁻¹ f: it steps stiffness warping, whose static equilibrium
+//! is K ũ = Rᵀ(ũ) f, and corrects that ũ. Under large rotations the two are different
+//! shapes (wherever the body has turned, Rᵀ f points along it where f pointed across), so a
+//! network trained on linear responses meets at run time displacements it was never shown. The warped ramp registers, for the same loads λ f̂ (λ from the linear
+//! stop rule above, so the same force range), the warped equilibrium instead: the relaxed
+//! fixed point of [`crate::warping::relax`] started from the previous pose's equilibrium
+//! scaled to the new load (the first pose from its linear response). There R K ũ = f, so
+//! eq. 7 registers the nonlinear body's own equilibrium under the load: each pair is (the ũ
+//! the runtime reaches, the static truth of that load). A pose whose fixed point does not
+//! converge in [`crate::warping::WARP_CAP`] iterations is dropped and counted (`unwarped`);
+//! the ramp goes on.
+//!
 //! **Rotation cap.** Under a circular field about a beam's axis (torsion) max |ũ| = 2 means a
 //! linear twist of several radians (|w| ≈ 8 on the training beam), where exp([w]×) of a
 //! linear field wraps around and the pairs describe nothing a simulation meets. Bending to
@@ -73,6 +86,7 @@ mod output;
 
 use crate::features::{FEATURE_COUNT, FeatureError, FieldShape, StaticNodeData};
 use crate::npy::NpyError;
+use crate::warping;
 use deepwarp_fem::fem::{FemError, Model, SparseCholesky};
 use deepwarp_fem::material::{self, MaterialError, MaterialKind};
 use deepwarp_fem::mesh::TetMesh;
@@ -176,8 +190,22 @@ pub struct TrainDataConfig {
     /// last pose (module doc, "Branches"); it is then re-solved in small increments and
     /// dropped if it stays off. `f64::INFINITY` (the default) turns the check off.
     pub max_branch_jump: f64,
+    /// Which ũ each pose registers: the linear response (the paper's ramp) or stiffness
+    /// warping's equilibrium under the same load (module doc, "The warped ramp").
+    pub ramp: Ramp,
     /// Newton controls of each registration solve (`load_steps` is ignored: warm starts).
     pub newton: NewtonOptions,
+}
+
+/// The linear displacement a pose registers (module doc, "The warped ramp").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Ramp {
+    /// ũ = λ K⁻¹ f̂: the paper's quasi-static linear sequence.
+    #[default]
+    Linear,
+    /// ũ with K ũ = Rᵀ(ũ) λ f̂: stiffness warping's static equilibrium under the same load,
+    /// the ũ the runtime corrects.
+    Warped,
 }
 
 impl Default for TrainDataConfig {
@@ -194,6 +222,7 @@ impl Default for TrainDataConfig {
             surface_only: false,
             min_relative_change: 1e-3,
             max_branch_jump: f64::INFINITY,
+            ramp: Ramp::Linear,
             // 100, not the solver's 50: StVK at ν = 0.45 under large bending needs up to ~45
             // iterations (indefinite tangents), and a solve that runs out of iterations falls
             // into the solver's load cutting, which from a warm start can crawl for minutes.
@@ -428,6 +457,8 @@ pub struct FieldOutput {
     pub off_branch: usize,
     /// Poses that left the branch and came back to it when re-solved in small increments.
     pub resolved: usize,
+    /// Poses dropped because their warped equilibrium did not converge ([`Ramp::Warped`]).
+    pub unwarped: usize,
     /// The branch jump of each pose that had a secant continuation, in ramp order.
     pub jumps: Vec<f64>,
     /// Newton solves run.
@@ -503,10 +534,35 @@ pub fn run_field(
     let mut before: Option<(Vec<f64>, f64)> = None;
     let mut last_t = 0.0;
     let mut last_kept: Option<Vec<f64>> = None;
+    // The warped ramp's last equilibrium and its load factor, the next fixed point's start.
+    let mut warped_prev: Option<(Vec<f64>, f64)> = None;
     for fraction in ramp_fractions(plan.steps, ctx.config.small_poses) {
         out.attempted += 1;
         let lambda = scale * fraction;
-        let u_lin: Vec<f64> = u_dir.iter().map(|v| v * lambda).collect();
+        let mut u_lin: Vec<f64> = u_dir.iter().map(|v| v * lambda).collect();
+        if ctx.config.ramp == Ramp::Warped {
+            let start = match &warped_prev {
+                Some((u, l)) => u.iter().map(|v| v * lambda / l).collect(),
+                None => u_lin.clone(),
+            };
+            let f: Vec<f64> = f_hat.iter().map(|v| v * lambda).collect();
+            let mut solve = |b: &[f64]| {
+                let mut x = vec![0.0; nf];
+                model.restrict(b, &mut x);
+                chol.solve_in_place(&mut x);
+                let mut u = vec![0.0; model.dof_count()];
+                model.extend(&x, &mut u);
+                u
+            };
+            let w = warping::relax(data, &mut solve, &f, start, true);
+            if !w.converged {
+                out.unwarped += 1;
+                progress.advance(1);
+                continue;
+            }
+            warped_prev = Some((w.u.clone(), lambda));
+            u_lin = w.u;
+        }
         if let Some(prev) = &last_kept {
             let num: f64 = u_lin.iter().zip(prev).map(|(a, b)| (a - b) * (a - b)).sum();
             let den: f64 = u_lin.iter().map(|a| a * a).sum();
@@ -655,6 +711,8 @@ pub struct Stats {
     pub off_branch: usize,
     /// Poses that left the branch and were re-solved onto it.
     pub branch_resolves: usize,
+    /// Poses dropped: their warped equilibrium did not converge ([`Ramp::Warped`]).
+    pub unwarped: usize,
     /// The branch jump of every pose that had a secant continuation (module doc,
     /// "Branches"), in field order, measured whether or not the check is on.
     pub branch_jumps: Vec<f64>,
@@ -781,6 +839,7 @@ pub fn generate(
         s.skipped += out.skipped;
         s.failed_registrations += out.failed;
         s.off_branch += out.off_branch;
+        s.unwarped += out.unwarped;
         s.branch_resolves += out.resolved;
         s.branch_jumps.extend_from_slice(&out.jumps);
         s.solves += out.solves;

@@ -107,6 +107,7 @@ impl TrainingSet {
             "failed_registrations": s.failed_registrations,
             "off_branch_poses": s.off_branch,
             "branch_resolves": s.branch_resolves,
+            "unwarped_poses": s.unwarped,
             "branch_jump_quantiles": s.branch_jump_quantiles(),
             "registration_solves": s.solves,
             "newton_iterations": s.newton_iterations,

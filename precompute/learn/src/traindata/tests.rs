@@ -121,6 +121,117 @@ fn registered_poses_satisfy_eq7() {
     }
 }
 
+/// On the warped ramp a pose's ũ is stiffness warping's equilibrium K ũ = Rᵀ(ũ) f, so eq. 7's
+/// R K ũ is the load f itself and the registered u is the nonlinear body's equilibrium under
+/// that load (the static truth); on the linear ramp R K ũ is another force. At the smallest
+/// pose the two ramps give nearly the same displacements, at the largest they do not.
+#[test]
+fn the_warped_ramp_registers_the_truth_of_its_load() {
+    let b = body(MaterialKind::NeoHookean, vec![0.3]);
+    let m = model(&b, 0.3);
+    let data = StaticNodeData::from_fixed_dofs(&b.mesh, &b.fixed_dofs).unwrap();
+    let shape = FieldShape::Directional {
+        direction: fields::direction(0.4, 1.1),
+    };
+    let f_hat = fields::unit_force(&m, &shape);
+    let mut chol = SparseCholesky::new(&m).unwrap();
+    chol.factorize(&m, m.rest_stiffness().val()).unwrap();
+    let mut solve = |f: &[f64]| {
+        let mut x = vec![0.0; m.free_dof_count()];
+        m.restrict(f, &mut x);
+        chol.solve_in_place(&mut x);
+        let mut u = vec![0.0; m.dof_count()];
+        m.extend(&x, &mut u);
+        u
+    };
+    let u_one = solve(&f_hat);
+    let peak = u_one
+        .chunks_exact(3)
+        .map(|c| Vector3::new(c[0], c[1], c[2]).norm())
+        .fold(0.0, f64::max)
+        / data.sphere_radius;
+    // The ramp's end: linear max |ũ| = 2 sphere radii, where the rotations are large.
+    let lambda = 2.0 / peak;
+    let f: Vec<f64> = f_hat.iter().map(|v| v * lambda).collect();
+    let u_lin: Vec<f64> = u_one.iter().map(|v| v * lambda).collect();
+    let w = warping::relax(&data, &mut solve, &f, u_lin.clone(), true);
+    assert!(w.converged, "{} iterations", w.iterations);
+    let opts = NewtonOptions::default();
+    let rel = |a: &[f64], b: &[f64]| {
+        let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+        free_norm(&m, &d) / free_norm(&m, b)
+    };
+    let warped = register_pose(&m, &data, &w.u, None, None, &opts, &[1, 2, 4, 8]);
+    assert!(warped.result.converged, "{:?}", warped.result.failure);
+    assert!(
+        rel(&warped.target_force, &f) < 1e-7,
+        "{:e}",
+        rel(&warped.target_force, &f)
+    );
+    let truth = deepwarp_fem::solver::solve_static(
+        &m,
+        &f,
+        &NewtonOptions {
+            load_steps: 8,
+            ..opts.clone()
+        },
+        None,
+    );
+    assert!(truth.converged);
+    assert!(
+        rel(&warped.result.u, &truth.u) < 1e-5,
+        "{:e}",
+        rel(&warped.result.u, &truth.u)
+    );
+    // The paper's linear pose registers to a force that is not the load.
+    let linear = register_pose(&m, &data, &u_lin, None, None, &opts, &[1, 2, 4, 8]);
+    assert!(
+        rel(&linear.target_force, &f) > 0.05,
+        "{:e}",
+        rel(&linear.target_force, &f)
+    );
+    assert!(rel(&w.u, &u_lin) > 0.05, "the warped ũ is another shape");
+
+    // Whole ramps: the same counts, the smallest poses nearly the same pairs, the largest not.
+    let cfg = TrainDataConfig {
+        directional_poses: 4,
+        steps_per_field: 4,
+        small_poses: 1,
+        seed: 3,
+        ..TrainDataConfig::default()
+    };
+    let plain = generate(&b, &cfg, &Silent).unwrap();
+    let warped_set = generate(
+        &b,
+        &TrainDataConfig {
+            ramp: Ramp::Warped,
+            ..cfg.clone()
+        },
+        &Silent,
+    )
+    .unwrap();
+    let (p, q) = (&plain.stats, &warped_set.stats);
+    assert_eq!((p.poses, q.poses, q.unwarped), (4, 4, 0), "{q:?}");
+    // The smallest pose's largest |ũ|, whichever split it went to.
+    let smallest = |s: &TrainingSet| -> f32 {
+        let per_pose = FEATURE_COUNT * s.stats.nodes_per_pose;
+        [&s.train, &s.validation, &s.test]
+            .iter()
+            .flat_map(|sp| sp.features.chunks_exact(per_pose))
+            .map(|pose| {
+                pose.chunks_exact(FEATURE_COUNT)
+                    .map(|row| row[0])
+                    .fold(0.0, f32::max)
+            })
+            .fold(f32::INFINITY, f32::min)
+    };
+    let (a, c) = (smallest(&plain), smallest(&warped_set));
+    // Warping turns the force by the rotations, O(|w|) ≈ 0.005 rad at 1/256 of the ramp.
+    assert!((a - c).abs() <= 0.02 * a, "{a} / {c}");
+    let (a, c) = (plain.feature_max[0], warped_set.feature_max[0]);
+    assert!((a - c).abs() > 0.05 * a, "{a} / {c}");
+}
+
 #[test]
 fn rotated_force_with_identity_rotations_is_k_times_u() {
     let b = body(MaterialKind::Corotational, vec![0.3]);
@@ -216,10 +327,11 @@ fn generate_is_deterministic_and_consistent() {
     let s = &a.stats;
     assert_eq!(s.attempted, 9);
     assert_eq!(
-        s.poses + s.skipped + s.failed_registrations + s.off_branch,
+        s.poses + s.skipped + s.failed_registrations + s.off_branch + s.unwarped,
         9
     );
     assert_eq!(s.failed_registrations, 0, "{s:?}");
+    assert_eq!(s.unwarped, 0, "the linear ramp warps nothing");
     assert_eq!(a.train.poses + a.validation.poses + a.test.poses, s.poses);
     // One test pose per full block of eight (the last, partial block may hold one more).
     assert!(a.test.poses >= s.poses / 8 && a.test.poses <= s.poses.div_ceil(8));
