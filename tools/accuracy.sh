@@ -26,15 +26,16 @@ import json, sys
 mat, shape, load, path = sys.argv[1:]
 c = json.load(open(path)); e = c["relative_error"]
 f = lambda k: f"{e[k]:.3f}" if k in e else "–"
-# The runtime columns to four decimals: the i8 check compares them at errors down to 0.003.
-f4 = lambda k: f"{e[k]:.4f}" if k in e else "–"
+# The runtime columns to five decimals: the i8 check compares them at errors down to 0.001,
+# where four would round a 10 % step by up to 7 %.
+f5 = lambda k: f"{e[k]:.5f}" if k in e else "–"
 dw, lin = e["deepwarp"], e["linear"]
 best = min(e["modal_warping"], e["rotation_strain"])
 warp_ok = dw <= 0.5 * best or (best < 0.02 and dw <= 0.01)
 target = "met" if warp_ok and dw <= lin / 3 else "**missed**"
 if not all(c["warping_converged"].values()):
     target += " (warping not converged)"
-print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f4('deepwarp_runtime')} | {f4('deepwarp_i8')} | {dw/lin:.3f} | {dw/best:.2f} | {target} |")
+print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f5('deepwarp_runtime')} | {f5('deepwarp_i8')} | {dw/lin:.3f} | {dw/best:.2f} | {target} |")
 PY
 }
 HEADER="| material | shape | load | max truth (m) | linear | modal warping | rotation-strain | warped linear | DeepWarp (host) | DeepWarp runtime f32, r = $MODES | runtime i8 | DeepWarp / linear | DeepWarp / best warp | target |
@@ -129,7 +130,7 @@ done
   echo "loaded; a row whose fixed point still does not converge says so);"
   echo "\`DeepWarp (host)\` adds the f32 network in f64 on the host; the runtime columns are the no_std"
   echo "runtime itself (r = $MODES modes, warping, the embedded net, f32 or i8 weights) stepped to"
-  echo "static equilibrium; the i8 weights are the shipped \`fixtures/nets/MATERIAL.i8.dwn\` (quantization-aware where that helped, levels fitted to the data)."
+  echo "static equilibrium; the i8 weights are the shipped \`fixtures/nets/MATERIAL.i8.dwn\` (levels fitted to the data by \`deepwarp quantize\`)."
   echo "The last column is DeepWarp (host) over linear."
   echo
   echo "## Held-out load directions on the training beam"
