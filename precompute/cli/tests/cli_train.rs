@@ -221,6 +221,36 @@ fn train_rejects_bad_input_without_output() {
             ],
             "--qat-epochs",
         ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "stvk",
+                "--i8-relative-loss",
+                "0",
+                "-o",
+                n,
+            ],
+            "--i8-relative-loss",
+        ),
+        (
+            vec![
+                "train",
+                "--data",
+                data.as_str(),
+                "--material",
+                "stvk",
+                "--i8-relative-loss",
+                "0.01",
+                "--i8-rounding",
+                "nearest",
+                "-o",
+                n,
+            ],
+            "--i8-relative-loss",
+        ),
     ] {
         let out = deepwarp(&args);
         let err = String::from_utf8_lossy(&out.stderr);
@@ -573,6 +603,40 @@ fn quantize_fits_an_existing_network_as_train_does() {
 /// the validation split (else the quantized one is), the f32 and i16 files are the same as
 /// without it, the provenance and the JSON say which; `compare --net-i8` runs the runtime's i8
 /// rows on a given i8 file and refuses a file that is not i8.
+/// `train --i8-relative-loss C` fits the i8 levels at the floor C, as `quantize
+/// --relative-loss C` does from the same f32 network and data; without it the floor is the
+/// training's (0.05 with an unweighted loss).
+#[test]
+fn the_i8_fit_floor_is_the_one_given() {
+    use deepwarp_learn::net::NetFile;
+    let t = tempfile::tempdir().unwrap();
+    let data = tiny_data(t.path());
+    let (a, b) = (t.path().join("a.dwn"), t.path().join("b.dwn"));
+    let va = train_tiny(&data, &a, &[]);
+    let vb = train_tiny(&data, &b, &["--i8-relative-loss", "0.01"]);
+    assert_eq!(va["i8_rounding"]["relative_loss"], 0.05);
+    assert_eq!(vb["i8_rounding"]["relative_loss"], 0.01);
+    let q = t.path().join("q.i8.dwn");
+    assert_ok(&deepwarp(&[
+        "quantize",
+        "--net",
+        b.to_str().unwrap(),
+        "--data",
+        &data,
+        "--relative-loss",
+        "0.01",
+        "-o",
+        q.to_str().unwrap(),
+    ]));
+    let read = |p: &Path| NetFile::read(p).unwrap().layers;
+    assert_eq!(read(&q), read(&t.path().join("b.i8.dwn")));
+    let va_fit = &va["i8_rounding"]["validation_fitted"];
+    assert_ne!(
+        va_fit, &vb["i8_rounding"]["validation_fitted"],
+        "another objective"
+    );
+}
+
 #[test]
 fn quantization_aware_i8_file_and_compare_net_i8() {
     let t = tempfile::tempdir().unwrap();
@@ -602,13 +666,33 @@ fn quantization_aware_i8_file_and_compare_net_i8() {
     let i8_plain = read(t.path().join("plain.i8.dwn"));
     let i8_tuned = read(t.path().join("tuned.i8.dwn"));
     let meta = String::from_utf8(i8_tuned.metadata.clone()).unwrap();
+    // With the tuning kept, the levels are fitted from both starts and the one whose file
+    // deviates less on the validation split is written.
+    let fit = &vt["i8_rounding"];
+    let written = |f: &serde_json::Value| {
+        let k = if f["kept"] == true {
+            "validation_fitted"
+        } else {
+            "validation_nearest"
+        };
+        f[k].as_f64().unwrap()
+    };
+    assert_eq!(vp["i8_rounding"]["start"], "f32");
+    assert!(vp["i8_rounding"].get("other_start_validation").is_none());
     if kept {
+        let other = fit["other_start_validation"].as_f64().unwrap();
+        assert!(written(fit) <= other || fit["start"] == "f32", "{fit}");
+        assert!(fit["start"] == "tuned" || written(fit) < other, "{fit}");
+    } else {
+        assert_eq!(fit["start"], "f32");
+    }
+    if kept && fit["start"] == "tuned" {
         assert_ne!(i8_plain.layers, i8_tuned.layers, "the i8 network was tuned");
         assert!(meta.contains("\"qat_epochs\":2"), "{meta}");
     } else {
         assert_eq!(
             i8_plain.layers, i8_tuned.layers,
-            "the quantized network was kept"
+            "the levels were fitted from the f32 network"
         );
         assert!(!meta.contains("qat"), "{meta}");
     }

@@ -7,8 +7,8 @@ use super::quantize::{Rounding, RoundingReport};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::{self, CorrectionBase, NetFile, WeightKind};
-use deepwarp_learn::train::{self, Dataset, I8Tuning, Mlp, SetError, TrainConfig};
+use deepwarp_learn::net::{self, CorrectionBase, NetFile, RoundingConfig, WeightKind};
+use deepwarp_learn::train::{self, Dataset, I8Start, I8Tuning, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -69,8 +69,9 @@ pub struct TrainArgs {
     pub base: Base,
     /// Quantization-aware tuning of the i8 network: this many more epochs whose forward pass
     /// runs on the i8 weights (the gradient applied to the f32 ones), from the trained f32
-    /// network. The tuned network is written only if its error on the validation split is
-    /// below that of the f32 network quantized as it is (the JSON's `qat_kept`). The f32 and
+    /// network. The tuned network is kept only if its error on the validation split is below
+    /// that of the f32 network quantized as it is (the JSON's `qat_kept`); with fitted levels
+    /// it is then one of the fit's two starts (--i8-rounding). The f32 and
     /// i16 files are unaffected; not with --quantize f32 or i16 [default: 0, the i8 file is the
     /// f32 network quantized].
     #[arg(long, default_value_t = 0, value_name = "EPOCHS")]
@@ -78,9 +79,15 @@ pub struct TrainArgs {
     /// Adam's learning rate of the quantization-aware tuning (constant).
     #[arg(long, default_value_t = 1e-4, value_name = "LR")]
     pub qat_lr: f64,
-    /// How the i8 file's weights are rounded (after any --qat-epochs tuning).
+    /// How the i8 file's weights are rounded (after any --qat-epochs tuning). Fitted levels
+    /// start from the tuned network where the tuning was kept and from the f32 one, and the
+    /// start whose file deviates less from the f32 network on the validation split is kept.
     #[arg(long, value_enum, default_value_t = Rounding::Fitted)]
     pub i8_rounding: Rounding,
+    /// The floor C of the fitted levels' sample weights C² / (|y|² + C²): a lower one weighs
+    /// the small corrections more [default: --relative-loss, else 0.05].
+    #[arg(long, value_name = "C")]
+    pub i8_relative_loss: Option<f64>,
     /// Output network. Without --quantize, NET.dwn holds f32 weights and NET.i16.dwn,
     /// NET.i8.dwn the quantized variants beside it.
     #[arg(short = 'o', long = "output")]
@@ -158,10 +165,22 @@ struct TrainReport<'a> {
     qat_kept: bool,
     /// The fitted rounding of the i8 weights (`--i8-rounding fitted` with an i8 file).
     #[serde(skip_serializing_if = "Option::is_none")]
-    i8_rounding: Option<RoundingReport>,
+    i8_rounding: Option<TrainRounding>,
     train_samples: usize,
     files: Vec<FileReport<'a>>,
     wall_seconds: f64,
+}
+
+/// The i8 fit as `train` reports it: the fit, its start and floor, and the other start's
+/// validation deviation where there were two.
+#[derive(Debug, Serialize)]
+struct TrainRounding {
+    #[serde(flatten)]
+    fit: RoundingReport,
+    start: &'static str,
+    relative_loss: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    other_start_validation: Option<f64>,
 }
 
 /// The i8 network's validation error without and with quantization-aware tuning.
@@ -230,6 +249,16 @@ pub fn run(a: TrainArgs) -> Result<()> {
     if !(a.qat_lr.is_finite() && a.qat_lr > 0.0) {
         bail!("--qat-lr must be a positive number");
     }
+    if let Some(c) = a.i8_relative_loss {
+        if !(c.is_finite() && c > 0.0) {
+            bail!("--i8-relative-loss must be a positive number, got {c}");
+        }
+        if a.i8_rounding != Rounding::Fitted
+            || matches!(a.quantize, Some(Quantize::F32 | Quantize::I16))
+        {
+            bail!("--i8-relative-loss sets the floor of fitted i8 levels, but none are fitted");
+        }
+    }
     for p in [Some(&a.output), a.plot.as_ref(), a.json.as_ref()]
         .into_iter()
         .flatten()
@@ -278,8 +307,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     let tuned_i8 = tuning.as_ref().and_then(I8Tuning::kept_mlp);
     let writes_i8 = kinds.iter().any(|(wk, ..)| *wk == WeightKind::I8);
+    let i8_floor = a.i8_relative_loss.or(cfg.relative_floor);
     let rounding = if writes_i8 && a.i8_rounding == Rounding::Fitted {
-        let floor = cfg.relative_floor;
+        let floor = i8_floor;
         let fit = train::fit_i8(
             &mlp,
             tuned_i8,
@@ -299,10 +329,17 @@ pub fn run(a: TrainArgs) -> Result<()> {
     // Encode (and runtime-validate) every file before writing any.
     let mut files = Vec::new();
     let mut test_by_kind = BTreeMap::new();
+    // The i8 file stands for the tuned network unless its levels were fitted from the f32 one.
+    let i8_from_tuned = rounding
+        .as_ref()
+        .map_or(tuned_i8.is_some(), |f| f.start == I8Start::Tuned);
     for (wk, path, name) in &kinds {
-        let tuned_i8 = tuned_i8.filter(|_| *wk == WeightKind::I8);
+        let tuned_i8 = tuned_i8.filter(|_| *wk == WeightKind::I8 && i8_from_tuned);
         let source = tuned_i8.unwrap_or(&mlp);
-        let fit = rounding.as_ref().filter(|_| *wk == WeightKind::I8);
+        let fit = rounding
+            .as_ref()
+            .map(|f| &f.fit)
+            .filter(|_| *wk == WeightKind::I8);
         let mut file = match fit {
             Some(f) => f.best().clone(),
             None => NetFile::from_mlp(source, *wk, tag)?,
@@ -357,7 +394,12 @@ pub fn run(a: TrainArgs) -> Result<()> {
             tuned: t.tuned,
         }),
         qat_kept: tuning.as_ref().is_some_and(I8Tuning::kept),
-        i8_rounding: rounding.as_ref().map(RoundingReport::from),
+        i8_rounding: rounding.as_ref().map(|f| TrainRounding {
+            fit: RoundingReport::from(&f.fit),
+            start: f.start.name(),
+            relative_loss: i8_floor.unwrap_or(RoundingConfig::default().floor),
+            other_start_validation: f.other_validation,
+        }),
         train_samples: train_set.len(),
         files: files
             .iter()

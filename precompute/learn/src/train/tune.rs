@@ -78,9 +78,51 @@ pub fn tune_i8(
     })
 }
 
-/// Fits the i8 levels of a trained network (`crate::net::rounding`): starting from `tuned`
-/// where the quantization-aware tuning was kept, else from `trained`, and following `trained`,
-/// with the relative loss's floor it was trained with.
+/// Where the i8 levels of [`fit_i8`] start from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum I8Start {
+    /// The quantization-aware tuned network.
+    Tuned,
+    /// The trained f32 network itself.
+    F32,
+}
+
+impl I8Start {
+    /// `"tuned"` or `"f32"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            I8Start::Tuned => "tuned",
+            I8Start::F32 => "f32",
+        }
+    }
+}
+
+/// What [`fit_i8`] chose.
+#[derive(Clone, Debug)]
+pub struct I8Fit {
+    /// The fit it keeps.
+    pub fit: RoundingFit,
+    /// Its start.
+    pub start: I8Start,
+    /// √J on the validation split of the file the other start gave ([`RoundingFit::best`]),
+    /// where there were two.
+    pub other_validation: Option<f64>,
+}
+
+/// √J on the validation split of the file a fit writes.
+fn written_validation(f: &RoundingFit) -> f64 {
+    if f.kept() {
+        f.validation_fitted
+    } else {
+        f.validation_nearest
+    }
+}
+
+/// Fits the i8 levels of a trained network (`crate::net::rounding`), following `trained`,
+/// with the floor `relative_floor` (0.05 without one). Without `tuned` the levels start from
+/// `trained`; with it (the quantization-aware tuning was kept) they are fitted from both, and
+/// the start whose written file deviates less on the validation split is kept (the tuned one
+/// on a tie): the tuning's start is not always the better one for the fit.
 ///
 /// # Errors
 /// [`NetFileError`] for a network that cannot be exported, or data without a finite sample.
@@ -92,16 +134,41 @@ pub fn fit_i8(
     relative_floor: Option<f64>,
     tag: MaterialTag,
     progress: &dyn Progress,
-) -> Result<RoundingFit, NetFileError> {
+) -> Result<I8Fit, NetFileError> {
     let reference = NetFile::from_mlp(trained, WeightKind::F32, tag)?;
-    let source = NetFile::from_mlp(tuned.unwrap_or(trained), WeightKind::F32, tag)?;
-    fit_rounding(
-        &reference,
-        &source,
-        WeightKind::I8,
-        train,
-        val,
-        &RoundingConfig::with_floor(relative_floor),
-        progress,
-    )
+    let config = RoundingConfig::with_floor(relative_floor);
+    let fit_from = |source: &NetFile| {
+        fit_rounding(
+            &reference,
+            source,
+            WeightKind::I8,
+            train,
+            val,
+            &config,
+            progress,
+        )
+    };
+    let plain = fit_from(&reference)?;
+    let Some(tuned) = tuned else {
+        return Ok(I8Fit {
+            fit: plain,
+            start: I8Start::F32,
+            other_validation: None,
+        });
+    };
+    let from_tuned = fit_from(&NetFile::from_mlp(tuned, WeightKind::F32, tag)?)?;
+    let (t, p) = (written_validation(&from_tuned), written_validation(&plain));
+    Ok(if t <= p {
+        I8Fit {
+            fit: from_tuned,
+            start: I8Start::Tuned,
+            other_validation: Some(p),
+        }
+    } else {
+        I8Fit {
+            fit: plain,
+            start: I8Start::F32,
+            other_validation: Some(t),
+        }
+    })
 }
