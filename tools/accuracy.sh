@@ -130,7 +130,7 @@ done
   echo "loaded; a row whose fixed point still does not converge says so);"
   echo "\`DeepWarp (host)\` adds the f32 network in f64 on the host; the runtime columns are the no_std"
   echo "runtime itself (r = $MODES modes, warping, the embedded net, f32 or i8 weights) stepped to"
-  echo "static equilibrium; the i8 weights are the shipped \`fixtures/nets/MATERIAL.i8.dwn\` (levels fitted to the data by \`deepwarp quantize\`)."
+  echo "static equilibrium; the i8 weights are the shipped \`fixtures/nets/MATERIAL.i8.dwn\` (levels fitted to the data; \`fixtures/README.md\`)."
   echo "The last column is DeepWarp (host) over linear."
   echo
   echo "## Held-out load directions on the training beam"

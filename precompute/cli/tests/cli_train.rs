@@ -124,134 +124,41 @@ fn train_rejects_bad_input_without_output() {
     let net = t.path().join("x.dwn");
     let n = net.to_str().unwrap();
     let missing = t.path().join("nope").to_string_lossy().into_owned();
+    // `train --data DATA --material MAT EXTRA… -o NET`.
+    let args = |data: &str, mat: &str, extra: &[&str]| -> Vec<String> {
+        let mut a = vec!["train", "--data", data, "--material", mat];
+        a.extend(extra);
+        a.extend(["-o", n]);
+        a.into_iter().map(String::from).collect()
+    };
     for (args, needle) in [
+        (args(&missing, "stvk", &[]), "nope"),
+        (args(&data, "linear", &[]), "linear"),
+        (args(&data, "gel", &[]), "unknown material"),
+        (args(&data, "stvk", &["--epochs", "0"]), "--epochs"),
+        (args(&data, "stvk", &["--hidden", "16,x"]), "--hidden"),
         (
-            vec![
-                "train",
-                "--data",
-                missing.as_str(),
-                "--material",
-                "stvk",
-                "-o",
-                n,
-            ],
-            "nope",
-        ),
-        (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
-                "linear",
-                "-o",
-                n,
-            ],
-            "linear",
-        ),
-        (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
-                "gel",
-                "-o",
-                n,
-            ],
-            "unknown material",
-        ),
-        (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
-                "stvk",
-                "--epochs",
-                "0",
-                "-o",
-                n,
-            ],
-            "--epochs",
-        ),
-        (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
-                "stvk",
-                "--hidden",
-                "16,x",
-                "-o",
-                n,
-            ],
-            "--hidden",
-        ),
-        (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
-                "stvk",
-                "--qat-epochs",
-                "1",
-                "--qat-lr",
-                "0",
-                "-o",
-                n,
-            ],
+            args(&data, "stvk", &["--qat-epochs", "1", "--qat-lr", "0"]),
             "--qat-lr",
         ),
         (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
-                "stvk",
-                "--qat-epochs",
-                "1",
-                "--quantize",
-                "f32",
-                "-o",
-                n,
-            ],
+            args(&data, "stvk", &["--qat-epochs", "1", "--quantize", "f32"]),
             "--qat-epochs",
         ),
         (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
-                "stvk",
-                "--i8-relative-loss",
-                "0",
-                "-o",
-                n,
-            ],
+            args(&data, "stvk", &["--i8-relative-loss", "0"]),
             "--i8-relative-loss",
         ),
         (
-            vec![
-                "train",
-                "--data",
-                data.as_str(),
-                "--material",
+            args(
+                &data,
                 "stvk",
-                "--i8-relative-loss",
-                "0.01",
-                "--i8-rounding",
-                "nearest",
-                "-o",
-                n,
-            ],
+                &["--i8-relative-loss", "0.01", "--i8-rounding", "nearest"],
+            ),
             "--i8-relative-loss",
         ),
     ] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let out = deepwarp(&args);
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{args:?} should fail");

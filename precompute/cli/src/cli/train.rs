@@ -7,8 +7,8 @@ use super::quantize::{Rounding, RoundingReport};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::{self, CorrectionBase, NetFile, RoundingConfig, WeightKind};
-use deepwarp_learn::train::{self, Dataset, I8Start, I8Tuning, Mlp, SetError, TrainConfig};
+use deepwarp_learn::net::{self, CorrectionBase, Provenance, WeightKind};
+use deepwarp_learn::train::{self, Dataset, I8Tuning, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -112,28 +112,12 @@ fn variant_path(output: &Path, tag: &str) -> PathBuf {
     output.with_file_name(format!("{stem}.{tag}.dwn"))
 }
 
-/// One set's error, as the report gives it.
-#[derive(Debug, Serialize)]
-struct SetReport {
-    relative: f64,
-    mse: f64,
-}
-
-impl From<&SetError> for SetReport {
-    fn from(e: &SetError) -> Self {
-        Self {
-            relative: e.relative,
-            mse: e.mse,
-        }
-    }
-}
-
 /// The three splits' errors.
 #[derive(Debug, Serialize)]
 struct ErrorsReport {
-    train: SetReport,
-    validation: SetReport,
-    test: SetReport,
+    train: SetError,
+    validation: SetError,
+    test: SetError,
 }
 
 /// One written network file.
@@ -188,38 +172,6 @@ struct TrainRounding {
 struct QatValidation {
     quantized: f64,
     tuned: f64,
-}
-
-/// The training provenance a `.dwn` file carries as metadata. Fields in alphabetical order,
-/// the order of the keys in the encoded JSON.
-#[derive(Debug, Serialize)]
-struct NetProvenance<'a> {
-    /// `--base`, when it is not the linear ũ.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    base: Option<&'static str>,
-    data: PathBuf,
-    epochs: usize,
-    /// `--final-lr`, when the learning rate decayed.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    final_lr: Option<f64>,
-    hidden: &'a [usize],
-    /// `"fitted"` for an i8 file whose levels were fitted to the data.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    i8_rounding: Option<&'static str>,
-    material: &'a str,
-    /// The folders after the first (`--data` given more than once).
-    #[serde(skip_serializing_if = "<[PathBuf]>::is_empty")]
-    more_data: &'a [PathBuf],
-    /// `--qat-epochs` and `--qat-lr` of an i8 file that was tuned.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    qat_epochs: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    qat_lr: Option<f64>,
-    /// `--relative-loss`, when the loss was weighted.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    relative_loss: Option<f64>,
-    seed: u64,
-    weights: &'a str,
 }
 
 pub fn run(a: TrainArgs) -> Result<()> {
@@ -307,10 +259,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     let tuned_i8 = tuning.as_ref().and_then(I8Tuning::kept_mlp);
     let writes_i8 = kinds.iter().any(|(wk, ..)| *wk == WeightKind::I8);
-    let i8_floor = a.i8_relative_loss.or(cfg.relative_floor);
     let rounding = if writes_i8 && a.i8_rounding == Rounding::Fitted {
-        let floor = i8_floor;
-        let fit = train::fit_i8(
+        let floor = a.i8_relative_loss.or(cfg.relative_floor);
+        Some(train::fit_i8(
             &mlp,
             tuned_i8,
             &train_set,
@@ -318,8 +269,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             floor,
             tag,
             &Bars::new(),
-        );
-        Some(fit?)
+        )?)
     } else {
         None
     };
@@ -329,33 +279,21 @@ pub fn run(a: TrainArgs) -> Result<()> {
     // Encode (and runtime-validate) every file before writing any.
     let mut files = Vec::new();
     let mut test_by_kind = BTreeMap::new();
-    // The i8 file stands for the tuned network unless its levels were fitted from the f32 one.
-    let i8_from_tuned = rounding
-        .as_ref()
-        .map_or(tuned_i8.is_some(), |f| f.start == I8Start::Tuned);
     for (wk, path, name) in &kinds {
-        let tuned_i8 = tuned_i8.filter(|_| *wk == WeightKind::I8 && i8_from_tuned);
-        let source = tuned_i8.unwrap_or(&mlp);
-        let fit = rounding
-            .as_ref()
-            .map(|f| &f.fit)
-            .filter(|_| *wk == WeightKind::I8);
-        let mut file = match fit {
-            Some(f) => f.best().clone(),
-            None => NetFile::from_mlp(source, *wk, tag)?,
-        };
+        let made = train::weight_file(*wk, &mlp, tuned_i8, rounding.as_ref(), tag)?;
+        let mut file = made.file;
         file.base = base;
-        file.metadata = serde_json::to_vec(&NetProvenance {
+        file.metadata = serde_json::to_vec(&Provenance {
             base: (base == CorrectionBase::ModalWarping).then_some("modal-warping"),
             data: a.data.first().map(canonical).unwrap_or_default(),
             epochs: cfg.epochs,
             final_lr: cfg.final_learning_rate,
             hidden: &cfg.hidden,
-            i8_rounding: fit.filter(|f| f.kept()).map(|_| "fitted"),
+            i8_rounding: made.fitted.then_some("fitted"),
             material: kind.name(),
             more_data: &more_data,
-            qat_epochs: tuned_i8.map(|_| a.qat_epochs),
-            qat_lr: tuned_i8.map(|_| a.qat_lr),
+            qat_epochs: made.tuned.then_some(a.qat_epochs),
+            qat_lr: made.tuned.then_some(a.qat_lr),
             relative_loss: cfg.relative_floor,
             seed: cfg.seed,
             weights: name,
@@ -380,9 +318,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
         test_error: test_err.relative,
         test_error_by_weights: test_by_kind,
         errors: ErrorsReport {
-            train: (&train_err).into(),
-            validation: (&val_err).into(),
-            test: (&test_err).into(),
+            train: train_err,
+            validation: val_err,
+            test: test_err,
         },
         epochs: cfg.epochs,
         hidden: &cfg.hidden,
@@ -397,7 +335,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         i8_rounding: rounding.as_ref().map(|f| TrainRounding {
             fit: RoundingReport::from(&f.fit),
             start: f.start.name(),
-            relative_loss: i8_floor.unwrap_or(RoundingConfig::default().floor),
+            relative_loss: f.floor,
             other_start_validation: f.other_validation,
         }),
         train_samples: train_set.len(),

@@ -9,6 +9,7 @@
 //! accepts. [`NetFile::from_bytes`] reads a file back (for tests and tools), again after the
 //! runtime's validation.
 
+pub mod provenance;
 pub mod quantize;
 pub mod rounding;
 
@@ -22,6 +23,7 @@ pub use deepwarp_runtime::net::{CorrectionBase, MaterialTag, WeightKind};
 
 use crate::train::{Dataset, Mlp};
 use deepwarp_fem::material::MaterialKind;
+pub use provenance::Provenance;
 pub use quantize::quantize_row;
 pub use rounding::{RoundingConfig, RoundingFit, fit_rounding};
 

@@ -92,6 +92,15 @@ impl RoundingFit {
         self.validation_fitted < self.validation_nearest
     }
 
+    /// √J on the validation split of the file [`Self::best`] chooses.
+    pub fn best_validation(&self) -> f64 {
+        if self.kept() {
+            self.validation_fitted
+        } else {
+            self.validation_nearest
+        }
+    }
+
     /// The file to write: the fitted levels if [`Self::kept`], else the nearest ones.
     pub fn best(&self) -> &NetFile {
         if self.kept() {

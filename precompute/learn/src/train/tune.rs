@@ -104,18 +104,55 @@ pub struct I8Fit {
     pub fit: RoundingFit,
     /// Its start.
     pub start: I8Start,
-    /// √J on the validation split of the file the other start gave ([`RoundingFit::best`]),
-    /// where there were two.
+    /// [`RoundingFit::best_validation`] of the other start, where there were two.
     pub other_validation: Option<f64>,
+    /// The floor c of the fit's sample weights.
+    pub floor: f64,
 }
 
-/// √J on the validation split of the file a fit writes.
-fn written_validation(f: &RoundingFit) -> f64 {
-    if f.kept() {
-        f.validation_fitted
-    } else {
-        f.validation_nearest
+/// One network file of a training run.
+#[derive(Clone, Debug)]
+pub struct WeightFile {
+    /// The file (base and metadata still to be set).
+    pub file: NetFile,
+    /// Whether it stands for the quantization-aware tuned network.
+    pub tuned: bool,
+    /// Whether its levels were fitted to the data (an i8 file whose fit was kept).
+    pub fitted: bool,
+}
+
+/// The file of weight kind `kind` for a trained network: the f32 and i16 files are `trained`
+/// (quantized); the i8 file is the fit's ([`RoundingFit::best`]) where levels were fitted,
+/// else `tuned` (the kept quantization-aware network) or `trained` at the nearest levels.
+///
+/// # Errors
+/// [`NetFileError`] for a network that cannot be exported.
+pub fn weight_file(
+    kind: WeightKind,
+    trained: &Mlp,
+    tuned: Option<&Mlp>,
+    fit: Option<&I8Fit>,
+    tag: MaterialTag,
+) -> Result<WeightFile, NetFileError> {
+    if kind != WeightKind::I8 {
+        return Ok(WeightFile {
+            file: NetFile::from_mlp(trained, kind, tag)?,
+            tuned: false,
+            fitted: false,
+        });
     }
+    Ok(match fit {
+        Some(f) => WeightFile {
+            file: f.fit.best().clone(),
+            tuned: f.start == I8Start::Tuned,
+            fitted: f.fit.kept(),
+        },
+        None => WeightFile {
+            file: NetFile::from_mlp(tuned.unwrap_or(trained), kind, tag)?,
+            tuned: tuned.is_some(),
+            fitted: false,
+        },
+    })
 }
 
 /// Fits the i8 levels of a trained network (`crate::net::rounding`), following `trained`,
@@ -137,6 +174,7 @@ pub fn fit_i8(
 ) -> Result<I8Fit, NetFileError> {
     let reference = NetFile::from_mlp(trained, WeightKind::F32, tag)?;
     let config = RoundingConfig::with_floor(relative_floor);
+    let floor = config.floor;
     let fit_from = |source: &NetFile| {
         fit_rounding(
             &reference,
@@ -154,21 +192,24 @@ pub fn fit_i8(
             fit: plain,
             start: I8Start::F32,
             other_validation: None,
+            floor,
         });
     };
     let from_tuned = fit_from(&NetFile::from_mlp(tuned, WeightKind::F32, tag)?)?;
-    let (t, p) = (written_validation(&from_tuned), written_validation(&plain));
+    let (t, p) = (from_tuned.best_validation(), plain.best_validation());
     Ok(if t <= p {
         I8Fit {
             fit: from_tuned,
             start: I8Start::Tuned,
             other_validation: Some(p),
+            floor,
         }
     } else {
         I8Fit {
             fit: plain,
             start: I8Start::F32,
             other_validation: Some(t),
+            floor,
         }
     })
 }

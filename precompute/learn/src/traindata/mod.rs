@@ -30,8 +30,9 @@
 //! correct the linear response K⁻¹ f: it steps stiffness warping, whose static equilibrium
 //! is K ũ = Rᵀ(ũ) f, and corrects that ũ. Under large rotations the two are different
 //! shapes (wherever the body has turned, Rᵀ f points along it where f pointed across), so a
-//! network trained on linear responses meets at run time displacements it was never shown. The warped ramp registers, for the same loads λ f̂ (λ from the linear
-//! stop rule above, so the same force range), the warped equilibrium instead: the relaxed
+//! network trained on linear responses meets at run time displacements it was never shown.
+//! The warped ramp registers, for the same loads λ f̂ (λ from the linear stop rule above, so
+//! the same force range), the warped equilibrium instead: the relaxed
 //! fixed point of [`crate::warping::relax`] started from the previous pose's equilibrium
 //! scaled to the new load (the first pose from its linear response). There R K ũ = f, so
 //! eq. 7 registers the nonlinear body's own equilibrium under the load: each pair is (the ũ
@@ -498,18 +499,15 @@ pub fn run_field(
     let nu = ctx.poisson[plan.poisson_index];
     let data = ctx.data;
     let f_hat = fields::unit_force(model, &plan.shape);
-    let nf = model.free_dof_count();
-    let mut u1 = vec![0.0; nf];
-    model.restrict(&f_hat, &mut u1);
-    if u1.iter().all(|&v| v == 0.0) {
+    let mut free = vec![0.0; model.free_dof_count()];
+    model.restrict(&f_hat, &mut free);
+    if free.iter().all(|&v| v == 0.0) {
         return Err(TrainDataError::NoForce { field: index });
     }
     let mut chol = SparseCholesky::new(model).ok_or(TrainDataError::Singular)?;
     chol.factorize(model, model.rest_stiffness().val())
         .map_err(|_| TrainDataError::Singular)?;
-    chol.solve_in_place(&mut u1);
-    let mut u_dir = vec![0.0; model.dof_count()];
-    model.extend(&u1, &mut u_dir);
+    let u_dir = linear_response(model, &mut chol, &f_hat);
     let peak = u_dir
         .chunks_exact(3)
         .map(|c| Vector3::new(c[0], c[1], c[2]).norm())
@@ -546,14 +544,7 @@ pub fn run_field(
                 None => u_lin.clone(),
             };
             let f: Vec<f64> = f_hat.iter().map(|v| v * lambda).collect();
-            let mut solve = |b: &[f64]| {
-                let mut x = vec![0.0; nf];
-                model.restrict(b, &mut x);
-                chol.solve_in_place(&mut x);
-                let mut u = vec![0.0; model.dof_count()];
-                model.extend(&x, &mut u);
-                u
-            };
+            let mut solve = |b: &[f64]| linear_response(model, &mut chol, b);
             let w = warping::relax(data, &mut solve, &f, start, true);
             if !w.converged {
                 out.unwarped += 1;
@@ -647,6 +638,17 @@ pub fn run_field(
         progress.advance(1);
     }
     Ok(out)
+}
+
+/// K⁻¹ f on the free DOFs of the factorized rest stiffness, as a full-length vector (zero at
+/// anchored DOFs).
+pub(crate) fn linear_response(model: &Model, chol: &mut SparseCholesky<'_>, f: &[f64]) -> Vec<f64> {
+    let mut x = vec![0.0; model.free_dof_count()];
+    model.restrict(f, &mut x);
+    chol.solve_in_place(&mut x);
+    let mut u = vec![0.0; model.dof_count()];
+    model.extend(&x, &mut u);
+    u
 }
 
 /// The pairs of one registered pose, or `None` if any value is not finite (then the pose is

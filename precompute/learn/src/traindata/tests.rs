@@ -136,14 +136,7 @@ fn the_warped_ramp_registers_the_truth_of_its_load() {
     let f_hat = fields::unit_force(&m, &shape);
     let mut chol = SparseCholesky::new(&m).unwrap();
     chol.factorize(&m, m.rest_stiffness().val()).unwrap();
-    let mut solve = |f: &[f64]| {
-        let mut x = vec![0.0; m.free_dof_count()];
-        m.restrict(f, &mut x);
-        chol.solve_in_place(&mut x);
-        let mut u = vec![0.0; m.dof_count()];
-        m.extend(&x, &mut u);
-        u
-    };
+    let mut solve = |f: &[f64]| linear_response(&m, &mut chol, f);
     let u_one = solve(&f_hat);
     let peak = u_one
         .chunks_exact(3)
