@@ -157,6 +157,10 @@ fn train_rejects_bad_input_without_output() {
             ),
             "--i8-relative-loss",
         ),
+        (
+            args(&data, "stvk", &["--i8-refine", "10", "--quantize", "i16"]),
+            "--i8-refine",
+        ),
     ] {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let out = deepwarp(&args);
@@ -436,7 +440,7 @@ fn quantize_fits_an_existing_network_as_train_does() {
         "{meta}"
     );
 
-    // No pass: no level moves (only the output biases are re-centred).
+    // No pass: no level moves (the biases and scales may).
     let (p0, p0j) = (path("p0.i8.dwn"), path("p0.json"));
     assert_ok(&quantize(&[
         "--data", &data, "--passes", "0", "-o", &p0, "--json", &p0j,
@@ -512,9 +516,10 @@ fn quantize_fits_an_existing_network_as_train_does() {
 /// rows on a given i8 file and refuses a file that is not i8.
 /// `train --i8-relative-loss C` fits the i8 levels at the floor C, as `quantize
 /// --relative-loss C` does from the same f32 network and data; without it the floor is the
-/// training's (0.05 with an unweighted loss).
+/// training's (0.05 with an unweighted loss). `--i8-refine N` / `quantize --refine N` set the
+/// refinement of scales and biases alike; with 0 the file is the levels' alone.
 #[test]
-fn the_i8_fit_floor_is_the_one_given() {
+fn the_i8_fit_floor_and_refinement_are_the_ones_given() {
     use deepwarp_learn::net::NetFile;
     let t = tempfile::tempdir().unwrap();
     let data = tiny_data(t.path());
@@ -541,6 +546,37 @@ fn the_i8_fit_floor_is_the_one_given() {
     assert_ne!(
         va_fit, &vb["i8_rounding"]["validation_fitted"],
         "another objective"
+    );
+
+    let c = t.path().join("c.dwn");
+    let vc = train_tiny(&data, &c, &["--i8-refine", "0"]);
+    let (fa, fc) = (&va["i8_rounding"], &vc["i8_rounding"]);
+    assert_eq!(fa["refine_steps"], 300);
+    assert_eq!(fc["refine_steps"], 0);
+    assert_eq!(fc["train_levels"], fc["train_fitted"]);
+    assert_eq!(
+        fa["train_levels"], fc["train_fitted"],
+        "same levels before it"
+    );
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    assert!(f(&fa["train_fitted"]) < f(&fa["train_levels"]));
+    let q0 = t.path().join("q0.i8.dwn");
+    assert_ok(&deepwarp(&[
+        "quantize",
+        "--net",
+        c.to_str().unwrap(),
+        "--data",
+        &data,
+        "--refine",
+        "0",
+        "-o",
+        q0.to_str().unwrap(),
+    ]));
+    assert_eq!(read(&q0), read(&t.path().join("c.i8.dwn")));
+    assert_ne!(
+        read(&q0),
+        read(&t.path().join("a.i8.dwn")),
+        "refined scales"
     );
 }
 

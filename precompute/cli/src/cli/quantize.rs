@@ -30,7 +30,9 @@ pub(super) struct RoundingReport {
     kept: bool,
     changed_weights: usize,
     passes: usize,
+    refine_steps: usize,
     train_nearest: f64,
+    train_levels: f64,
     train_fitted: f64,
     validation_nearest: f64,
     validation_fitted: f64,
@@ -43,7 +45,9 @@ impl From<&RoundingFit> for RoundingReport {
             kept: f.kept(),
             changed_weights: f.changed,
             passes: f.passes,
+            refine_steps: f.refined,
             train_nearest: f.train_nearest,
+            train_levels: f.train_levels,
             train_fitted: f.train_fitted,
             validation_nearest: f.validation_nearest,
             validation_fitted: f.validation_fitted,
@@ -83,6 +87,10 @@ pub struct QuantizeArgs {
     /// Most passes of the fit over every weight (it stops earlier when a pass moves none).
     #[arg(long, default_value_t = RoundingConfig::default().passes, value_name = "N")]
     pub passes: usize,
+    /// Steps of the refinement of every row's scale and every bias after the levels are
+    /// fitted (full-batch Adam on the same deviation); 0 leaves them as the levels' fit ends.
+    #[arg(long, default_value_t = RoundingConfig::default().refine, value_name = "N")]
+    pub refine: usize,
     /// Start the levels from this network instead of --net (an f32 file of the same shape, e.g.
     /// a quantization-aware tuned one); the fit still follows --net.
     #[arg(long)]
@@ -186,6 +194,7 @@ pub fn run(a: QuantizeArgs) -> Result<()> {
             }
             let cfg = RoundingConfig {
                 passes: a.passes,
+                refine: a.refine,
                 ..RoundingConfig::with_floor(a.relative_loss.or_else(|| trained_floor(&reference)))
             };
             let fit = net::fit_rounding(

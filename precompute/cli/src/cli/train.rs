@@ -7,7 +7,7 @@ use super::quantize::{Rounding, RoundingReport};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::{self, CorrectionBase, Provenance, WeightKind};
+use deepwarp_learn::net::{self, CorrectionBase, Provenance, RoundingConfig, WeightKind};
 use deepwarp_learn::train::{self, Dataset, I8Tuning, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -88,6 +88,11 @@ pub struct TrainArgs {
     /// the small corrections more [default: --relative-loss, else 0.05].
     #[arg(long, value_name = "C")]
     pub i8_relative_loss: Option<f64>,
+    /// Steps of the refinement of the fitted i8 file's scales and biases after its levels
+    /// (full-batch Adam on the same deviation); 0 leaves them as the levels' fit ends
+    /// [default: 300].
+    #[arg(long, value_name = "N")]
+    pub i8_refine: Option<usize>,
     /// Output network. Without --quantize, NET.dwn holds f32 weights and NET.i16.dwn,
     /// NET.i8.dwn the quantized variants beside it.
     #[arg(short = 'o', long = "output")]
@@ -205,10 +210,19 @@ pub fn run(a: TrainArgs) -> Result<()> {
         if !(c.is_finite() && c > 0.0) {
             bail!("--i8-relative-loss must be a positive number, got {c}");
         }
-        if a.i8_rounding != Rounding::Fitted
-            || matches!(a.quantize, Some(Quantize::F32 | Quantize::I16))
-        {
-            bail!("--i8-relative-loss sets the floor of fitted i8 levels, but none are fitted");
+    }
+    let fits_i8 = a.i8_rounding == Rounding::Fitted
+        && !matches!(a.quantize, Some(Quantize::F32 | Quantize::I16));
+    for (given, flag, what) in [
+        (
+            a.i8_relative_loss.is_some(),
+            "--i8-relative-loss",
+            "the floor",
+        ),
+        (a.i8_refine.is_some(), "--i8-refine", "the refinement"),
+    ] {
+        if given && !fits_i8 {
+            bail!("{flag} sets {what} of fitted i8 levels, but none are fitted");
         }
     }
     for p in [Some(&a.output), a.plot.as_ref(), a.json.as_ref()]
@@ -260,13 +274,16 @@ pub fn run(a: TrainArgs) -> Result<()> {
     let tuned_i8 = tuning.as_ref().and_then(I8Tuning::kept_mlp);
     let writes_i8 = kinds.iter().any(|(wk, ..)| *wk == WeightKind::I8);
     let rounding = if writes_i8 && a.i8_rounding == Rounding::Fitted {
-        let floor = a.i8_relative_loss.or(cfg.relative_floor);
+        let config = RoundingConfig {
+            refine: a.i8_refine.unwrap_or(RoundingConfig::default().refine),
+            ..RoundingConfig::with_floor(a.i8_relative_loss.or(cfg.relative_floor))
+        };
         Some(train::fit_i8(
             &mlp,
             tuned_i8,
             &train_set,
             &val_set,
-            floor,
+            &config,
             tag,
             &Bars::new(),
         )?)

@@ -18,8 +18,10 @@
 //! deviation counts relative to its own size as in training. A weight's change moves one unit
 //! of its layer, so each candidate costs one rank-one update of the layer above per sample,
 //! not a forward pass. After the weights, the last layer's f32 biases take the weighted mean
-//! deviation off (the least-squares bias, in closed form). Scales, biases of the hidden layers
-//! and the format are unchanged: the runtime reads the result as any quantized file.
+//! deviation off (the least-squares bias, in closed form). Then, the levels fixed, the f32
+//! parameters the format keeps — each row's scale and every bias — are refined by full-batch
+//! Adam on the same J ([`RoundingConfig::refine`] steps; the scales as log s, so they stay
+//! positive). The format is unchanged: the runtime reads the result as any quantized file.
 //!
 //! The fit is scored on the validation split; [`RoundingFit::kept`] says whether it beat the
 //! nearest rounding there.
@@ -40,6 +42,9 @@ pub struct RoundingConfig {
     pub samples: usize,
     /// Most passes over every weight; the fit stops earlier when a pass changes none.
     pub passes: usize,
+    /// Steps of the refinement of the f32 parameters the format keeps (every row's scale and
+    /// every bias) after the levels are fitted; 0 leaves them as the levels' fit ends.
+    pub refine: usize,
 }
 
 impl Default for RoundingConfig {
@@ -48,6 +53,7 @@ impl Default for RoundingConfig {
             floor: 0.05,
             samples: 40_000,
             passes: 4,
+            refine: 300,
         }
     }
 }
@@ -74,8 +80,13 @@ pub struct RoundingFit {
     pub changed: usize,
     /// Passes run.
     pub passes: usize,
+    /// Refinement steps run ([`RoundingConfig::refine`]).
+    pub refined: usize,
     /// √J of the nearest rounding on the training subset.
     pub train_nearest: f64,
+    /// √J on the training subset after the levels (and the last layer's bias shift), before
+    /// the refinement of scales and biases.
+    pub train_levels: f64,
     /// √J of the fitted levels on the training subset.
     pub train_fitted: f64,
     /// √J of the nearest rounding on the validation split.
@@ -181,18 +192,27 @@ pub fn fit_rounding(
         }
     }
     work.centre_output_biases();
+    let train_levels = work.objective().sqrt();
+    if cfg.refine > 0 {
+        progress.start("refining scales and biases", Some(cfg.refine as u64));
+        work.refine(cfg.refine, progress);
+        progress.message(&format!("deviation {:.3e}", work.objective().sqrt()));
+        progress.finish();
+    }
 
     let file = work.to_file(&nearest);
     let validation_fitted = Work::new(reference, &file, validation, cfg.floor)
         .objective()
         .sqrt();
     Ok(RoundingFit {
+        train_levels,
         train_fitted: work.objective().sqrt(),
         validation_fitted,
         validation_nearest,
         train_nearest,
         changed: count_changed(&nearest, &file),
         passes,
+        refined: cfg.refine,
         file,
         nearest,
         wall_seconds: started.elapsed().as_secs_f64(),
@@ -225,16 +245,19 @@ fn level_ranges(source: &NetFile, nearest: &NetFile, qmax: i32) -> Vec<Vec<(i32,
 }
 
 fn count_changed(a: &NetFile, b: &NetFile) -> usize {
+    let levels = |w: &LayerWeights| -> Vec<i32> {
+        match w {
+            LayerWeights::I16 { q, .. } => q.iter().map(|&v| i32::from(v)).collect(),
+            LayerWeights::I8 { q, .. } => q.iter().map(|&v| i32::from(v)).collect(),
+            LayerWeights::F32(_) => Vec::new(),
+        }
+    };
     a.layers
         .iter()
         .zip(&b.layers)
         .map(|(x, y)| {
-            (0..x.outputs * x.inputs)
-                .filter(|&k| {
-                    let (o, j) = (k / x.inputs, k % x.inputs);
-                    x.weights.value(x.inputs, o, j) != y.weights.value(y.inputs, o, j)
-                })
-                .count()
+            let (p, q) = (levels(&x.weights), levels(&y.weights));
+            p.iter().zip(&q).filter(|(u, v)| u != v).count()
         })
         .sum()
 }
@@ -526,18 +549,152 @@ impl Work {
         self.num = self.objective() * den;
     }
 
-    /// `template` (the nearest rounding, same shape and scales) with this network's levels
-    /// and biases.
+    /// Lowers J over the parameters the format keeps in f32 — each row's scale s_o (as
+    /// log s_o, so it stays positive) and each bias — with the levels fixed: `steps` steps of
+    /// full-batch Adam at a rate falling from 1e-3 to 1e-5 (cosine), keeping the best
+    /// parameters seen, each rounded to f32 as the file stores it.
+    fn refine(&mut self, steps: usize, progress: &dyn Progress) {
+        let count: usize = self.layers.iter().map(|l| 2 * l.outputs).sum();
+        let den: f64 = self.weight.iter().sum();
+        if den <= 0.0 || count == 0 {
+            return;
+        }
+        let (mut m, mut v) = (vec![0.0; count], vec![0.0; count]);
+        let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-12);
+        let mut best = (self.objective(), self.parameters());
+        for t in 1..=steps {
+            let g = self.gradient();
+            let rate = 1e-5
+                + 0.5
+                    * (1e-3 - 1e-5)
+                    * (1.0 + (std::f64::consts::PI * t as f64 / steps as f64).cos());
+            let mut p = self.parameters();
+            for k in 0..count {
+                let gk = g[k] / den;
+                m[k] = b1 * m[k] + (1.0 - b1) * gk;
+                v[k] = b2 * v[k] + (1.0 - b2) * gk * gk;
+                let mh = m[k] / (1.0 - b1.powi(t as i32));
+                let vh = v[k] / (1.0 - b2.powi(t as i32));
+                p[k] -= rate * mh / (vh.sqrt() + eps);
+            }
+            self.set_parameters(&p);
+            let j = self.objective();
+            if j < best.0 {
+                best = (j, self.parameters());
+            }
+            progress.advance(1);
+        }
+        self.set_parameters(&best.1);
+        self.num = self.objective() * den;
+    }
+
+    /// Per layer, log s_o for every row, then b_o.
+    fn parameters(&self) -> Vec<f64> {
+        let mut p = Vec::new();
+        for layer in &self.layers {
+            p.extend(layer.scales.iter().map(|s| s.ln()));
+            p.extend(&layer.b);
+        }
+        p
+    }
+
+    /// Sets [`Self::parameters`], each rounded to the f32 the file stores, and recomputes
+    /// every sample.
+    fn set_parameters(&mut self, p: &[f64]) {
+        let mut at = 0;
+        for layer in &mut self.layers {
+            let n = layer.outputs;
+            for (o, s) in layer.scales.iter_mut().enumerate() {
+                let stored = p[at + o].exp() as f32;
+                if stored > 0.0 && stored.is_finite() {
+                    *s = f64::from(stored);
+                }
+            }
+            for (o, b) in layer.b.iter_mut().enumerate() {
+                *b = f64::from(p[at + n + o] as f32);
+            }
+            at += 2 * n;
+            for (k, w) in layer.w.iter_mut().enumerate() {
+                *w = layer.scales[k / layer.inputs] * f64::from(layer.q[k]);
+            }
+        }
+        self.refresh(0);
+    }
+
+    /// ∂(Σ_i w_i |σ ⊙ (y − y_ref)|²) / ∂[`Self::parameters`], by backpropagation through
+    /// each sample's cached record; summed in fixed chunks in order, like [`ordered_sum`].
+    fn gradient(&self) -> Vec<f64> {
+        let count: usize = self.layers.iter().map(|l| 2 * l.outputs).sum();
+        let mut offsets = Vec::new();
+        let mut at = 0;
+        for layer in &self.layers {
+            offsets.push(at);
+            at += 2 * layer.outputs;
+        }
+        let last = self.layers.len() - 1;
+        let parts: Vec<Vec<f64>> = (0..self.n.div_ceil(SUM_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut g = vec![0.0; count];
+                for i in c * SUM_CHUNK..self.n.min((c + 1) * SUM_CHUNK) {
+                    let rec = &self.state[i * self.stride..][..self.stride];
+                    let y = &rec[self.pre_at[last]..][..OUTPUTS];
+                    let r = &self.reference[i * OUTPUTS..][..OUTPUTS];
+                    let mut dz = [0.0; MAX_WIDTH];
+                    for c in 0..OUTPUTS {
+                        dz[c] = 2.0 * self.weight[i] * self.output_std2[c] * (y[c] - r[c]);
+                    }
+                    for (l, layer) in self.layers.iter().enumerate().rev() {
+                        let (inp, pre, off) = (self.input_at[l], self.pre_at[l], offsets[l]);
+                        for o in 0..layer.outputs {
+                            // z_o = b_o + s_o a_o: ∂z/∂log s = z − b, ∂z/∂b = 1.
+                            g[off + o] += dz[o] * (rec[pre + o] - layer.b[o]);
+                            g[off + layer.outputs + o] += dz[o];
+                        }
+                        if l == 0 {
+                            break;
+                        }
+                        let mut below = [0.0; MAX_WIDTH];
+                        for (j, bj) in below.iter_mut().enumerate().take(layer.inputs) {
+                            let back: f64 = (0..layer.outputs)
+                                .map(|o| dz[o] * layer.w[o * layer.inputs + j])
+                                .sum();
+                            let h = rec[inp + j];
+                            *bj = back * (1.0 - h * h);
+                        }
+                        dz = below;
+                    }
+                }
+                g
+            })
+            .collect();
+        let mut g = vec![0.0; count];
+        for part in parts {
+            g.iter_mut().zip(part).for_each(|(a, b)| *a += b);
+        }
+        g
+    }
+
+    /// `template` (the nearest rounding, same shape) with this network's levels, scales and
+    /// biases.
     fn to_file(&self, template: &NetFile) -> NetFile {
         let mut file = template.clone();
         for (out, layer) in file.layers.iter_mut().zip(&self.layers) {
             // Levels stay within ±qmax, which fits the file's narrow type.
             match &mut out.weights {
-                LayerWeights::I16 { q, .. } => {
+                LayerWeights::I16 { q, scales } => {
                     q.iter_mut().zip(&layer.q).for_each(|(d, &v)| *d = v as i16);
+                    scales
+                        .iter_mut()
+                        .zip(&layer.scales)
+                        .for_each(|(d, &v)| *d = v as f32);
                 }
-                LayerWeights::I8 { q, .. } => {
+                LayerWeights::I8 { q, scales } => {
                     q.iter_mut().zip(&layer.q).for_each(|(d, &v)| *d = v as i8);
+                    scales
+                        .iter_mut()
+                        .zip(&layer.scales)
+                        .for_each(|(d, &v)| *d = v as f32);
                 }
                 LayerWeights::F32(_) => {}
             }
@@ -595,6 +752,13 @@ mod tests {
         );
         assert!(fit.changed > 0);
         assert!(fit.train_fitted < 0.9 * fit.train_nearest);
+        assert_eq!(fit.refined, cfg.refine);
+        assert!(
+            fit.train_fitted < fit.train_levels,
+            "the refinement lowers the deviation: {} → {}",
+            fit.train_levels,
+            fit.train_fitted
+        );
         assert!(fit.kept(), "held-out samples must gain too");
         assert_eq!(fit.best(), &fit.file);
 
@@ -626,25 +790,47 @@ mod tests {
             fit.validation_fitted
         );
 
-        // Every level within one step of W / s, the scales and hidden biases untouched, and a
-        // file the runtime loads.
+        // Every level within one step of W / s (s the nearest rounding's scale), every scale
+        // positive, and a file the runtime loads. Without the refinement the scales and the
+        // hidden layers' biases are the nearest rounding's, and the deviation is the levels'.
+        let plain = fit_rounding(
+            &net,
+            &net,
+            WeightKind::I8,
+            &train_set,
+            &val,
+            &RoundingConfig {
+                refine: 0,
+                ..cfg.clone()
+            },
+            &Silent,
+        )
+        .unwrap();
+        assert_eq!(plain.train_fitted, fit.train_levels);
+        assert!(fit.validation_fitted < plain.validation_fitted);
         let last = net.layers.len() - 1;
-        for (l, ((src, a), b)) in net
+        for (l, (((src, a), b), p)) in net
             .layers
             .iter()
             .zip(&nearest.layers)
             .zip(&fit.file.layers)
+            .zip(&plain.file.layers)
             .enumerate()
         {
-            let (LayerWeights::I8 { scales: sa, .. }, LayerWeights::I8 { q, scales }) =
-                (&a.weights, &b.weights)
+            let (
+                LayerWeights::I8 { scales: sa, .. },
+                LayerWeights::I8 { q, scales },
+                LayerWeights::I8 { q: qp, scales: sp },
+            ) = (&a.weights, &b.weights, &p.weights)
             else {
                 panic!("i8 layers expected");
             };
-            assert_eq!(sa, scales);
+            assert_eq!(sa, sp);
+            assert_eq!(q, qp, "the refinement keeps the levels");
+            assert!(scales.iter().all(|&s| s > 0.0 && s.is_finite()));
             for (k, &level) in q.iter().enumerate() {
                 let (o, j) = (k / src.inputs, k % src.inputs);
-                let r = src.weights.value(src.inputs, o, j) / f64::from(scales[o]);
+                let r = src.weights.value(src.inputs, o, j) / f64::from(sa[o]);
                 assert!(
                     (f64::from(level) - r).abs() <= 1.0 + 1e-9,
                     "level {level} for {r}"
@@ -652,7 +838,7 @@ mod tests {
                 assert!(level != -128);
             }
             if l < last {
-                assert_eq!(a.biases, b.biases);
+                assert_eq!(a.biases, p.biases);
             }
         }
         fit.file.to_bytes().unwrap();

@@ -455,12 +455,30 @@ fn the_i8_file_comes_from_the_better_start() {
     let (tuned, _) =
         fine_tune_quantized(&mlp, &train_set, &val, &cfg, WeightKind::I8.qmax(), &Silent).unwrap();
     let tag = MaterialTag::NeoHookean;
-    let one = fit_i8(&mlp, None, &train_set, &val, Some(0.02), tag, &Silent).unwrap();
+    let one = fit_i8(
+        &mlp,
+        None,
+        &train_set,
+        &val,
+        &RoundingConfig::with_floor(Some(0.02)),
+        tag,
+        &Silent,
+    )
+    .unwrap();
     assert_eq!(
         (one.start, one.other_validation, one.floor),
         (I8Start::F32, None, 0.02)
     );
-    let two = fit_i8(&mlp, Some(&tuned), &train_set, &val, None, tag, &Silent).unwrap();
+    let two = fit_i8(
+        &mlp,
+        Some(&tuned),
+        &train_set,
+        &val,
+        &RoundingConfig::default(),
+        tag,
+        &Silent,
+    )
+    .unwrap();
     assert_eq!(two.floor, RoundingConfig::default().floor);
     let (kept, other) = (two.fit.best_validation(), two.other_validation.unwrap());
     match two.start {

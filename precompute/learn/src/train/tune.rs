@@ -156,7 +156,7 @@ pub fn weight_file(
 }
 
 /// Fits the i8 levels of a trained network (`crate::net::rounding`), following `trained`,
-/// with the floor `relative_floor` (0.05 without one). Without `tuned` the levels start from
+/// as `config` says (its floor, passes and refinement). Without `tuned` the levels start from
 /// `trained`; with it (the quantization-aware tuning was kept) they are fitted from both, and
 /// the start whose written file deviates less on the validation split is kept (the tuned one
 /// on a tie): the tuning's start is not always the better one for the fit.
@@ -168,12 +168,11 @@ pub fn fit_i8(
     tuned: Option<&Mlp>,
     train: &Dataset,
     val: &Dataset,
-    relative_floor: Option<f64>,
+    config: &RoundingConfig,
     tag: MaterialTag,
     progress: &dyn Progress,
 ) -> Result<I8Fit, NetFileError> {
     let reference = NetFile::from_mlp(trained, WeightKind::F32, tag)?;
-    let config = RoundingConfig::with_floor(relative_floor);
     let floor = config.floor;
     let fit_from = |source: &NetFile| {
         fit_rounding(
@@ -182,7 +181,7 @@ pub fn fit_i8(
             WeightKind::I8,
             train,
             val,
-            &config,
+            config,
             progress,
         )
     };
