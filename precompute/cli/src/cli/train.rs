@@ -206,10 +206,10 @@ pub fn run(a: TrainArgs) -> Result<()> {
     if !(a.qat_lr.is_finite() && a.qat_lr > 0.0) {
         bail!("--qat-lr must be a positive number");
     }
-    if let Some(c) = a.i8_relative_loss {
-        if !(c.is_finite() && c > 0.0) {
-            bail!("--i8-relative-loss must be a positive number, got {c}");
-        }
+    if let Some(c) = a.i8_relative_loss
+        && !(c.is_finite() && c > 0.0)
+    {
+        bail!("--i8-relative-loss must be a positive number, got {c}");
     }
     let fits_i8 = a.i8_rounding == Rounding::Fitted
         && !matches!(a.quantize, Some(Quantize::F32 | Quantize::I16));
