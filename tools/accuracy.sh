@@ -14,6 +14,8 @@ D=${DEEPWARP:-target/release/deepwarp}
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 export DEEPWARP=$D
+export INVERTED=$W/inverted.txt
+: > "$INVERTED"
 bash tools/fig5_meshes.sh "$W/fig5" > "$W/shapes.tsv"
 MODES=40
 COMMON=(--young 1e5 --poisson 0.3 --density 1000)
@@ -22,7 +24,7 @@ BEAM_LOADS=("gravity:0,-0.5,0" "gravity:0.3,-0.5,0.2" "gravity:0,-0.35,0.35" "gr
 SHAPE_LOAD="gravity:0.3,-0.5,0.2"
 row() { # MAT SHAPE LOAD JSON
   python3 - "$@" <<'PY'
-import json, sys
+import json, os, sys
 mat, shape, load, path = sys.argv[1:]
 c = json.load(open(path)); e = c["relative_error"]
 f = lambda k: f"{e[k]:.3f}" if k in e else "–"
@@ -35,6 +37,11 @@ warp_ok = dw <= 0.5 * best or (best < 0.02 and dw <= 0.01)
 target = "met" if warp_ok and dw <= lin / 3 else "**missed**"
 if not all(c["warping_converged"].values()):
     target += " (warping not converged)"
+# A truth with inverted elements (det F <= 0) is listed below the tables.
+inv = c["truth_stretches"]["inverted"]
+if inv:
+    with open(os.environ["INVERTED"], "a") as out:
+        print(f"{mat} / {shape} `{load}`: {inv} elements, smallest det F {c['truth_stretches']['min_det_f']:.2f}", file=out)
 print(f"| {mat} | {shape} | `{load}` | {c['max_displacement_truth']:.2f} | {f('linear')} | {f('modal_warping')} | {f('rotation_strain')} | {f('warped_linear')} | {f('deepwarp')} | {f5('deepwarp_runtime')} | {f5('deepwarp_i8')} | {dw/lin:.3f} | {dw/best:.2f} | {target} |")
 PY
 }
@@ -165,7 +172,7 @@ done
   cat "$W/nu.md"
   echo
   python3 - "$W/beam.md" "$W/shapes.md" "$W/sizes.md" "$W/tip.md" "$W/nu.md" <<'PY'
-import sys
+import os, sys
 def rows(p):
     return [[c.strip() for c in l.split("|")[1:-1]] for l in open(p) if l.startswith("| ")]
 beam, shapes = rows(sys.argv[1]), rows(sys.argv[2])
@@ -200,6 +207,11 @@ m = misses(shapes, 1 / 3)
 print(f"- Fig. 5 shapes, misses of 1/3: {'; '.join(m) if m else 'none'}.")
 checked = sum(r[9] != "–" for r in every)
 print(f"- Rows where i8 adds more than 10 % (of {checked} with runtime columns): {'; '.join(i8) if i8 else 'none'}.")
+inverted = [l.strip() for l in open(os.environ["INVERTED"]) if l.strip()]
+print()
+print("Rows whose truth has inverted elements (det F ≤ 0; `compare` JSON `truth_stretches`): the")
+print("nonlinear law's equilibrium there has collapsed elements, which a warp of the linear ũ does")
+print(f"not reach: {'; '.join(inverted) if inverted else 'none'}.")
 PY
 } > docs/accuracy.md
 echo "wrote docs/accuracy.md"

@@ -228,6 +228,13 @@ fn tiny_pipeline_beats_linear_on_a_held_out_direction() {
     assert_ok(&deepwarp(&a));
     let v = common::json(Path::new(&json));
     assert_eq!(v["truth_converged"], true);
+    let st = &v["truth_stretches"];
+    let (lo, hi, det) = (
+        st["min"].as_f64().unwrap(),
+        st["max"].as_f64().unwrap(),
+        st["min_det_f"].as_f64().unwrap(),
+    );
+    assert!(0.0 < lo && lo < 1.0 && 1.0 < hi && det > 0.0, "{st}");
     let e = &v["relative_error"];
     let (lin, warped, dw) = (
         e["linear"].as_f64().unwrap(),

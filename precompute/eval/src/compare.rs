@@ -333,11 +333,51 @@ pub struct CompareReport {
     pub truth_converged: bool,
     /// The truth's Newton iterations.
     pub truth_newton_iterations: usize,
+    /// The truth's principal stretches over every element: how far from the rest state, and
+    /// whether compressed or inverted, its equilibrium is.
+    pub truth_stretches: Stretches,
     /// Whether each host warped equilibrium (`deepwarp`, `deepwarp_modal`) converged; one that
     /// did not leaves its method's error against the last iterate.
     pub warping_converged: BTreeMap<String, bool>,
     /// Fixed-point iterations of the warped equilibria, and runtime steps of the runtime runs.
     pub warping_fixed_point_iterations: BTreeMap<String, usize>,
+}
+
+/// The range of the principal stretches (the singular values of F) over every element of a
+/// displaced body, and the smallest det F (negative for an inverted element).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stretches {
+    /// Elements with det F ≤ 0 (inverted or flattened).
+    pub inverted: usize,
+    /// The largest principal stretch.
+    pub max: f64,
+    /// The smallest principal stretch.
+    pub min: f64,
+    /// The smallest det F.
+    pub min_det_f: f64,
+}
+
+impl Stretches {
+    /// Over every element of `model` under the full displacement `u`.
+    pub fn of(model: &Model, u: &[f64]) -> Self {
+        let mut s = Self {
+            inverted: 0,
+            max: f64::NEG_INFINITY,
+            min: f64::INFINITY,
+            min_det_f: f64::INFINITY,
+        };
+        for t in 0..model.mesh().tet_count() {
+            let f = model.deformation_gradient(t, u);
+            for &v in f.singular_values().iter() {
+                s.max = s.max.max(v);
+                s.min = s.min.min(v);
+            }
+            let det = f.determinant();
+            s.min_det_f = s.min_det_f.min(det);
+            s.inverted += usize::from(det <= 0.0 || det.is_nan());
+        }
+        s
+    }
 }
 
 /// Solves the case with every method and scores each against the nonlinear truth.
@@ -496,6 +536,7 @@ pub fn compare(c: &CompareCase<'_>, progress: &dyn Progress) -> Result<CompareRe
         relative_error: rel,
         truth_converged: truth.converged,
         truth_newton_iterations: truth.newton_iterations,
+        truth_stretches: Stretches::of(c.truth_model, &truth.u),
         warping_converged,
         warping_fixed_point_iterations: fixed_point,
     })
@@ -531,6 +572,41 @@ mod tests {
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let d: Vec<f64> = next.iter().zip(u).map(|(a, b)| a - b).collect();
         norm(&d) / norm(&linear_response(model, s, f))
+    }
+
+    /// A uniform stretch by a in x stretches every element by a and 1, det F = a; a rigid
+    /// rotation by none; the mirror image inverts every element.
+    #[test]
+    fn stretches_of_known_fields() {
+        let model = test_bodies::cantilever(MaterialKind::Linear);
+        let x = model.mesh().nodes();
+        let field = |map: &dyn Fn([f64; 3]) -> [f64; 3]| -> Vec<f64> {
+            x.iter()
+                .flat_map(|p| {
+                    let q = map(*p);
+                    [q[0] - p[0], q[1] - p[1], q[2] - p[2]]
+                })
+                .collect()
+        };
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        let s = Stretches::of(&model, &field(&|p| [1.5 * p[0], p[1], p[2]]));
+        assert!(
+            near(s.max, 1.5) && near(s.min, 1.0) && near(s.min_det_f, 1.5),
+            "{s:?}"
+        );
+        assert_eq!(s.inverted, 0);
+        let (c, n) = (0.6f64, 0.8f64);
+        let s = Stretches::of(
+            &model,
+            &field(&|p| [c * p[0] - n * p[1], n * p[0] + c * p[1], p[2]]),
+        );
+        assert!(
+            near(s.max, 1.0) && near(s.min, 1.0) && near(s.min_det_f, 1.0),
+            "{s:?}"
+        );
+        let s = Stretches::of(&model, &field(&|p| [-p[0], p[1], p[2]]));
+        assert!(near(s.min_det_f, -1.0), "{s:?}");
+        assert_eq!(s.inverted, model.mesh().tet_count());
     }
 
     /// At a moderate load the plain fixed point converges and is the answer; at a linear tip
