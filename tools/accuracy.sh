@@ -209,9 +209,9 @@ checked = sum(r[9] != "–" for r in every)
 print(f"- Rows where i8 adds more than 10 % (of {checked} with runtime columns): {'; '.join(i8) if i8 else 'none'}.")
 inverted = [l.strip() for l in open(os.environ["INVERTED"]) if l.strip()]
 print()
-print("Rows whose truth has inverted elements (det F ≤ 0; `compare` JSON `truth_stretches`): the")
-print("nonlinear law's equilibrium there has collapsed elements, which a warp of the linear ũ does")
-print(f"not reach: {'; '.join(inverted) if inverted else 'none'}.")
+print("Rows whose truth has inverted elements (det F ≤ 0; `compare` JSON `truth_stretches`), where")
+print("the law's equilibrium has collapsed elements (StVK's softening under compression):")
+print(f"{'; '.join(inverted) if inverted else 'none'}.")
 PY
 } > docs/accuracy.md
 echo "wrote docs/accuracy.md"
