@@ -129,9 +129,11 @@ pub struct BuildArgs {
     /// the gradient stencil and the static per-node feature data as well.
     #[arg(long)]
     pub net: Option<PathBuf>,
-    /// Weight kind of the embedded network. An f32 file is quantized to i16 or i8 here; a
-    /// quantized file must match (quantized weights cannot be requantized faithfully). With
-    /// --budget-us, every kind the file allows is tried unless given.
+    /// Weight kind of the embedded network. An f32 file is quantized to i16 or i8 here, to
+    /// the nearest levels (the i8 file `train` or `quantize` writes is fitted to the training
+    /// data: give it to --net instead); a quantized file must match (quantized weights cannot
+    /// be requantized faithfully). With --budget-us, every kind the file allows is tried
+    /// unless given.
     #[arg(long, value_enum)]
     pub quantize: Option<Quantize>,
     /// Storage of the mode rows Φ: f32, or half the bytes as binary16 or i16 with one scale
