@@ -361,3 +361,81 @@ fn deformation_damping_follows_the_truth_s_decay() {
     let out = deepwarp(&["eval", "--scene", &s, "--deformation-damping", "0"]);
     assert_fails(&out, "at least 1 mode", &[]);
 }
+
+/// `net_i8` gives the i8 rows an i8 file of the scene's network, embedded as it is: the
+/// nearest-level file `quantize` writes gives the same i8 rows as the scene without it (which
+/// rounds `net` itself), and the report names it. An f32 file, another network's i8 file, or
+/// `net_i8` without `net` are refused with one line.
+#[test]
+fn the_i8_rows_take_the_scene_s_i8_file() {
+    let t = Tmp::new();
+    let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/nets");
+    let net = fixtures.join("tiny-neo-hookean.dwn");
+    let nearest = t.path("n.i8.dwn");
+    assert_ok(&deepwarp(&[
+        "quantize",
+        "--net",
+        net.to_str().unwrap(),
+        "--rounding",
+        "nearest",
+        "-o",
+        nearest.to_str().unwrap(),
+    ]));
+    let i8_rows = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+        v["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|m| m["quant"] == "i8")
+            .map(|m| m["relative_error"].clone())
+            .collect()
+    };
+    let (_, plain) = tiny_net_eval(&t, &[], &[]);
+    let line = format!("net_i8 = \"{}\"\n[[load]]", nearest.display());
+    let (scene, given) = tiny_net_eval(&t, &[("[[load]]", &line)], &[]);
+    assert_eq!(i8_rows(&plain).len(), 2);
+    assert_eq!(i8_rows(&plain), i8_rows(&given));
+
+    let report = t.path("report");
+    assert_ok(&deepwarp(&[
+        "eval",
+        "--scene",
+        &scene,
+        "--report",
+        report.to_str().unwrap(),
+    ]));
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(md.contains("n.i8.dwn"), "{md}");
+
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let json = t.path("bad.json");
+    let shipped = fixtures.join("neo-hookean.i8.dwn");
+    for (edit, needle) in [
+        (
+            text.replace(nearest.to_str().unwrap(), net.to_str().unwrap()),
+            "not i8",
+        ),
+        (
+            text.replace(nearest.to_str().unwrap(), shipped.to_str().unwrap()),
+            "not a quantization",
+        ),
+        (
+            text.lines()
+                .filter(|l| !l.starts_with("net = "))
+                .collect::<Vec<_>>()
+                .join("\n"),
+            "net_i8",
+        ),
+    ] {
+        let p = t.path("bad.toml");
+        std::fs::write(&p, edit).unwrap();
+        let out = deepwarp(&[
+            "eval",
+            "--scene",
+            p.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ]);
+        assert_fails(&out, needle, &[&json]);
+    }
+}

@@ -25,7 +25,8 @@
 //!
 //! Extensions (all optional): `name` and `description` (shown in reports), `output`
 //! (`"all"` nodes, the default, or `"surface"`), `quant` (which network weights to evaluate,
-//! default `["f32", "i16", "i8"]`), `axis` on a load (`kind = "gravity"` only): the load
+//! default `["f32", "i16", "i8"]`), `net_i8` (an i8 file of `net`'s network, as `train` or
+//! `quantize` fit it, for the i8 rows instead of `net` rounded to the nearest levels), `axis` on a load (`kind = "gravity"` only): the load
 //! vector turns about this axis at `period` seconds per turn (`time` still scales it) — a
 //! rotating load direction; and `kind = "circular"` (at most one per scene): a torque-like body
 //! field about the axis `vector` (its length the acceleration) through `point` (default: the
@@ -138,6 +139,7 @@ struct RawScene {
     probe: String,
     modes: Vec<usize>,
     net: Option<PathBuf>,
+    net_i8: Option<PathBuf>,
     #[serde(default)]
     output: SceneOutput,
     quant: Option<Vec<String>>,
@@ -187,6 +189,9 @@ pub struct Scene {
     pub modes: Vec<usize>,
     /// Network file (resolved), if the scene evaluates DeepWarp.
     pub net: Option<PathBuf>,
+    /// The i8 file of the same network the i8 rows use (resolved); without it they round `net`
+    /// to the nearest levels.
+    pub net_i8: Option<PathBuf>,
     /// Output nodes.
     pub output: SceneOutput,
     /// Network weight kinds to evaluate: "f32", "i16", "i8".
@@ -281,6 +286,9 @@ impl Scene {
             if !matches!(q.as_str(), "f32" | "i16" | "i8") {
                 return Err(format!("quant: '{q}' is not one of f32, i16, i8"));
             }
+        }
+        if raw.net_i8.is_some() && raw.net.is_none() {
+            return Err("net_i8: an i8 file of the scene's network needs `net` too".into());
         }
         let phi = raw.phi.clone().unwrap_or_else(|| vec!["f32".into()]);
         for p in &phi {
@@ -384,6 +392,7 @@ impl Scene {
             probe_text: raw.probe,
             modes,
             net: raw.net.as_deref().map(|p| resolve(base, p)),
+            net_i8: raw.net_i8.as_deref().map(|p| resolve(base, p)),
             output: raw.output,
             quant,
             phi,

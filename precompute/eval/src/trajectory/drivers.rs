@@ -237,6 +237,8 @@ pub(crate) struct ModalRun<'a> {
     pub rows: &'a [f64],
     pub r: usize,
     pub net: Option<&'a NetFile>,
+    /// The i8 file the i8 runs embed as it is (else `net` is rounded to the nearest levels).
+    pub net_i8: Option<&'a NetFile>,
     /// Storage of Φ in the asset.
     pub phi: PhiPrecision,
     /// The deformation damping's (ι_j, g_j, s_j) for the first r modes or more (empty: none).
@@ -263,7 +265,10 @@ pub(crate) fn run_modal(
     let mut asset = full.asset_for(&s.outputs, damping, warping)?;
     asset.deformation_damping = m.deformation.iter().take(r).copied().collect();
     if let (Variant::DeepWarp(kind), Some(file)) = (variant, net_file) {
-        let file = net::requantize(file.clone(), kind)?;
+        let file = match (kind, m.net_i8) {
+            (WeightKind::I8, Some(fitted)) => fitted.clone(),
+            _ => net::requantize(file.clone(), kind)?,
+        };
         asset = asset.with_net(&s.data, s.scene.poisson, file.to_bytes()?)?;
     }
     let bytes = asset.to_bytes_with(m.phi)?;

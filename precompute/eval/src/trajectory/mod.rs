@@ -209,6 +209,20 @@ pub fn evaluate(
     if let Some(w) = net_file.as_ref().and_then(|f| f.hold_warning(&s.data)) {
         progress.warn(&w);
     }
+    let net_i8 = match (&s.scene.net_i8, &net_file) {
+        (Some(p), Some(net)) => {
+            let bad = |m: String| EvalError::Invalid(format!("net_i8 {}: {m}", p.display()));
+            let file = NetFile::read(p).map_err(|e| bad(e.to_string()))?;
+            if file.kind() != WeightKind::I8 {
+                return Err(bad(format!("holds {} weights, not i8", file.kind())));
+            }
+            if file.sizes() != net.sizes() || file.base != net.base || file.norm != net.norm {
+                return Err(bad("is not a quantization of the scene's network".into()));
+            }
+            Some(file)
+        }
+        _ => None,
+    };
     let kinds: Vec<WeightKind> = s
         .scene
         .quant
@@ -259,6 +273,7 @@ pub fn evaluate(
                     rows: buffers.rows.as_slice(),
                     r,
                     net,
+                    net_i8: net_i8.as_ref(),
                     phi: PhiPrecision::F32,
                     deformation: &[],
                 };

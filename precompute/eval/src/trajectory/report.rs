@@ -67,6 +67,14 @@ impl Evaluation {
                 String::new()
             },
         );
+        if let (Some(net), Some(i8)) = (&s.scene.net, &s.scene.net_i8) {
+            let _ = writeln!(
+                md,
+                "Network `{}`; the i8 rows embed the i8 file `{}` as it is (`net_i8`).\n",
+                net.display(),
+                i8.display()
+            );
+        }
         if !self.truth_converged {
             let _ = writeln!(
                 md,
