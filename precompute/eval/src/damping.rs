@@ -22,11 +22,14 @@
 
 use crate::error::{EvalError, invalid};
 use deepwarp_fem::fem::Model;
+use deepwarp_fem::fem::SparseCholesky;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{NewtonOptions, solve_static};
 use deepwarp_learn::asset::ModelModes;
 use deepwarp_learn::features::StaticNodeData;
+use deepwarp_learn::warping::relax;
+use nalgebra::Vector3;
 
 /// The amplitudes ρ at which each mode's ratio is measured (fractions of `range`).
 pub const AMPLITUDES: [f64; 6] = [0.05, 0.1, 0.2, 0.4, 0.7, 1.0];
@@ -122,6 +125,104 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
         last = Some(plus);
     }
     ModeRatios { scale, ratios }
+}
+
+/// The stiffness along mode φ (eigenvalue λ, M-normalised) of the truth and of stiffness
+/// warping about their static equilibria under the modal load s λ M φ, per unit mass and
+/// over λ, at each amplitude of [`AMPLITUDES`] (ρ = 1 puts the linear answer's largest nodal
+/// displacement at `range`): `(ρ, t_truth, t_warped)`.
+///
+/// As the load grows each equilibrium moves by v = du/ds (central differences of two static
+/// solves). The truth's tangent K_T gives K_T v = λ M φ, so its Rayleigh quotient along v is
+/// λ vᵀMφ / vᵀMv. Warping's equilibrium K ũ = Rᵀ(ũ) f gives K v − ∂(Rᵀ f)/∂ũ v = Rᵀ λ M φ,
+/// so its tangent — the linear stiffness plus the load's turning with the body — has the
+/// quotient λ Σ m_i (R_i v_i)·φ_i / vᵀMv. Both are 1 for a linear body at small amplitude;
+/// their ratio estimates how much faster warping swings about its equilibrium than the truth
+/// (ω_warped / ω_truth = √(t_warped / t_truth)). Stops at the first amplitude where a solve
+/// does not converge.
+pub fn tangent_stiffness(
+    truth: &Model,
+    lin: &Model,
+    data: &StaticNodeData,
+    phi: &[f64],
+    lambda: f64,
+    range: f64,
+) -> Vec<(f64, f64, f64)> {
+    let peak = peak(phi);
+    let masses = lin.lumped_mass();
+    let mut out = Vec::new();
+    if peak <= 0.0 || lambda <= 0.0 {
+        return out;
+    }
+    let Some(mut chol) = SparseCholesky::new(lin) else {
+        return out;
+    };
+    if chol.factorize(lin, lin.rest_stiffness().val()).is_err() {
+        return out;
+    }
+    let mut solve = |b: &[f64]| {
+        let mut x = vec![0.0; lin.free_dof_count()];
+        lin.restrict(b, &mut x);
+        chol.solve_in_place(&mut x);
+        let mut u = vec![0.0; lin.dof_count()];
+        lin.extend(&x, &mut u);
+        u
+    };
+    let load = |s: f64| -> Vec<f64> {
+        phi.iter()
+            .enumerate()
+            .map(|(d, p)| lambda * s * masses[d / 3] * p)
+            .collect()
+    };
+    let quotient = |v: &[f64], rotated: Option<&[f64]>| {
+        let (mut num, mut den) = (0.0, 0.0);
+        let rotations = rotated.map(|u| data.rotations(u));
+        for (i, m) in masses.iter().enumerate() {
+            let vi = Vector3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+            let vi = rotations.as_ref().map_or(vi, |r| r[i] * vi);
+            num += m * vi.dot(&Vector3::new(phi[3 * i], phi[3 * i + 1], phi[3 * i + 2]));
+            den += m * vi.norm_squared();
+        }
+        if den > 0.0 { num / den } else { f64::NAN }
+    };
+    let (mut last_truth, mut last_warped): (Option<Vec<f64>>, Option<Vec<f64>>) = (None, None);
+    for &rho in &AMPLITUDES {
+        let s = rho * range / peak;
+        let h = 1e-2 * s;
+        let newton = |s: f64, from: Option<&Vec<f64>>, steps: usize| {
+            let opts = NewtonOptions {
+                load_steps: steps,
+                ..Default::default()
+            };
+            let r = solve_static(truth, &load(s), &opts, from.map(Vec::as_slice));
+            r.converged.then_some(r.u)
+        };
+        let Some(plus) = newton(s + h, last_truth.as_ref(), 8) else {
+            break;
+        };
+        let Some(minus) = newton(s - h, Some(&plus), 1) else {
+            break;
+        };
+        let start =
+            |from: &Option<Vec<f64>>, f: &[f64], solve: &mut dyn FnMut(&[f64]) -> Vec<f64>| {
+                from.clone().unwrap_or_else(|| solve(f))
+            };
+        let fp = load(s + h);
+        let u0 = start(&last_warped, &fp, &mut solve);
+        let wp = relax(data, &mut solve, &fp, u0, true);
+        let wm = relax(data, &mut solve, &load(s - h), wp.u.clone(), true);
+        if !(wp.converged && wm.converged) {
+            break;
+        }
+        let diff = |a: &[f64], b: &[f64]| -> Vec<f64> {
+            a.iter().zip(b).map(|(x, y)| (x - y) / (2.0 * h)).collect()
+        };
+        let (vt, vw) = (diff(&plus, &minus), diff(&wp.u, &wm.u));
+        out.push((rho, quotient(&vt, None), quotient(&vw, Some(&wp.u))));
+        last_truth = Some(plus);
+        last_warped = Some(wp.u);
+    }
+    out
 }
 
 /// A mode's largest nodal displacement.
@@ -282,5 +383,33 @@ mod tests {
         assert!(c[0][0] > 0.0 && c[0][1] > 0.0, "{c:?}");
         let (c, _) = coefficients(&lin, &lin, &all, &data, 1e-3, 1, &Silent).unwrap();
         assert_eq!(c[0][1], 0.0);
+    }
+
+    /// A linear body's equilibrium moves along φ itself: its stiffness along the mode is λ at
+    /// every amplitude. Stiffness warping's starts there and grows as the body turns (its
+    /// load turns back with it); the Neo-Hookean truth's grows less.
+    #[test]
+    fn warping_stiffens_a_bending_cantilever_about_its_equilibrium() {
+        let (lin, nh) = (
+            cantilever(MaterialKind::Linear),
+            cantilever(MaterialKind::NeoHookean),
+        );
+        let modes = modal::compute(&lin, 1, &ModalOptions::default()).unwrap();
+        let all = ModelModes::new(&lin, &modes);
+        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
+        let range = RANGE_IN_RADII * data.sphere_radius;
+        let (phi, lambda) = (&all.rows, all.eigenvalues[0]);
+        let linear = tangent_stiffness(&lin, &lin, &data, phi, lambda, range);
+        assert_eq!(linear.len(), AMPLITUDES.len());
+        for &(rho, t, _) in &linear {
+            assert!((t - 1.0).abs() < 1e-6, "ρ = {rho}: {t}");
+        }
+        let m = tangent_stiffness(&nh, &lin, &data, phi, lambda, range);
+        println!("{m:?}");
+        assert!(m.len() >= 4, "{m:?}");
+        let (_, t0, w0) = m[0];
+        assert!((t0 - 1.0).abs() < 0.02 && (w0 - 1.0).abs() < 0.02, "{m:?}");
+        let (_, t, w) = m[m.len() - 1];
+        assert!(w > t && w > 1.05, "{m:?}");
     }
 }

@@ -1,0 +1,54 @@
+//! Prints, for a body's lowest linear modes, the stiffness of the nonlinear truth and of
+//! stiffness warping about their static equilibria under each mode's load
+//! (`deepwarp_eval::damping::tangent_stiffness`), and what their ratio makes of the swing's
+//! frequency.
+//!
+//! ```text
+//! cargo run --release -p deepwarp-eval --example tangent_stiffness -- \
+//!     MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES]
+//! ```
+
+use deepwarp_eval::body::Body;
+use deepwarp_eval::damping::{RANGE_IN_RADII, tangent_stiffness};
+use deepwarp_fem::material::MaterialKind;
+use deepwarp_fem::modal::{self, ModalOptions};
+use deepwarp_learn::asset::ModelModes;
+use deepwarp_learn::features::StaticNodeData;
+use std::path::PathBuf;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    if a.len() < 6 {
+        return Err("usage: MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES]".into());
+    }
+    let body = Body {
+        mesh: PathBuf::from(&a[0]),
+        young: a[1].parse()?,
+        poisson: a[2].parse()?,
+        density: a[3].parse()?,
+        fix: vec![a[5].clone()],
+        fix_file: None,
+    };
+    let count: usize = a.get(6).map_or(Ok(1), |s| s.parse())?;
+    let kind: MaterialKind = a[4].parse()?;
+    let (lin, truth) = (
+        body.build(MaterialKind::Linear, true)?,
+        body.build(kind, true)?,
+    );
+    let modes = modal::compute(&lin, count, &ModalOptions::default())?;
+    let all = ModelModes::new(&lin, &modes);
+    let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs())?;
+    let range = RANGE_IN_RADII * data.sphere_radius;
+    println!("mode | ρ | truth | warping | ω warping / ω truth");
+    for (j, &lambda) in all.eigenvalues.iter().enumerate() {
+        let phi: Vec<f64> = all.rows.chunks_exact(count).map(|row| row[j]).collect();
+        for (rho, t, w) in tangent_stiffness(&truth, &lin, &data, &phi, lambda, range) {
+            println!(
+                "{} | {rho} | {t:.4} | {w:.4} | {:.4}",
+                j + 1,
+                (w / t).sqrt()
+            );
+        }
+    }
+    Ok(())
+}
