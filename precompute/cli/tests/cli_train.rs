@@ -517,10 +517,6 @@ fn quantize_fits_an_existing_network_as_train_does() {
     }
 }
 
-/// `--qat-epochs`: the i8 network is tuned and written if it beats the f32 network quantized on
-/// the validation split (else the quantized one is), the f32 and i16 files are the same as
-/// without it, the provenance and the JSON say which; `compare --net-i8` runs the runtime's i8
-/// rows on a given i8 file and refuses a file that is not i8.
 /// `train --i8-relative-loss C` fits the i8 levels at the floor C, as `quantize
 /// --relative-loss C` does from the same f32 network and data; without it the floor is the
 /// training's (0.05 with an unweighted loss). `--i8-refine N` / `quantize --refine N` set the
@@ -535,18 +531,22 @@ fn the_i8_fit_floor_and_refinement_are_the_ones_given() {
     let vb = train_tiny(&data, &b, &["--i8-relative-loss", "0.01"]);
     assert_eq!(va["i8_rounding"]["relative_loss"], 0.05);
     assert_eq!(vb["i8_rounding"]["relative_loss"], 0.01);
+    // `quantize --net NET --data DATA FLAG VALUE -o OUT`, which must succeed.
+    let quantize = |net: &Path, flag: &str, value: &str, out: &Path| {
+        assert_ok(&deepwarp(&[
+            "quantize",
+            "--net",
+            net.to_str().unwrap(),
+            "--data",
+            &data,
+            flag,
+            value,
+            "-o",
+            out.to_str().unwrap(),
+        ]));
+    };
     let q = t.path().join("q.i8.dwn");
-    assert_ok(&deepwarp(&[
-        "quantize",
-        "--net",
-        b.to_str().unwrap(),
-        "--data",
-        &data,
-        "--relative-loss",
-        "0.01",
-        "-o",
-        q.to_str().unwrap(),
-    ]));
+    quantize(&b, "--relative-loss", "0.01", &q);
     let read = |p: &Path| NetFile::read(p).unwrap().layers;
     assert_eq!(read(&q), read(&t.path().join("b.i8.dwn")));
     let va_fit = &va["i8_rounding"]["validation_fitted"];
@@ -568,17 +568,7 @@ fn the_i8_fit_floor_and_refinement_are_the_ones_given() {
     let f = |v: &serde_json::Value| v.as_f64().unwrap();
     assert!(f(&fa["train_fitted"]) < f(&fa["train_levels"]));
     let q0 = t.path().join("q0.i8.dwn");
-    assert_ok(&deepwarp(&[
-        "quantize",
-        "--net",
-        c.to_str().unwrap(),
-        "--data",
-        &data,
-        "--refine",
-        "0",
-        "-o",
-        q0.to_str().unwrap(),
-    ]));
+    quantize(&c, "--refine", "0", &q0);
     assert_eq!(read(&q0), read(&t.path().join("c.i8.dwn")));
     assert_ne!(
         read(&q0),
@@ -587,6 +577,10 @@ fn the_i8_fit_floor_and_refinement_are_the_ones_given() {
     );
 }
 
+/// `--qat-epochs`: the i8 network is tuned and written if it beats the f32 network quantized on
+/// the validation split (else the quantized one is), the f32 and i16 files are the same as
+/// without it, the provenance and the JSON say which; `compare --net-i8` runs the runtime's i8
+/// rows on a given i8 file and refuses a file that is not i8.
 #[test]
 fn quantization_aware_i8_file_and_compare_net_i8() {
     let t = tempfile::tempdir().unwrap();

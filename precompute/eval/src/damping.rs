@@ -28,7 +28,7 @@ use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{NewtonOptions, solve_static};
 use deepwarp_learn::asset::ModelModes;
 use deepwarp_learn::features::StaticNodeData;
-use deepwarp_learn::warping::relax;
+use deepwarp_learn::warping::{linear_response, relax};
 use nalgebra::Vector3;
 
 /// The amplitudes ρ at which each mode's ratio is measured (fractions of `range`).
@@ -88,32 +88,10 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
     }
     let mut last: Option<Vec<f64>> = None;
     for &rho in &AMPLITUDES {
-        let s = rho * scale;
-        let h = 1e-2 * s;
-        let solve = |s: f64, from: Option<&Vec<f64>>, steps: usize| {
-            let f: Vec<f64> = phi
-                .iter()
-                .enumerate()
-                .map(|(d, p)| lambda * s * masses[d / 3] * p)
-                .collect();
-            let opts = NewtonOptions {
-                load_steps: steps,
-                ..Default::default()
-            };
-            let r = solve_static(truth, &f, &opts, from.map(Vec::as_slice));
-            r.converged.then_some(r.u)
-        };
-        let Some(plus) = solve(s + h, last.as_ref(), 8) else {
+        let Some((plus, jphi)) = truth_response(truth, masses, phi, lambda, rho * scale, &last)
+        else {
             break;
         };
-        let Some(minus) = solve(s - h, Some(&plus), 1) else {
-            break;
-        };
-        let jphi: Vec<f64> = plus
-            .iter()
-            .zip(&minus)
-            .map(|(a, b)| (a - b) / (2.0 * h))
-            .collect();
         let mass: f64 = jphi
             .chunks_exact(3)
             .zip(masses)
@@ -125,6 +103,45 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
         last = Some(plus);
     }
     ModeRatios { scale, ratios }
+}
+
+/// The modal load s λ M φ (lumped masses `masses`, one per node).
+fn modal_load(masses: &[f64], phi: &[f64], lambda: f64, s: f64) -> Vec<f64> {
+    phi.iter()
+        .enumerate()
+        .map(|(d, p)| lambda * s * masses[d / 3] * p)
+        .collect()
+}
+
+/// The truth's static equilibrium under the modal load at s + h (h = s / 100, load-stepped
+/// from `from`, or from rest in 8 steps) and du/ds there by central differences: `(u(s + h),
+/// du/ds)`, or `None` if either solve does not converge.
+fn truth_response(
+    truth: &Model,
+    masses: &[f64],
+    phi: &[f64],
+    lambda: f64,
+    s: f64,
+    from: &Option<Vec<f64>>,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let h = 1e-2 * s;
+    let solve = |s: f64, from: Option<&Vec<f64>>, steps: usize| {
+        let opts = NewtonOptions {
+            load_steps: steps,
+            ..Default::default()
+        };
+        let f = modal_load(masses, phi, lambda, s);
+        let r = solve_static(truth, &f, &opts, from.map(Vec::as_slice));
+        r.converged.then_some(r.u)
+    };
+    let plus = solve(s + h, from.as_ref(), 8)?;
+    let minus = solve(s - h, Some(&plus), 1)?;
+    let du = plus
+        .iter()
+        .zip(&minus)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect();
+    Some((plus, du))
 }
 
 /// The stiffness along mode φ (eigenvalue λ, M-normalised) of the truth and of stiffness
@@ -160,20 +177,7 @@ pub fn tangent_stiffness(
     if chol.factorize(lin, lin.rest_stiffness().val()).is_err() {
         return out;
     }
-    let mut solve = |b: &[f64]| {
-        let mut x = vec![0.0; lin.free_dof_count()];
-        lin.restrict(b, &mut x);
-        chol.solve_in_place(&mut x);
-        let mut u = vec![0.0; lin.dof_count()];
-        lin.extend(&x, &mut u);
-        u
-    };
-    let load = |s: f64| -> Vec<f64> {
-        phi.iter()
-            .enumerate()
-            .map(|(d, p)| lambda * s * masses[d / 3] * p)
-            .collect()
-    };
+    let mut solve = |b: &[f64]| linear_response(lin, &mut chol, b);
     let quotient = |v: &[f64], rotated: Option<&[f64]>| {
         let (mut num, mut den) = (0.0, 0.0);
         let rotations = rotated.map(|u| data.rotations(u));
@@ -185,39 +189,27 @@ pub fn tangent_stiffness(
         }
         if den > 0.0 { num / den } else { f64::NAN }
     };
-    let (mut last_truth, mut last_warped): (Option<Vec<f64>>, Option<Vec<f64>>) = (None, None);
+    let (mut last_truth, mut last_warped) = (None, None);
     for &rho in &AMPLITUDES {
         let s = rho * range / peak;
+        let Some((plus, vt)) = truth_response(truth, masses, phi, lambda, s, &last_truth) else {
+            break;
+        };
+        // Warping's equilibria at s ± h, h as in `truth_response`.
         let h = 1e-2 * s;
-        let newton = |s: f64, from: Option<&Vec<f64>>, steps: usize| {
-            let opts = NewtonOptions {
-                load_steps: steps,
-                ..Default::default()
-            };
-            let r = solve_static(truth, &load(s), &opts, from.map(Vec::as_slice));
-            r.converged.then_some(r.u)
-        };
-        let Some(plus) = newton(s + h, last_truth.as_ref(), 8) else {
-            break;
-        };
-        let Some(minus) = newton(s - h, Some(&plus), 1) else {
-            break;
-        };
-        let start =
-            |from: &Option<Vec<f64>>, f: &[f64], solve: &mut dyn FnMut(&[f64]) -> Vec<f64>| {
-                from.clone().unwrap_or_else(|| solve(f))
-            };
-        let fp = load(s + h);
-        let u0 = start(&last_warped, &fp, &mut solve);
-        let wp = relax(data, &mut solve, &fp, u0, true);
-        let wm = relax(data, &mut solve, &load(s - h), wp.u.clone(), true);
+        let fp = modal_load(masses, phi, lambda, s + h);
+        let start = last_warped.take().unwrap_or_else(|| solve(&fp));
+        let wp = relax(data, &mut solve, &fp, start, true);
+        let fm = modal_load(masses, phi, lambda, s - h);
+        let wm = relax(data, &mut solve, &fm, wp.u.clone(), true);
         if !(wp.converged && wm.converged) {
             break;
         }
-        let diff = |a: &[f64], b: &[f64]| -> Vec<f64> {
-            a.iter().zip(b).map(|(x, y)| (x - y) / (2.0 * h)).collect()
-        };
-        let (vt, vw) = (diff(&plus, &minus), diff(&wp.u, &wm.u));
+        let vw: Vec<f64> =
+            wp.u.iter()
+                .zip(&wm.u)
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect();
         out.push((rho, quotient(&vt, None), quotient(&vw, Some(&wp.u))));
         last_truth = Some(plus);
         last_warped = Some(wp.u);
@@ -356,11 +348,9 @@ mod tests {
         assert_eq!(fit(&[(0.1, 1.0), (0.5, 0.9)]), (0.0, 0.0));
     }
 
-    /// A 6 × 1 × 1 cantilever's first bending mode: the linear body sees exactly its own
-    /// eigenvalue (J = I), the Neo-Hookean one an effective stiffness that starts at λ and
-    /// grows with the amplitude (the tip's axial motion).
-    #[test]
-    fn a_bending_cantilever_damps_more_as_it_deforms() {
+    /// The linear and Neo-Hookean test cantilevers, the linear one's first mode, its static
+    /// node data and the training range.
+    fn first_mode() -> (Model, Model, ModelModes, StaticNodeData, f64) {
         let (lin, nh) = (
             cantilever(MaterialKind::Linear),
             cantilever(MaterialKind::NeoHookean),
@@ -369,6 +359,15 @@ mod tests {
         let all = ModelModes::new(&lin, &modes);
         let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
         let range = RANGE_IN_RADII * data.sphere_radius;
+        (lin, nh, all, data, range)
+    }
+
+    /// A 6 × 1 × 1 cantilever's first bending mode: the linear body sees exactly its own
+    /// eigenvalue (J = I), the Neo-Hookean one an effective stiffness that starts at λ and
+    /// grows with the amplitude (the tip's axial motion).
+    #[test]
+    fn a_bending_cantilever_damps_more_as_it_deforms() {
+        let (lin, nh, all, data, range) = first_mode();
         let linear = mode_ratios(&lin, &lin, &all.rows, all.eigenvalues[0], range);
         assert_eq!(linear.ratios.len(), AMPLITUDES.len());
         for &(rho, r) in &linear.ratios {
@@ -390,14 +389,7 @@ mod tests {
     /// load turns back with it); the Neo-Hookean truth's grows less.
     #[test]
     fn warping_stiffens_a_bending_cantilever_about_its_equilibrium() {
-        let (lin, nh) = (
-            cantilever(MaterialKind::Linear),
-            cantilever(MaterialKind::NeoHookean),
-        );
-        let modes = modal::compute(&lin, 1, &ModalOptions::default()).unwrap();
-        let all = ModelModes::new(&lin, &modes);
-        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
-        let range = RANGE_IN_RADII * data.sphere_radius;
+        let (lin, nh, all, data, range) = first_mode();
         let (phi, lambda) = (&all.rows, all.eigenvalues[0]);
         let linear = tangent_stiffness(&lin, &lin, &data, phi, lambda, range);
         assert_eq!(linear.len(), AMPLITUDES.len());
@@ -405,7 +397,6 @@ mod tests {
             assert!((t - 1.0).abs() < 1e-6, "ρ = {rho}: {t}");
         }
         let m = tangent_stiffness(&nh, &lin, &data, phi, lambda, range);
-        println!("{m:?}");
         assert!(m.len() >= 4, "{m:?}");
         let (_, t0, w0) = m[0];
         assert!((t0 - 1.0).abs() < 0.02 && (w0 - 1.0).abs() < 0.02, "{m:?}");

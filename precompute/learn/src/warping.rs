@@ -3,6 +3,7 @@
 //! equilibrium it reaches, and `train-data --ramp warped` registers it.
 
 use crate::features::StaticNodeData;
+use deepwarp_fem::fem::{Model, SparseCholesky};
 use nalgebra::Vector3;
 
 /// Iterations of one relaxed fixed point before it is given up.
@@ -17,6 +18,17 @@ pub struct Warped {
     pub iterations: usize,
     /// Whether the change fell to the tolerance within [`WARP_CAP`] iterations.
     pub converged: bool,
+}
+
+/// K⁻¹ f with `chol` the factorized rest stiffness of `model`: `f` full length, the answer
+/// full length and zero at anchored DOFs (the `solve` [`relax`] takes).
+pub fn linear_response(model: &Model, chol: &mut SparseCholesky<'_>, f: &[f64]) -> Vec<f64> {
+    let mut x = vec![0.0; model.free_dof_count()];
+    model.restrict(f, &mut x);
+    chol.solve_in_place(&mut x);
+    let mut u = vec![0.0; model.dof_count()];
+    model.extend(&x, &mut u);
+    u
 }
 
 /// Rᵀ(u) f: each node's force turned back by the node's rotation at `u`.

@@ -87,7 +87,7 @@ mod output;
 
 use crate::features::{FEATURE_COUNT, FeatureError, FieldShape, StaticNodeData};
 use crate::npy::NpyError;
-use crate::warping;
+use crate::warping::{self, linear_response};
 use deepwarp_fem::fem::{FemError, Model, SparseCholesky};
 use deepwarp_fem::material::{self, MaterialError, MaterialKind};
 use deepwarp_fem::mesh::TetMesh;
@@ -638,17 +638,6 @@ pub fn run_field(
         progress.advance(1);
     }
     Ok(out)
-}
-
-/// K⁻¹ f on the free DOFs of the factorized rest stiffness, as a full-length vector (zero at
-/// anchored DOFs).
-pub(crate) fn linear_response(model: &Model, chol: &mut SparseCholesky<'_>, f: &[f64]) -> Vec<f64> {
-    let mut x = vec![0.0; model.free_dof_count()];
-    model.restrict(f, &mut x);
-    chol.solve_in_place(&mut x);
-    let mut u = vec![0.0; model.dof_count()];
-    model.extend(&x, &mut u);
-    u
 }
 
 /// The pairs of one registered pose, or `None` if any value is not finite (then the pose is
