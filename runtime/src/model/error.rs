@@ -36,6 +36,8 @@ pub enum Section {
     ModeScales,
     /// The deformation damping's per-mode coefficients.
     DeformationDamping,
+    /// The period correction's per-mode coefficients.
+    PeriodCorrection,
     /// Render-mesh barycentric weights.
     RenderWeights,
     /// Render-mesh rest positions.
@@ -64,6 +66,7 @@ impl fmt::Display for Section {
             Section::NetStatic => "network static data",
             Section::ModeScales => "mode scales",
             Section::DeformationDamping => "deformation damping",
+            Section::PeriodCorrection => "period correction",
             Section::RenderWeights => "render-mesh weights",
             Section::RenderPositions => "render-mesh rest positions",
             Section::RenderTriangles => "render-mesh triangles",

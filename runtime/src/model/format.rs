@@ -198,6 +198,9 @@ pub enum SectionKind {
     /// Hold h per stored node, f32 × N_s (optional, with the network; absent means h = 0 at
     /// every node, a body with one anchor group).
     NetHold = 24,
+    /// Period correction, f32 × 3 r: mode j's inverse squared amplitude scale ι_j, gain h_j
+    /// and saturation s_j at `3 j` (optional; see [`super::Model::period_correction`]).
+    PeriodCorrection = 25,
     /// Render-mesh barycentric weights, f32 × 4 V: vertex v's four weights at `4 v`, summing
     /// to 1 (optional, with the other `Render*` sections).
     RenderWeights = 0x100,
@@ -216,7 +219,7 @@ pub enum SectionKind {
 }
 
 /// Kinds version 2 reads, in their canonical (writer) order; index = slot in [`Layout`].
-pub(crate) const KNOWN_KINDS: [SectionKind; 28] = [
+pub(crate) const KNOWN_KINDS: [SectionKind; 29] = [
     SectionKind::Eigenvalues,
     SectionKind::Damping,
     SectionKind::ModeRows,
@@ -241,6 +244,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 28] = [
     SectionKind::ModeScales,
     SectionKind::DeformationDamping,
     SectionKind::NetHold,
+    SectionKind::PeriodCorrection,
     SectionKind::RenderWeights,
     SectionKind::RenderVertices,
     SectionKind::RenderTriangles,
@@ -248,7 +252,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 28] = [
 ];
 
 impl SectionKind {
-    /// The slot of a kind version 2 reads (its index in `KNOWN_KINDS`: 1–24 → 0–23, the
+    /// The slot of a kind version 2 reads (its index in `KNOWN_KINDS`: 1–25 → 0–24, the
     /// render kinds after them); `None` for the reserved ones.
     pub(crate) const fn slot(self) -> Option<usize> {
         let k = self as u32;
@@ -326,6 +330,7 @@ impl fmt::Display for SectionKind {
             K::ModeScales => "mode scales",
             K::DeformationDamping => "deformation damping",
             K::NetHold => "hold",
+            K::PeriodCorrection => "period correction",
             K::RenderWeights => "render-mesh weights",
             K::RenderVertices => "render-mesh rest positions",
             K::RenderTriangles => "render-mesh triangles",

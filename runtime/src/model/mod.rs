@@ -76,6 +76,7 @@
 //! | 22 | mode scales s_j > 0: Φ_ij = Φ̂_ij s_j | f32 × r | precision i16 |
 //! | 23 | deformation damping (ι_j, g_j, s_j) ≥ 0 per mode at `3 j` ([`Model::deformation_damping`]) | f32 × 3 r | optional |
 //! | 24 | hold h (absent: 0 at every node) | f32 × N_s | optional, [`flags::NET`] |
+//! | 25 | period correction (ι_j, h_j, s_j) ≥ 0 per mode at `3 j` ([`Model::period_correction`]) | f32 × 3 r | optional |
 //! | 0x100 | render-mesh barycentric weights w_vk, vertex v's four at `4 v`, each vertex's summing to 1 | f32 × 4 V | render mesh |
 //! | 0x101 | render-mesh rest positions x̄_v (V is this length / 3, ≥ 1) | f32 × 3 V | render mesh |
 //! | 0x102 | render-mesh triangles (render-vertex indices < V) | u32 × 3 T | render mesh |
@@ -106,7 +107,7 @@
 //! [`Model::from_bytes`] rejects, as a [`LoadError`] and never a panic: short or long input, bad
 //! magic, other versions, nonzero reserved fields, a CRC mismatch, unknown flags, zero or
 //! inconsistent counts, a feature-gated flag whose cargo feature is off, any NaN or infinity
-//! (binary16 mode rows included), a negative λ, c, m or deformation-damping coefficient, a mode
+//! (binary16 mode rows included), a negative λ, c, m, deformation-damping or period-correction coefficient, a mode
 //! scale that is not > 0, Φ rows whose absolute sums overflow, an output or stencil index ≥ N_s,
 //! a stencil that is not a CSR partition or lists a node as its own neighbour, an output node
 //! without a stencil row when there is a network, a network `crate::net` rejects — and beyond
@@ -117,7 +118,8 @@
 //! from the decoded Φ. A render mesh must have all four of its sections with consistent lengths
 //! (V ≥ 1), finite weights and rest positions, each vertex's weights summing to 1
 //! ([`LoadError::WeightSum`]), every weight node < N_o and every triangle index < V. The
-//! deformation damping, when present, has exactly 3 r coefficients.
+//! deformation damping and the period correction, when present, have exactly 3 r coefficients
+//! each.
 
 mod align;
 #[cfg(test)]
@@ -126,6 +128,8 @@ mod error;
 mod format;
 #[cfg(feature = "alloc")]
 mod owned;
+#[cfg(test)]
+mod period_tests;
 mod phi;
 mod positions;
 mod render;
@@ -217,6 +221,8 @@ pub struct Model<'a> {
     damping: &'a [Real],
     /// Per mode (ι_j, g_j, s_j), or empty without deformation damping.
     deformation_damping: &'a [Real],
+    /// Per mode (ι_j, h_j, s_j), or empty without a period correction.
+    period_correction: &'a [Real],
     phi: PhiRows<'a>,
     projection: &'a [Real],
     masses: &'a [Real],
@@ -300,6 +306,7 @@ impl<'a> Model<'a> {
             eigenvalues: view(bytes, span(K::Eigenvalues)),
             damping: view(bytes, span(K::Damping)),
             deformation_damping: view(bytes, span(K::DeformationDamping)),
+            period_correction: view(bytes, span(K::PeriodCorrection)),
             phi: match layout.precision {
                 PhiPrecision::F32 => PhiRows::F32(view(bytes, span(K::ModeRows))),
                 PhiPrecision::F16 => PhiRows::F16(view(bytes, span(K::ModeRows))),
@@ -335,6 +342,8 @@ impl<'a> Model<'a> {
         check_non_negative(self.damping, Section::Damping)?;
         check_finite(self.deformation_damping, Section::DeformationDamping)?;
         check_non_negative(self.deformation_damping, Section::DeformationDamping)?;
+        check_finite(self.period_correction, Section::PeriodCorrection)?;
+        check_non_negative(self.period_correction, Section::PeriodCorrection)?;
         let r = self.modes;
         let bound = match self.phi {
             PhiRows::F32(rows) => {
@@ -515,6 +524,27 @@ impl<'a> Model<'a> {
         self.deformation_damping
     }
 
+    /// The period correction's coefficients, per mode j at `3 j`: the inverse squared
+    /// amplitude scale ι_j, the gain h_j and the saturation s_j, all ≥ 0; empty when the asset
+    /// has none (every modal mass is then 1). With them, mode j's modal mass in a step is
+    ///
+    /// ```text
+    /// μ_j = 1 + h_j ρ_f² / (1 + s_j ρ_f²),   ρ_f² = Σ_k ι_k (f_k / λ_k)²
+    /// ```
+    ///
+    /// (modes with λ_k = 0 left out of the sum, ρ_f² capped at [`DEFORMATION_RHO2_MAX`]), and
+    /// the step is Newmark's for μ_j q̈ + c_j q̇ + λ_j q = f_j: the static equilibrium stays
+    /// λ_j q = f_j and only the period about it grows, by √μ_j. ρ_f is the amplitude of the
+    /// step's modal load f = Φᵀ f's linear answer, not of the pose, so a constant load keeps
+    /// μ constant and a released body (f = 0) swings with μ = 1. Stiffness warping stiffens
+    /// more than a nonlinear body about a deformed equilibrium (`docs/dynamics.md`); μ_j puts
+    /// the period back. When μ_j changes between steps, q̇_j is rescaled by √(μ_old / μ_new)
+    /// so that ½ μ_j q̇_j² carries over, and q̈_j so that μ_j q̈_j + c_j q̇_j is unchanged: no
+    /// sequence of loads can make the modal energy grow through μ. O(r) per step.
+    pub fn period_correction(&self) -> &'a [Real] {
+        self.period_correction
+    }
+
     /// Φ rows of the stored nodes as `f32`: DOF (i, a) at `(3 i + a) r` — empty unless
     /// [`Model::phi_precision`] is [`PhiPrecision::F32`] ([`Model::phi_rows`] has every
     /// precision).
@@ -637,6 +667,9 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     set(K::Metadata, Need::Optional);
     if layout.span(K::DeformationDamping).is_some() {
         set(K::DeformationDamping, words(mul(3, r)?)?);
+    }
+    if layout.span(K::PeriodCorrection).is_some() {
+        set(K::PeriodCorrection, words(mul(3, r)?)?);
     }
     if has_stencil {
         set(

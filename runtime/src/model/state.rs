@@ -4,7 +4,7 @@
 //!
 //! | words | what |
 //! |---|---|
-//! | [`STATE_HEADER_WORDS`] | the model's CRC (two exact 16-bit halves), the tanh choice, the field the p, d cache was computed for |
+//! | [`STATE_HEADER_WORDS`] | the model's CRC (two exact 16-bit halves), the tanh choice, the field the p, d cache was computed for, the last step's period-correction amplitude |
 //! | 3 r | q, q̇, q̈ |
 //! | 3 N_s | ũ of every stored node after the last step (warping or a network; 0 otherwise) |
 //! | 2 N_o | p, d per output node (network only) |
@@ -37,6 +37,8 @@ const FIELD_TAG: usize = 3;
 const FIELD_A: usize = 4;
 const FIELD_B: usize = 7;
 const MARK: usize = 10;
+/// ρ_f² of the last step's period correction (0 at rest and without one).
+const PERIOD_RHO2: usize = 11;
 /// The word at [`MARK`] of every state: "DWS1" as f32 bits (a finite 861.3), so that words
 /// never written by [`State::new`] (zeroed memory, say) carry no identity at all.
 const MARK_VALUE: u32 = u32::from_le_bytes(*b"1SWD");
@@ -273,6 +275,19 @@ impl<'s> State<'s> {
         }
     }
 
+    /// The period correction's ρ_f² of the last step, as stored (0 at rest, after
+    /// [`State::set_state`] and without a correction).
+    pub(crate) fn period_rho2(&self) -> Real {
+        self.head.get(PERIOD_RHO2).copied().unwrap_or(0.0)
+    }
+
+    /// Stores the period correction's ρ_f² for the next step.
+    pub(crate) fn set_period_rho2(&mut self, rho2: Real) {
+        if let Some(w) = self.head.get_mut(PERIOD_RHO2) {
+            *w = rho2;
+        }
+    }
+
     /// The CRC of the model this state was made for ([`Model::crc`]).
     pub fn model_crc(&self) -> u32 {
         self.dims.crc
@@ -285,6 +300,7 @@ impl<'s> State<'s> {
         self.a.fill(0.0);
         self.u.fill(0.0);
         self.scratch.fill(0.0);
+        self.set_period_rho2(0.0);
         self.set_field(FieldKey::Directional([0.0; 3]));
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
         if let Some(n) = &model.net {
@@ -306,7 +322,8 @@ impl<'s> State<'s> {
 
     /// Replaces the modal state (e.g. to resume a saved simulation). With warping or a
     /// network, ũ of the stored nodes is recomputed from the new q so the next step's
-    /// rotations follow it.
+    /// rotations follow it. With a period correction ([`Model::period_correction`]) the given
+    /// q̇ is taken as that of unit modal masses (the state at rest's).
     ///
     /// # Errors
     /// [`StepError::WrongModel`] for a state of another model, [`StepError::StateLength`]
@@ -334,6 +351,7 @@ impl<'s> State<'s> {
         self.q.copy_from_slice(q);
         self.v.copy_from_slice(v);
         self.a.copy_from_slice(a);
+        self.set_period_rho2(0.0);
         let (sq, _) = self.scratch.split_at_mut(r.min(self.scratch.len()));
         model.reconstruct_stored(self.q, sq, self.u);
         Ok(())

@@ -113,6 +113,7 @@ impl<'a> Model<'a> {
         }
 
         let r = self.modes;
+        let rho2_f0 = s.period_rho2();
         let (force, rest) = s.scratch.split_at_mut(r.min(s.scratch.len()));
         let (v_new, rest) = rest.split_at_mut(r.min(rest.len()));
         let (a_new, _) = rest.split_at_mut(r.min(rest.len()));
@@ -125,6 +126,7 @@ impl<'a> Model<'a> {
         // then committed. |q_j| · bound ≤ limit for every j is the same test as
         // max_j |q_j| · bound ≤ limit, since rounding is monotone.
         let rho2 = self.deformation_rho2(s.q);
+        let rho2_f = self.period_rho2(force);
         let modes = self
             .eigenvalues
             .iter()
@@ -133,7 +135,15 @@ impl<'a> Model<'a> {
             .zip(force.iter_mut().zip(v_new.iter_mut()).zip(a_new.iter_mut()));
         for (j, (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an))) in modes.enumerate() {
             let c = self.deformed_damping(j, c, rho2);
-            let n = newmark::step(ModeState { q, v, a }, lambda, c, *f, dt);
+            let n = if self.period_correction.is_empty() {
+                newmark::step(ModeState { q, v, a }, lambda, c, *f, dt)
+            } else {
+                let (m0, m1) = (self.mass_factor(j, rho2_f0), self.mass_factor(j, rho2_f));
+                let s0 = rescale_mass(ModeState { q, v, a }, c, m0, m1);
+                let inv = 1.0 / m1;
+                let per_mass = |x: Real| (f64::from(x) * inv) as Real;
+                newmark::step(s0, per_mass(lambda), per_mass(c), per_mass(*f), dt)
+            };
             if !(n.q.is_finite() && n.v.is_finite() && n.a.is_finite())
                 || n.q.abs() * self.row_bound > OUTPUT_LIMIT
             {
@@ -148,6 +158,7 @@ impl<'a> Model<'a> {
         ] {
             dst.iter_mut().zip(src).for_each(|(d, x)| *d = *x);
         }
+        s.set_period_rho2(rho2_f);
 
         // The spent force's words take S q for i16 rows.
         let (sq, _) = s.scratch.split_at_mut(r.min(s.scratch.len()));
@@ -182,6 +193,36 @@ impl<'a> Model<'a> {
                 (f64::from(c) + extra).min(f64::from(Real::MAX)) as Real
             }
             _ => c,
+        }
+    }
+
+    /// ρ_f² = Σ_k ι_k (f_k / λ_k)² of the period correction for the modal load `force` (0
+    /// without one; modes with λ_k = 0 left out), capped at [`DEFORMATION_RHO2_MAX`] and
+    /// rounded to the `f32` the state stores, so the next step's μ_old is this step's μ.
+    fn period_rho2(&self, force: &[Real]) -> Real {
+        let rho2: f64 = self
+            .period_correction
+            .chunks_exact(3)
+            .zip(self.eigenvalues.iter().zip(force))
+            .filter(|(_, (lambda, _))| **lambda > 0.0)
+            .map(|(p, (&lambda, &f))| {
+                let x = f64::from(f) / f64::from(lambda);
+                f64::from(p[0]) * x * x
+            })
+            .sum();
+        rho2.min(DEFORMATION_RHO2_MAX) as Real
+    }
+
+    /// Mode j's modal mass at ρ_f²: 1 + h_j ρ_f² / (1 + s_j ρ_f²), in [1, ∞) and finite for
+    /// any stored ρ_f² (one outside [0, [`DEFORMATION_RHO2_MAX`]], which only words changed
+    /// behind the runtime's back hold, counts as 0); 1 without a period correction.
+    fn mass_factor(&self, j: usize, rho2: Real) -> f64 {
+        let rho2 = f64::from(rho2);
+        match self.period_correction.get(3 * j..3 * j + 3) {
+            Some(&[_, h, s]) if rho2 > 0.0 && rho2 <= DEFORMATION_RHO2_MAX => {
+                1.0 + f64::from(h) * rho2 / (1.0 + f64::from(s) * rho2)
+            }
+            _ => 1.0,
         }
     }
 
@@ -580,5 +621,22 @@ fn reconstruct_some<R: Row>(rows: &[R], nodes: &[u32], q: &[Real], out: &mut [Re
         if let Some(rows) = rows.get(3 * r * k..3 * r * (k + 1)) {
             o.copy_from_slice(&node_displacement(rows, q));
         }
+    }
+}
+
+/// A mode's state carried from modal mass `m0` to `m1` (damping `c`): q̇ scaled by √(m0 / m1)
+/// so that the kinetic energy ½ m q̇² carries over, and q̈ so that m q̈ + c q̇ (the load's
+/// balance against λ q) does. The state itself when the masses are equal.
+fn rescale_mass(s: ModeState, c: Real, m0: f64, m1: f64) -> ModeState {
+    if m0 == m1 {
+        return s;
+    }
+    let (v0, a0) = (f64::from(s.v), f64::from(s.a));
+    let v1 = v0 * libm::sqrt(m0 / m1);
+    let a1 = (m0 * a0 + f64::from(c) * (v0 - v1)) / m1;
+    ModeState {
+        q: s.q,
+        v: v1 as Real,
+        a: a1 as Real,
     }
 }

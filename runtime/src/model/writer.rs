@@ -115,6 +115,7 @@ pub struct AssetWriter<'a> {
     metadata: &'a [u8],
     phi: Option<PhiRows<'a>>,
     deformation_damping: &'a [Real],
+    period_correction: &'a [Real],
 }
 
 /// Where a section's bytes come from.
@@ -254,6 +255,7 @@ impl<'a> AssetWriter<'a> {
             render: None,
             metadata: &[],
             deformation_damping: &[],
+            period_correction: &[],
             phi: None,
         }
     }
@@ -307,6 +309,15 @@ impl<'a> AssetWriter<'a> {
         }
     }
 
+    /// Adds the period correction: per mode j, (ι_j, h_j, s_j) at `3 j`, 3 r entries
+    /// ([`crate::Model::period_correction`]); an empty slice writes none.
+    pub fn period_correction(self, coefficients: &'a [Real]) -> Self {
+        Self {
+            period_correction: coefficients,
+            ..self
+        }
+    }
+
     /// Adds host-only metadata bytes (the runtime never reads them).
     pub fn metadata(self, metadata: &'a [u8]) -> Self {
         Self { metadata, ..self }
@@ -342,6 +353,9 @@ impl<'a> AssetWriter<'a> {
         p.reals(K::Damping, m.damping, r)?;
         if !self.deformation_damping.is_empty() {
             p.reals(K::DeformationDamping, self.deformation_damping, big(3, r)?)?;
+        }
+        if !self.period_correction.is_empty() {
+            p.reals(K::PeriodCorrection, self.period_correction, big(3, r)?)?;
         }
         let entries = big(big(3, ns)?, r)?;
         if phi.len() != entries {

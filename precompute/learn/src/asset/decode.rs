@@ -166,6 +166,11 @@ impl ModalAsset {
                 .chunks_exact(3)
                 .map(|c| [0, 1, 2].map(|k| f64::from(c[k])))
                 .collect(),
+            period_correction: m
+                .period_correction()
+                .chunks_exact(3)
+                .map(|c| [0, 1, 2].map(|k| f64::from(c[k])))
+                .collect(),
             metadata: m.metadata().to_vec(),
         })
     }
@@ -203,6 +208,7 @@ mod tests {
             net: None,
             render: None,
             deformation_damping: Vec::new(),
+            period_correction: Vec::new(),
             metadata: b"{\"young\":1e5}".to_vec(),
         }
     }

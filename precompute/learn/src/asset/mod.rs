@@ -87,6 +87,9 @@ pub struct ModalAsset {
     /// The deformation damping, per mode (ι_j, g_j, s_j) (see
     /// `deepwarp_runtime::Model::deformation_damping`); empty for none.
     pub deformation_damping: Vec<[f64; 3]>,
+    /// The period correction, per mode (ι_j, h_j, s_j) (see
+    /// `deepwarp_runtime::Model::period_correction`); empty for none.
+    pub period_correction: Vec<[f64; 3]>,
     /// Host-only metadata appended to the payload (the build's [`Provenance`], as
     /// [`Provenance::to_json`]); the runtime never reads it. Empty for none.
     pub metadata: Vec<u8>,
@@ -563,6 +566,14 @@ impl ModalAsset {
             self.deformation_damping.iter().flatten().copied(),
             true,
         )?;
+        if !self.period_correction.is_empty() {
+            expect_len("period correction", self.period_correction.len(), r)?;
+        }
+        let period = reals(
+            "period correction",
+            self.period_correction.iter().flatten().copied(),
+            true,
+        )?;
         let narrow =
             |e: deepwarp_runtime::model::NarrowError| AssetError::Encode(format!("Φ: {e}"));
         let (mut halves, mut ints, mut scales) = (Vec::new(), Vec::new(), Vec::new());
@@ -594,7 +605,8 @@ impl ModalAsset {
         )
         .warping(self.warping)
         .metadata(&self.metadata)
-        .deformation_damping(&deformation);
+        .deformation_damping(&deformation)
+        .period_correction(&period);
         match phi {
             PhiPrecision::F16 => writer = writer.phi_rows(PhiRows::F16(&halves)),
             PhiPrecision::I16 => {
@@ -757,6 +769,7 @@ mod tests {
             net: None,
             render: None,
             deformation_damping: Vec::new(),
+            period_correction: Vec::new(),
             metadata: Vec::new(),
         }
     }

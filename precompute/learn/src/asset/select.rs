@@ -140,6 +140,7 @@ impl FullModalData<'_> {
             net: None,
             render: None,
             deformation_damping: Vec::new(),
+            period_correction: Vec::new(),
             metadata: Vec::new(),
         })
     }
