@@ -59,6 +59,28 @@ pub fn check(material: MaterialKind, beta: f64, measured: usize) -> Result<(), E
     Ok(())
 }
 
+/// Whether a body can have the period correction: a nonlinear `material`, stiffness
+/// `warping` (whose stiffening it corrects) and at least one mode to measure.
+///
+/// # Errors
+/// [`EvalError::Invalid`] naming what is missing.
+pub fn check_period(
+    material: MaterialKind,
+    warping: bool,
+    measured: usize,
+) -> Result<(), EvalError> {
+    if measured == 0 {
+        invalid!("--period-correction must measure at least 1 mode");
+    }
+    if material == MaterialKind::Linear {
+        invalid!("--period-correction needs a nonlinear --material (a linear body has none)");
+    }
+    if !warping {
+        invalid!("--period-correction corrects stiffness warping's period: add --warping");
+    }
+    Ok(())
+}
+
 /// One mode's measurement: its amplitude scale a_j and λ_eff,j / λ_j at each converged
 /// amplitude of [`AMPLITUDES`].
 #[derive(Debug, Clone, PartialEq)]
@@ -306,6 +328,51 @@ pub fn coefficients(
     Ok((out, all))
 }
 
+/// The runtime's period correction (ι_j, h_j, s_j) for all r of `modes`
+/// (`deepwarp_runtime::Model::period_correction`): the first `measured` modes measured by
+/// [`tangent_stiffness`] on `truth` (the nonlinear body; `lin` its linear model, `data` its
+/// static node data) and μ_j − 1 ≈ t_warped / t_truth − 1 fitted by [`fit`] as
+/// κ ρ² / (1 + κ ρ² / S), giving h_j = κ and s_j = κ / S; the others contribute to ρ_f² with
+/// μ_j = 1. ι_j = 1 / a_j² as in [`coefficients`], so that the runtime's ρ_f² of the modal
+/// load s λ_j M φ_j is the ρ the stiffnesses were measured at. Also returns, per measured
+/// mode, the `(ρ, t_truth, t_warped)` measured. Reports one tick per measured mode.
+pub fn period_coefficients(
+    truth: &Model,
+    lin: &Model,
+    modes: &ModelModes,
+    data: &StaticNodeData,
+    measured: usize,
+    progress: &dyn Progress,
+) -> (Vec<[f64; 3]>, Vec<Vec<(f64, f64, f64)>>) {
+    let (rows, eigenvalues) = (&modes.rows, &modes.eigenvalues);
+    let range = RANGE_IN_RADII * data.sphere_radius;
+    let r = eigenvalues.len();
+    let measured = measured.min(r);
+    progress.start("period correction (static solves)", Some(measured as u64));
+    let mut out = Vec::with_capacity(r);
+    let mut all = Vec::with_capacity(measured);
+    for (j, &lambda) in eigenvalues.iter().enumerate() {
+        let phi: Vec<f64> = rows.chunks_exact(r).map(|row| row[j]).collect();
+        let iota = (peak(&phi) / range).powi(2);
+        if j < measured {
+            let t = tangent_stiffness(truth, lin, data, &phi, lambda, range);
+            let ratios: Vec<(f64, f64)> = t
+                .iter()
+                .filter(|&&(_, truth, _)| truth > 0.0)
+                .map(|&(rho, truth, warped)| (rho, warped / truth))
+                .collect();
+            let (kappa, inv_s) = fit(&ratios);
+            out.push([iota, kappa, kappa * inv_s]);
+            all.push(t);
+            progress.advance(1);
+        } else {
+            out.push([iota, 0.0, 0.0]);
+        }
+    }
+    progress.finish();
+    (out, all)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -323,6 +390,21 @@ mod tests {
             (MaterialKind::Stvk, f64::NAN, 6, "B > 0"),
         ] {
             let e = check(material, beta, measured).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e}");
+        }
+    }
+
+    #[test]
+    fn check_period_names_what_is_missing() {
+        assert!(check_period(MaterialKind::Stvk, true, 2).is_ok());
+        for (material, warping, measured, needle) in [
+            (MaterialKind::NeoHookean, true, 0, "at least 1 mode"),
+            (MaterialKind::Linear, true, 2, "nonlinear --material"),
+            (MaterialKind::CoRotational, false, 2, "--warping"),
+        ] {
+            let e = check_period(material, warping, measured)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(needle), "{e}");
         }
     }
@@ -402,5 +484,31 @@ mod tests {
         assert!((t0 - 1.0).abs() < 0.02 && (w0 - 1.0).abs() < 0.02, "{m:?}");
         let (_, t, w) = m[m.len() - 1];
         assert!(w > t && w > 1.05, "{m:?}");
+    }
+
+    /// The period correction of that cantilever: the mass factor fitted to t_warped / t_truth
+    /// follows the measured ratios; measured on no modes, every μ is 1.
+    #[test]
+    fn the_period_correction_follows_the_stiffness_ratio() {
+        let (lin, nh, all, data, _) = first_mode();
+        let (c, measured) = period_coefficients(&nh, &lin, &all, &data, 1, &Silent);
+        assert_eq!((c.len(), measured.len()), (1, 1));
+        let [iota, h, s] = c[0];
+        assert!(iota > 0.0 && h > 0.0 && s >= 0.0, "{c:?}");
+        for &(rho, t, w) in &measured[0] {
+            let mu = 1.0 + h * rho * rho / (1.0 + s * rho * rho);
+            let want = w / t;
+            if want - 1.0 > 0.01 {
+                assert!(
+                    (mu - 1.0) / (want - 1.0) > 0.7 && (mu - 1.0) / (want - 1.0) < 1.3,
+                    "ρ = {rho}: μ {mu} vs {want}"
+                );
+            }
+        }
+        let (c, measured) = period_coefficients(&nh, &lin, &all, &data, 0, &Silent);
+        assert!(
+            measured.is_empty() && c[0][1] == 0.0 && c[0][0] == iota,
+            "{c:?}"
+        );
     }
 }

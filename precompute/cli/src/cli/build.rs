@@ -148,6 +148,14 @@ pub struct BuildArgs {
     /// Needs a nonlinear --material and --rayleigh with B > 0. Not with --budget-us.
     #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "6")]
     pub deformation_damping: Option<usize>,
+    /// Period correction: a modal mass per mode that gives stiffness warping the period the
+    /// nonlinear `--material` has about a loaded equilibrium (warping's load turns with the
+    /// body and stiffens it more), measured on both's static equilibria along the MODES
+    /// lowest modes (default 2) and applied by the runtime in O(r) per step as
+    /// μ_j = 1 + h_j ρ_f²/(1 + s_j ρ_f²), ρ_f the amplitude of the load's linear answer.
+    /// Needs a nonlinear --material and --warping. Not with --budget-us.
+    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
+    pub period_correction: Option<usize>,
     #[command(flatten)]
     pub budget: BudgetArgs,
     /// The asset to write.
@@ -190,6 +198,12 @@ pub fn run(a: BuildArgs) -> Result<()> {
             bail!(
                 "--deformation-damping is not measured by --budget-us: build without one of them"
             );
+        }
+    }
+    if let Some(measured) = a.period_correction {
+        damping::check_period(kind, a.warping, measured)?;
+        if plan.is_some() {
+            bail!("--period-correction is not measured by --budget-us: build without one of them");
         }
     }
     if a.render_mesh.is_some() && plan.is_some() {
@@ -266,9 +280,10 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if let Some(r) = &render {
         asset = r.attach(model.mesh(), asset)?;
     }
-    let data = (network.is_some() || a.deformation_damping.is_some())
-        .then(|| StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs()))
-        .transpose()?;
+    let data =
+        (network.is_some() || a.deformation_damping.is_some() || a.period_correction.is_some())
+            .then(|| StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs()))
+            .transpose()?;
     if let (Some((_, bytes)), Some(data)) = (&network, &data) {
         if let Some(w) = net_file.as_ref().and_then(|f| f.hold_warning(data)) {
             deepwarp_fem::progress::Progress::warn(&Bars::new(), &w);
@@ -290,6 +305,25 @@ pub fn run(a: BuildArgs) -> Result<()> {
         asset.deformation_damping = coefficients;
         ratios = Some(modes.iter().map(damping::ModeRatios::pairs).collect());
     }
+    let mut stiffnesses = None;
+    if let (Some(measured), Some(data)) = (a.period_correction, &data) {
+        let truth = a.model.body.build_with(kind, true)?;
+        let (coefficients, measured) = deepwarp_eval::damping::period_coefficients(
+            &truth,
+            &model,
+            &buffers,
+            data,
+            measured,
+            &Bars::new(),
+        );
+        asset.period_correction = coefficients;
+        stiffnesses = Some(
+            measured
+                .iter()
+                .map(|m| m.iter().map(|&(rho, t, w)| [rho, t, w]).collect())
+                .collect(),
+        );
+    }
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
     let mut out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
@@ -297,6 +331,10 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if !asset.deformation_damping.is_empty() {
         out.deformation_damping = Some(asset.deformation_damping.clone());
         out.deformation_damping_ratios = ratios;
+    }
+    if !asset.period_correction.is_empty() {
+        out.period_correction = Some(asset.period_correction.clone());
+        out.period_correction_stiffness = stiffnesses;
     }
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &out)
@@ -332,6 +370,14 @@ pub(super) struct BuildReport {
     /// whose static solves converged (`deepwarp_eval::damping`).
     #[serde(skip_serializing_if = "Option::is_none")]
     deformation_damping_ratios: Option<Vec<Vec<[f64; 2]>>>,
+    /// With `--period-correction`: per mode (ι_j, h_j, s_j), as the runtime applies them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    period_correction: Option<Vec<[f64; 3]>>,
+    /// With `--period-correction`: per measured mode, `[ρ, t_truth, t_warped]` (the truth's
+    /// and warping's stiffness along the mode about their equilibria, over λ_j) at each
+    /// amplitude whose static solves converged (`deepwarp_eval::damping::tangent_stiffness`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    period_correction_stiffness: Option<Vec<Vec<[f64; 3]>>>,
     /// With `--budget-us`: the budget, µs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) budget_us: Option<f64>,
@@ -384,6 +430,8 @@ impl BuildReport {
             render: None,
             deformation_damping: None,
             deformation_damping_ratios: None,
+            period_correction: None,
+            period_correction_stiffness: None,
             budget_us: None,
             budget_load: None,
             candidates: None,

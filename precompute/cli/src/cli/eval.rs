@@ -46,6 +46,13 @@ pub struct EvalArgs {
     /// `NAME_deformation_damping`.
     #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "6")]
     pub deformation_damping: Option<usize>,
+    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// period correction (a modal mass per mode giving warping the nonlinear body's period
+    /// about a loaded equilibrium, measured on both's static equilibria along the MODES lowest
+    /// modes, default 2), reported as `NAME_period_corrected`; with --deformation-damping the
+    /// runs have both, reported as `NAME_deformation_damping_period_corrected`.
+    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
+    pub period_correction: Option<usize>,
 }
 
 /// The methods as a plain-text table: method, r, weights, relative error, ms per step and
@@ -107,6 +114,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         calibrate_damping: a.calibrate_damping,
         damping_scale: a.damping_scale,
         deformation_damping: a.deformation_damping,
+        period_correction: a.period_correction,
     };
     opts.validate()?;
     if a.frames.is_some() && a.report.is_none() {

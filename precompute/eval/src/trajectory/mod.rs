@@ -58,6 +58,11 @@ pub struct EvalOptions {
     /// DeepWarp f32 — with the runtime's deformation damping ([`crate::damping`]) measured on
     /// this many of the scene's lowest modes: `NAME_deformation_damping`.
     pub deformation_damping: Option<usize>,
+    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// period correction ([`crate::damping::period_coefficients`]) measured on this many of
+    /// the scene's lowest modes: `NAME_period_corrected`, or with
+    /// [`Self::deformation_damping`] as well (both applied) `NAME_deformation_damping_period_corrected`.
+    pub period_correction: Option<usize>,
 }
 
 impl EvalOptions {
@@ -199,6 +204,9 @@ pub fn evaluate(
     if let Some(measured) = opts.deformation_damping {
         crate::damping::check(scene.material, scene.rayleigh[1], measured)?;
     }
+    if let Some(measured) = opts.period_correction {
+        crate::damping::check_period(scene.material, true, measured)?;
+    }
     let s = Setup::new(scene, opts.steps)?;
     let net_file = match &s.scene.net {
         Some(p) => Some(
@@ -276,6 +284,7 @@ pub fn evaluate(
                     net_i8: net_i8.as_ref(),
                     phi: PhiPrecision::F32,
                     deformation: &[],
+                    period: &[],
                 };
                 let mut variants = vec![Variant::Linear, Variant::Warped];
                 variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
@@ -312,6 +321,7 @@ pub fn evaluate(
                         }
                     }
                 }
+                let mut deformation = Vec::new();
                 if let (Some(measured), true) = (opts.deformation_damping, r == r_max) {
                     let (coefficients, _) = crate::damping::coefficients(
                         &s.truth_model,
@@ -322,8 +332,9 @@ pub fn evaluate(
                         measured,
                         progress,
                     )?;
+                    deformation = coefficients;
                     let deformed = ModalRun {
-                        deformation: &coefficients,
+                        deformation: &deformation,
                         ..m
                     };
                     let mut variants = vec![Variant::Linear];
@@ -333,6 +344,36 @@ pub fn evaluate(
                     for v in variants {
                         for mut m in run_modal(&s, traj, &deformed, v, None, 1.0, progress)? {
                             m.name = format!("{}_deformation_damping", m.name);
+                            methods.push(m);
+                        }
+                    }
+                }
+                if let (Some(measured), true) = (opts.period_correction, r == r_max) {
+                    let (coefficients, _) = crate::damping::period_coefficients(
+                        &s.truth_model,
+                        &s.lin,
+                        &buffers,
+                        &s.data,
+                        measured,
+                        progress,
+                    );
+                    let corrected = ModalRun {
+                        deformation: &deformation,
+                        period: &coefficients,
+                        ..m
+                    };
+                    let suffix = if deformation.is_empty() {
+                        "_period_corrected"
+                    } else {
+                        "_deformation_damping_period_corrected"
+                    };
+                    let mut variants = vec![Variant::Warped];
+                    if net.is_some() {
+                        variants.push(Variant::DeepWarp(WeightKind::F32));
+                    }
+                    for v in variants {
+                        for mut m in run_modal(&s, traj, &corrected, v, None, 1.0, progress)? {
+                            m.name = format!("{}{suffix}", m.name);
                             methods.push(m);
                         }
                     }
