@@ -362,6 +362,58 @@ fn deformation_damping_follows_the_truth_s_decay() {
     assert_fails(&out, "at least 1 mode", &[]);
 }
 
+/// The period correction (`--period-correction`): the runs it adds (alone, and with the
+/// deformation damping), each finite; under a load held on (the beam swinging about its
+/// loaded equilibrium, where warping stiffens more than the truth), it brings warped linear
+/// and DeepWarp closer to the truth; it is refused for zero modes.
+#[test]
+fn period_correction_adds_its_runs() {
+    let t = Tmp::new();
+    let edits = [
+        ("rayleigh = [0.1, 0.001]", "rayleigh = [0.01, 0.01]"),
+        ("dt = 0.5\nsteps = 6", "dt = 0.5\nsteps = 60"),
+        ("until = 1.5", "until = 30"),
+    ];
+    let (s, v) = tiny_net_eval(&t, &edits, &["--period-correction", "2"]);
+    for name in [
+        "warped_linear_period_corrected",
+        "deepwarp_period_corrected",
+    ] {
+        let m = method(&v, name, Some(8));
+        assert_eq!(m["non_finite"], 0, "{name}");
+        assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
+    }
+    let err = |name: &str| {
+        method(&v, name, Some(8))["relative_error"]
+            .as_f64()
+            .unwrap()
+    };
+    // Measured: DeepWarp 0.442 → 0.407, warped linear 0.525 → 0.504.
+    for plain in ["deepwarp", "warped_linear"] {
+        let corrected = format!("{plain}_period_corrected");
+        assert!(
+            err(&corrected) < 0.98 * err(plain),
+            "{plain}: {} plain, {} period-corrected",
+            err(plain),
+            err(&corrected)
+        );
+    }
+    let (_, v) = tiny_net_eval(
+        &t,
+        &edits,
+        &["--period-correction", "2", "--deformation-damping", "2"],
+    );
+    for name in [
+        "warped_linear_deformation_damping_period_corrected",
+        "deepwarp_deformation_damping_period_corrected",
+    ] {
+        let m = method(&v, name, Some(8));
+        assert_eq!(m["non_finite"], 0, "{name}");
+    }
+    let out = deepwarp(&["eval", "--scene", &s, "--period-correction", "0"]);
+    assert_fails(&out, "at least 1 mode", &[]);
+}
+
 /// `net_i8` gives the i8 rows an i8 file of the scene's network, embedded as it is: the
 /// nearest-level file `quantize` writes gives the same i8 rows as the scene without it (which
 /// rounds `net` itself), and the report names it. An f32 file, another network's i8 file, or

@@ -312,6 +312,93 @@ fn build_with_deformation_damping_then_play_works() {
     assert_fails(&deepwarp(&args), "nonlinear --material", &[&out_path]);
 }
 
+/// `build --period-correction`: per-mode coefficients and the measured stiffnesses in the
+/// JSON (warping stiffens more than the Neo-Hookean truth at the largest amplitude, so the
+/// measured modes get a positive gain, the rest none); the asset plays, and under a suddenly
+/// applied large load the tip takes longer to reach its first turning point than on the plain
+/// asset (the period about the loaded equilibrium is longer). Inputs it cannot use fail
+/// cleanly without output.
+#[test]
+fn build_with_period_correction_then_play_works() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let (plain, _) = build(&t, &mesh, "plain", &["--warping"]);
+    let (asset, b) = build(
+        &t,
+        &mesh,
+        "corrected",
+        &["--warping", "--period-correction", "2"],
+    );
+    let c = b["period_correction"].as_array().unwrap();
+    assert_eq!(c.len(), 12);
+    for (j, m) in c.iter().enumerate() {
+        let (iota, gain) = (m[0].as_f64().unwrap(), m[1].as_f64().unwrap());
+        assert!(iota > 0.0, "mode {j}: {m:?}");
+        assert_eq!(gain > 0.0, j < 2, "mode {j}: {m:?}");
+    }
+    let measured = b["period_correction_stiffness"].as_array().unwrap();
+    assert_eq!(measured.len(), 2);
+    for m in measured {
+        let last = m.as_array().unwrap().last().unwrap();
+        let (t, w) = (last[1].as_f64().unwrap(), last[2].as_f64().unwrap());
+        assert!(w > t && t > 1.0, "{m:?}");
+    }
+    let first_turn = |asset: &str, name: &str| {
+        let j = t.s(name);
+        assert_ok(&deepwarp(&[
+            "play",
+            "--asset",
+            asset,
+            "--load",
+            "gravity:0,-10,0",
+            "--dt",
+            "0.01",
+            "--steps",
+            "200",
+            "--probe",
+            "x>=0.999",
+            "--json",
+            &j,
+        ]));
+        let v = json(Path::new(&j));
+        assert_eq!(v["nan_count"], 0);
+        let p = v["probe_trajectory"].as_array().unwrap();
+        let y = |k: usize| p[k][2].as_f64().unwrap();
+        (1..199)
+            .find(|&k| y(k) < y(k - 1) && y(k) <= y(k + 1))
+            .unwrap()
+    };
+    let (a, b) = (
+        first_turn(&plain, "plain.json"),
+        first_turn(&asset, "corrected.json"),
+    );
+    // Measured: step 77 against 68.
+    assert!(
+        b > a && b < 2 * a,
+        "first turn at step {b} corrected, {a} plain"
+    );
+    for (extra, needle) in [
+        (
+            vec!["--warping", "--period-correction", "0"],
+            "at least 1 mode",
+        ),
+        (vec!["--period-correction", "2"], "add --warping"),
+    ] {
+        let out_path = t.path("bad.dwa");
+        let o = out_path.to_str().unwrap().to_string();
+        let mut args = build_args(&mesh, "12", &o);
+        args.extend(extra.iter().copied());
+        assert_fails(&deepwarp(&args), needle, &[&out_path]);
+    }
+    let out_path = t.path("bad.dwa");
+    let o = out_path.to_str().unwrap().to_string();
+    let mut args = build_args(&mesh, "12", &o);
+    args.extend(["--warping", "--period-correction", "2"]);
+    let k = args.iter().position(|a| *a == "neo-hookean").unwrap();
+    args[k] = "linear";
+    assert_fails(&deepwarp(&args), "nonlinear --material", &[&out_path]);
+}
+
 #[test]
 fn bench_reports_positive_timings_and_ratios() {
     let t = Tmp::new();
