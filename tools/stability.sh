@@ -20,7 +20,7 @@ COMMON=(--mesh "$MESH" --young 1e5 --poisson 0.3 --density 1000 --fix "x<=0.001"
 "$D" train-data "${COMMON[@]}" --material neo-hookean --poses 64 --seed 11 -o "$W/data" >/dev/null
 "$D" train --data "$W/data" --material neo-hookean --epochs 10 -o "$W/nh.dwn" >/dev/null 2>&1
 "$D" build "${COMMON[@]}" --material neo-hookean --modes 40 --rayleigh 0.5,0.001 \
-  --output-nodes surface --warping --net "$W/nh.dwn" --quantize i8 --deformation-damping 6 -o "$W/nh.dwa" \
+  --output-nodes surface --warping --net "$W/nh.dwn" --quantize i8 --deformation-damping 6 --period-correction 2 -o "$W/nh.dwa" \
   --json "$W/build-nh.json" >/dev/null
 status=0
 "$D" stress --asset "$W/linear.dwa" --steps "$STEPS" --json "$W/linear.json" 2>"$W/linear.err" || status=1

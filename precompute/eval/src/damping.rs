@@ -400,7 +400,7 @@ mod tests {
         for (material, warping, measured, needle) in [
             (MaterialKind::NeoHookean, true, 0, "at least 1 mode"),
             (MaterialKind::Linear, true, 2, "nonlinear --material"),
-            (MaterialKind::CoRotational, false, 2, "--warping"),
+            (MaterialKind::Corotational, false, 2, "--warping"),
         ] {
             let e = check_period(material, warping, measured)
                 .unwrap_err()

@@ -9,8 +9,8 @@ use std::vec;
 use std::vec::Vec;
 
 use super::*;
-use crate::Load;
 use crate::newmark::{self, ModeState};
+use crate::{Load, StepError};
 
 const LAMBDA: [f32; 2] = [4.0, 90.0];
 /// Φᵀ M e_y per mode: a uniform g_y gives both modes the force g_y / 2.
@@ -122,6 +122,22 @@ fn the_period_grows_by_the_root_of_mu_about_an_unmoved_equilibrium() {
         let (t, _, _) = period(&mode(0, on..steps), 0.0);
         let want = newmark_period(4.0);
         assert!((t / want - 1.0).abs() < 2e-4, "{t} vs {want}");
+        // The masses a state reports: 1 at rest, μ after a loaded step, 1 again released.
+        let mut words = vec![0.0; m.state_len()];
+        let mut state = State::new(&m, &mut words).unwrap();
+        let (mut mu, mut out) = ([0.0f32; 2], [0.0f32; 3]);
+        state.modal_masses(&m, &mut mu).unwrap();
+        assert_eq!(mu, [1.0, 1.0]);
+        for (g, want) in [(-30.0, [1.25, 1.0]), (0.0, [1.0, 1.0])] {
+            let load = Load::uniform([0.0, g, 0.0]);
+            m.step_linear(&mut state, DT, load, &mut out).unwrap();
+            state.modal_masses(&m, &mut mu).unwrap();
+            assert!((mu[0] - want[0]).abs() < 1e-6 && mu[1] == want[1], "{mu:?}");
+        }
+        assert_eq!(
+            state.modal_masses(&m, &mut [0.0; 3]),
+            Err(StepError::StateLength)
+        );
     });
 }
 

@@ -378,18 +378,42 @@ impl<'s> State<'s> {
         self.u
     }
 
-    /// Modal energy `½ q̇ᵀq̇ + ½ qᵀΛq` — the physical kinetic plus strain energy ½ u̇ᵀMu̇ +
-    /// ½ uᵀKu when Φ is mass-orthonormal.
+    /// Modal energy `½ Σ_j μ_j q̇_j² + ½ qᵀΛq` — the physical kinetic plus strain energy
+    /// ½ u̇ᵀMu̇ + ½ uᵀKu when Φ is mass-orthonormal, μ_j the period correction's modal masses
+    /// of the last step ([`State::modal_masses`]; all 1 without one).
     ///
     /// # Errors
     /// [`StepError::WrongModel`] for a state of another model.
     pub fn modal_energy(&self, model: &Model<'_>) -> Result<Real, StepError> {
         self.check(model)?;
+        let rho2 = self.period_rho2();
         let mut e = 0.0;
-        for ((&q, &v), &l) in self.q.iter().zip(self.v.iter()).zip(model.eigenvalues) {
-            e += 0.5 * v * v + 0.5 * l * q * q;
+        let modes = self.q.iter().zip(self.v.iter()).zip(model.eigenvalues);
+        for (j, ((&q, &v), &l)) in modes.enumerate() {
+            let mu = model.mass_factor(j, rho2) as Real;
+            e += 0.5 * mu * v * v + 0.5 * l * q * q;
         }
         Ok(e)
+    }
+
+    /// The modal masses μ_j the last step used ([`Model::period_correction`]), one per mode
+    /// into `out`: all 1 without a period correction, at rest and after
+    /// [`State::set_state`]. With them the modal force the step ended on is
+    /// f_j = μ_j q̈_j + c_j q̇_j + λ_j q_j, and the kinetic energy ½ μ_j q̇_j².
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model, [`StepError::StateLength`]
+    /// unless `out` is r long (then nothing is written).
+    pub fn modal_masses(&self, model: &Model<'_>, out: &mut [Real]) -> Result<(), StepError> {
+        self.check(model)?;
+        if out.len() != self.dims.modes {
+            return Err(StepError::StateLength);
+        }
+        let rho2 = self.period_rho2();
+        for (j, mu) in out.iter_mut().enumerate() {
+            *mu = model.mass_factor(j, rho2) as Real;
+        }
+        Ok(())
     }
 
     /// Chooses this instance's hidden-layer tanh for the correction network (see

@@ -216,7 +216,7 @@ impl<'a> Model<'a> {
     /// Mode j's modal mass at ρ_f²: 1 + h_j ρ_f² / (1 + s_j ρ_f²), in [1, ∞) and finite for
     /// any stored ρ_f² (one outside [0, [`DEFORMATION_RHO2_MAX`]], which only words changed
     /// behind the runtime's back hold, counts as 0); 1 without a period correction.
-    fn mass_factor(&self, j: usize, rho2: Real) -> f64 {
+    pub(super) fn mass_factor(&self, j: usize, rho2: Real) -> f64 {
         let rho2 = f64::from(rho2);
         match self.period_correction.get(3 * j..3 * j + 3) {
             Some(&[_, h, s]) if rho2 > 0.0 && rho2 <= DEFORMATION_RHO2_MAX => {

@@ -206,6 +206,8 @@ impl Base {
                 for c in &mut a.deformation_damping {
                     c[1] *= s;
                 }
+                // The period correction's are not: its ρ_f is the load's linear answer, which
+                // shrinks as λ grows.
                 if let Some([alpha, beta]) = self.prov.rayleigh {
                     a.damping = Damping::Rayleigh { alpha, beta };
                 }
@@ -467,6 +469,7 @@ fn run_case(
     let dt = spec.dt as f32;
     let net = scene.has_net();
     let mut max_linear = 0.0f64;
+    let mut masses = vec![1.0f32; scene.mode_count()];
     // Progress in chunks: a long case has 10⁶ steps.
     const CHUNK: usize = 1000;
     progress.start(&spec.name, Some(spec.steps as u64));
@@ -481,7 +484,18 @@ fn run_case(
             mon.step_failed(e.to_string());
             break;
         }
-        mon.record_state(state.q(), state.velocities(), state.accelerations());
+        state
+            .modal_masses(&scene, &mut masses)
+            .map_err(EvalError::step(format!(
+                "case '{}': modal masses",
+                spec.name
+            )))?;
+        mon.record_state_with_masses(
+            state.q(),
+            state.velocities(),
+            state.accelerations(),
+            &masses,
+        );
         if correct {
             let all = state.linear_displacements();
             for (o, &s) in outputs.iter().enumerate() {

@@ -131,9 +131,10 @@ pub struct Monitor {
     guard_bound: Option<f64>,
     check_growth: bool,
     last_ratio: Option<f64>,
-    // Previous state (f64 copies) and its force f̂.
+    // Previous state (f64 copies), its modal masses and its force f̂.
     q: Vec<f64>,
     v: Vec<f64>,
+    mu: Vec<f64>,
     f: Vec<f64>,
     e0: f64,
     m0: f64,
@@ -209,6 +210,7 @@ impl Monitor {
             last_ratio: None,
             q: Vec::new(),
             v: Vec::new(),
+            mu: vec![1.0; r],
             f: Vec::new(),
             e0: 0.0,
             m0: 0.0,
@@ -231,9 +233,10 @@ impl Monitor {
         };
         m.nan_count += Self::non_finite(state);
         let (q, v, a) = (widen(state.0), widen(state.1), widen(state.2));
-        m.f = m.force(&q, &v, &a);
-        m.e0 = m.energy(&q, &v);
-        m.m0 = m.measured(&q, &v);
+        let mu = vec![1.0; r];
+        m.f = m.force(&q, &v, &a, &mu);
+        m.e0 = m.energy(&q, &v, &mu);
+        m.m0 = m.measured(&q, &v, &mu);
         m.max_energy = m.e0;
         m.q = q;
         m.v = v;
@@ -250,25 +253,25 @@ impl Monitor {
             .count()
     }
 
-    fn force(&self, q: &[f64], v: &[f64], a: &[f64]) -> Vec<f64> {
+    fn force(&self, q: &[f64], v: &[f64], a: &[f64], mu: &[f64]) -> Vec<f64> {
         (0..q.len())
-            .map(|j| a[j] + self.c[j] * v[j] + self.lambda[j] * q[j])
+            .map(|j| mu[j] * a[j] + self.c[j] * v[j] + self.lambda[j] * q[j])
             .collect()
     }
 
-    fn energy(&self, q: &[f64], v: &[f64]) -> f64 {
+    fn energy(&self, q: &[f64], v: &[f64], mu: &[f64]) -> f64 {
         (0..q.len())
-            .map(|j| 0.5 * v[j] * v[j] + 0.5 * self.lambda[j] * q[j] * q[j])
+            .map(|j| 0.5 * mu[j] * v[j] * v[j] + 0.5 * self.lambda[j] * q[j] * q[j])
             .sum()
     }
 
-    fn measured(&self, q: &[f64], v: &[f64]) -> f64 {
+    fn measured(&self, q: &[f64], v: &[f64], mu: &[f64]) -> f64 {
         match self.measure {
-            EnergyMeasure::Balance => self.energy(q, v),
+            EnergyMeasure::Balance => self.energy(q, v, mu),
             EnergyMeasure::Equilibrium(_) => (0..q.len())
                 .map(|j| {
                     let d = q[j] - self.q_star[j];
-                    0.5 * v[j] * v[j] + 0.5 * self.lambda[j] * d * d
+                    0.5 * mu[j] * v[j] * v[j] + 0.5 * self.lambda[j] * d * d
                 })
                 .sum(),
         }
@@ -290,30 +293,43 @@ impl Monitor {
     /// # Panics
     /// If a slice's length is not r.
     pub fn record_state(&mut self, q: &[f32], v: &[f32], a: &[f32]) {
+        let ones = vec![1.0; self.lambda.len()];
+        self.record_state_with_masses(q, v, a, &ones);
+    }
+
+    /// [`Monitor::record_state`] for a step with modal masses `mu` (the runtime's period
+    /// correction, `State::modal_masses`): f̂ = μ q̈ + c q̇ + λ q and E = ½ μ q̇² + ½ λ q². A
+    /// step whose μ differs from the previous one's starts from q̇ scaled by √(μ_old / μ_new)
+    /// (the runtime's rescaling, which keeps ½ μ q̇² and f̂), so the step's damping acts on
+    /// that q̇.
+    ///
+    /// # Panics
+    /// If a slice's length is not r.
+    pub fn record_state_with_masses(&mut self, q: &[f32], v: &[f32], a: &[f32], mu: &[f32]) {
         let r = self.lambda.len();
-        assert!(q.len() == r && v.len() == r && a.len() == r);
+        assert!(q.len() == r && v.len() == r && a.len() == r && mu.len() == r);
         self.steps += 1;
         let bad = Self::non_finite((q, v, a));
         self.nan_count += bad;
         if bad > 0 {
             return;
         }
-        let (q, v, a) = (widen(q), widen(v), widen(a));
-        let f = self.force(&q, &v, &a);
+        let (q, v, a, mu) = (widen(q), widen(v), widen(a), widen(mu));
+        let f = self.force(&q, &v, &a, &mu);
         let mut w = 0.0;
         let mut d = 0.0;
         for j in 0..r {
             w += 0.5 * (self.f[j] + f[j]) * (q[j] - self.q[j]);
-            let s = self.v[j] + v[j];
+            let s = self.v[j] * (self.mu[j] / mu[j]).sqrt() + v[j];
             d += 0.25 * self.h * self.c[j] * s * s;
         }
         self.work += w;
         self.dissipation += d;
-        let e = self.energy(&q, &v);
+        let e = self.energy(&q, &v, &mu);
         self.max_energy = self.max_energy.max(e);
         let residual = e - self.e0 - self.work + self.dissipation;
         self.max_balance = self.max_balance.max(residual.abs());
-        let m = self.measured(&q, &v);
+        let m = self.measured(&q, &v, &mu);
         if self.steps == 1 {
             self.m1 = m;
         }
@@ -325,7 +341,7 @@ impl Monitor {
         } else {
             self.max_late = self.max_late.max(m);
         }
-        (self.q, self.v, self.f) = (q, v, f);
+        (self.q, self.v, self.mu, self.f) = (q, v, mu, f);
     }
 
     /// Records one output frame `u` (3 per output node); with a network, `linear` holds ũ of
@@ -511,6 +527,57 @@ mod tests {
             m.record_output(&[s[0].0, s[1].0, 0.0], None);
         }
         m.finish()
+    }
+
+    /// One damped mode whose modal mass switches between 1 and 3 every 37 steps under a
+    /// force that changes with it, stepped as the runtime's period correction steps it (q̇
+    /// scaled by √(μ_old / μ_new), q̈ so that μ q̈ + c q̇ carries over, then Newmark with λ/μ,
+    /// c/μ, f/μ): the balance holds when the monitor is given the masses, and fails when it
+    /// is told they are 1.
+    #[test]
+    fn the_balance_counts_the_modal_masses() {
+        let (lambda, c, h) = (4.0f32, 0.2f64, 0.05);
+        let steps = 2000;
+        let report = |with_masses: bool| {
+            let zero = [0.0f32];
+            let mut m = Monitor::new(
+                &[lambda],
+                &[c as f32],
+                h,
+                (&zero, &zero, &zero),
+                EnergyMeasure::Balance,
+                steps,
+                None,
+                false,
+                Tolerances::default(),
+            );
+            let (mut s, mut mu0) = ((0.0f32, 0.0f32, 0.0f32), 1.0f64);
+            for n in 0..steps {
+                let (mu, f) = if (n / 37) % 2 == 0 {
+                    (1.0, -2.0)
+                } else {
+                    (3.0, -2.5)
+                };
+                let (v0, a0) = (f64::from(s.1), f64::from(s.2));
+                let v1 = v0 * (mu0 / mu).sqrt();
+                let a1 = (mu0 * a0 + c * (v0 - v1)) / mu;
+                let start = (s.0, v1 as f32, a1 as f32);
+                s = newmark(start, f64::from(lambda) / mu, c / mu, f / mu, h);
+                let masses = [if with_masses { mu as f32 } else { 1.0 }];
+                m.record_state_with_masses(&[s.0], &[s.1], &[s.2], &masses);
+                mu0 = mu;
+            }
+            m.finish()
+        };
+        let right = report(true);
+        assert!(right.passed(), "{:?}", right.failures);
+        assert!(
+            right.energy_drift.unwrap() < 1e-5,
+            "{:?}",
+            right.energy_drift
+        );
+        let wrong = report(false);
+        assert!(!wrong.passed(), "{:?}", wrong.energy_drift);
     }
 
     #[test]
