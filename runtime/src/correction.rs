@@ -253,6 +253,27 @@ pub(crate) fn to_world(radius: Real, q: &[[Real; 3]; 3], delta: [Real; OUTPUTS])
     })
 }
 
+/// Stored node k's base displacement, the one a network of base `base` corrects: ũ_k, or
+/// modal warping's W_MW(w_k) ũ_k.
+#[inline]
+pub(crate) fn correction_base(
+    base: CorrectionBase,
+    k: usize,
+    neighbours: &[u32],
+    weights: &[Real],
+    displacement: &[Real],
+) -> [Real; 3] {
+    let ut = at(displacement, k);
+    match base {
+        CorrectionBase::Linear => ut,
+        CorrectionBase::ModalWarping => {
+            let w = axial_vector(k, neighbours, weights, displacement);
+            let dm = modal_warp_delta(ut, w);
+            [ut[0] + dm[0], ut[1] + dm[1], ut[2] + dm[2]]
+        }
+    }
+}
+
 /// One node's corrected displacement: the base (ũ, or modal warping's W_MW(w) ũ) plus the
 /// network's correction. `None` leaves ũ: a linear-base network whose features are not finite.
 /// With the modal-warping base such a node keeps the base.
@@ -268,15 +289,7 @@ pub(crate) fn correct_node(
     p: Real,
     d: Real,
 ) -> Option<[Real; 3]> {
-    let ut = at(displacement, k);
-    let base = match net.base() {
-        CorrectionBase::Linear => ut,
-        CorrectionBase::ModalWarping => {
-            let w = axial_vector(k, neighbours, weights, displacement);
-            let dm = modal_warp_delta(ut, w);
-            [ut[0] + dm[0], ut[1] + dm[1], ut[2] + dm[2]]
-        }
-    };
+    let base = correction_base(net.base(), k, neighbours, weights, displacement);
     let Some((f, q)) = node_features(st, k, neighbours, weights, displacement, p, d) else {
         return (net.base() == CorrectionBase::ModalWarping).then_some(base);
     };

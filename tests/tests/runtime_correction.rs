@@ -24,7 +24,16 @@ const G: [f32; 3] = [2.0, -9.0, 1.5];
 
 /// Steps `bytes` 5 times under G (direction change midway) with correction; returns
 /// (ũ of stored nodes, corrected output, runtime features per output node).
-fn run(bytes: &[u8]) -> (Vec<f32>, Vec<f32>, Vec<Option<[f32; FEATURE_COUNT]>>) {
+/// ũ of the stored nodes, the corrected output and each output node's features and base
+/// (`Model::correction_base`) after five steps.
+type Run = (
+    Vec<f32>,
+    Vec<f32>,
+    Vec<Option<[f32; FEATURE_COUNT]>>,
+    Vec<Option<[f32; 3]>>,
+);
+
+fn run(bytes: &[u8]) -> Run {
     let mut scene = Sim::new(bytes);
     assert!(scene.has_net());
     let mut out = vec![0.0; 3 * scene.output_node_count()];
@@ -37,7 +46,10 @@ fn run(bytes: &[u8]) -> (Vec<f32>, Vec<f32>, Vec<Option<[f32; FEATURE_COUNT]>>) 
     let feats = (0..scene.output_node_count())
         .map(|o| scene.correction_features(o))
         .collect();
-    (scene.linear_displacements().to_vec(), out, feats)
+    let bases = (0..scene.output_node_count())
+        .map(|o| scene.correction_base(o))
+        .collect();
+    (scene.linear_displacements().to_vec(), out, feats, bases)
 }
 
 /// Measured on this fixture (all three weight kinds alike): feature error 7.3e-8 (relative,
@@ -72,7 +84,7 @@ fn runtime_features_and_correction_match_the_host() {
 
 /// A modal-warping-base network whose last layer is zero (δu = 0 whatever the features): the
 /// runtime's output is modal warping's W_MW(w) ũ on every output node, from the host's f64
-/// formula to f32 round-off.
+/// formula to f32 round-off, and is what `Model::correction_base` reports.
 #[test]
 fn a_zero_correction_on_the_modal_warping_base_is_modal_warping() {
     let f = fixture();
@@ -84,7 +96,7 @@ fn a_zero_correction_on_the_modal_warping_base_is_modal_warping() {
     }
     last.biases.iter_mut().for_each(|v| *v = 0.0);
     net.norm.output_mean = [0.0; 3];
-    let (ut, out, _) = run(&with_net(&f, &net));
+    let (ut, out, _, bases) = run(&with_net(&f, &net));
     let ids = &f.plain.node_ids;
     let mut u = vec![0.0f64; 3 * f.model.mesh().node_count()];
     for (s, &m) in ids.iter().enumerate() {
@@ -111,6 +123,14 @@ fn a_zero_correction_on_the_modal_warping_base_is_modal_warping() {
         worst < 1e-6 * umax,
         "differs from modal warping by {worst} (max |u| {umax})"
     );
+    // With δu = 0 the output is the base the runtime reports.
+    for (o, b) in bases.iter().enumerate() {
+        let b = b.expect("a base for every output node");
+        for a in 0..3 {
+            let d = f64::from(out[3 * o + a] - b[a]).abs();
+            assert!(d < 1e-6 * umax, "node {o}: output − base = {d}");
+        }
+    }
 }
 
 fn compare_with_host(f: &correction_support::Fixture, nets: &[deepwarp_learn::net::NetFile]) {
@@ -123,7 +143,7 @@ fn compare_with_host(f: &correction_support::Fixture, nets: &[deepwarp_learn::ne
     let dig = f.data.digression(&shape);
     for net in nets {
         let bytes = with_net(f, net);
-        let (ut, out, feats) = run(&bytes);
+        let (ut, out, feats, _) = run(&bytes);
         let mut undefined_frames = 0;
         // Host ũ in mesh order from the runtime's stored-node ũ.
         let mut u = vec![0.0f64; 3 * n];

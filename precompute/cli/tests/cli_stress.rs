@@ -9,7 +9,7 @@ mod common;
 use common::*;
 
 use deepwarp_learn::asset::ModalAsset;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const CASES: [&str; 13] = [
     "reference",
@@ -178,6 +178,49 @@ fn quick_stress_of_a_network_asset_keeps_the_guard_and_round_trips() {
     }
     let ten = &v["cases"][7];
     assert!(ten["training_multiple"].as_f64().unwrap() >= 10.0, "{ten}");
+}
+
+/// The shipped asset (a modal-warping-base f32 network, the deformation damping and the
+/// period correction) passes every case. Its correction is checked against the network's
+/// base W_MW(w) ũ, not ũ: at 1000× the training load modal warping's own change of ũ is
+/// thousands of metres, the network's correction two, inside the guard's bound.
+#[test]
+fn quick_stress_of_the_shipped_asset_passes_with_the_guard_on_its_base() {
+    let t = Tmp::new();
+    let asset = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/assets/beam-neo-hookean.dwa");
+    let bytes = std::fs::read(&asset).unwrap();
+    let decoded = ModalAsset::from_bytes(&bytes).unwrap();
+    assert!(!decoded.period_correction.is_empty() && !decoded.deformation_damping.is_empty());
+    let j = t.s("s.json");
+    let out = stress(asset.to_str().unwrap(), &j, &[]);
+    assert_ok(&out);
+    let v = json(Path::new(&j));
+    // The ν = 0.49 case rebuilds from the mesh the metadata names, relative to the
+    // repository root: skipped when run from elsewhere.
+    let poisson = &v["cases"][4];
+    let skipped: &[&str] = if poisson["skipped"] == true {
+        &["poisson 0.49"]
+    } else {
+        &[]
+    };
+    check_cases(&v, skipped);
+    let bound = v["correction_bound"].as_f64().unwrap();
+    for c in v["cases"].as_array().unwrap() {
+        if c["skipped"] == true {
+            continue;
+        }
+        let du = c["max_correction"].as_f64().unwrap_or(0.0);
+        assert!(du <= bound * (1.0 + 1e-4), "{}: {du} > {bound}", c["name"]);
+    }
+    // There u and ũ differ by far more than the bound (measured: max |ũ| 2,504 m, max |u|
+    // 203 m, bound 83 m), so measured from ũ the guard would look broken.
+    let huge = &v["cases"][8];
+    let (lin, u) = (
+        huge["max_linear_u"].as_f64().unwrap(),
+        huge["max_u"].as_f64().unwrap(),
+    );
+    assert!(lin - u > 10.0 * bound, "{huge}");
 }
 
 #[test]

@@ -331,7 +331,12 @@ fn shipped_asset_is_current() {
     let fresh = t.s("fresh.dwa");
     let ws = workspace();
     build_beam(
-        &["--output-nodes", "surface", "--deformation-damping"],
+        &[
+            "--output-nodes",
+            "surface",
+            "--deformation-damping",
+            "--period-correction",
+        ],
         &fresh,
     );
     let shipped = ws.join("fixtures/assets/beam-neo-hookean.dwa");

@@ -13,7 +13,9 @@
 //! 3. **Modes**: one closed-form Newmark update per mode (`crate::newmark`, in f64), computed
 //!    once into the state's scratch and checked (finite, and small enough that `Φ q` cannot
 //!    overflow); only if every mode passes is it copied into q, q̇, q̈, so a step either fully
-//!    happens or leaves the state untouched. O(r).
+//!    happens or leaves the state untouched. With a deformation damping each c_j follows the
+//!    step's starting q, and with a period correction each mode has the modal mass μ_j of the
+//!    step's force (q̇, q̈ carried over from the last step's μ first). O(r).
 //! 4. **Pass 2 over Φ — reconstruction** `ũ = Φ q`: every stored node with warping or a
 //!    network (kept for the next step's rotations and this step's correction), else only the
 //!    output nodes, written into `out`. O(N_s r) or O(N_o r).
@@ -572,6 +574,31 @@ impl<'a> Model<'a> {
             pd[1],
         )
         .map(|(f, _)| f)
+    }
+
+    /// The displacement of output node `output` that the network's correction is added to,
+    /// for the state's current ũ: ũ itself, or W_MW(w) ũ for a
+    /// [`crate::net::CorrectionBase::ModalWarping`] network. [`Model::step`]'s output minus
+    /// this is the correction δu, which the guard bounds by `Net::correction_bound` times the
+    /// unit-sphere radius. `None` without a network, for a state of another model or an index
+    /// out of range.
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    pub fn correction_base(&self, state: &State<'_>, output: usize) -> Option<[Real; 3]> {
+        if !state.belongs_to(self) {
+            return None;
+        }
+        let n = self.net.as_ref()?;
+        let st = self.stencil?;
+        let k = *self.output_nodes.get(output)? as usize;
+        let lo = *st.offsets.get(k)? as usize;
+        let hi = *st.offsets.get(k + 1)? as usize;
+        Some(crate::correction::correction_base(
+            n.net.base(),
+            k,
+            st.neighbours.get(lo..hi)?,
+            st.weights.get(3 * lo..3 * hi)?,
+            state.u,
+        ))
     }
 
     /// R_i = exp(\[w_i\]×) of stored node `node` from the state's current ũ (the rotation the

@@ -86,6 +86,11 @@ impl Sim {
         m.node_rotation(&self.state.state(), node)
     }
 
+    pub fn correction_base(&mut self, output: usize) -> Option<[f32; 3]> {
+        let m = self.model.model();
+        m.correction_base(&self.state.state(), output)
+    }
+
     pub fn correction_features(&mut self, output: usize) -> Option<[f32; INPUTS]> {
         let m = self.model.model();
         m.correction_features(&self.state.state(), output)

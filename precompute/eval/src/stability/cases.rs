@@ -465,6 +465,7 @@ fn run_case(
     let outputs: Vec<usize> = scene.output_nodes().iter().map(|&o| o as usize).collect();
     let mut u = vec![0.0f32; 3 * n_out];
     let mut lin = vec![0.0f32; 3 * n_out];
+    let mut corrected_base = vec![0.0f32; 3 * n_out];
     let load = Load::uniform(g.map(|x| x as f32));
     let dt = spec.dt as f32;
     let net = scene.has_net();
@@ -500,8 +501,10 @@ fn run_case(
             let all = state.linear_displacements();
             for (o, &s) in outputs.iter().enumerate() {
                 lin[3 * o..3 * o + 3].copy_from_slice(&all[3 * s..3 * s + 3]);
+                let b = scene.correction_base(&state, o).unwrap_or([f32::NAN; 3]);
+                corrected_base[3 * o..3 * o + 3].copy_from_slice(&b);
             }
-            mon.record_output(&u, Some(&lin));
+            mon.record_output(&u, Some(&corrected_base));
         } else {
             lin.copy_from_slice(&u);
             mon.record_output(&u, None);

@@ -38,9 +38,10 @@
 //! says the run outlasts the transient (a damped body loaded from rest gains energy until it
 //! settles, which is not growth), see [`Monitor::new`].
 //!
-//! **Correction.** With a network, each output frame's correction δu = u − ũ is compared
+//! **Correction.** With a network, each output frame's correction δu = u − base (ũ, or
+//! modal warping's W_MW(w) ũ for a network of that base) is compared
 //! with the guard's bound ρ B u_max (unit-sphere radius × the network's output bound × its training max |ũ|, see `Net::correction_bound`): the guard
-//! must hold for any load. The reported ratio is `max_i |δu_i| / max_i |ũ_i|` per frame, the
+//! must hold for any load. The reported ratio is `max_i |δu_i| / max_i |base_i|` per frame, the
 //! largest over the run (frames with ũ = 0 are left out of the ratio).
 
 /// How much the checks allow.
@@ -344,12 +345,13 @@ impl Monitor {
         (self.q, self.v, self.mu, self.f) = (q, v, mu, f);
     }
 
-    /// Records one output frame `u` (3 per output node); with a network, `linear` holds ũ of
-    /// the same nodes so that δu = u − ũ is checked against the guard.
+    /// Records one output frame `u` (3 per output node); with a network, `base` holds what
+    /// its correction was added to at the same nodes (ũ, or W_MW(w) ũ for a modal-warping
+    /// base: `Model::correction_base`) so that δu = u − base is checked against the guard.
     ///
     /// # Panics
-    /// If `linear` is given with a different length.
-    pub fn record_output(&mut self, u: &[f32], linear: Option<&[f32]>) {
+    /// If `base` is given with a different length.
+    pub fn record_output(&mut self, u: &[f32], base: Option<&[f32]>) {
         self.nan_count += u.iter().filter(|x| !x.is_finite()).count();
         for c in u.chunks_exact(3) {
             let m = norm(c);
@@ -357,7 +359,7 @@ impl Monitor {
                 self.max_u = self.max_u.max(m);
             }
         }
-        let Some(lin) = linear else {
+        let Some(lin) = base else {
             return;
         };
         assert_eq!(lin.len(), u.len());
