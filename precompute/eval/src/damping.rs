@@ -328,6 +328,9 @@ pub fn coefficients(
     Ok((out, all))
 }
 
+/// One mode's `(ρ, t_truth, t_warped)` at each amplitude measured ([`tangent_stiffness`]).
+pub type Stiffnesses = Vec<(f64, f64, f64)>;
+
 /// The runtime's period correction (ι_j, h_j, s_j) for all r of `modes`
 /// (`deepwarp_runtime::Model::period_correction`): the first `measured` modes measured by
 /// [`tangent_stiffness`] on `truth` (the nonlinear body; `lin` its linear model, `data` its
@@ -343,7 +346,7 @@ pub fn period_coefficients(
     data: &StaticNodeData,
     measured: usize,
     progress: &dyn Progress,
-) -> (Vec<[f64; 3]>, Vec<Vec<(f64, f64, f64)>>) {
+) -> (Vec<[f64; 3]>, Vec<Stiffnesses>) {
     let (rows, eigenvalues) = (&modes.rows, &modes.eigenvalues);
     let range = RANGE_IN_RADII * data.sphere_radius;
     let r = eigenvalues.len();
