@@ -1,15 +1,16 @@
 //! Prints, for a body's lowest linear modes, the stiffness of the nonlinear truth and of
 //! stiffness warping about their static equilibria under each mode's load
 //! (`deepwarp_eval::damping::tangent_stiffness`), and what their ratio makes of the swing's
-//! frequency.
+//! frequency. With `cross` after MODES, also each mode's stiffness about the equilibria under
+//! every other mode's load (`damping::cross_stiffness`: what sets a whirl's speed).
 //!
 //! ```text
 //! cargo run --release -p deepwarp-eval --example tangent_stiffness -- \
-//!     MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES]
+//!     MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross]]
 //! ```
 
 use deepwarp_eval::body::Body;
-use deepwarp_eval::damping::{RANGE_IN_RADII, tangent_stiffness};
+use deepwarp_eval::damping::{RANGE_IN_RADII, cross_stiffness, tangent_stiffness};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_learn::asset::ModelModes;
@@ -19,7 +20,7 @@ use std::path::PathBuf;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
     if a.len() < 6 {
-        return Err("usage: MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES]".into());
+        return Err("usage: MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross]]".into());
     }
     let body = Body {
         mesh: PathBuf::from(&a[0]),
@@ -48,6 +49,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 j + 1,
                 (w / t).sqrt()
             );
+        }
+    }
+    if a.get(7).map(String::as_str) == Some("cross") {
+        println!("load mode | probe mode | ρ | truth | warping | ω warping / ω truth");
+        let mode =
+            |j: usize| -> Vec<f64> { all.rows.chunks_exact(count).map(|row| row[j]).collect() };
+        for j in 0..count {
+            for k in (0..count).filter(|&k| k != j) {
+                let (pj, pk) = (mode(j), mode(k));
+                let (lj, lk) = (all.eigenvalues[j], all.eigenvalues[k]);
+                for (rho, t, w) in cross_stiffness(&truth, &lin, &data, (&pj, lj), (&pk, lk), range)
+                {
+                    println!(
+                        "{} | {} | {rho} | {t:.4} | {w:.4} | {:.4}",
+                        j + 1,
+                        k + 1,
+                        (w / t).sqrt()
+                    );
+                }
+            }
         }
     }
     Ok(())

@@ -187,10 +187,28 @@ pub fn tangent_stiffness(
     lambda: f64,
     range: f64,
 ) -> Vec<(f64, f64, f64)> {
-    let peak = peak(phi);
+    cross_stiffness(truth, lin, data, (phi, lambda), (phi, lambda), range)
+}
+
+/// As [`tangent_stiffness`], but about the equilibria under mode `load`'s modal load
+/// s λ_j M φ_j (ρ from φ_j's peak) and along another mode `probe` = (φ_k, λ_k): v is the
+/// equilibrium's change under an added ε λ_k M φ_k (ε = s / 100, central differences), and
+/// the quotients are taken with φ_k over λ_k. With k = j it is [`tangent_stiffness`]. A whirl
+/// (a load turning about the axis of a bent body) moves the body across its deflection:
+/// k ≠ j is the stiffness that sets its speed.
+pub fn cross_stiffness(
+    truth: &Model,
+    lin: &Model,
+    data: &StaticNodeData,
+    load: (&[f64], f64),
+    probe: (&[f64], f64),
+    range: f64,
+) -> Vec<(f64, f64, f64)> {
+    let ((phi_j, lambda_j), (phi, lambda)) = (load, probe);
+    let peak = peak(phi_j);
     let masses = lin.lumped_mass();
     let mut out = Vec::new();
-    if peak <= 0.0 || lambda <= 0.0 {
+    if peak <= 0.0 || lambda_j <= 0.0 || lambda <= 0.0 {
         return out;
     }
     let Some(mut chol) = SparseCholesky::new(lin) else {
@@ -211,27 +229,44 @@ pub fn tangent_stiffness(
         }
         if den > 0.0 { num / den } else { f64::NAN }
     };
-    let (mut last_truth, mut last_warped) = (None, None);
+    // The load s λ_j M φ_j + e λ_k M φ_k.
+    let load_at = |s: f64, e: f64| -> Vec<f64> {
+        modal_load(masses, phi_j, lambda_j, s)
+            .iter()
+            .zip(modal_load(masses, phi, lambda, e))
+            .map(|(a, b)| a + b)
+            .collect()
+    };
+    let newton = |f: &[f64], from: Option<&Vec<f64>>, steps: usize| {
+        let opts = NewtonOptions {
+            load_steps: steps,
+            ..Default::default()
+        };
+        let r = solve_static(truth, f, &opts, from.map(Vec::as_slice));
+        r.converged.then_some(r.u)
+    };
+    let difference = |p: &[f64], m: &[f64], h: f64| -> Vec<f64> {
+        p.iter().zip(m).map(|(a, b)| (a - b) / (2.0 * h)).collect()
+    };
+    let (mut last_truth, mut last_warped): (Option<Vec<f64>>, Option<Vec<f64>>) = (None, None);
     for &rho in &AMPLITUDES {
         let s = rho * range / peak;
-        let Some((plus, vt)) = truth_response(truth, masses, phi, lambda, s, &last_truth) else {
+        let h = 1e-2 * s;
+        let Some(plus) = newton(&load_at(s, h), last_truth.as_ref(), 8) else {
             break;
         };
-        // Warping's equilibria at s ± h, h as in `truth_response`.
-        let h = 1e-2 * s;
-        let fp = modal_load(masses, phi, lambda, s + h);
+        let Some(minus) = newton(&load_at(s, -h), Some(&plus), 1) else {
+            break;
+        };
+        let vt = difference(&plus, &minus, h);
+        let fp = load_at(s, h);
         let start = last_warped.take().unwrap_or_else(|| solve(&fp));
         let wp = relax(data, &mut solve, &fp, start, true);
-        let fm = modal_load(masses, phi, lambda, s - h);
-        let wm = relax(data, &mut solve, &fm, wp.u.clone(), true);
+        let wm = relax(data, &mut solve, &load_at(s, -h), wp.u.clone(), true);
         if !(wp.converged && wm.converged) {
             break;
         }
-        let vw: Vec<f64> =
-            wp.u.iter()
-                .zip(&wm.u)
-                .map(|(a, b)| (a - b) / (2.0 * h))
-                .collect();
+        let vw = difference(&wp.u, &wm.u, h);
         out.push((rho, quotient(&vt, None), quotient(&vw, Some(&wp.u))));
         last_truth = Some(plus);
         last_warped = Some(wp.u);
@@ -487,6 +522,30 @@ mod tests {
         assert!((t0 - 1.0).abs() < 0.02 && (w0 - 1.0).abs() < 0.02, "{m:?}");
         let (_, t, w) = m[m.len() - 1];
         assert!(w > t && w > 1.05, "{m:?}");
+    }
+
+    /// Across the deflection: a linear body's stiffness along mode 2 about mode 1's
+    /// equilibria is λ_2 at every amplitude; the Neo-Hookean truth's and warping's both grow.
+    #[test]
+    fn the_stiffness_across_a_bent_cantilever() {
+        let lin = cantilever(MaterialKind::Linear);
+        let nh = cantilever(MaterialKind::NeoHookean);
+        let modes = modal::compute(&lin, 2, &ModalOptions::default()).unwrap();
+        let all = ModelModes::new(&lin, &modes);
+        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
+        let range = RANGE_IN_RADII * data.sphere_radius;
+        let mode = |j: usize| -> Vec<f64> { all.rows.chunks_exact(2).map(|row| row[j]).collect() };
+        let (p1, p2) = (mode(0), mode(1));
+        let (l1, l2) = (all.eigenvalues[0], all.eigenvalues[1]);
+        let linear = cross_stiffness(&lin, &lin, &data, (&p1, l1), (&p2, l2), range);
+        assert_eq!(linear.len(), AMPLITUDES.len());
+        for &(rho, t, _) in &linear {
+            assert!((t - 1.0).abs() < 1e-6, "ρ = {rho}: {t}");
+        }
+        let m = cross_stiffness(&nh, &lin, &data, (&p1, l1), (&p2, l2), range);
+        assert!(m.len() >= 4, "{m:?}");
+        let (_, t, w) = m[m.len() - 1];
+        assert!(t > 1.02 && w > 1.02, "{m:?}");
     }
 
     /// The period correction of that cantilever: the mass factor fitted to t_warped / t_truth
