@@ -37,6 +37,11 @@ fn method<'a>(v: &'a serde_json::Value, name: &str, modes: Option<u64>) -> &'a s
 }
 
 /// The small beam's Neo-Hookean scene with the tiny shipped network, its text edited by
+/// The relative error of method `name` (f32 weights where it has any) at r = 8.
+fn error_at_8(v: &serde_json::Value, name: &str) -> f64 {
+    method(v, name, Some(8))["relative_error"].as_f64().unwrap()
+}
+
 /// `edits` (pattern, replacement), evaluated with `flags`: the scene's path and the JSON.
 fn tiny_net_eval(t: &Tmp, edits: &[(&str, &str)], flags: &[&str]) -> (String, serde_json::Value) {
     let mesh = small_beam(t);
@@ -341,11 +346,7 @@ fn deformation_damping_follows_the_truth_s_decay() {
         assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
     }
     // Measured: DeepWarp 1.47 → 0.37, linear modal 1.86 → 0.50.
-    let err = |name: &str| {
-        method(&v, name, Some(8))["relative_error"]
-            .as_f64()
-            .unwrap()
-    };
+    let err = |name: &str| error_at_8(&v, name);
     for (plain, deformed) in [
         ("deepwarp", "deepwarp_deformation_damping"),
         ("linear_modal", "linear_modal_deformation_damping"),
@@ -383,11 +384,7 @@ fn period_correction_adds_its_runs() {
         assert_eq!(m["non_finite"], 0, "{name}");
         assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
     }
-    let err = |name: &str| {
-        method(&v, name, Some(8))["relative_error"]
-            .as_f64()
-            .unwrap()
-    };
+    let err = |name: &str| error_at_8(&v, name);
     // Measured: DeepWarp 0.442 → 0.407, warped linear 0.525 → 0.504.
     for plain in ["deepwarp", "warped_linear"] {
         let corrected = format!("{plain}_period_corrected");

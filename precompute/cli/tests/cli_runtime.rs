@@ -227,6 +227,49 @@ fn build_with_warping_then_play_works() {
     assert!(v["probe_trajectory"][24][2].as_f64().unwrap() < 0.0);
 }
 
+/// The tip's y displacement over 200 steps of 0.01 s under gravity 10 m/s² along −y from
+/// rest (`play` of `asset`, JSON in the temporary `name`); no NaN.
+fn tip_under_a_large_load(t: &Tmp, asset: &str, name: &str) -> Vec<f64> {
+    let j = t.s(name);
+    assert_ok(&deepwarp(&[
+        "play",
+        "--asset",
+        asset,
+        "--load",
+        "gravity:0,-10,0",
+        "--dt",
+        "0.01",
+        "--steps",
+        "200",
+        "--probe",
+        "x>=0.999",
+        "--json",
+        &j,
+    ]));
+    let v = json(Path::new(&j));
+    assert_eq!(v["nan_count"], 0);
+    let p = v["probe_trajectory"].as_array().unwrap();
+    p.iter().map(|x| x[2].as_f64().unwrap()).collect()
+}
+
+/// `build` of the small beam with `extra` fails with `needle` and writes nothing. A
+/// `--rayleigh` or `--material` in `extra` replaces the default arguments' value.
+fn build_fails(t: &Tmp, mesh: &str, extra: &[&str], needle: &str) {
+    let out_path = t.path("bad.dwa");
+    let o = out_path.to_str().unwrap().to_string();
+    let mut args = build_args(mesh, "12", &o);
+    let mut rest = extra.iter().copied();
+    while let Some(a) = rest.next() {
+        match args.iter().position(|x| *x == a) {
+            Some(at) if a == "--rayleigh" || a == "--material" => {
+                args[at + 1] = rest.next().unwrap();
+            }
+            _ => args.push(a),
+        }
+    }
+    assert_fails(&deepwarp(&args), needle, &[&out_path]);
+}
+
 /// `build --deformation-damping`: per-mode coefficients in the JSON, the measured modes with
 /// a positive gain (a bending Neo-Hookean beam damps more as it deforms), the rest without; the
 /// asset plays, and under a suddenly applied large load it rings less about its equilibrium
@@ -253,28 +296,9 @@ fn build_with_deformation_damping_then_play_works() {
     }
     // A large load from rest: how far the tip still swings about its last position late on.
     let swing = |asset: &str, name: &str| {
-        let j = t.s(name);
-        assert_ok(&deepwarp(&[
-            "play",
-            "--asset",
-            asset,
-            "--load",
-            "gravity:0,-10,0",
-            "--dt",
-            "0.01",
-            "--steps",
-            "200",
-            "--probe",
-            "x>=0.999",
-            "--json",
-            &j,
-        ]));
-        let v = json(Path::new(&j));
-        assert_eq!(v["nan_count"], 0);
-        let p = v["probe_trajectory"].as_array().unwrap();
-        let y = |k: usize| p[k][2].as_f64().unwrap();
+        let y = tip_under_a_large_load(&t, asset, name);
         (100..200)
-            .map(|k| (y(k) - y(199)).abs())
+            .map(|k| (y[k] - y[199]).abs())
             .fold(0.0, f64::max)
     };
     let (a, b) = (swing(&plain, "plain.json"), swing(&asset, "deformed.json"));
@@ -284,32 +308,18 @@ fn build_with_deformation_damping_then_play_works() {
         "late swing {b} with deformation damping, {a} without"
     );
     for (extra, needle) in [
-        (vec!["--deformation-damping", "0"], "at least 1 mode"),
+        (&["--deformation-damping", "0"][..], "at least 1 mode"),
         (
-            vec!["--deformation-damping", "2", "--rayleigh", "0.5,0"],
+            &["--deformation-damping", "2", "--rayleigh", "0.5,0"],
             "B > 0",
         ),
+        (
+            &["--deformation-damping", "2", "--material", "linear"],
+            "nonlinear --material",
+        ),
     ] {
-        let out_path = t.path("bad.dwa");
-        let o = out_path.to_str().unwrap().to_string();
-        let mut args = build_args(&mesh, "12", &o);
-        if let Some(k) = extra.iter().position(|a| *a == "--rayleigh") {
-            // Replace the default arguments' damping rather than repeating the flag.
-            let at = args.iter().position(|a| *a == "--rayleigh").unwrap();
-            args[at + 1] = extra[k + 1];
-            args.extend(extra[..k].iter().copied());
-        } else {
-            args.extend(extra.iter().copied());
-        }
-        assert_fails(&deepwarp(&args), needle, &[&out_path]);
+        build_fails(&t, &mesh, extra, needle);
     }
-    let out_path = t.path("bad.dwa");
-    let o = out_path.to_str().unwrap().to_string();
-    let mut args = build_args(&mesh, "12", &o);
-    args.extend(["--deformation-damping", "2"]);
-    let k = args.iter().position(|a| *a == "neo-hookean").unwrap();
-    args[k] = "linear";
-    assert_fails(&deepwarp(&args), "nonlinear --material", &[&out_path]);
 }
 
 /// `build --period-correction`: per-mode coefficients and the measured stiffnesses in the
@@ -344,28 +354,9 @@ fn build_with_period_correction_then_play_works() {
         assert!(w > t && t > 1.0, "{m:?}");
     }
     let first_turn = |asset: &str, name: &str| {
-        let j = t.s(name);
-        assert_ok(&deepwarp(&[
-            "play",
-            "--asset",
-            asset,
-            "--load",
-            "gravity:0,-10,0",
-            "--dt",
-            "0.01",
-            "--steps",
-            "200",
-            "--probe",
-            "x>=0.999",
-            "--json",
-            &j,
-        ]));
-        let v = json(Path::new(&j));
-        assert_eq!(v["nan_count"], 0);
-        let p = v["probe_trajectory"].as_array().unwrap();
-        let y = |k: usize| p[k][2].as_f64().unwrap();
+        let y = tip_under_a_large_load(&t, asset, name);
         (1..199)
-            .find(|&k| y(k) < y(k - 1) && y(k) <= y(k + 1))
+            .find(|&k| y[k] < y[k - 1] && y[k] <= y[k + 1])
             .unwrap()
     };
     let (a, b) = (
@@ -379,24 +370,23 @@ fn build_with_period_correction_then_play_works() {
     );
     for (extra, needle) in [
         (
-            vec!["--warping", "--period-correction", "0"],
+            &["--warping", "--period-correction", "0"][..],
             "at least 1 mode",
         ),
-        (vec!["--period-correction", "2"], "add --warping"),
+        (&["--period-correction", "2"], "add --warping"),
+        (
+            &[
+                "--warping",
+                "--period-correction",
+                "2",
+                "--material",
+                "linear",
+            ],
+            "nonlinear --material",
+        ),
     ] {
-        let out_path = t.path("bad.dwa");
-        let o = out_path.to_str().unwrap().to_string();
-        let mut args = build_args(&mesh, "12", &o);
-        args.extend(extra.iter().copied());
-        assert_fails(&deepwarp(&args), needle, &[&out_path]);
+        build_fails(&t, &mesh, extra, needle);
     }
-    let out_path = t.path("bad.dwa");
-    let o = out_path.to_str().unwrap().to_string();
-    let mut args = build_args(&mesh, "12", &o);
-    args.extend(["--warping", "--period-correction", "2"]);
-    let k = args.iter().position(|a| *a == "neo-hookean").unwrap();
-    args[k] = "linear";
-    assert_fails(&deepwarp(&args), "nonlinear --material", &[&out_path]);
 }
 
 #[test]

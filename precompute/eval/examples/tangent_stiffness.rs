@@ -42,7 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let range = RANGE_IN_RADII * data.sphere_radius;
     println!("mode | ρ | truth | warping | ω warping / ω truth");
     for (j, &lambda) in all.eigenvalues.iter().enumerate() {
-        let phi: Vec<f64> = all.rows.chunks_exact(count).map(|row| row[j]).collect();
+        let phi = all.mode(j);
         for (rho, t, w) in tangent_stiffness(&truth, &lin, &data, &phi, lambda, range) {
             println!(
                 "{} | {rho} | {t:.4} | {w:.4} | {:.4}",
@@ -53,11 +53,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if a.get(7).map(String::as_str) == Some("cross") {
         println!("load mode | probe mode | ρ | truth | warping | ω warping / ω truth");
-        let mode =
-            |j: usize| -> Vec<f64> { all.rows.chunks_exact(count).map(|row| row[j]).collect() };
         for j in 0..count {
             for k in (0..count).filter(|&k| k != j) {
-                let (pj, pk) = (mode(j), mode(k));
+                let (pj, pk) = (all.mode(j), all.mode(k));
                 let (lj, lk) = (all.eigenvalues[j], all.eigenvalues[k]);
                 for (rho, t, w) in cross_stiffness(&truth, &lin, &data, (&pj, lj), (&pk, lk), range)
                 {

@@ -110,8 +110,9 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
     }
     let mut last: Option<Vec<f64>> = None;
     for &rho in &AMPLITUDES {
-        let Some((plus, jphi)) = truth_response(truth, masses, phi, lambda, rho * scale, &last)
-        else {
+        let s = rho * scale;
+        let load = |e: f64| modal_load(masses, phi, lambda, s + e);
+        let Some((plus, jphi)) = truth_response(truth, &load, 1e-2 * s, last.as_ref()) else {
             break;
         };
         let mass: f64 = jphi
@@ -135,35 +136,32 @@ fn modal_load(masses: &[f64], phi: &[f64], lambda: f64, s: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The truth's static equilibrium under the modal load at s + h (h = s / 100, load-stepped
-/// from `from`, or from rest in 8 steps) and du/ds there by central differences: `(u(s + h),
-/// du/ds)`, or `None` if either solve does not converge.
+/// The truth's static equilibrium under `load(h)` (load-stepped from `from`, or from rest
+/// in 8 steps) and its derivative along the load's parameter by central differences with
+/// `load(−h)`: `(u(h), du/de)`, or `None` if either solve does not converge.
 fn truth_response(
     truth: &Model,
-    masses: &[f64],
-    phi: &[f64],
-    lambda: f64,
-    s: f64,
-    from: &Option<Vec<f64>>,
+    load: &dyn Fn(f64) -> Vec<f64>,
+    h: f64,
+    from: Option<&Vec<f64>>,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    let h = 1e-2 * s;
-    let solve = |s: f64, from: Option<&Vec<f64>>, steps: usize| {
+    let solve = |f: Vec<f64>, from: Option<&Vec<f64>>, steps: usize| {
         let opts = NewtonOptions {
             load_steps: steps,
             ..Default::default()
         };
-        let f = modal_load(masses, phi, lambda, s);
         let r = solve_static(truth, &f, &opts, from.map(Vec::as_slice));
         r.converged.then_some(r.u)
     };
-    let plus = solve(s + h, from.as_ref(), 8)?;
-    let minus = solve(s - h, Some(&plus), 1)?;
-    let du = plus
-        .iter()
-        .zip(&minus)
-        .map(|(a, b)| (a - b) / (2.0 * h))
-        .collect();
+    let plus = solve(load(h), from, 8)?;
+    let minus = solve(load(-h), Some(&plus), 1)?;
+    let du = central_difference(&plus, &minus, h);
     Some((plus, du))
+}
+
+/// (p − m) / 2h, entry by entry.
+fn central_difference(p: &[f64], m: &[f64], h: f64) -> Vec<f64> {
+    p.iter().zip(m).map(|(a, b)| (a - b) / (2.0 * h)).collect()
 }
 
 /// The stiffness along mode φ (eigenvalue λ, M-normalised) of the truth and of stiffness
@@ -237,28 +235,14 @@ pub fn cross_stiffness(
             .map(|(a, b)| a + b)
             .collect()
     };
-    let newton = |f: &[f64], from: Option<&Vec<f64>>, steps: usize| {
-        let opts = NewtonOptions {
-            load_steps: steps,
-            ..Default::default()
-        };
-        let r = solve_static(truth, f, &opts, from.map(Vec::as_slice));
-        r.converged.then_some(r.u)
-    };
-    let difference = |p: &[f64], m: &[f64], h: f64| -> Vec<f64> {
-        p.iter().zip(m).map(|(a, b)| (a - b) / (2.0 * h)).collect()
-    };
     let (mut last_truth, mut last_warped): (Option<Vec<f64>>, Option<Vec<f64>>) = (None, None);
     for &rho in &AMPLITUDES {
         let s = rho * range / peak;
         let h = 1e-2 * s;
-        let Some(plus) = newton(&load_at(s, h), last_truth.as_ref(), 8) else {
+        let load = |e: f64| load_at(s, e);
+        let Some((plus, vt)) = truth_response(truth, &load, h, last_truth.as_ref()) else {
             break;
         };
-        let Some(minus) = newton(&load_at(s, -h), Some(&plus), 1) else {
-            break;
-        };
-        let vt = difference(&plus, &minus, h);
         let fp = load_at(s, h);
         let start = last_warped.take().unwrap_or_else(|| solve(&fp));
         let wp = relax(data, &mut solve, &fp, start, true);
@@ -266,7 +250,7 @@ pub fn cross_stiffness(
         if !(wp.converged && wm.converged) {
             break;
         }
-        let vw = difference(&wp.u, &wm.u, h);
+        let vw = central_difference(&wp.u, &wm.u, h);
         out.push((rho, quotient(&vt, None), quotient(&vw, Some(&wp.u))));
         last_truth = Some(plus);
         last_warped = Some(wp.u);
@@ -335,32 +319,22 @@ pub fn coefficients(
     measured: usize,
     progress: &dyn Progress,
 ) -> Result<(Vec<[f64; 3]>, Vec<ModeRatios>), EvalError> {
-    let (rows, eigenvalues) = (&modes.rows, &modes.eigenvalues);
-    let range = RANGE_IN_RADII * data.sphere_radius;
     if !(beta.is_finite() && beta >= 0.0) {
         invalid!("deformation damping needs β ≥ 0 (got {beta})");
     }
-    let r = eigenvalues.len();
-    let measured = measured.min(r);
-    progress.start("deformation damping (static solves)", Some(measured as u64));
-    let mut out = Vec::with_capacity(r);
-    let mut all = Vec::with_capacity(measured);
-    for (j, &lambda) in eigenvalues.iter().enumerate() {
-        let phi: Vec<f64> = rows.chunks_exact(r).map(|row| row[j]).collect();
-        // ι_j = 1 / a_j²: every mode enters ρ², measured or not.
-        let iota = (peak(&phi) / range).powi(2);
-        if j < measured {
-            let m = mode_ratios(truth, lin, &phi, lambda, range);
+    let label = "deformation damping (static solves)";
+    Ok(per_mode(
+        modes,
+        data,
+        measured,
+        label,
+        progress,
+        |phi, lambda, range| {
+            let m = mode_ratios(truth, lin, phi, lambda, range);
             let (kappa, inv_s) = fit(&m.ratios);
-            out.push([iota, beta * lambda * kappa, kappa * inv_s]);
-            all.push(m);
-            progress.advance(1);
-        } else {
-            out.push([iota, 0.0, 0.0]);
-        }
-    }
-    progress.finish();
-    Ok((out, all))
+            ([beta * lambda * kappa, kappa * inv_s], m)
+        },
+    ))
 }
 
 /// One mode's `(ρ, t_truth, t_warped)` at each amplitude measured ([`tangent_stiffness`]).
@@ -382,26 +356,51 @@ pub fn period_coefficients(
     measured: usize,
     progress: &dyn Progress,
 ) -> (Vec<[f64; 3]>, Vec<Stiffnesses>) {
-    let (rows, eigenvalues) = (&modes.rows, &modes.eigenvalues);
-    let range = RANGE_IN_RADII * data.sphere_radius;
-    let r = eigenvalues.len();
-    let measured = measured.min(r);
-    progress.start("period correction (static solves)", Some(measured as u64));
-    let mut out = Vec::with_capacity(r);
-    let mut all = Vec::with_capacity(measured);
-    for (j, &lambda) in eigenvalues.iter().enumerate() {
-        let phi: Vec<f64> = rows.chunks_exact(r).map(|row| row[j]).collect();
-        let iota = (peak(&phi) / range).powi(2);
-        if j < measured {
-            let t = tangent_stiffness(truth, lin, data, &phi, lambda, range);
+    let label = "period correction (static solves)";
+    per_mode(
+        modes,
+        data,
+        measured,
+        label,
+        progress,
+        |phi, lambda, range| {
+            let t = tangent_stiffness(truth, lin, data, phi, lambda, range);
             let ratios: Vec<(f64, f64)> = t
                 .iter()
                 .filter(|&&(_, truth, _)| truth > 0.0)
                 .map(|&(rho, truth, warped)| (rho, warped / truth))
                 .collect();
             let (kappa, inv_s) = fit(&ratios);
-            out.push([iota, kappa, kappa * inv_s]);
-            all.push(t);
+            ([kappa, kappa * inv_s], t)
+        },
+    )
+}
+
+/// Per mode j of `modes`, (ι_j, a_j, b_j): ι_j = 1 / a_j² (a_j puts φ_j's largest nodal
+/// displacement at ρ = 1, [`RANGE_IN_RADII`] R of `data`), which every mode has, and for the
+/// first `measured` the pair `(a_j, b_j)` that `measure(φ_j, λ_j, range)` returns with what it
+/// measured; (0, 0) for the others. One progress tick per measured mode under `label`.
+fn per_mode<T>(
+    modes: &ModelModes,
+    data: &StaticNodeData,
+    measured: usize,
+    label: &str,
+    progress: &dyn Progress,
+    mut measure: impl FnMut(&[f64], f64, f64) -> ([f64; 2], T),
+) -> (Vec<[f64; 3]>, Vec<T>) {
+    let range = RANGE_IN_RADII * data.sphere_radius;
+    let r = modes.count();
+    let measured = measured.min(r);
+    progress.start(label, Some(measured as u64));
+    let mut out = Vec::with_capacity(r);
+    let mut all = Vec::with_capacity(measured);
+    for (j, &lambda) in modes.eigenvalues.iter().enumerate() {
+        let phi = modes.mode(j);
+        let iota = (peak(&phi) / range).powi(2);
+        if j < measured {
+            let ([a, b], m) = measure(&phi, lambda, range);
+            out.push([iota, a, b]);
+            all.push(m);
             progress.advance(1);
         } else {
             out.push([iota, 0.0, 0.0]);
@@ -409,6 +408,79 @@ pub fn period_coefficients(
     }
     progress.finish();
     (out, all)
+}
+
+/// Which of a nonlinear body's dynamics corrections to measure, each on how many of its lowest
+/// modes (`build`/`eval --deformation-damping`, `--period-correction`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Corrections {
+    /// The deformation damping ([`coefficients`]).
+    pub deformation_damping: Option<usize>,
+    /// The period correction ([`period_coefficients`]).
+    pub period_correction: Option<usize>,
+}
+
+/// What [`Corrections::measure`] found: each correction's runtime coefficients (empty when
+/// not asked for) and the measurements behind them.
+#[derive(Debug, Clone, Default)]
+pub struct Measured {
+    /// Per mode (ι_j, g_j, s_j) of the deformation damping.
+    pub deformation_damping: Vec<[f64; 3]>,
+    /// Per measured mode, the deformation damping's ratios.
+    pub deformation_ratios: Vec<ModeRatios>,
+    /// Per mode (ι_j, h_j, s_j) of the period correction.
+    pub period_correction: Vec<[f64; 3]>,
+    /// Per measured mode, the stiffnesses the period correction was fitted to.
+    pub period_stiffness: Vec<Stiffnesses>,
+}
+
+impl Corrections {
+    /// Whether any correction is asked for.
+    pub fn any(&self) -> bool {
+        self.deformation_damping.is_some() || self.period_correction.is_some()
+    }
+
+    /// Checks the request against the body: [`check`] for the deformation damping (with the
+    /// stiffness-proportional Rayleigh coefficient `beta`), [`check_period`] for the period
+    /// correction (with `warping`).
+    ///
+    /// # Errors
+    /// [`EvalError::Invalid`] naming what is missing.
+    pub fn check(&self, material: MaterialKind, beta: f64, warping: bool) -> Result<(), EvalError> {
+        if let Some(measured) = self.deformation_damping {
+            check(material, beta, measured)?;
+        }
+        if let Some(measured) = self.period_correction {
+            check_period(material, warping, measured)?;
+        }
+        Ok(())
+    }
+
+    /// Measures what is asked for on `truth` (`lin` the same body's linear model, `modes` its
+    /// modes, `data` its static node data, `beta` its stiffness-proportional damping).
+    ///
+    /// # Errors
+    /// As [`coefficients`].
+    pub fn measure(
+        &self,
+        truth: &Model,
+        lin: &Model,
+        modes: &ModelModes,
+        data: &StaticNodeData,
+        beta: f64,
+        progress: &dyn Progress,
+    ) -> Result<Measured, EvalError> {
+        let mut m = Measured::default();
+        if let Some(measured) = self.deformation_damping {
+            (m.deformation_damping, m.deformation_ratios) =
+                coefficients(truth, lin, modes, data, beta, measured, progress)?;
+        }
+        if let Some(measured) = self.period_correction {
+            (m.period_correction, m.period_stiffness) =
+                period_coefficients(truth, lin, modes, data, measured, progress);
+        }
+        Ok(m)
+    }
 }
 
 #[cfg(test)]
@@ -534,8 +606,7 @@ mod tests {
         let all = ModelModes::new(&lin, &modes);
         let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
         let range = RANGE_IN_RADII * data.sphere_radius;
-        let mode = |j: usize| -> Vec<f64> { all.rows.chunks_exact(2).map(|row| row[j]).collect() };
-        let (p1, p2) = (mode(0), mode(1));
+        let (p1, p2) = (all.mode(0), all.mode(1));
         let (l1, l2) = (all.eigenvalues[0], all.eigenvalues[1]);
         let linear = cross_stiffness(&lin, &lin, &data, (&p1, l1), (&p2, l2), range);
         assert_eq!(linear.len(), AMPLITUDES.len());

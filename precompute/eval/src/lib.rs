@@ -69,6 +69,7 @@
 //! # }
 //! ```
 
+pub mod assembly;
 pub mod baselines;
 pub mod bench;
 pub mod body;

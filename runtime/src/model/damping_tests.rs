@@ -6,43 +6,17 @@ extern crate std;
 use std::vec;
 use std::vec::Vec;
 
+use super::coefficient_tests::{check_bad_coefficients, two_modes, with_model};
 use super::*;
 use crate::Load;
 use crate::newmark::{self, ModeState};
 
-/// A one-node, two-mode asset with damping `c` and deformation coefficients `deformation`
-/// (6 entries, or none).
+/// The two-mode asset with damping `c` and deformation coefficients `deformation` (6
+/// entries, or none), both modes driven by g_y.
 fn asset(c: [f32; 2], deformation: &[f32]) -> Vec<u8> {
-    let writer = AssetWriter::new(
-        ModeSections {
-            eigenvalues: &[4.0, 90.0],
-            damping: &c,
-            mode_rows: &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0],
-            uniform_projection: &[0.0, 0.0, 0.5, 0.5, 0.0, 0.0],
-        },
-        NodeSections {
-            masses: &[0.25],
-            rest_positions: &[1.0, 0.0, 0.0],
-            node_ids: &[0],
-            output_nodes: &[0],
-        },
-    )
-    .deformation_damping(deformation);
-    let len = writer.encoded_len().unwrap();
-    let mut file = vec![0u8; len + 16];
-    let at = file.as_ptr().align_offset(16);
-    writer.write(&mut file[at..at + len]).unwrap();
-    file.drain(..at);
-    file.truncate(len);
-    file
-}
-
-/// Copies `bytes` to a 16-byte-aligned buffer and runs `f` on the model.
-fn with_model<T>(bytes: &[u8], f: impl FnOnce(Result<Model<'_>, LoadError>) -> T) -> T {
-    let mut buf = vec![0u8; bytes.len() + 16];
-    let at = buf.as_ptr().align_offset(16);
-    buf[at..at + bytes.len()].copy_from_slice(bytes);
-    f(Model::from_bytes(&buf[at..at + bytes.len()]))
+    two_modes(&c, &[0.0, 0.0, 0.5, 0.5, 0.0, 0.0], |w| {
+        w.deformation_damping(deformation)
+    })
 }
 
 /// `steps` steps under a load that is on for the first `on` of them: the outputs and the
@@ -166,40 +140,10 @@ fn it_never_adds_energy_even_with_huge_gains() {
 
 #[test]
 fn bad_coefficients_do_not_load() {
-    let c = [0.1f32, 0.3];
-    for (bad, want) in [
-        (-1.0f32, LoadError::Negative(Section::DeformationDamping)),
-        (f32::NAN, LoadError::NonFinite(Section::DeformationDamping)),
-        (
-            f32::INFINITY,
-            LoadError::NonFinite(Section::DeformationDamping),
-        ),
-    ] {
-        for at in 0..6 {
-            let mut d = [1.0f32; 6];
-            d[at] = bad;
-            let bytes = asset(c, &d);
-            with_model(&bytes, |m| assert_eq!(m.unwrap_err(), want, "entry {at}"));
-        }
-    }
-    // The writer checks the length against r.
-    let writer = AssetWriter::new(
-        ModeSections {
-            eigenvalues: &[4.0],
-            damping: &[0.1],
-            mode_rows: &[0.0, 1.0, 0.0],
-            uniform_projection: &[0.0, 0.5, 0.0],
-        },
-        NodeSections {
-            masses: &[0.25],
-            rest_positions: &[1.0, 0.0, 0.0],
-            node_ids: &[0],
-            output_nodes: &[0],
-        },
-    )
-    .deformation_damping(&[1.0, 1.0]);
-    assert_eq!(
-        writer.encoded_len().unwrap_err(),
-        WriteError::Shape(SectionKind::DeformationDamping)
+    check_bad_coefficients(
+        Section::DeformationDamping,
+        SectionKind::DeformationDamping,
+        |d| asset([0.1, 0.3], d),
+        |w, d| w.deformation_damping(d),
     );
 }

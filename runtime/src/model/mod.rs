@@ -123,6 +123,8 @@
 
 mod align;
 #[cfg(test)]
+mod coefficient_tests;
+#[cfg(test)]
 mod damping_tests;
 mod error;
 mod format;

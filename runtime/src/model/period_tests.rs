@@ -8,53 +8,24 @@ extern crate std;
 use std::vec;
 use std::vec::Vec;
 
+use super::coefficient_tests::{check_bad_coefficients, two_modes, with_model};
 use super::*;
 use crate::newmark::{self, ModeState};
 use crate::{Load, StepError};
 
-const LAMBDA: [f32; 2] = [4.0, 90.0];
 /// Φᵀ M e_y per mode: a uniform g_y gives both modes the force g_y / 2.
 const PROJ: f32 = 0.5;
 const DT: f32 = 0.01;
 
-/// A one-node, two-mode asset with damping `c` and period coefficients `period` (6
-/// entries, or none), both modes driven by g_y.
+/// The two-mode asset with damping `c` and period coefficients `period` (6 entries, or
+/// none), both modes driven by g_y.
 fn asset(c: [f32; 2], period: &[f32]) -> Vec<u8> {
     asset_with(c, period, &[0.0, 0.0, PROJ, PROJ, 0.0, 0.0])
 }
 
 /// [`asset`] with the uniform projection `projection` (axis a at `2 a`).
 fn asset_with(c: [f32; 2], period: &[f32], projection: &[f32; 6]) -> Vec<u8> {
-    let writer = AssetWriter::new(
-        ModeSections {
-            eigenvalues: &LAMBDA,
-            damping: &c,
-            mode_rows: &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0],
-            uniform_projection: projection,
-        },
-        NodeSections {
-            masses: &[0.25],
-            rest_positions: &[1.0, 0.0, 0.0],
-            node_ids: &[0],
-            output_nodes: &[0],
-        },
-    )
-    .period_correction(period);
-    let len = writer.encoded_len().unwrap();
-    let mut file = vec![0u8; len + 16];
-    let at = file.as_ptr().align_offset(16);
-    writer.write(&mut file[at..at + len]).unwrap();
-    file.drain(..at);
-    file.truncate(len);
-    file
-}
-
-/// Copies `bytes` to a 16-byte-aligned buffer and runs `f` on the model.
-fn with_model<T>(bytes: &[u8], f: impl FnOnce(Result<Model<'_>, LoadError>) -> T) -> T {
-    let mut buf = vec![0u8; bytes.len() + 16];
-    let at = buf.as_ptr().align_offset(16);
-    buf[at..at + bytes.len()].copy_from_slice(bytes);
-    f(Model::from_bytes(&buf[at..at + bytes.len()]))
+    two_modes(&c, projection, |w| w.period_correction(period))
 }
 
 /// q of both modes over `steps` steps from rest, under g_y = `g(k)` at step k.
@@ -166,35 +137,24 @@ fn a_reset_or_set_state_starts_the_masses_from_one() {
         let fresh = path(&m, 50, |_| -30.0);
         let mut words = vec![0.0; m.state_len()];
         let mut state = State::new(&m, &mut words).unwrap();
-        let mut out = [0.0f32; 3];
-        for _ in 0..37 {
-            let load = Load::uniform([0.0, -10.0, 0.0]);
-            m.step_linear(&mut state, DT, load, &mut out).unwrap();
-        }
+        // q of both modes after each of `steps` steps under g_y.
+        let run = |state: &mut State<'_>, steps: usize, g: f32| -> Vec<[f32; 2]> {
+            let mut out = [0.0f32; 3];
+            (0..steps)
+                .map(|_| {
+                    let load = Load::uniform([0.0, g, 0.0]);
+                    m.step_linear(state, DT, load, &mut out).unwrap();
+                    [state.q()[0], state.q()[1]]
+                })
+                .collect()
+        };
+        run(&mut state, 37, -10.0);
         state.reset(&m).unwrap();
-        let again: Vec<[f32; 2]> = (0..50)
-            .map(|_| {
-                let load = Load::uniform([0.0, -30.0, 0.0]);
-                m.step_linear(&mut state, DT, load, &mut out).unwrap();
-                [state.q()[0], state.q()[1]]
-            })
-            .collect();
-        assert_eq!(fresh, again);
-        for _ in 0..13 {
-            let load = Load::uniform([0.0, -10.0, 0.0]);
-            m.step_linear(&mut state, DT, load, &mut out).unwrap();
-        }
-        state
-            .set_state(&m, &[0.0; 2], &[0.0; 2], &[0.0; 2])
-            .unwrap();
-        let again: Vec<[f32; 2]> = (0..50)
-            .map(|_| {
-                let load = Load::uniform([0.0, -30.0, 0.0]);
-                m.step_linear(&mut state, DT, load, &mut out).unwrap();
-                [state.q()[0], state.q()[1]]
-            })
-            .collect();
-        assert_eq!(fresh, again);
+        assert_eq!(fresh, run(&mut state, 50, -30.0));
+        run(&mut state, 13, -10.0);
+        let zero = [0.0; 2];
+        state.set_state(&m, &zero, &zero, &zero).unwrap();
+        assert_eq!(fresh, run(&mut state, 50, -30.0));
     });
 }
 
@@ -273,39 +233,10 @@ fn no_sequence_of_loads_pumps_a_mode_through_its_mass() {
 
 #[test]
 fn bad_coefficients_do_not_load() {
-    let c = [0.1f32, 0.3];
-    for (bad, want) in [
-        (-1.0f32, LoadError::Negative(Section::PeriodCorrection)),
-        (f32::NAN, LoadError::NonFinite(Section::PeriodCorrection)),
-        (
-            f32::INFINITY,
-            LoadError::NonFinite(Section::PeriodCorrection),
-        ),
-    ] {
-        for at in 0..6 {
-            let mut d = [1.0f32; 6];
-            d[at] = bad;
-            let bytes = asset(c, &d);
-            with_model(&bytes, |m| assert_eq!(m.unwrap_err(), want, "entry {at}"));
-        }
-    }
-    let writer = AssetWriter::new(
-        ModeSections {
-            eigenvalues: &[4.0],
-            damping: &[0.1],
-            mode_rows: &[0.0, 1.0, 0.0],
-            uniform_projection: &[0.0, 0.5, 0.0],
-        },
-        NodeSections {
-            masses: &[0.25],
-            rest_positions: &[1.0, 0.0, 0.0],
-            node_ids: &[0],
-            output_nodes: &[0],
-        },
-    )
-    .period_correction(&[1.0, 1.0]);
-    assert_eq!(
-        writer.encoded_len().unwrap_err(),
-        WriteError::Shape(SectionKind::PeriodCorrection)
+    check_bad_coefficients(
+        Section::PeriodCorrection,
+        SectionKind::PeriodCorrection,
+        |d| asset([0.1, 0.3], d),
+        |w, d| w.period_correction(d),
     );
 }

@@ -559,21 +559,24 @@ impl<'a> Model<'a> {
             return None;
         }
         let n = self.net.as_ref()?;
+        let (k, neighbours, weights) = self.output_stencil(output)?;
+        let pd = state.pd.get(2 * output..2 * output + 2)?;
+        crate::correction::node_features(&n.st, k, neighbours, weights, state.u, pd[0], pd[1])
+            .map(|(f, _)| f)
+    }
+
+    /// Output node `output`'s stored-node index and its stencil row (neighbours, weights).
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    fn output_stencil(&self, output: usize) -> Option<(usize, &'a [u32], &'a [Real])> {
         let st = self.stencil?;
         let k = *self.output_nodes.get(output)? as usize;
         let lo = *st.offsets.get(k)? as usize;
         let hi = *st.offsets.get(k + 1)? as usize;
-        let pd = state.pd.get(2 * output..2 * output + 2)?;
-        crate::correction::node_features(
-            &n.st,
+        Some((
             k,
             st.neighbours.get(lo..hi)?,
             st.weights.get(3 * lo..3 * hi)?,
-            state.u,
-            pd[0],
-            pd[1],
-        )
-        .map(|(f, _)| f)
+        ))
     }
 
     /// The displacement of output node `output` that the network's correction is added to,
@@ -588,15 +591,12 @@ impl<'a> Model<'a> {
             return None;
         }
         let n = self.net.as_ref()?;
-        let st = self.stencil?;
-        let k = *self.output_nodes.get(output)? as usize;
-        let lo = *st.offsets.get(k)? as usize;
-        let hi = *st.offsets.get(k + 1)? as usize;
+        let (k, neighbours, weights) = self.output_stencil(output)?;
         Some(crate::correction::correction_base(
             n.net.base(),
             k,
-            st.neighbours.get(lo..hi)?,
-            st.weights.get(3 * lo..3 * hi)?,
+            neighbours,
+            weights,
             state.u,
         ))
     }

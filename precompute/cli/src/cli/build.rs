@@ -12,13 +12,12 @@ use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_eval::budget::{Measured, phi_name};
-use deepwarp_eval::damping;
+use deepwarp_eval::{assembly, damping};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh::topology;
 use deepwarp_fem::modal::Modes;
 use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_learn::asset::{Damping, ModalAsset, ModelModes, Provenance, RuntimeSizes};
-use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{self, NetFile, WeightKind};
 use deepwarp_runtime::PhiPrecision;
 use serde::Serialize;
@@ -192,19 +191,15 @@ pub fn run(a: BuildArgs) -> Result<()> {
         );
     }
     let plan = budget::plan(&a.budget)?;
-    if let Some(measured) = a.deformation_damping {
-        damping::check(kind, beta, measured)?;
-        if plan.is_some() {
-            bail!(
-                "--deformation-damping is not measured by --budget-us: build without one of them"
-            );
-        }
-    }
-    if let Some(measured) = a.period_correction {
-        damping::check_period(kind, a.warping, measured)?;
-        if plan.is_some() {
-            bail!("--period-correction is not measured by --budget-us: build without one of them");
-        }
+    let corrections = damping::Corrections {
+        deformation_damping: a.deformation_damping,
+        period_correction: a.period_correction,
+    };
+    corrections.check(kind, beta, a.warping)?;
+    if corrections.any() && plan.is_some() {
+        bail!(
+            "--deformation-damping and --period-correction are not measured by --budget-us: build without one of them"
+        );
     }
     if a.render_mesh.is_some() && plan.is_some() {
         bail!(
@@ -219,10 +214,6 @@ pub fn run(a: BuildArgs) -> Result<()> {
                 None => file,
             })
         }
-        None => None,
-    };
-    let network = match &net_file {
-        Some(file) => Some((file.kind(), file.to_bytes()?)),
         None => None,
     };
     // The modes come from the linear law with the body's constants; the scene's nonlinear
@@ -248,7 +239,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         mesh: absolute(&body.mesh),
         modes: a.modes,
         net: a.net.as_ref().map(|path| path.display().to_string()),
-        net_kind: network.as_ref().map(|(kind, _)| kind.to_string()),
+        net_kind: net_file.as_ref().map(|f| f.kind().to_string()),
         output_nodes: match &render {
             Some(_) => "render".to_string(),
             None => output_nodes.name().to_string(),
@@ -270,7 +261,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         };
         return budget::run(&a, plan, built);
     }
-    let full = buffers.view(&model, a.warping || network.is_some());
+    let full = buffers.view(&model, a.warping || net_file.is_some());
     let outputs: Vec<usize> = match (&render, output_nodes) {
         (Some(r), _) => r.output_nodes(model.mesh()),
         (None, OutputNodes::All) => (0..model.mesh().node_count()).collect(),
@@ -280,62 +271,23 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if let Some(r) = &render {
         asset = r.attach(model.mesh(), asset)?;
     }
-    let data =
-        (network.is_some() || a.deformation_damping.is_some() || a.period_correction.is_some())
-            .then(|| StaticNodeData::from_fixed_dofs(model.mesh(), model.fixed_dofs()))
-            .transpose()?;
-    if let (Some((_, bytes)), Some(data)) = (&network, &data) {
-        if let Some(w) = net_file.as_ref().and_then(|f| f.hold_warning(data)) {
-            deepwarp_fem::progress::Progress::warn(&Bars::new(), &w);
-        }
-        asset = asset.with_net(data, a.model.body.poisson, bytes.clone())?;
-    }
-    let mut ratios = None;
-    if let (Some(measured), Some(data)) = (a.deformation_damping, &data) {
-        let truth = a.model.body.build_with(kind, true)?;
-        let (coefficients, modes) = deepwarp_eval::damping::coefficients(
-            &truth,
-            &model,
-            &buffers,
-            data,
-            beta,
-            measured,
-            &Bars::new(),
-        )?;
-        asset.deformation_damping = coefficients;
-        ratios = Some(modes.iter().map(damping::ModeRatios::pairs).collect());
-    }
-    let mut stiffnesses = None;
-    if let (Some(measured), Some(data)) = (a.period_correction, &data) {
-        let truth = a.model.body.build_with(kind, true)?;
-        let (coefficients, measured) = deepwarp_eval::damping::period_coefficients(
-            &truth,
-            &model,
-            &buffers,
-            data,
-            measured,
-            &Bars::new(),
-        );
-        asset.period_correction = coefficients;
-        stiffnesses = Some(
-            measured
-                .iter()
-                .map(|m| m.iter().map(|&(rho, t, w)| [rho, t, w]).collect())
-                .collect(),
-        );
-    }
+    let truth = corrections
+        .any()
+        .then(|| a.model.body.build_with(kind, true))
+        .transpose()?;
+    let additions = assembly::Additions {
+        net: net_file.as_ref(),
+        poisson: a.model.body.poisson,
+        corrections,
+        beta,
+        truth: truth.as_ref(),
+    };
+    let (mut asset, measured) = assembly::add(asset, &model, &buffers, &additions, &Bars::new())?;
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
     let mut out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
     out.render = render.as_ref().map(render::Embedded::report);
-    if !asset.deformation_damping.is_empty() {
-        out.deformation_damping = Some(asset.deformation_damping.clone());
-        out.deformation_damping_ratios = ratios;
-    }
-    if !asset.period_correction.is_empty() {
-        out.period_correction = Some(asset.period_correction.clone());
-        out.period_correction_stiffness = stiffnesses;
-    }
+    out.add_corrections(&measured);
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &out)
 }
@@ -394,6 +346,24 @@ pub(super) struct BuildReport {
 }
 
 impl BuildReport {
+    /// The measured dynamics corrections' coefficients and measurements (each only when
+    /// asked for).
+    fn add_corrections(&mut self, m: &damping::Measured) {
+        if !m.deformation_damping.is_empty() {
+            self.deformation_damping = Some(m.deformation_damping.clone());
+            let pairs = m.deformation_ratios.iter().map(damping::ModeRatios::pairs);
+            self.deformation_damping_ratios = Some(pairs.collect());
+        }
+        if !m.period_correction.is_empty() {
+            self.period_correction = Some(m.period_correction.clone());
+            let triples = m
+                .period_stiffness
+                .iter()
+                .map(|t| t.iter().map(|&(rho, t, w)| [rho, t, w]).collect());
+            self.period_correction_stiffness = Some(triples.collect());
+        }
+    }
+
     /// The report of `asset`, encoded as `bytes` with Φ in `phi`, cut from `modes`.
     pub(super) fn new(
         asset: &ModalAsset,

@@ -201,12 +201,12 @@ pub fn evaluate(
 ) -> Result<Evaluation, EvalError> {
     let started = Instant::now();
     opts.validate()?;
-    if let Some(measured) = opts.deformation_damping {
-        crate::damping::check(scene.material, scene.rayleigh[1], measured)?;
-    }
-    if let Some(measured) = opts.period_correction {
-        crate::damping::check_period(scene.material, true, measured)?;
-    }
+    let corrections = crate::damping::Corrections {
+        deformation_damping: opts.deformation_damping,
+        period_correction: opts.period_correction,
+    };
+    // Every period-corrected run warps.
+    corrections.check(scene.material, scene.rayleigh[1], true)?;
     let s = Setup::new(scene, opts.steps)?;
     let net_file = match &s.scene.net {
         Some(p) => Some(
@@ -321,60 +321,45 @@ pub fn evaluate(
                         }
                     }
                 }
-                let mut deformation = Vec::new();
-                if let (Some(measured), true) = (opts.deformation_damping, r == r_max) {
-                    let (coefficients, _) = crate::damping::coefficients(
+                if r == r_max && corrections.any() {
+                    let c = corrections.measure(
                         &s.truth_model,
                         &s.lin,
                         &buffers,
                         &s.data,
                         s.scene.rayleigh[1],
-                        measured,
                         progress,
                     )?;
-                    deformation = coefficients;
-                    let deformed = ModalRun {
-                        deformation: &deformation,
-                        ..m
-                    };
-                    let mut variants = vec![Variant::Linear];
-                    if net.is_some() {
-                        variants.push(Variant::DeepWarp(WeightKind::F32));
+                    let (deformation, period) = (&c.deformation_damping, &c.period_correction);
+                    // Each corrected run: the method without a network, DeepWarp f32, suffix.
+                    let mut runs = Vec::new();
+                    if !deformation.is_empty() {
+                        let run = ModalRun { deformation, ..m };
+                        runs.push((Variant::Linear, run, "_deformation_damping"));
                     }
-                    for v in variants {
-                        for mut m in run_modal(&s, traj, &deformed, v, None, 1.0, progress)? {
-                            m.name = format!("{}_deformation_damping", m.name);
-                            methods.push(m);
+                    if !period.is_empty() {
+                        let suffix = if deformation.is_empty() {
+                            "_period_corrected"
+                        } else {
+                            "_deformation_damping_period_corrected"
+                        };
+                        let run = ModalRun {
+                            deformation,
+                            period,
+                            ..m
+                        };
+                        runs.push((Variant::Warped, run, suffix));
+                    }
+                    for (plain, run, suffix) in runs {
+                        let mut variants = vec![plain];
+                        if net.is_some() {
+                            variants.push(Variant::DeepWarp(WeightKind::F32));
                         }
-                    }
-                }
-                if let (Some(measured), true) = (opts.period_correction, r == r_max) {
-                    let (coefficients, _) = crate::damping::period_coefficients(
-                        &s.truth_model,
-                        &s.lin,
-                        &buffers,
-                        &s.data,
-                        measured,
-                        progress,
-                    );
-                    let corrected = ModalRun {
-                        deformation: &deformation,
-                        period: &coefficients,
-                        ..m
-                    };
-                    let suffix = if deformation.is_empty() {
-                        "_period_corrected"
-                    } else {
-                        "_deformation_damping_period_corrected"
-                    };
-                    let mut variants = vec![Variant::Warped];
-                    if net.is_some() {
-                        variants.push(Variant::DeepWarp(WeightKind::F32));
-                    }
-                    for v in variants {
-                        for mut m in run_modal(&s, traj, &corrected, v, None, 1.0, progress)? {
-                            m.name = format!("{}{suffix}", m.name);
-                            methods.push(m);
+                        for v in variants {
+                            for mut m in run_modal(&s, traj, &run, v, None, 1.0, progress)? {
+                                m.name = format!("{}{suffix}", m.name);
+                                methods.push(m);
+                            }
                         }
                     }
                 }

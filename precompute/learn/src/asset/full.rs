@@ -50,6 +50,17 @@ impl ModelModes {
         self.eigenvalues.len()
     }
 
+    /// Mode j over every DOF of the mesh (φ_j, zero on anchors); empty if j ≥ r.
+    pub fn mode(&self, j: usize) -> Vec<f64> {
+        if j >= self.count() {
+            return Vec::new();
+        }
+        self.rows
+            .chunks_exact(self.count())
+            .map(|row| row[j])
+            .collect()
+    }
+
     /// The first `r` modes only (all of them if `r` is larger).
     pub fn truncated(&self, r: usize) -> Self {
         let (from, r) = (self.count().max(1), r.min(self.count()));
@@ -81,6 +92,17 @@ impl ModelModes {
 #[cfg(test)]
 mod tests {
     use super::ModelModes;
+
+    #[test]
+    fn mode_is_one_column_of_the_rows() {
+        let m = ModelModes {
+            rows: vec![0.0, 1.0, 2.0, 10.0, 11.0, 12.0],
+            eigenvalues: vec![1.0, 4.0, 9.0],
+            adjacency: (vec![], vec![]),
+        };
+        assert_eq!(m.mode(1), vec![1.0, 11.0]);
+        assert!(m.mode(3).is_empty());
+    }
 
     #[test]
     fn truncated_keeps_the_first_modes_of_every_row() {
