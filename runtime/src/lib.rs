@@ -127,7 +127,8 @@ pub use load::Circular;
 pub use load::{Load, StepError};
 pub use model::{
     Aligned, AssetWriter, ModeSections, Model, NetNodeData, NetSections, NodeSections,
-    PhiPrecision, PhiRows, RenderMesh, SectionKind, State, Stencil, WriteError, copy_aligned,
+    PhiPrecision, PhiRows, RenderMesh, SectionKind, State, StateView, Stencil, WriteError,
+    copy_aligned,
 };
 pub use model::{LoadError, Section};
 #[cfg(feature = "alloc")]

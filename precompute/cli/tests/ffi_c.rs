@@ -1,8 +1,8 @@
 //! The C ABI from C: builds `deepwarp-ffi` (`--profile ffi`), compiles the example
-//! `runtime/ffi/examples/step.c` and the refusal test `runtime/ffi/tests/bad_input.c` with the
-//! system C compiler, links the static library (and the shared one), runs them, and compares
-//! the example's trajectories with `deepwarp play` on the same shipped asset. The header also
-//! compiles as C++.
+//! `runtime/ffi/examples/step.c`, the refusal test `runtime/ffi/tests/bad_input.c` and the
+//! modal-state test `runtime/ffi/tests/modal.c` with the system C compiler, links the static
+//! library (and the shared one), runs them, and compares the example's trajectories with
+//! `deepwarp play` on the same shipped asset. The header also compiles as C++.
 
 mod common;
 
@@ -256,6 +256,30 @@ fn every_refusal_from_c() {
     assert!(!stdout.contains("FAIL"), "{stdout}");
     assert!(
         stdout.lines().filter(|l| l.starts_with("ok ")).count() >= 35,
+        "{stdout}"
+    );
+}
+
+#[test]
+fn modal_state_from_c() {
+    let t = Tmp::new();
+    let libs = ffi_libs();
+    let exe = t.path("modal");
+    compile(
+        &workspace().join("runtime/ffi/tests/modal.c"),
+        &[libs.join("libdeepwarp_ffi.a").to_str().unwrap()],
+        &exe,
+    );
+    let run = Command::new(&exe)
+        .arg(workspace().join("fixtures/assets/beam-neo-hookean.dwa"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{stdout}");
+    assert!(stdout.contains("0 failures"), "{stdout}");
+    assert!(!stdout.contains("FAIL"), "{stdout}");
+    assert!(
+        stdout.lines().filter(|l| l.starts_with("ok ")).count() >= 20,
         "{stdout}"
     );
 }

@@ -98,6 +98,33 @@ int32_t dw_step(const DwModel *model, DwState *state, float dt,
                 const float acceleration[3], const float *node_forces, size_t node_forces_len,
                 float *displacements, size_t displacements_len);
 
+/* The modal state. r = dw_mode_count(model) (0 for a NULL or uninitialised model); each
+ * buffer below is r floats (len = r). A state's bytes may also be copied as they are
+ * (memcpy of dw_state_size bytes) to save and restore it exactly. */
+size_t dw_mode_count(const DwModel *model);
+
+/* Copies q, dq/dt and d2q/dt2 of `state` into whichever of the three buffers is not NULL.
+ * Reads the state only. */
+int32_t dw_modal_state(const DwModel *model, const DwState *state, float *q,
+                       float *velocities, float *accelerations, size_t len);
+
+/* Replaces q, dq/dt and d2q/dt2 (none may be NULL), e.g. to start from a given pose; the
+ * warping follows the new q. With a period correction the velocities are those of unit
+ * modal masses, as at rest. */
+int32_t dw_set_modal_state(const DwModel *model, DwState *state, const float *q,
+                           const float *velocities, const float *accelerations, size_t len);
+
+/* Back to rest, as dw_state_init left it. */
+int32_t dw_reset(const DwModel *model, DwState *state);
+
+/* The modal masses mu_j the last step used: all 1 without a period correction (`deepwarp
+ * build --period-correction`), at rest and after dw_set_modal_state. Reads the state only. */
+int32_t dw_modal_masses(const DwModel *model, const DwState *state, float *masses, size_t len);
+
+/* The modal energy 1/2 sum mu_j qdot_j^2 + 1/2 sum lambda_j q_j^2 of `state` (kinetic plus
+ * strain energy of the linear modal body). Reads the state only. */
+int32_t dw_modal_energy(const DwModel *model, const DwState *state, float *energy);
+
 /* Rest position + displacement of each output node, node k's x, y, z at
  * positions[k * stride_floats]; the other floats of each vertex are left untouched.
  * count = dw_output_count(model), stride_floats >= 3; positions holds

@@ -32,7 +32,7 @@
 use core::ffi::c_char;
 use core::ops::Range;
 use deepwarp_runtime::model::STATE_HEADER_WORDS;
-use deepwarp_runtime::{Load, LoadError, Model, Real, State, StepError};
+use deepwarp_runtime::{Load, LoadError, Model, Real, State, StateView, StepError};
 
 mod codes;
 pub use codes::*;
@@ -285,19 +285,9 @@ pub unsafe extern "C" fn dw_step(
         if node_forces_len != 0 && node_forces_len != m.force_len() {
             return Err(step_code(StepError::ForceLength));
         }
-        // The header first: its CRC fixes the model, and so how many words the state has.
-        // SAFETY: a state of any model is at least STATE_HEADER_WORDS f32 long (the caller's
-        // contract: dw_state_init wrote it), aligned.
-        let head = unsafe {
-            core::slice::from_raw_parts(state.cast::<Real>().cast_const(), STATE_HEADER_WORDS)
-        };
-        match State::header_crc(head) {
-            Some(crc) if crc == m.crc() => {}
-            Some(_) => return Err(step_code(StepError::WrongModel)),
-            None => return Err(load_code(LoadError::BadState)),
-        }
+        // SAFETY: forwarded contract.
+        let st = unsafe { state_words(m, state) }?;
         let words = m.state_len();
-        let st = span(state.cast::<Real>().cast_const(), words);
         let out = span(displacements.cast_const(), displacements_len);
         let inputs = [
             span(acceleration, 3),
@@ -326,6 +316,257 @@ pub unsafe extern "C" fn dw_step(
             None => Load::uniform(g),
         };
         m.step(&mut state, dt, load, out).map_err(step_code)
+    })())
+}
+
+/// The number of modes r of `model` (the length of each modal buffer below); 0 for a NULL
+/// or uninitialised model.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_mode_count(model: *const DwModel) -> usize {
+    // SAFETY: forwarded contract.
+    unsafe { model_at(model) }.map_or(0, |m| m.mode_count())
+}
+
+/// The words of the state at `state` for `m`, checked: non-NULL, aligned, carrying `m`'s
+/// CRC in its header (so it is `m.state_len()` words long).
+///
+/// # Safety
+/// `state` is NULL or a state [`dw_state_init`] wrote (for any model).
+unsafe fn state_words(m: &Model<'_>, state: *const DwState) -> Result<Range<usize>, i32> {
+    if state.is_null() {
+        return Err(DW_E_NULL);
+    }
+    if !(state as usize).is_multiple_of(ALIGN) {
+        return Err(DW_E_STORAGE_MISALIGNED);
+    }
+    // The header first: its CRC fixes the model, and so how many words the state has.
+    // SAFETY: a state of any model is at least STATE_HEADER_WORDS f32 long (the caller's
+    // contract: dw_state_init wrote it), aligned.
+    let head = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), STATE_HEADER_WORDS) };
+    match State::header_crc(head) {
+        Some(crc) if crc == m.crc() => Ok(span(state.cast::<Real>(), m.state_len())),
+        Some(_) => Err(step_code(StepError::WrongModel)),
+        None => Err(load_code(LoadError::BadState)),
+    }
+}
+
+/// Whether the float buffers `outs` (each `len` long, NULL ones left out) overlap each other,
+/// `state`, the model or its asset.
+fn outputs_overlap(
+    model: *const DwModel,
+    m: &Model<'_>,
+    state: &Range<usize>,
+    outs: &[*mut Real],
+    len: usize,
+) -> bool {
+    let fixed = [
+        state.clone(),
+        span(m.bytes().as_ptr(), m.bytes().len()),
+        span(model, 1),
+    ];
+    let span_of = |p: *mut Real| (!p.is_null()).then(|| span(p.cast_const(), len));
+    outs.iter().enumerate().any(|(k, &p)| {
+        let Some(o) = span_of(p) else { return false };
+        fixed.iter().any(|f| overlap(f, &o))
+            || outs[k + 1..]
+                .iter()
+                .filter_map(|&other| span_of(other))
+                .any(|other| overlap(&o, &other))
+    })
+}
+
+/// Copies the modal state of `state` — q, q̇, q̈, r floats each — into whichever of `q`,
+/// `velocities`, `accelerations` is not NULL (`len` = [`dw_mode_count`]). Reads the state
+/// only. On error nothing is written.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`]; `state` NULL or a state [`dw_state_init`] wrote; each
+/// buffer NULL or `len` writable floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_modal_state(
+    model: *const DwModel,
+    state: *const DwState,
+    q: *mut f32,
+    velocities: *mut f32,
+    accelerations: *mut f32,
+    len: usize,
+) -> i32 {
+    result((|| {
+        // SAFETY: forwarded contract.
+        let m = unsafe { model_at(model) }?;
+        // SAFETY: forwarded contract.
+        let words = unsafe { state_words(m, state) }?;
+        let outs = [q, velocities, accelerations];
+        for &p in outs.iter().filter(|p| !p.is_null()) {
+            check_floats(p, len)?;
+        }
+        if len != m.mode_count() {
+            return Err(step_code(StepError::StateLength));
+        }
+        if outputs_overlap(model, m, &words, &outs, len) {
+            return Err(DW_E_OVERLAP);
+        }
+        // SAFETY: the state carries this model's CRC, so it is the state_len() words
+        // dw_state_init wrote; read only, here and by the view.
+        let storage = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), m.state_len()) };
+        let view = StateView::attach(m, storage).map_err(load_code)?;
+        let from = [view.q(), view.velocities(), view.accelerations()];
+        for (&p, src) in outs.iter().zip(from) {
+            if !p.is_null() {
+                // SAFETY: `p` is `len` = r writable floats, aligned, apart from the state.
+                unsafe { core::slice::from_raw_parts_mut(p, len) }.copy_from_slice(src);
+            }
+        }
+        Ok(())
+    })())
+}
+
+/// Replaces the modal state of `state` with q, q̇, q̈ (r floats each, `len` =
+/// [`dw_mode_count`]), e.g. to start from a given pose or resume a saved simulation; ũ
+/// follows the new q. With a period correction q̇ is that of unit modal masses. On error the
+/// state is unchanged.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`]; `state` NULL or a state [`dw_state_init`] wrote; each
+/// of `q`, `velocities`, `accelerations` NULL or `len` readable floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_set_modal_state(
+    model: *const DwModel,
+    state: *mut DwState,
+    q: *const f32,
+    velocities: *const f32,
+    accelerations: *const f32,
+    len: usize,
+) -> i32 {
+    result((|| {
+        // SAFETY: forwarded contract.
+        let m = unsafe { model_at(model) }?;
+        // SAFETY: forwarded contract.
+        let words = unsafe { state_words(m, state) }?;
+        let ins = [q, velocities, accelerations];
+        if ins.iter().any(|p| p.is_null()) {
+            return Err(DW_E_NULL);
+        }
+        for &p in &ins {
+            check_floats(p, len)?;
+        }
+        if len != m.mode_count() {
+            return Err(step_code(StepError::StateLength));
+        }
+        if ins.iter().any(|&p| overlap(&span(p, len), &words)) {
+            return Err(DW_E_OVERLAP);
+        }
+        // SAFETY: the state carries this model's CRC (state_len() words, apart from the
+        // inputs, which are `len` readable floats each).
+        let (storage, [q, v, a]) = unsafe {
+            (
+                core::slice::from_raw_parts_mut(state.cast::<Real>(), m.state_len()),
+                ins.map(|p| core::slice::from_raw_parts(p, len)),
+            )
+        };
+        let mut state = State::attach(m, storage).map_err(load_code)?;
+        state.set_state(m, q, v, a).map_err(step_code)
+    })())
+}
+
+/// Puts `state` back at rest (q = q̇ = q̈ = 0), as [`dw_state_init`] left it; the tanh
+/// choice stays.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`]; `state` NULL or a state [`dw_state_init`] wrote.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_reset(model: *const DwModel, state: *mut DwState) -> i32 {
+    result((|| {
+        // SAFETY: forwarded contract.
+        let m = unsafe { model_at(model) }?;
+        // SAFETY: forwarded contract.
+        unsafe { state_words(m, state) }?;
+        // SAFETY: the state carries this model's CRC: state_len() words.
+        let storage =
+            unsafe { core::slice::from_raw_parts_mut(state.cast::<Real>(), m.state_len()) };
+        let mut state = State::attach(m, storage).map_err(load_code)?;
+        state.reset(m).map_err(step_code)
+    })())
+}
+
+/// Writes the modal masses μ_j the last step used into `masses` (r floats, `len` =
+/// [`dw_mode_count`]): all 1 without a period correction (`deepwarp build
+/// --period-correction`), at rest and after [`dw_set_modal_state`]. The modal force the step
+/// ended on is μ_j q̈_j + c_j q̇_j + λ_j q_j. Reads the state only. On error nothing is
+/// written.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`]; `state` NULL or a state [`dw_state_init`] wrote;
+/// `masses` NULL or `len` writable floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_modal_masses(
+    model: *const DwModel,
+    state: *const DwState,
+    masses: *mut f32,
+    len: usize,
+) -> i32 {
+    result((|| {
+        // SAFETY: forwarded contract.
+        let m = unsafe { model_at(model) }?;
+        // SAFETY: forwarded contract.
+        let words = unsafe { state_words(m, state) }?;
+        if masses.is_null() {
+            return Err(DW_E_NULL);
+        }
+        check_floats(masses, len)?;
+        if len != m.mode_count() {
+            return Err(step_code(StepError::StateLength));
+        }
+        if outputs_overlap(model, m, &words, &[masses], len) {
+            return Err(DW_E_OVERLAP);
+        }
+        // SAFETY: as in dw_modal_state; `masses` is `len` writable floats apart from it.
+        let (storage, out) = unsafe {
+            (
+                core::slice::from_raw_parts(state.cast::<Real>(), m.state_len()),
+                core::slice::from_raw_parts_mut(masses, len),
+            )
+        };
+        let view = StateView::attach(m, storage).map_err(load_code)?;
+        view.modal_masses(m, out).map_err(step_code)
+    })())
+}
+
+/// Writes the modal energy ½ Σ μ_j q̇_j² + ½ Σ λ_j q_j² of `state` into `*energy`: the
+/// kinetic plus strain energy of the linear modal body (what a step's damping removes and
+/// its load puts in). Reads the state only. On error nothing is written.
+///
+/// # Safety
+/// `model` as for [`dw_state_size`]; `state` NULL or a state [`dw_state_init`] wrote;
+/// `energy` NULL or one writable float.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dw_modal_energy(
+    model: *const DwModel,
+    state: *const DwState,
+    energy: *mut f32,
+) -> i32 {
+    result((|| {
+        // SAFETY: forwarded contract.
+        let m = unsafe { model_at(model) }?;
+        // SAFETY: forwarded contract.
+        let words = unsafe { state_words(m, state) }?;
+        if energy.is_null() {
+            return Err(DW_E_NULL);
+        }
+        check_floats(energy, 1)?;
+        if outputs_overlap(model, m, &words, &[energy], 1) {
+            return Err(DW_E_OVERLAP);
+        }
+        // SAFETY: as in dw_modal_state.
+        let storage = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), m.state_len()) };
+        let view = StateView::attach(m, storage).map_err(load_code)?;
+        let e = view.modal_energy(m).map_err(step_code)?;
+        // SAFETY: `energy` is one writable, aligned float apart from the state.
+        unsafe { energy.write(e) };
+        Ok(())
     })())
 }
 

@@ -389,6 +389,269 @@ fn refused_state_init_and_steps_change_nothing() {
     }
 }
 
+/// q, q̇, q̈ of the state at `sp` through [`dw_modal_state`].
+fn modal(mp: *const DwModel, sp: *const DwState, r: usize) -> [Vec<f32>; 3] {
+    let mut out = [vec![0.0f32; r], vec![0.0f32; r], vec![0.0f32; r]];
+    let [q, v, a] = &mut out;
+    // SAFETY (test): three buffers of r floats.
+    let rc = unsafe { dw_modal_state(mp, sp, q.as_mut_ptr(), v.as_mut_ptr(), a.as_mut_ptr(), r) };
+    assert_eq!(rc, DW_OK);
+    out
+}
+
+#[test]
+fn modal_state_calls_match_the_runtime() {
+    let mut a = asset(1.0);
+    let mut m = model(&mut a);
+    let mp = m.ptr().cast::<DwModel>();
+    // SAFETY (test): initialised model.
+    let r = unsafe { dw_mode_count(mp) };
+    assert_eq!(r, 2);
+    // SAFETY (test): NULL model.
+    assert_eq!(unsafe { dw_mode_count(core::ptr::null()) }, 0);
+    let mut s = state(&mut m);
+    let sp = s.ptr().cast::<DwState>();
+    let reference = Model::from_bytes(a.bytes()).unwrap();
+    let mut words = vec![0.0; reference.state_len()];
+    let mut rs = State::new(&reference, &mut words).unwrap();
+    let g = [0.0f32, -9.81, 1.0];
+    let (mut u, mut ru) = (vec![0.0f32; 6], vec![0.0f32; 6]);
+    let step = |u: &mut [f32]| {
+        // SAFETY (test): buffers of the lengths given.
+        let rc = unsafe {
+            dw_step(
+                mp,
+                sp,
+                0.01,
+                g.as_ptr(),
+                core::ptr::null(),
+                0,
+                u.as_mut_ptr(),
+                6,
+            )
+        };
+        assert_eq!(rc, DW_OK);
+    };
+    assert_eq!(modal(mp, sp, r), [vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]]);
+    for _ in 0..30 {
+        step(&mut u);
+        reference
+            .step(&mut rs, 0.01, Load::uniform(g), &mut ru)
+            .unwrap();
+    }
+    let [q, v, acc] = modal(mp, sp, r);
+    assert_eq!(
+        (&q[..], &v[..], &acc[..]),
+        (rs.q(), rs.velocities(), rs.accelerations())
+    );
+    assert!(q.iter().all(|x| *x != 0.0));
+    let (mut mu, mut e) = (vec![0.0f32; r], 0.0f32);
+    // SAFETY (test): r floats, one float.
+    unsafe {
+        assert_eq!(dw_modal_masses(mp, sp, mu.as_mut_ptr(), r), DW_OK);
+        assert_eq!(dw_modal_energy(mp, sp, &mut e), DW_OK);
+    }
+    assert_eq!(mu, [1.0, 1.0]);
+    assert_eq!(e, rs.modal_energy(&reference).unwrap());
+    assert!(e > 0.0);
+    // Only the buffers asked for are written.
+    let mut only_v = vec![9.0f32; r];
+    // SAFETY (test): one buffer of r floats.
+    let rc = unsafe {
+        dw_modal_state(
+            mp,
+            sp,
+            core::ptr::null_mut(),
+            only_v.as_mut_ptr(),
+            core::ptr::null_mut(),
+            r,
+        )
+    };
+    assert_eq!((rc, &only_v), (DW_OK, &v));
+
+    // A pose set through the ABI steps as the runtime does from the same pose.
+    let pose = [0.3f32, -0.2];
+    let (speed, zero) = ([0.5f32, 0.0], [0.0f32; 2]);
+    // SAFETY (test): three buffers of r floats.
+    let rc = unsafe { dw_set_modal_state(mp, sp, pose.as_ptr(), speed.as_ptr(), zero.as_ptr(), r) };
+    assert_eq!(rc, DW_OK);
+    rs.set_state(&reference, &pose, &speed, &zero).unwrap();
+    assert_eq!(
+        modal(mp, sp, r),
+        [pose.to_vec(), speed.to_vec(), zero.to_vec()]
+    );
+    for _ in 0..10 {
+        step(&mut u);
+        reference
+            .step(&mut rs, 0.01, Load::uniform(g), &mut ru)
+            .unwrap();
+        assert_eq!(u, ru);
+    }
+
+    // Reset: the next steps are a fresh state's.
+    // SAFETY (test): an initialised state.
+    assert_eq!(unsafe { dw_reset(mp, sp) }, DW_OK);
+    assert_eq!(modal(mp, sp, r), [vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]]);
+    let mut fresh = state(&mut m);
+    let fp = fresh.ptr().cast::<DwState>();
+    let mut uf = vec![0.0f32; 6];
+    for _ in 0..10 {
+        step(&mut u);
+        // SAFETY (test): buffers of the lengths given.
+        let rc = unsafe {
+            dw_step(
+                mp,
+                fp,
+                0.01,
+                g.as_ptr(),
+                core::ptr::null(),
+                0,
+                uf.as_mut_ptr(),
+                6,
+            )
+        };
+        assert_eq!((rc, &u), (DW_OK, &uf));
+    }
+    assert_eq!(s.0, fresh.0);
+}
+
+#[test]
+fn refused_modal_state_calls_change_nothing() {
+    let mut a = asset(1.0);
+    let mut m = model(&mut a);
+    let mp = m.ptr().cast::<DwModel>();
+    let mut s = state(&mut m);
+    let sp = s.ptr().cast::<DwState>();
+    let g = [0.0f32, -9.81, 0.0];
+    let mut u = vec![0.0f32; 6];
+    // SAFETY (test): buffers of the lengths given.
+    let rc = unsafe {
+        dw_step(
+            mp,
+            sp,
+            0.01,
+            g.as_ptr(),
+            core::ptr::null(),
+            0,
+            u.as_mut_ptr(),
+            6,
+        )
+    };
+    assert_eq!(rc, DW_OK);
+    let state_before = s.0.clone();
+    let mut out = vec![7.0f32; 4];
+    let op = out.as_mut_ptr();
+    let mut energy = 7.0f32;
+    let ep: *mut f32 = &mut energy;
+    let good = [0.1f32, 0.2, 0.0];
+    let nan = [f32::NAN, 0.0];
+    let gp = good.as_ptr();
+    let mut other_asset = asset(2.0);
+    let mut other_model = model(&mut other_asset);
+    let other_words = state(&mut other_model);
+    let other = other_words.0.as_ptr().cast::<DwState>().cast_mut();
+    let inside = sp.cast::<f32>().wrapping_add(20);
+    let null = core::ptr::null_mut::<f32>();
+    let cases: [Case; 16] = [
+        (
+            DW_E_NULL,
+            "read: NULL model",
+            Box::new(|| unsafe { dw_modal_state(core::ptr::null(), sp, op, null, null, 2) }),
+        ),
+        (
+            DW_E_NULL,
+            "read: NULL state",
+            Box::new(|| unsafe { dw_modal_state(mp, core::ptr::null(), op, null, null, 2) }),
+        ),
+        (
+            DW_E_STATE_LENGTH,
+            "read: r + 1",
+            Box::new(|| unsafe { dw_modal_state(mp, sp, op, null, null, 3) }),
+        ),
+        (
+            DW_E_OVERLAP,
+            "read: q and q̇ overlap",
+            Box::new(|| unsafe { dw_modal_state(mp, sp, op, op.wrapping_add(1), null, 2) }),
+        ),
+        (
+            DW_E_OVERLAP,
+            "read: into the state",
+            Box::new(|| unsafe { dw_modal_state(mp, sp, inside, null, null, 2) }),
+        ),
+        (
+            DW_E_WRONG_MODEL,
+            "read: a state of another model",
+            Box::new(|| unsafe { dw_modal_state(mp, other, op, null, null, 2) }),
+        ),
+        (
+            DW_E_STORAGE_MISALIGNED,
+            "read: misaligned float buffer",
+            Box::new(|| unsafe {
+                dw_modal_state(
+                    mp,
+                    sp,
+                    op.cast::<u8>().wrapping_add(1).cast(),
+                    null,
+                    null,
+                    2,
+                )
+            }),
+        ),
+        (
+            DW_E_NULL,
+            "set: NULL accelerations",
+            Box::new(|| unsafe { dw_set_modal_state(mp, sp, gp, gp, core::ptr::null(), 2) }),
+        ),
+        (
+            DW_E_STATE_LENGTH,
+            "set: r − 1",
+            Box::new(|| unsafe { dw_set_modal_state(mp, sp, gp, gp, gp, 1) }),
+        ),
+        (
+            DW_E_NON_FINITE_LOAD,
+            "set: NaN q",
+            Box::new(|| unsafe { dw_set_modal_state(mp, sp, nan.as_ptr(), gp, gp, 2) }),
+        ),
+        (
+            DW_E_OVERLAP,
+            "set: q from the state",
+            Box::new(|| unsafe { dw_set_modal_state(mp, sp, inside, gp, gp, 2) }),
+        ),
+        (
+            DW_E_WRONG_MODEL,
+            "reset: a state of another model",
+            Box::new(|| unsafe { dw_reset(mp, other) }),
+        ),
+        (
+            DW_E_NULL,
+            "masses: NULL buffer",
+            Box::new(|| unsafe { dw_modal_masses(mp, sp, null, 2) }),
+        ),
+        (
+            DW_E_STATE_LENGTH,
+            "masses: r + 2",
+            Box::new(|| unsafe { dw_modal_masses(mp, sp, op, 4) }),
+        ),
+        (
+            DW_E_NULL,
+            "energy: NULL",
+            Box::new(|| unsafe { dw_modal_energy(mp, sp, null) }),
+        ),
+        (
+            DW_E_OVERLAP,
+            "energy: into the state",
+            Box::new(|| unsafe { dw_modal_energy(mp, sp, inside) }),
+        ),
+    ];
+    for (want, what, call) in &cases {
+        assert_eq!(call(), *want, "{what}");
+        assert_eq!(s.0, state_before, "{what}: state changed");
+        assert_eq!(out, [7.0; 4], "{what}: output changed");
+        // SAFETY (test): `ep` points at `energy`, alive.
+        assert_eq!(unsafe { ep.read() }, 7.0, "{what}: energy written");
+    }
+}
+
 #[test]
 fn refused_positions_change_nothing() {
     let mut a = asset(1.0);

@@ -155,7 +155,7 @@ pub use phi::{
     NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16, quantize_rows_i16,
 };
 pub use render::RenderMesh;
-pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State};
+pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State, StateView};
 pub use step::DEFORMATION_RHO2_MAX;
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 

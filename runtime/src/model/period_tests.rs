@@ -113,6 +113,66 @@ fn the_period_grows_by_the_root_of_mu_about_an_unmoved_equilibrium() {
 }
 
 #[test]
+fn a_read_only_view_reads_what_the_state_holds() {
+    let d = [1.0 / (3.75f32 * 3.75), 0.5, 1.0, 0.0, 0.0, 0.0];
+    let bytes = asset([0.1, 0.0], &d);
+    let other = asset([0.2, 0.0], &d);
+    with_model(&bytes, |m| {
+        let m = m.unwrap();
+        let mut words = vec![0.0; m.state_len()];
+        let mut state = State::new(&m, &mut words).unwrap();
+        let mut out = [0.0f32; 3];
+        for _ in 0..37 {
+            let load = Load::uniform([0.0, -30.0, 0.0]);
+            m.step_linear(&mut state, DT, load, &mut out).unwrap();
+        }
+        let (q, v, a) = (
+            state.q().to_vec(),
+            state.velocities().to_vec(),
+            state.accelerations().to_vec(),
+        );
+        let (mut mu, mut seen) = ([0.0f32; 2], [0.0f32; 2]);
+        state.modal_masses(&m, &mut mu).unwrap();
+        let energy = state.modal_energy(&m).unwrap();
+        assert!(mu[0] > 1.0 && energy > 0.0, "{mu:?} {energy}");
+        let live = state.as_view();
+        assert_eq!((live.q(), live.model_crc()), (&q[..], m.crc()));
+        drop(state);
+        // The words alone, read-only, say the same.
+        let view = StateView::attach(&m, &words).unwrap();
+        assert_eq!(
+            (view.q(), view.velocities(), view.accelerations()),
+            (&q[..], &v[..], &a[..])
+        );
+        view.modal_masses(&m, &mut seen).unwrap();
+        assert_eq!((seen, view.modal_energy(&m).unwrap()), (mu, energy));
+        assert_eq!(
+            view.modal_masses(&m, &mut [0.0; 3]),
+            Err(StepError::StateLength)
+        );
+        assert_eq!(
+            StateView::attach(&m, &words[..words.len() - 1]).err(),
+            Some(LoadError::StorageTooSmall)
+        );
+        let zeros = vec![0.0; m.state_len()];
+        assert_eq!(
+            StateView::attach(&m, &zeros).err(),
+            Some(LoadError::BadState)
+        );
+        with_model(&other, |o| {
+            let o = o.unwrap();
+            assert_eq!(
+                StateView::attach(&o, &words).err(),
+                Some(LoadError::BadState)
+            );
+            let mut mine = vec![0.0; m.state_len()];
+            let s = State::new(&m, &mut mine).unwrap();
+            assert_eq!(s.as_view().modal_energy(&o), Err(StepError::WrongModel));
+        });
+    });
+}
+
+#[test]
 fn zero_gains_step_as_an_asset_without_them() {
     let c = [0.1f32, 0.3];
     let plain = asset(c, &[]);

@@ -233,17 +233,19 @@ impl<'s> State<'s> {
     /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`],
     /// [`LoadError::BadState`] if its header is not that of a state of `model`.
     pub fn attach(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
-        let dims = StateDims::of(model);
-        if storage.len() < dims.len() {
-            return Err(LoadError::StorageTooSmall);
-        }
-        let tag = |x: Real| x == 0.0 || x == 1.0;
-        let head = storage.get(..STATE_HEADER_WORDS).unwrap_or(&[]);
-        let word = |i: usize| head.get(i).copied().unwrap_or(Real::NAN);
-        if Self::header_crc(head) != Some(dims.crc) || !tag(word(TANH)) || !tag(word(FIELD_TAG)) {
-            return Err(LoadError::BadState);
-        }
+        let dims = identify(model, storage)?;
         Ok(Self::view(dims, storage))
+    }
+
+    /// This state's modal words, read-only ([`StateView`]).
+    pub fn as_view(&self) -> StateView<'_> {
+        StateView {
+            dims: self.dims,
+            head: self.head,
+            q: self.q,
+            v: self.v,
+            a: self.a,
+        }
     }
 
     /// The typed view of `storage` (at least `dims.len()` words) for `dims`, as it is.
@@ -278,7 +280,7 @@ impl<'s> State<'s> {
     /// The period correction's ρ_f² of the last step, as stored (0 at rest, after
     /// [`State::set_state`] and without a correction).
     pub(crate) fn period_rho2(&self) -> Real {
-        self.head.get(PERIOD_RHO2).copied().unwrap_or(0.0)
+        period_rho2(self.head)
     }
 
     /// Stores the period correction's ρ_f² for the next step.
@@ -378,42 +380,21 @@ impl<'s> State<'s> {
         self.u
     }
 
-    /// Modal energy `½ Σ_j μ_j q̇_j² + ½ qᵀΛq` — the physical kinetic plus strain energy
-    /// ½ u̇ᵀMu̇ + ½ uᵀKu when Φ is mass-orthonormal, μ_j the period correction's modal masses
-    /// of the last step ([`State::modal_masses`]; all 1 without one).
+    /// Modal energy `½ Σ_j μ_j q̇_j² + ½ qᵀΛq` ([`StateView::modal_energy`]).
     ///
     /// # Errors
     /// [`StepError::WrongModel`] for a state of another model.
     pub fn modal_energy(&self, model: &Model<'_>) -> Result<Real, StepError> {
-        self.check(model)?;
-        let rho2 = self.period_rho2();
-        let mut e = 0.0;
-        let modes = self.q.iter().zip(self.v.iter()).zip(model.eigenvalues);
-        for (j, ((&q, &v), &l)) in modes.enumerate() {
-            let mu = model.mass_factor(j, rho2) as Real;
-            e += 0.5 * mu * v * v + 0.5 * l * q * q;
-        }
-        Ok(e)
+        self.as_view().modal_energy(model)
     }
 
-    /// The modal masses μ_j the last step used ([`Model::period_correction`]), one per mode
-    /// into `out`: all 1 without a period correction, at rest and after
-    /// [`State::set_state`]. With them the modal force the step ended on is
-    /// f_j = μ_j q̈_j + c_j q̇_j + λ_j q_j, and the kinetic energy ½ μ_j q̇_j².
+    /// The modal masses μ_j the last step used ([`StateView::modal_masses`]).
     ///
     /// # Errors
     /// [`StepError::WrongModel`] for a state of another model, [`StepError::StateLength`]
     /// unless `out` is r long (then nothing is written).
     pub fn modal_masses(&self, model: &Model<'_>, out: &mut [Real]) -> Result<(), StepError> {
-        self.check(model)?;
-        if out.len() != self.dims.modes {
-            return Err(StepError::StateLength);
-        }
-        let rho2 = self.period_rho2();
-        for (j, mu) in out.iter_mut().enumerate() {
-            *mu = model.mass_factor(j, rho2) as Real;
-        }
-        Ok(())
+        self.as_view().modal_masses(model, out)
     }
 
     /// Chooses this instance's hidden-layer tanh for the correction network (see
@@ -462,5 +443,130 @@ impl<'s> State<'s> {
             h[1..4].copy_from_slice(&a);
             h[4..7].copy_from_slice(&b);
         }
+    }
+}
+
+/// The period correction's ρ_f² stored in a state's header `head`.
+fn period_rho2(head: &[Real]) -> Real {
+    head.get(PERIOD_RHO2).copied().unwrap_or(0.0)
+}
+
+/// The shape of `model`'s states, if `storage` is long enough for one and its header is that
+/// of a state of `model` (the CRC and the two tags; the values are not checked).
+fn identify(model: &Model<'_>, storage: &[Real]) -> Result<StateDims, LoadError> {
+    let dims = StateDims::of(model);
+    if storage.len() < dims.len() {
+        return Err(LoadError::StorageTooSmall);
+    }
+    let tag = |x: Real| x == 0.0 || x == 1.0;
+    let head = storage.get(..STATE_HEADER_WORDS).unwrap_or(&[]);
+    let word = |i: usize| head.get(i).copied().unwrap_or(Real::NAN);
+    if State::header_crc(head) != Some(dims.crc) || !tag(word(TANH)) || !tag(word(FIELD_TAG)) {
+        return Err(LoadError::BadState);
+    }
+    Ok(dims)
+}
+
+/// A read-only view of a state's modal words — q, q̇, q̈ and what the modal masses depend
+/// on — for a caller that holds the words without the right to change them (an engine's
+/// inspector, a saved state, a C caller's `const` pointer). [`State::as_view`] gives one of a
+/// live state.
+#[derive(Clone, Copy, Debug)]
+pub struct StateView<'s> {
+    dims: StateDims,
+    head: &'s [Real],
+    q: &'s [Real],
+    v: &'s [Real],
+    a: &'s [Real],
+}
+
+impl<'s> StateView<'s> {
+    /// The state a [`State::new`] (and any steps since) left in `storage`, viewed read-only
+    /// in O(1), with [`State::attach`]'s checks: only the identity in the header, not the
+    /// values.
+    ///
+    /// # Errors
+    /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`],
+    /// [`LoadError::BadState`] if its header is not that of a state of `model`.
+    pub fn attach(model: &Model<'_>, storage: &'s [Real]) -> Result<Self, LoadError> {
+        let dims = identify(model, storage)?;
+        let r = dims.modes;
+        let words = |k: usize| {
+            let at = STATE_HEADER_WORDS + k * r;
+            storage.get(at..at + r).unwrap_or(&[])
+        };
+        Ok(Self {
+            dims,
+            head: storage.get(..STATE_HEADER_WORDS).unwrap_or(&[]),
+            q: words(0),
+            v: words(1),
+            a: words(2),
+        })
+    }
+
+    /// Modal displacements q (r).
+    pub fn q(&self) -> &'s [Real] {
+        self.q
+    }
+
+    /// Modal velocities q̇ (r).
+    pub fn velocities(&self) -> &'s [Real] {
+        self.v
+    }
+
+    /// Modal accelerations q̈ (r).
+    pub fn accelerations(&self) -> &'s [Real] {
+        self.a
+    }
+
+    /// The CRC of the model this state was made for ([`Model::crc`]).
+    pub fn model_crc(&self) -> u32 {
+        self.dims.crc
+    }
+
+    fn check(&self, model: &Model<'_>) -> Result<(), StepError> {
+        if self.dims == StateDims::of(model) {
+            Ok(())
+        } else {
+            Err(StepError::WrongModel)
+        }
+    }
+
+    /// Modal energy `½ Σ_j μ_j q̇_j² + ½ qᵀΛq` — the physical kinetic plus strain energy
+    /// ½ u̇ᵀMu̇ + ½ uᵀKu when Φ is mass-orthonormal, μ_j the period correction's modal masses
+    /// of the last step ([`StateView::modal_masses`]; all 1 without one).
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model.
+    pub fn modal_energy(&self, model: &Model<'_>) -> Result<Real, StepError> {
+        self.check(model)?;
+        let rho2 = period_rho2(self.head);
+        let mut e = 0.0;
+        let modes = self.q.iter().zip(self.v.iter()).zip(model.eigenvalues);
+        for (j, ((&q, &v), &l)) in modes.enumerate() {
+            let mu = model.mass_factor(j, rho2) as Real;
+            e += 0.5 * mu * v * v + 0.5 * l * q * q;
+        }
+        Ok(e)
+    }
+
+    /// The modal masses μ_j the last step used ([`Model::period_correction`]), one per mode
+    /// into `out`: all 1 without a period correction, at rest and after
+    /// [`State::set_state`]. With them the modal force the step ended on is
+    /// f_j = μ_j q̈_j + c_j q̇_j + λ_j q_j, and the kinetic energy ½ μ_j q̇_j².
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model, [`StepError::StateLength`]
+    /// unless `out` is r long (then nothing is written).
+    pub fn modal_masses(&self, model: &Model<'_>, out: &mut [Real]) -> Result<(), StepError> {
+        self.check(model)?;
+        if out.len() != self.dims.modes {
+            return Err(StepError::StateLength);
+        }
+        let rho2 = period_rho2(self.head);
+        for (j, mu) in out.iter_mut().enumerate() {
+            *mu = model.mass_factor(j, rho2) as Real;
+        }
+        Ok(())
     }
 }
