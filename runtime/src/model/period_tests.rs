@@ -137,7 +137,6 @@ fn a_read_only_view_reads_what_the_state_holds() {
         assert!(mu[0] > 1.0 && energy > 0.0, "{mu:?} {energy}");
         let live = state.as_view();
         assert_eq!((live.q(), live.model_crc()), (&q[..], m.crc()));
-        drop(state);
         // The words alone, read-only, say the same.
         let view = StateView::attach(&m, &words).unwrap();
         assert_eq!(
