@@ -2,15 +2,17 @@
 //! stiffness warping about their static equilibria under each mode's load
 //! (`deepwarp_eval::damping::tangent_stiffness`), and what their ratio makes of the swing's
 //! frequency. With `cross` after MODES, also each mode's stiffness about the equilibria under
-//! every other mode's load (`damping::cross_stiffness`: what sets a whirl's speed).
+//! every other mode's load (`damping::cross_stiffness`); with `whirl AX,AY,AZ`, a whirl about
+//! that axis at each mode's equilibria (`damping::whirl`: the whirl mass and the share of the
+//! centrifugal load that rotating it back keeps).
 //!
 //! ```text
 //! cargo run --release -p deepwarp-eval --example tangent_stiffness -- \
-//!     MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross]]
+//!     MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross | whirl AX,AY,AZ]]
 //! ```
 
 use deepwarp_eval::body::Body;
-use deepwarp_eval::damping::{RANGE_IN_RADII, cross_stiffness, tangent_stiffness};
+use deepwarp_eval::damping::{RANGE_IN_RADII, cross_stiffness, tangent_stiffness, whirl};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_learn::asset::ModelModes;
@@ -20,7 +22,10 @@ use std::path::PathBuf;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
     if a.len() < 6 {
-        return Err("usage: MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross]]".into());
+        return Err(
+            "usage: MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross | whirl AX,AY,AZ]]"
+                .into(),
+        );
     }
     let body = Body {
         mesh: PathBuf::from(&a[0]),
@@ -66,6 +71,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         (w / t).sqrt()
                     );
                 }
+            }
+        }
+    }
+    if a.get(7).map(String::as_str) == Some("whirl") {
+        let axis: Vec<f64> = a
+            .get(8)
+            .ok_or("whirl needs an axis AX,AY,AZ")?
+            .split(',')
+            .map(str::parse)
+            .collect::<Result<_, _>>()?;
+        let axis: [f64; 3] = axis.try_into().map_err(|_| "the axis has 3 components")?;
+        println!(
+            "mode | ρ | whirl mass truth / warping | centrifugal share kept | free whirl period (s), linear → rotated back"
+        );
+        for (j, &lambda) in all.eigenvalues.iter().enumerate() {
+            let linear = std::f64::consts::TAU / lambda.sqrt();
+            for w in whirl(&truth, &lin, &data, &all.mode(j), lambda, range, axis) {
+                println!(
+                    "{} | {} | {:.4} | {:.4} | {linear:.3} → {:.3}",
+                    j + 1,
+                    w.rho,
+                    w.lateral_ratio,
+                    w.share,
+                    linear * w.share.sqrt()
+                );
             }
         }
     }

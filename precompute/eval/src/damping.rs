@@ -619,6 +619,45 @@ mod tests {
         assert!(t > 1.02 && w > 1.02, "{m:?}");
     }
 
+    /// A whirl about the cantilever's axis: the share of the centrifugal load left after
+    /// rotating it back starts at the mode's part across the axis and falls as the beam
+    /// bends, while the truth's whirl mass stays warping's to a few per cent.
+    #[test]
+    fn a_whirl_about_a_bent_cantilever() {
+        let (lin, nh, all, data, range) = first_mode();
+        let phi = all.mode(0);
+        let w = whirl(
+            &nh,
+            &lin,
+            &data,
+            &phi,
+            all.eigenvalues[0],
+            range,
+            [2.0, 0.0, 0.0],
+        );
+        assert!(w.len() >= 4, "{w:?}");
+        let masses = lin.lumped_mass();
+        let (mut across, mut whole) = (0.0, 0.0);
+        for (i, m) in masses.iter().enumerate() {
+            let p = Vector3::new(phi[3 * i], phi[3 * i + 1], phi[3 * i + 2]);
+            across += m * (p.y * p.y + p.z * p.z);
+            whole += m * p.norm_squared();
+        }
+        let fraction = across / whole;
+        assert!(
+            (w[0].share / fraction - 1.0).abs() < 0.01,
+            "{w:?} vs {fraction}"
+        );
+        for pair in w.windows(2) {
+            assert!(pair[1].share < pair[0].share, "{w:?}");
+        }
+        assert!(w[w.len() - 1].share < 0.9 * fraction, "{w:?}");
+        for x in &w {
+            assert!((x.lateral_ratio - 1.0).abs() < 0.05, "{w:?}");
+        }
+        assert!(whirl(&nh, &lin, &data, &phi, all.eigenvalues[0], range, [0.0; 3]).is_empty());
+    }
+
     /// The period correction of that cantilever: the mass factor fitted to t_warped / t_truth
     /// follows the measured ratios; measured on no modes, every μ is 1.
     #[test]
@@ -644,4 +683,89 @@ mod tests {
             "{c:?}"
         );
     }
+}
+
+/// One amplitude of [`whirl`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Whirl {
+    /// The amplitude (fraction of `range`, as in [`tangent_stiffness`]).
+    pub rho: f64,
+    /// Σ m |a × u|² of the truth's equilibrium over the same of warping's ũ: how far off
+    /// the modal state's whirl mass is (1: not at all).
+    pub lateral_ratio: f64,
+    /// Σ m ũ·Rᵀ P R ũ / Σ m |ũ|² at warping's equilibrium ũ (R its rotations, P the projection
+    /// off the axis a): the share of the centrifugal load Ω² M P R ũ of a whirl about a that is
+    /// left once it is rotated back to the rest frame as warping rotates every load. The
+    /// modal state's equation counts all of Ω² ũ; at small amplitude the share is the mode's
+    /// part across the axis.
+    pub share: f64,
+}
+
+/// A whirl about `axis` (a deflection turning about a bent body's axis) at the static
+/// equilibria under mode φ's modal load s λ M φ, at each amplitude of [`AMPLITUDES`]: the
+/// truth's and warping's whirl masses, and the share of the centrifugal load that warping
+/// would keep if it rotated the inertial load back like every other ([`Whirl`]). A free
+/// whirl of warping with its inertia rotated back turns with ω² = λ / share. Stops at the
+/// first amplitude where a solve does not converge.
+pub fn whirl(
+    truth: &Model,
+    lin: &Model,
+    data: &StaticNodeData,
+    phi: &[f64],
+    lambda: f64,
+    range: f64,
+    axis: [f64; 3],
+) -> Vec<Whirl> {
+    let peak = peak(phi);
+    let masses = lin.lumped_mass();
+    let a = Vector3::from(axis);
+    let mut out = Vec::new();
+    if peak <= 0.0 || lambda <= 0.0 || a.norm() == 0.0 {
+        return out;
+    }
+    let a = a.normalize();
+    let Some(mut chol) = SparseCholesky::new(lin) else {
+        return out;
+    };
+    if chol.factorize(lin, lin.rest_stiffness().val()).is_err() {
+        return out;
+    }
+    let mut solve = |b: &[f64]| linear_response(lin, &mut chol, b);
+    let node = |u: &[f64], i: usize| Vector3::new(u[3 * i], u[3 * i + 1], u[3 * i + 2]);
+    let lateral = |u: &[f64]| -> f64 {
+        let each = masses.iter().enumerate();
+        each.map(|(i, m)| m * a.cross(&node(u, i)).norm_squared())
+            .sum()
+    };
+    let mut last: Option<Vec<f64>> = None;
+    for &rho in &AMPLITUDES {
+        let s = rho * range / peak;
+        // truth_response solves at the load's parameter ±h: shifted by h, its u is at s.
+        let h = 1e-2 * s;
+        let shifted = |e: f64| modal_load(masses, phi, lambda, s + e - h);
+        let Some((u, _)) = truth_response(truth, &shifted, h, last.as_ref()) else {
+            break;
+        };
+        let f = modal_load(masses, phi, lambda, s);
+        let start = solve(&f);
+        let w = relax(data, &mut solve, &f, start, true);
+        if !w.converged {
+            break;
+        }
+        let rotations = data.rotations(&w.u);
+        let (mut kept, mut all) = (0.0, 0.0);
+        for (i, (m, r)) in masses.iter().zip(&rotations).enumerate() {
+            let ui = node(&w.u, i);
+            let x = r * ui;
+            kept += m * ui.dot(&(r.transpose() * (x - a * a.dot(&x))));
+            all += m * ui.norm_squared();
+        }
+        out.push(Whirl {
+            rho,
+            lateral_ratio: lateral(&u) / lateral(&w.u),
+            share: kept / all,
+        });
+        last = Some(u);
+    }
+    out
 }
