@@ -19,9 +19,19 @@ pub(super) fn two_modes<'a>(
     projection: &'a [f32; 6],
     with: impl FnOnce(AssetWriter<'a>) -> AssetWriter<'a>,
 ) -> Vec<u8> {
+    two_modes_of(&LAMBDA, c, projection, with)
+}
+
+/// [`two_modes`] with the eigenvalues `lambda`.
+pub(super) fn two_modes_of<'a>(
+    lambda: &'a [f32; 2],
+    c: &'a [f32; 2],
+    projection: &'a [f32; 6],
+    with: impl FnOnce(AssetWriter<'a>) -> AssetWriter<'a>,
+) -> Vec<u8> {
     let writer = with(AssetWriter::new(
         ModeSections {
-            eigenvalues: &LAMBDA,
+            eigenvalues: lambda,
             damping: c,
             mode_rows: &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0],
             uniform_projection: projection,

@@ -38,6 +38,8 @@ pub enum Section {
     DeformationDamping,
     /// The period correction's per-mode coefficients.
     PeriodCorrection,
+    /// The whirl correction's per-mode coefficients.
+    WhirlCorrection,
     /// Render-mesh barycentric weights.
     RenderWeights,
     /// Render-mesh rest positions.
@@ -67,6 +69,7 @@ impl fmt::Display for Section {
             Section::ModeScales => "mode scales",
             Section::DeformationDamping => "deformation damping",
             Section::PeriodCorrection => "period correction",
+            Section::WhirlCorrection => "whirl correction",
             Section::RenderWeights => "render-mesh weights",
             Section::RenderPositions => "render-mesh rest positions",
             Section::RenderTriangles => "render-mesh triangles",

@@ -201,6 +201,9 @@ pub enum SectionKind {
     /// Period correction, f32 × 3 r: mode j's inverse squared amplitude scale ι_j, gain h_j
     /// and saturation s_j at `3 j` (optional; see [`super::Model::period_correction`]).
     PeriodCorrection = 25,
+    /// Whirl correction, f32 × 3 r: mode j's inverse squared amplitude scale ι_j, gain h_j
+    /// and saturation s_j at `3 j` (optional; see [`super::Model::whirl_correction`]).
+    WhirlCorrection = 26,
     /// Render-mesh barycentric weights, f32 × 4 V: vertex v's four weights at `4 v`, summing
     /// to 1 (optional, with the other `Render*` sections).
     RenderWeights = 0x100,
@@ -219,7 +222,7 @@ pub enum SectionKind {
 }
 
 /// Kinds version 2 reads, in their canonical (writer) order; index = slot in [`Layout`].
-pub(crate) const KNOWN_KINDS: [SectionKind; 29] = [
+pub(crate) const KNOWN_KINDS: [SectionKind; 30] = [
     SectionKind::Eigenvalues,
     SectionKind::Damping,
     SectionKind::ModeRows,
@@ -245,6 +248,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 29] = [
     SectionKind::DeformationDamping,
     SectionKind::NetHold,
     SectionKind::PeriodCorrection,
+    SectionKind::WhirlCorrection,
     SectionKind::RenderWeights,
     SectionKind::RenderVertices,
     SectionKind::RenderTriangles,
@@ -331,6 +335,7 @@ impl fmt::Display for SectionKind {
             K::DeformationDamping => "deformation damping",
             K::NetHold => "hold",
             K::PeriodCorrection => "period correction",
+            K::WhirlCorrection => "whirl correction",
             K::RenderWeights => "render-mesh weights",
             K::RenderVertices => "render-mesh rest positions",
             K::RenderTriangles => "render-mesh triangles",

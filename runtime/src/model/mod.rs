@@ -77,6 +77,7 @@
 //! | 23 | deformation damping (ι_j, g_j, s_j) ≥ 0 per mode at `3 j` ([`Model::deformation_damping`]) | f32 × 3 r | optional |
 //! | 24 | hold h (absent: 0 at every node) | f32 × N_s | optional, [`flags::NET`] |
 //! | 25 | period correction (ι_j, h_j, s_j) ≥ 0 per mode at `3 j` ([`Model::period_correction`]) | f32 × 3 r | optional |
+//! | 26 | whirl correction (ι_j, h_j, s_j) ≥ 0 per mode at `3 j` ([`Model::whirl_correction`]) | f32 × 3 r | optional |
 //! | 0x100 | render-mesh barycentric weights w_vk, vertex v's four at `4 v`, each vertex's summing to 1 | f32 × 4 V | render mesh |
 //! | 0x101 | render-mesh rest positions x̄_v (V is this length / 3, ≥ 1) | f32 × 3 V | render mesh |
 //! | 0x102 | render-mesh triangles (render-vertex indices < V) | u32 × 3 T | render mesh |
@@ -140,6 +141,8 @@ mod step;
 #[cfg(test)]
 mod tests;
 pub(crate) mod validate;
+#[cfg(test)]
+mod whirl_tests;
 mod writer;
 
 pub use align::{Aligned, copy_aligned};
@@ -225,6 +228,8 @@ pub struct Model<'a> {
     deformation_damping: &'a [Real],
     /// Per mode (ι_j, h_j, s_j), or empty without a period correction.
     period_correction: &'a [Real],
+    /// Per mode (ι_j, h_j, s_j), or empty without a whirl correction.
+    whirl_correction: &'a [Real],
     phi: PhiRows<'a>,
     projection: &'a [Real],
     masses: &'a [Real],
@@ -309,6 +314,7 @@ impl<'a> Model<'a> {
             damping: view(bytes, span(K::Damping)),
             deformation_damping: view(bytes, span(K::DeformationDamping)),
             period_correction: view(bytes, span(K::PeriodCorrection)),
+            whirl_correction: view(bytes, span(K::WhirlCorrection)),
             phi: match layout.precision {
                 PhiPrecision::F32 => PhiRows::F32(view(bytes, span(K::ModeRows))),
                 PhiPrecision::F16 => PhiRows::F16(view(bytes, span(K::ModeRows))),
@@ -346,6 +352,8 @@ impl<'a> Model<'a> {
         check_non_negative(self.deformation_damping, Section::DeformationDamping)?;
         check_finite(self.period_correction, Section::PeriodCorrection)?;
         check_non_negative(self.period_correction, Section::PeriodCorrection)?;
+        check_finite(self.whirl_correction, Section::WhirlCorrection)?;
+        check_non_negative(self.whirl_correction, Section::WhirlCorrection)?;
         let r = self.modes;
         let bound = match self.phi {
             PhiRows::F32(rows) => {
@@ -547,6 +555,32 @@ impl<'a> Model<'a> {
         self.period_correction
     }
 
+    /// The whirl correction: per mode j at `3 j`, the inverse squared amplitude scale ι_j, the
+    /// gain h_j and the saturation s_j, all ≥ 0; empty when the asset has none. The modes with
+    /// ι_j > 0 (two bending modes, say) span the whirl plane W. Each step, from its starting
+    /// q and q̇ over W, with ρ² = Σ_W ι_k q_k² and the squared turning rate of q's direction
+    ///
+    /// ```text
+    /// ω² = Σ_{j<k in W} (q_j q̇_k − q_k q̇_j)² / |q_W|⁴,
+    /// ```
+    ///
+    /// each mode j of W gets the modal force −(1 − κ_j) ω² q_j on the step's end q (a stiffness
+    /// (1 − κ_j) ω² added to λ_j for the step), with κ_j = 1 / (1 + h_j ρ² / (1 + s_j ρ²)) ∈
+    /// (0, 1] (ρ² capped at [`DEFORMATION_RHO2_MAX`]).
+    /// A deflection turning about the body's axis with rate ω is pulled outwards by the
+    /// centrifugal load ω² q of the modal equation; this keeps the share κ of it that is
+    /// left once the inertial load is rotated back to the rest frame, as stiffness warping
+    /// rotates every other load (`docs/dynamics.md`), so a whirl turns with ω² = λ / κ where
+    /// the modal equation alone gives λ. The force is along q: it vanishes for a swing in one
+    /// plane (ω = 0), keeps the angular momentum of q in W (modes of equal λ turn as one
+    /// isotropic system within a step), and is smaller than the centrifugal term it reduces,
+    /// so the effective centrifugal load stays ≥ 0. Taking ω² at the step's start lags a
+    /// radial swing of the whirl and damps it slightly, never the other way: the stiffness
+    /// falls as the radius grows. O(r) per step.
+    pub fn whirl_correction(&self) -> &'a [Real] {
+        self.whirl_correction
+    }
+
     /// Φ rows of the stored nodes as `f32`: DOF (i, a) at `(3 i + a) r` — empty unless
     /// [`Model::phi_precision`] is [`PhiPrecision::F32`] ([`Model::phi_rows`] has every
     /// precision).
@@ -672,6 +706,9 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     }
     if layout.span(K::PeriodCorrection).is_some() {
         set(K::PeriodCorrection, words(mul(3, r)?)?);
+    }
+    if layout.span(K::WhirlCorrection).is_some() {
+        set(K::WhirlCorrection, words(mul(3, r)?)?);
     }
     if has_stencil {
         set(

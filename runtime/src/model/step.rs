@@ -15,7 +15,8 @@
 //!    overflow); only if every mode passes is it copied into q, q̇, q̈, so a step either fully
 //!    happens or leaves the state untouched. With a deformation damping each c_j follows the
 //!    step's starting q, and with a period correction each mode has the modal mass μ_j of the
-//!    step's force (q̇, q̈ carried over from the last step's μ first). O(r).
+//!    step's force (q̇, q̈ carried over from the last step's μ first), and with a whirl
+//!    correction the whirl plane's modes the stiffness of their turning rate. O(r).
 //! 4. **Pass 2 over Φ — reconstruction** `ũ = Φ q`: every stored node with warping or a
 //!    network (kept for the next step's rotations and this step's correction), else only the
 //!    output nodes, written into `out`. O(N_s r) or O(N_o r).
@@ -129,6 +130,7 @@ impl<'a> Model<'a> {
         // max_j |q_j| · bound ≤ limit, since rounding is monotone.
         let rho2 = self.deformation_rho2(s.q);
         let rho2_f = self.period_rho2(force);
+        let whirl = self.whirl_rates(s.q, s.v);
         let modes = self
             .eigenvalues
             .iter()
@@ -137,6 +139,7 @@ impl<'a> Model<'a> {
             .zip(force.iter_mut().zip(v_new.iter_mut()).zip(a_new.iter_mut()));
         for (j, (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an))) in modes.enumerate() {
             let c = self.deformed_damping(j, c, rho2);
+            let lambda = self.whirl_stiffened(j, lambda, whirl);
             let n = if self.period_correction.is_empty() {
                 newmark::step(ModeState { q, v, a }, lambda, c, *f, dt)
             } else {
@@ -213,6 +216,48 @@ impl<'a> Model<'a> {
             })
             .sum();
         rho2.min(DEFORMATION_RHO2_MAX) as Real
+    }
+
+    /// The whirl correction's (ω², ρ²) from the step's starting `q` and `v` over the whirl
+    /// plane W ([`Model::whirl_correction`]): (0, 0) without one or when q does not turn. In
+    /// `f64`, |q_W|²|q̇_W|² − (q_W·q̇_W)² (Lagrange's identity, clamped at 0) is
+    /// Σ_{j<k} (q_j q̇_k − q_k q̇_j)², exactly 0 when q moves in one mode alone.
+    fn whirl_rates(&self, q: &[Real], v: &[Real]) -> (f64, f64) {
+        if self.whirl_correction.is_empty() {
+            return (0.0, 0.0);
+        }
+        let plane = self.whirl_correction.chunks_exact(3).zip(q.iter().zip(v));
+        let (mut qq, mut vv, mut qv, mut rho2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for (c, (&qj, &vj)) in plane.filter(|(c, _)| c[0] > 0.0) {
+            let (qj, vj) = (f64::from(qj), f64::from(vj));
+            qq += qj * qj;
+            vv += vj * vj;
+            qv += qj * vj;
+            rho2 += f64::from(c[0]) * qj * qj;
+        }
+        let turning = (qq * vv - qv * qv).max(0.0);
+        if qq == 0.0 || turning == 0.0 {
+            return (0.0, 0.0);
+        }
+        (turning / (qq * qq), rho2.min(DEFORMATION_RHO2_MAX))
+    }
+
+    /// Mode j's stiffness in a step with the whirl correction's `rates` (ω², ρ²):
+    /// λ_j + (1 − κ_j) ω² for a mode of the whirl plane, κ_j = 1 / (1 + g), g = h_j ρ² /
+    /// (1 + s_j ρ²); λ_j otherwise. The force −(1 − κ_j) ω² q_j on the step's end q, so that
+    /// the plane's modes, with equal λ, turn as one isotropic linear system within the step
+    /// (Newmark keeps its angular momentum exactly). Finite: ω² < ∞ for `f32` q, q̇, and the
+    /// sum is clamped to the `f32` range.
+    fn whirl_stiffened(&self, j: usize, lambda: Real, rates: (f64, f64)) -> Real {
+        let (omega2, rho2) = rates;
+        match self.whirl_correction.get(3 * j..3 * j + 3) {
+            Some(&[iota, h, s]) if iota > 0.0 && omega2 > 0.0 => {
+                let g = f64::from(h) * rho2 / (1.0 + f64::from(s) * rho2);
+                let stiffer = f64::from(lambda) + g / (1.0 + g) * omega2;
+                stiffer.min(f64::from(Real::MAX)) as Real
+            }
+            _ => lambda,
+        }
     }
 
     /// Mode j's modal mass at ρ_f²: 1 + h_j ρ_f² / (1 + s_j ρ_f²), in [1, ∞) and finite for

@@ -116,6 +116,7 @@ pub struct AssetWriter<'a> {
     phi: Option<PhiRows<'a>>,
     deformation_damping: &'a [Real],
     period_correction: &'a [Real],
+    whirl_correction: &'a [Real],
 }
 
 /// Where a section's bytes come from.
@@ -256,6 +257,7 @@ impl<'a> AssetWriter<'a> {
             metadata: &[],
             deformation_damping: &[],
             period_correction: &[],
+            whirl_correction: &[],
             phi: None,
         }
     }
@@ -318,6 +320,15 @@ impl<'a> AssetWriter<'a> {
         }
     }
 
+    /// Adds the whirl correction: per mode j, (ι_j, h_j, s_j) at `3 j`, 3 r entries
+    /// ([`crate::Model::whirl_correction`]); an empty slice writes none.
+    pub fn whirl_correction(self, coefficients: &'a [Real]) -> Self {
+        Self {
+            whirl_correction: coefficients,
+            ..self
+        }
+    }
+
     /// Adds host-only metadata bytes (the runtime never reads them).
     pub fn metadata(self, metadata: &'a [u8]) -> Self {
         Self { metadata, ..self }
@@ -356,6 +367,9 @@ impl<'a> AssetWriter<'a> {
         }
         if !self.period_correction.is_empty() {
             p.reals(K::PeriodCorrection, self.period_correction, big(3, r)?)?;
+        }
+        if !self.whirl_correction.is_empty() {
+            p.reals(K::WhirlCorrection, self.whirl_correction, big(3, r)?)?;
         }
         let entries = big(big(3, ns)?, r)?;
         if phi.len() != entries {
