@@ -30,13 +30,13 @@ for S in "${SCENES[@]}"; do
   elif [ -n "$SCALE" ]; then
     EXTRA=(--damping-scale "$SCALE")
   fi
-  # The runtime's deformation damping (the scene's own Rayleigh coefficients; no fitting) and
-  # period correction: measured on the truth's static equilibria along the 6 and 2 lowest
-  # modes, which on the dragon (15k nodes) would take longer than its whole evaluation, so
-  # they are left out there.
+  # The runtime's deformation damping (the scene's own Rayleigh coefficients; no fitting),
+  # period correction and whirl correction: measured on static equilibria along the 6, 2 and
+  # 2 lowest modes, which on the dragon (15k nodes) would take longer than its whole
+  # evaluation, so they are left out there.
   case "$N" in
     dragon-*) ;;
-    *) EXTRA+=(--deformation-damping 6 --period-correction 2) ;;
+    *) EXTRA+=(--deformation-damping 6 --period-correction 2 --whirl-correction 2) ;;
   esac
   "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" "${EXTRA[@]}" > /dev/null
   if [ "$N" = cylinder-dt50 ]; then
@@ -48,6 +48,7 @@ python3 - <<'PY'
 import glob, json, os
 rows, checks, scaled_rows, deformed_rows, deformed_checks = [], [], [], [], []
 period_rows, period_checks = [], []
+whirl_rows, whirl_checks = [], []
 for path in sorted(glob.glob("docs/scenes/*/eval.json")):
     e = json.load(open(path))
     name = e["name"]
@@ -108,6 +109,19 @@ for path in sorted(glob.glob("docs/scenes/*/eval.json")):
         period_rows.append(f"| {name} | {r} | {dd['relative_error']:.3f} → {e0:.3f} | {plain[0]['relative_error']:.3f} | {best_plain:.3f} | {dt(truth['probe_period_s'])} | {dt(dd['probe_period_s'])} → {dt(m['probe_period_s'])} | {dt(truth['probe_log_decrement'])} | {dt(dd['probe_log_decrement'])} → {dt(m['probe_log_decrement'])} | {dd['ms_per_step']:.3f} → {m['ms_per_step']:.3f} |")
         v = lambda x, t: f"{x:.2f} ({'met' if x <= t else 'missed'})"
         period_checks.append(f"- {name}, r = {r}: against the scene-damped methods, DeepWarp / best geometric warp = {v(e0 / best_plain, 0.7)}, DeepWarp / linear modal = {v(e0 / plain[0]['relative_error'], 0.35)}.")
+    for m in e["methods"]:
+        if m["name"] != "deepwarp_deformation_damping_period_corrected_whirl_corrected":
+            continue
+        r = m["modes"]
+        pc = ms.get(("deepwarp_deformation_damping_period_corrected", r, "f32"))
+        plain = [ms.get((n, r, None)) for n in ("linear_modal", "modal_warping", "rotation_strain")]
+        if not (pc and all(plain)):
+            continue
+        e0 = m["relative_error"]
+        best_plain = min(plain[1]["relative_error"], plain[2]["relative_error"])
+        whirl_rows.append(f"| {name} | {r} | {pc['relative_error']:.3f} → {e0:.3f} | {plain[0]['relative_error']:.3f} | {best_plain:.3f} | {dt(truth['probe_period_s'])} | {dt(pc['probe_period_s'])} → {dt(m['probe_period_s'])} | {pc['ms_per_step']:.3f} → {m['ms_per_step']:.3f} |")
+        v = lambda x, t: f"{x:.2f} ({'met' if x <= t else 'missed'})"
+        whirl_checks.append(f"- {name}, r = {r}: against the scene-damped methods, DeepWarp / best geometric warp = {v(e0 / best_plain, 0.7)}, DeepWarp / linear modal = {v(e0 / plain[0]['relative_error'], 0.35)}.")
     if "dragon" in name:
         dw = [m for m in e["methods"] if m["name"] == "deepwarp" and m["quant"] == "f32"]
         for m in dw:
@@ -131,6 +145,11 @@ if period_rows:
               "| scene | r | DeepWarp f32 (deformation damping → + period correction) | linear modal | best geometric warp | truth probe period (s) | DeepWarp probe period (s) | truth log decrement | DeepWarp log decrement | DeepWarp ms/step |",
               "|---|---|---|---|---|---|---|---|---|---|"] + period_rows
     checks += ["", "Targets with the deformation damping and the period correction (trajectory: DeepWarp ≤ 0.7 × the best geometric warp and ≤ 0.35 × linear modal at the same r):", ""] + period_checks
+if whirl_rows:
+    table += ["", "The runtime's whirl correction on top (`build`/`eval --whirl-correction`, `docs/dynamics.md`): where a deflection turns about the body's axis, the modal centrifugal load keeps only the share that is left once it is rotated back to the rest frame, as warping rotates every other load, measured at warping's static equilibria along the 2 lowest modes (no trajectory fitting). A swing in one plane is unchanged. DeepWarp runs with the deformation damping and the period correction → with the whirl correction too; the baselines are scene-damped.", "",
+              "| scene | r | DeepWarp f32 (deformation damping + period correction → + whirl correction) | linear modal | best geometric warp | truth probe period (s) | DeepWarp probe period (s) | DeepWarp ms/step |",
+              "|---|---|---|---|---|---|---|---|"] + whirl_rows
+    checks += ["", "Targets with all three dynamics corrections (trajectory: DeepWarp ≤ 0.7 × the best geometric warp and ≤ 0.35 × linear modal at the same r):", ""] + whirl_checks
 text = "\n".join(table) + "\n\nRelative trajectory error against the full nonlinear Newmark truth (all steps, all output nodes); times are medians per step in the same run. Per-scene reports, plots and every method: `docs/scenes/NAME/report.md`. Regenerate with `bash tools/scenes.sh`.\n\nTargets:\n\n" + "\n".join(checks) + "\n"
 open("docs/scenes/README.md", "w").write("# Shipped scenes: error against run time\n\n" + text)
 readme = open("README.md").read()

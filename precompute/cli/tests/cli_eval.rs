@@ -36,12 +36,12 @@ fn method<'a>(v: &'a serde_json::Value, name: &str, modes: Option<u64>) -> &'a s
         .unwrap_or_else(|| panic!("no method {name} {modes:?}"))
 }
 
-/// The small beam's Neo-Hookean scene with the tiny shipped network, its text edited by
 /// The relative error of method `name` (f32 weights where it has any) at r = 8.
 fn error_at_8(v: &serde_json::Value, name: &str) -> f64 {
     method(v, name, Some(8))["relative_error"].as_f64().unwrap()
 }
 
+/// The small beam's Neo-Hookean scene with the tiny shipped network, its text edited by
 /// `edits` (pattern, replacement), evaluated with `flags`: the scene's path and the JSON.
 fn tiny_net_eval(t: &Tmp, edits: &[(&str, &str)], flags: &[&str]) -> (String, serde_json::Value) {
     let mesh = small_beam(t);
@@ -409,6 +409,58 @@ fn period_correction_adds_its_runs() {
     }
     let out = deepwarp(&["eval", "--scene", &s, "--period-correction", "0"]);
     assert_fails(&out, "at least 1 mode", &[]);
+}
+
+/// The whirl correction (`--whirl-correction`): under a field turning about the beam's axis
+/// near the bending period, the runs it adds (alone, and with both other corrections) are
+/// finite, and it brings warped linear and DeepWarp much closer to the truth, whose whirl
+/// turns faster than the linear modes; fewer than two modes are refused.
+#[test]
+fn whirl_correction_adds_its_runs() {
+    let t = Tmp::new();
+    let edits = [
+        ("rayleigh = [0.1, 0.001]", "rayleigh = [0.01, 0.01]"),
+        ("dt = 0.5\nsteps = 6", "dt = 0.5\nsteps = 80"),
+        ("vector = [0.0, -0.3, 0.0]", "vector = [0.0, -0.1, 0.0]"),
+        (
+            "time = \"step-off\"\nuntil = 1.5\n",
+            "time = \"ramp\"\nuntil = 4.0\naxis = [1.0, 0.0, 0.0]\nperiod = 14.0\n",
+        ),
+    ];
+    let (s, v) = tiny_net_eval(&t, &edits, &["--whirl-correction", "2"]);
+    for name in ["warped_linear_whirl_corrected", "deepwarp_whirl_corrected"] {
+        let m = method(&v, name, Some(8));
+        assert_eq!(m["non_finite"], 0, "{name}");
+    }
+    let err = |name: &str| error_at_8(&v, name);
+    // Measured: DeepWarp 0.639 → 0.220, warped linear 0.722 → 0.391.
+    for (plain, most) in [("deepwarp", 0.5), ("warped_linear", 0.7)] {
+        let corrected = format!("{plain}_whirl_corrected");
+        assert!(
+            err(&corrected) < most * err(plain),
+            "{plain}: {} plain, {} whirl-corrected",
+            err(plain),
+            err(&corrected)
+        );
+    }
+    let all = [
+        "--whirl-correction",
+        "2",
+        "--period-correction",
+        "2",
+        "--deformation-damping",
+        "2",
+    ];
+    let (_, v) = tiny_net_eval(&t, &edits, &all);
+    for name in [
+        "warped_linear_deformation_damping_period_corrected_whirl_corrected",
+        "deepwarp_deformation_damping_period_corrected_whirl_corrected",
+    ] {
+        let m = method(&v, name, Some(8));
+        assert_eq!(m["non_finite"], 0, "{name}");
+    }
+    let out = deepwarp(&["eval", "--scene", &s, "--whirl-correction", "1"]);
+    assert_fails(&out, "at least 2 modes", &[]);
 }
 
 /// `net_i8` gives the i8 rows an i8 file of the scene's network, embedded as it is: the

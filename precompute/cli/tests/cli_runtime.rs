@@ -389,6 +389,78 @@ fn build_with_period_correction_then_play_works() {
     }
 }
 
+/// `build --whirl-correction`: per-mode coefficients (the measured plane's modes gain, the
+/// rest stay out of it), the beam's axis and the measured shares (falling with the amplitude)
+/// in the JSON; the asset plays, and under a fixed-direction load (a swing in about one plane)
+/// its tip stays within 1 % of the plain asset's. Inputs it cannot use fail cleanly without
+/// output.
+#[test]
+fn build_with_whirl_correction_then_play_works() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let (plain, _) = build(&t, &mesh, "plain", &["--warping"]);
+    let (asset, b) = build(
+        &t,
+        &mesh,
+        "whirl",
+        &["--warping", "--whirl-correction", "2"],
+    );
+    let c = b["whirl_correction"].as_array().unwrap();
+    assert_eq!(c.len(), 12);
+    for (j, m) in c.iter().enumerate() {
+        let (iota, gain) = (m[0].as_f64().unwrap(), m[1].as_f64().unwrap());
+        assert_eq!((iota > 0.0, gain > 0.0), (j < 2, j < 2), "mode {j}: {m:?}");
+    }
+    let axis: Vec<f64> = b["whirl_axis"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        (axis[0] - 1.0).abs() < 1e-9 && axis[1].abs() < 1e-9,
+        "{axis:?}"
+    );
+    let shares = b["whirl_share"].as_array().unwrap();
+    assert_eq!(shares.len(), 2);
+    for m in shares {
+        let m = m.as_array().unwrap();
+        let share = |p: &serde_json::Value| p[1].as_f64().unwrap();
+        assert!(m.len() >= 4 && (share(&m[0]) - 1.0).abs() < 0.01, "{m:?}");
+        assert!(share(m.last().unwrap()) < 0.9, "{m:?}");
+    }
+    let (a, b) = (
+        tip_under_a_large_load(&t, &plain, "plain.json"),
+        tip_under_a_large_load(&t, &asset, "whirl.json"),
+    );
+    let scale = a.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+    let apart = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    // Measured: 0.24 % apart; a fixed load turns q only as far as it drives both modes.
+    assert!(scale > 0.1 && apart < 1e-2 * scale, "{apart} of {scale}");
+    for (extra, needle) in [
+        (
+            &["--warping", "--whirl-correction", "1"][..],
+            "at least 2 modes",
+        ),
+        (&["--whirl-correction", "2"], "add --warping"),
+        (
+            &[
+                "--warping",
+                "--whirl-correction",
+                "2",
+                "--material",
+                "linear",
+            ],
+            "nonlinear --material",
+        ),
+    ] {
+        build_fails(&t, &mesh, extra, needle);
+    }
+}
+
 #[test]
 fn bench_reports_positive_timings_and_ratios() {
     let t = Tmp::new();

@@ -72,6 +72,7 @@ pub fn add(
             .measure(truth, lin, modes, &data, add.beta, progress)?;
         asset.deformation_damping = measured.deformation_damping.clone();
         asset.period_correction = measured.period_correction.clone();
+        asset.whirl_correction = measured.whirl_correction.clone();
     }
     Ok((asset, measured))
 }

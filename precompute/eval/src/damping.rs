@@ -81,6 +81,124 @@ pub fn check_period(
     Ok(())
 }
 
+/// Whether a body can have the whirl correction: a nonlinear `material`, stiffness
+/// `warping` (whose inertia it corrects) and at least two modes (a plane to turn in).
+///
+/// # Errors
+/// [`EvalError::Invalid`] naming what is missing.
+pub fn check_whirl(
+    material: MaterialKind,
+    warping: bool,
+    measured: usize,
+) -> Result<(), EvalError> {
+    if measured < 2 {
+        invalid!("--whirl-correction must measure at least 2 modes (the plane a whirl turns in)");
+    }
+    if material == MaterialKind::Linear {
+        invalid!("--whirl-correction needs a nonlinear --material (a linear body has none)");
+    }
+    if !warping {
+        invalid!("--whirl-correction corrects stiffness warping's inertia: add --warping");
+    }
+    Ok(())
+}
+
+/// The axis a whirl of `lin`'s body turns about: from its anchors' centroid to its mass
+/// centroid (a cantilever's length), or `None` when the two coincide (a body held at its
+/// middle, or by both ends) or nothing is anchored.
+pub fn whirl_axis(lin: &Model) -> Option<[f64; 3]> {
+    let nodes = lin.mesh().nodes();
+    let masses = lin.lumped_mass();
+    let fixed = lin.fixed_dofs();
+    let (mut body, mut mass) = (Vector3::zeros(), 0.0);
+    let (mut anchor, mut anchors) = (Vector3::zeros(), 0usize);
+    for (i, (x, m)) in nodes.iter().zip(masses).enumerate() {
+        let x = Vector3::from(*x);
+        body += *m * x;
+        mass += m;
+        if fixed[3 * i..3 * i + 3].iter().all(|&f| f) {
+            anchor += x;
+            anchors += 1;
+        }
+    }
+    if anchors == 0 || mass <= 0.0 {
+        return None;
+    }
+    let a = body / mass - anchor / anchors as f64;
+    let size = nodes
+        .iter()
+        .map(|x| (Vector3::from(*x) - body / mass).norm())
+        .fold(0.0, f64::max);
+    (a.norm() > 1e-6 * size).then(|| a.normalize().into())
+}
+
+/// One measured mode of the whirl correction: the axis, and `(ρ, share / share at ρ → 0)`
+/// at each amplitude ([`whirl`], the share relative to the mode's part across the axis).
+pub type WhirlShares = Vec<[f64; 2]>;
+
+/// The runtime's whirl correction (ι_j, h_j, s_j) for all r of `modes`
+/// (`deepwarp_runtime::Model::whirl_correction`): the first `measured` modes (the whirl plane)
+/// measured by [`whirl`] about [`whirl_axis`], the share κ relative to its small-amplitude
+/// value (the mode's part across the axis, which the linear modes already have), and
+/// 1/κ − 1 fitted by [`fit`] as h ρ² / (1 + s ρ²) (h = κ_fit, s = κ_fit / S); the other modes
+/// get (0, 0, 0) and stay out of the plane. ι_j = 1 / a_j² as in [`coefficients`]. Also
+/// returns the axis and the measured relative shares. Reports one tick per measured mode.
+///
+/// # Errors
+/// [`EvalError::Invalid`] when the body has no whirl axis ([`whirl_axis`]).
+pub fn whirl_coefficients(
+    truth: &Model,
+    lin: &Model,
+    modes: &ModelModes,
+    data: &StaticNodeData,
+    measured: usize,
+    progress: &dyn Progress,
+) -> Result<(Vec<[f64; 3]>, [f64; 3], Vec<WhirlShares>), EvalError> {
+    let Some(axis) = whirl_axis(lin) else {
+        invalid!(
+            "--whirl-correction needs a body whose anchors lie off its mass centroid (a whirl turns about the line between them)"
+        );
+    };
+    let a = Vector3::from(axis);
+    let masses = lin.lumped_mass();
+    let label = "whirl correction (static solves)";
+    let (mut c, shares) = per_mode(
+        modes,
+        data,
+        measured,
+        label,
+        progress,
+        |phi, lambda, range| {
+            let (mut across, mut whole) = (0.0, 0.0);
+            for (i, m) in masses.iter().enumerate() {
+                let p = Vector3::new(phi[3 * i], phi[3 * i + 1], phi[3 * i + 2]);
+                across += m * a.cross(&p).norm_squared();
+                whole += m * p.norm_squared();
+            }
+            let base = if whole > 0.0 { across / whole } else { 0.0 };
+            let rel: WhirlShares = if base > 0.0 {
+                whirl(truth, lin, data, phi, lambda, range, axis)
+                    .iter()
+                    .map(|w| [w.rho, w.share / base])
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let ratios: Vec<(f64, f64)> = rel
+                .iter()
+                .filter(|p| p[1] > 0.0)
+                .map(|p| (p[0], 1.0 / p[1]))
+                .collect();
+            let (kappa, inv_s) = fit(&ratios);
+            ([kappa, kappa * inv_s], rel)
+        },
+    );
+    for x in c.iter_mut().skip(measured) {
+        x[0] = 0.0;
+    }
+    Ok((c, axis, shares))
+}
+
 /// One mode's measurement: its amplitude scale a_j and λ_eff,j / λ_j at each converged
 /// amplitude of [`AMPLITUDES`].
 #[derive(Debug, Clone, PartialEq)]
@@ -411,13 +529,15 @@ fn per_mode<T>(
 }
 
 /// Which of a nonlinear body's dynamics corrections to measure, each on how many of its lowest
-/// modes (`build`/`eval --deformation-damping`, `--period-correction`).
+/// modes (`build`/`eval --deformation-damping`, `--period-correction`, `--whirl-correction`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Corrections {
     /// The deformation damping ([`coefficients`]).
     pub deformation_damping: Option<usize>,
     /// The period correction ([`period_coefficients`]).
     pub period_correction: Option<usize>,
+    /// The whirl correction ([`whirl_coefficients`]).
+    pub whirl_correction: Option<usize>,
 }
 
 /// What [`Corrections::measure`] found: each correction's runtime coefficients (empty when
@@ -432,17 +552,25 @@ pub struct Measured {
     pub period_correction: Vec<[f64; 3]>,
     /// Per measured mode, the stiffnesses the period correction was fitted to.
     pub period_stiffness: Vec<Stiffnesses>,
+    /// Per mode (ι_j, h_j, s_j) of the whirl correction.
+    pub whirl_correction: Vec<[f64; 3]>,
+    /// The axis the whirl correction's shares were measured about.
+    pub whirl_axis: Option<[f64; 3]>,
+    /// Per measured mode, the relative shares the whirl correction was fitted to.
+    pub whirl_shares: Vec<WhirlShares>,
 }
 
 impl Corrections {
     /// Whether any correction is asked for.
     pub fn any(&self) -> bool {
-        self.deformation_damping.is_some() || self.period_correction.is_some()
+        self.deformation_damping.is_some()
+            || self.period_correction.is_some()
+            || self.whirl_correction.is_some()
     }
 
     /// Checks the request against the body: [`check`] for the deformation damping (with the
     /// stiffness-proportional Rayleigh coefficient `beta`), [`check_period`] for the period
-    /// correction (with `warping`).
+    /// correction and [`check_whirl`] for the whirl correction (with `warping`).
     ///
     /// # Errors
     /// [`EvalError::Invalid`] naming what is missing.
@@ -452,6 +580,9 @@ impl Corrections {
         }
         if let Some(measured) = self.period_correction {
             check_period(material, warping, measured)?;
+        }
+        if let Some(measured) = self.whirl_correction {
+            check_whirl(material, warping, measured)?;
         }
         Ok(())
     }
@@ -478,6 +609,11 @@ impl Corrections {
         if let Some(measured) = self.period_correction {
             (m.period_correction, m.period_stiffness) =
                 period_coefficients(truth, lin, modes, data, measured, progress);
+        }
+        if let Some(measured) = self.whirl_correction {
+            let (c, axis, shares) =
+                whirl_coefficients(truth, lin, modes, data, measured, progress)?;
+            (m.whirl_correction, m.whirl_axis, m.whirl_shares) = (c, Some(axis), shares);
         }
         Ok(m)
     }

@@ -155,6 +155,16 @@ pub struct BuildArgs {
     /// Needs a nonlinear --material and --warping. Not with --budget-us.
     #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
     pub period_correction: Option<usize>,
+    /// Whirl correction: when a deflection turns about the body's axis (a load turning about
+    /// a cantilever), keep only the share of the modal centrifugal load that is left once it is
+    /// rotated back to the rest frame, as warping rotates every other load; the share is
+    /// measured at warping's static equilibria along the MODES lowest modes (default 2, the
+    /// plane the whirl turns in) and applied by the runtime in O(r) per step as a stiffness
+    /// (1 − κ_j) ω² from the turning rate ω. A swing in one plane is unchanged. Needs a
+    /// nonlinear --material, --warping and anchors off the body's mass centroid. Not with
+    /// --budget-us.
+    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
+    pub whirl_correction: Option<usize>,
     #[command(flatten)]
     pub budget: BudgetArgs,
     /// The asset to write.
@@ -194,11 +204,12 @@ pub fn run(a: BuildArgs) -> Result<()> {
     let corrections = damping::Corrections {
         deformation_damping: a.deformation_damping,
         period_correction: a.period_correction,
+        whirl_correction: a.whirl_correction,
     };
     corrections.check(kind, beta, a.warping)?;
     if corrections.any() && plan.is_some() {
         bail!(
-            "--deformation-damping and --period-correction are not measured by --budget-us: build without one of them"
+            "--deformation-damping, --period-correction and --whirl-correction are not measured by --budget-us: build without them"
         );
     }
     if a.render_mesh.is_some() && plan.is_some() {
@@ -330,6 +341,18 @@ pub(super) struct BuildReport {
     /// amplitude whose static solves converged (`deepwarp_eval::damping::tangent_stiffness`).
     #[serde(skip_serializing_if = "Option::is_none")]
     period_correction_stiffness: Option<Vec<Vec<[f64; 3]>>>,
+    /// With `--whirl-correction`: per mode (ι_j, h_j, s_j), as the runtime applies them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    whirl_correction: Option<Vec<[f64; 3]>>,
+    /// With `--whirl-correction`: the axis the whirl turns about (anchors' centroid to mass
+    /// centroid, unit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    whirl_axis: Option<[f64; 3]>,
+    /// With `--whirl-correction`: per measured mode, `[ρ, κ]` (the share of the centrifugal
+    /// load left after rotating it back, over its small-amplitude value) at each amplitude
+    /// whose static solves converged (`deepwarp_eval::damping::whirl`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    whirl_share: Option<Vec<Vec<[f64; 2]>>>,
     /// With `--budget-us`: the budget, µs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) budget_us: Option<f64>,
@@ -361,6 +384,11 @@ impl BuildReport {
                 .iter()
                 .map(|t| t.iter().map(|&(rho, t, w)| [rho, t, w]).collect());
             self.period_correction_stiffness = Some(triples.collect());
+        }
+        if !m.whirl_correction.is_empty() {
+            self.whirl_correction = Some(m.whirl_correction.clone());
+            self.whirl_axis = m.whirl_axis;
+            self.whirl_share = Some(m.whirl_shares.clone());
         }
     }
 
@@ -402,6 +430,9 @@ impl BuildReport {
             deformation_damping_ratios: None,
             period_correction: None,
             period_correction_stiffness: None,
+            whirl_correction: None,
+            whirl_axis: None,
+            whirl_share: None,
             budget_us: None,
             budget_load: None,
             candidates: None,

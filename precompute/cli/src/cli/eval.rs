@@ -53,6 +53,16 @@ pub struct EvalArgs {
     /// runs have both, reported as `NAME_deformation_damping_period_corrected`.
     #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
     pub period_correction: Option<usize>,
+    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// whirl correction (a deflection turning about the body's axis keeps only the share of
+    /// its centrifugal load that rotating it back leaves, measured at warping's static
+    /// equilibria along the MODES lowest modes, default 2), together with whichever of
+    /// --deformation-damping and --period-correction are given: reported as
+    /// `NAME_whirl_corrected`, `NAME_deformation_damping_whirl_corrected`,
+    /// `NAME_period_corrected_whirl_corrected` or
+    /// `NAME_deformation_damping_period_corrected_whirl_corrected`.
+    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
+    pub whirl_correction: Option<usize>,
 }
 
 /// The methods as a plain-text table: method, r, weights, relative error, ms per step and
@@ -115,6 +125,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         damping_scale: a.damping_scale,
         deformation_damping: a.deformation_damping,
         period_correction: a.period_correction,
+        whirl_correction: a.whirl_correction,
     };
     opts.validate()?;
     if a.frames.is_some() && a.report.is_none() {

@@ -245,6 +245,8 @@ pub(crate) struct ModalRun<'a> {
     pub deformation: &'a [[f64; 3]],
     /// The period correction's (ι_j, h_j, s_j) for the first r modes or more (empty: none).
     pub period: &'a [[f64; 3]],
+    /// The whirl correction's (ι_j, h_j, s_j) for the first r modes or more (empty: none).
+    pub whirl: &'a [[f64; 3]],
 }
 
 /// One runtime run of `variant` with the scene's Rayleigh coefficients times `damping_scale`.
@@ -267,6 +269,7 @@ pub(crate) fn run_modal(
     let mut asset = full.asset_for(&s.outputs, damping, warping)?;
     asset.deformation_damping = m.deformation.iter().take(r).copied().collect();
     asset.period_correction = m.period.iter().take(r).copied().collect();
+    asset.whirl_correction = m.whirl.iter().take(r).copied().collect();
     if let (Variant::DeepWarp(kind), Some(file)) = (variant, net_file) {
         let file = match (kind, m.net_i8) {
             (WeightKind::I8, Some(fitted)) => fitted.clone(),

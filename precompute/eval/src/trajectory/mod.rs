@@ -63,6 +63,13 @@ pub struct EvalOptions {
     /// the scene's lowest modes: `NAME_period_corrected`, or with
     /// [`Self::deformation_damping`] as well (both applied) `NAME_deformation_damping_period_corrected`.
     pub period_correction: Option<usize>,
+    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// whirl correction ([`crate::damping::whirl_coefficients`]) measured on this many of the
+    /// scene's lowest modes, together with whichever of the two corrections above are asked
+    /// for: `NAME_whirl_corrected`, `NAME_deformation_damping_whirl_corrected`,
+    /// `NAME_period_corrected_whirl_corrected` or
+    /// `NAME_deformation_damping_period_corrected_whirl_corrected`.
+    pub whirl_correction: Option<usize>,
 }
 
 impl EvalOptions {
@@ -204,6 +211,7 @@ pub fn evaluate(
     let corrections = crate::damping::Corrections {
         deformation_damping: opts.deformation_damping,
         period_correction: opts.period_correction,
+        whirl_correction: opts.whirl_correction,
     };
     // Every period-corrected run warps.
     corrections.check(scene.material, scene.rayleigh[1], true)?;
@@ -285,6 +293,7 @@ pub fn evaluate(
                     phi: PhiPrecision::F32,
                     deformation: &[],
                     period: &[],
+                    whirl: &[],
                 };
                 let mut variants = vec![Variant::Linear, Variant::Warped];
                 variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
@@ -330,12 +339,16 @@ pub fn evaluate(
                         s.scene.rayleigh[1],
                         progress,
                     )?;
-                    let (deformation, period) = (&c.deformation_damping, &c.period_correction);
+                    let (deformation, period, whirl) = (
+                        &c.deformation_damping,
+                        &c.period_correction,
+                        &c.whirl_correction,
+                    );
                     // Each corrected run: the method without a network, DeepWarp f32, suffix.
                     let mut runs = Vec::new();
                     if !deformation.is_empty() {
                         let run = ModalRun { deformation, ..m };
-                        runs.push((Variant::Linear, run, "_deformation_damping"));
+                        runs.push((Variant::Linear, run, "_deformation_damping".to_string()));
                     }
                     if !period.is_empty() {
                         let suffix = if deformation.is_empty() {
@@ -346,6 +359,23 @@ pub fn evaluate(
                         let run = ModalRun {
                             deformation,
                             period,
+                            ..m
+                        };
+                        runs.push((Variant::Warped, run, suffix.to_string()));
+                    }
+                    if !whirl.is_empty() {
+                        let mut suffix = String::new();
+                        if !deformation.is_empty() {
+                            suffix.push_str("_deformation_damping");
+                        }
+                        if !period.is_empty() {
+                            suffix.push_str("_period_corrected");
+                        }
+                        suffix.push_str("_whirl_corrected");
+                        let run = ModalRun {
+                            deformation,
+                            period,
+                            whirl,
                             ..m
                         };
                         runs.push((Variant::Warped, run, suffix));

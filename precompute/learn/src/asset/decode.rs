@@ -171,6 +171,11 @@ impl ModalAsset {
                 .chunks_exact(3)
                 .map(|c| [0, 1, 2].map(|k| f64::from(c[k])))
                 .collect(),
+            whirl_correction: m
+                .whirl_correction()
+                .chunks_exact(3)
+                .map(|c| [0, 1, 2].map(|k| f64::from(c[k])))
+                .collect(),
             metadata: m.metadata().to_vec(),
         })
     }
@@ -209,6 +214,7 @@ mod tests {
             render: None,
             deformation_damping: Vec::new(),
             period_correction: Vec::new(),
+            whirl_correction: Vec::new(),
             metadata: b"{\"young\":1e5}".to_vec(),
         }
     }

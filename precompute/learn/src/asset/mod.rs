@@ -90,6 +90,9 @@ pub struct ModalAsset {
     /// The period correction, per mode (ι_j, h_j, s_j) (see
     /// `deepwarp_runtime::Model::period_correction`); empty for none.
     pub period_correction: Vec<[f64; 3]>,
+    /// The whirl correction, per mode (ι_j, h_j, s_j) (see
+    /// `deepwarp_runtime::Model::whirl_correction`); empty for none.
+    pub whirl_correction: Vec<[f64; 3]>,
     /// Host-only metadata appended to the payload (the build's [`Provenance`], as
     /// [`Provenance::to_json`]); the runtime never reads it. Empty for none.
     pub metadata: Vec<u8>,
@@ -574,6 +577,14 @@ impl ModalAsset {
             self.period_correction.iter().flatten().copied(),
             true,
         )?;
+        if !self.whirl_correction.is_empty() {
+            expect_len("whirl correction", self.whirl_correction.len(), r)?;
+        }
+        let whirl = reals(
+            "whirl correction",
+            self.whirl_correction.iter().flatten().copied(),
+            true,
+        )?;
         let narrow =
             |e: deepwarp_runtime::model::NarrowError| AssetError::Encode(format!("Φ: {e}"));
         let (mut halves, mut ints, mut scales) = (Vec::new(), Vec::new(), Vec::new());
@@ -606,7 +617,8 @@ impl ModalAsset {
         .warping(self.warping)
         .metadata(&self.metadata)
         .deformation_damping(&deformation)
-        .period_correction(&period);
+        .period_correction(&period)
+        .whirl_correction(&whirl);
         match phi {
             PhiPrecision::F16 => writer = writer.phi_rows(PhiRows::F16(&halves)),
             PhiPrecision::I16 => {
@@ -770,6 +782,7 @@ mod tests {
             render: None,
             deformation_damping: Vec::new(),
             period_correction: Vec::new(),
+            whirl_correction: Vec::new(),
             metadata: Vec::new(),
         }
     }

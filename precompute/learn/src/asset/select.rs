@@ -141,6 +141,7 @@ impl FullModalData<'_> {
             render: None,
             deformation_damping: Vec::new(),
             period_correction: Vec::new(),
+            whirl_correction: Vec::new(),
             metadata: Vec::new(),
         })
     }
