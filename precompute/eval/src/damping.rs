@@ -132,9 +132,20 @@ pub fn whirl_axis(lin: &Model) -> Option<[f64; 3]> {
     (a.norm() > 1e-6 * size).then(|| a.normalize().into())
 }
 
-/// One measured mode of the whirl correction: the axis, and `(ρ, share / share at ρ → 0)`
-/// at each amplitude ([`whirl`], the share relative to the mode's part across the axis).
+/// One measured mode of the whirl correction: `(ρ, share / share at ρ → 0)` at each
+/// amplitude ([`whirl`], the share relative to the mode's part across the axis).
 pub type WhirlShares = Vec<[f64; 2]>;
+
+/// What [`whirl_coefficients`] measured and fitted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WhirlFit {
+    /// Per mode (ι_j, h_j, s_j), as the runtime applies them.
+    pub coefficients: Vec<[f64; 3]>,
+    /// The axis the whirl turns about ([`whirl_axis`]).
+    pub axis: [f64; 3],
+    /// Per measured mode, the relative shares fitted.
+    pub shares: Vec<WhirlShares>,
+}
 
 /// The runtime's whirl correction (ι_j, h_j, s_j) for all r of `modes`
 /// (`deepwarp_runtime::Model::whirl_correction`): the first `measured` modes (the whirl plane)
@@ -142,7 +153,8 @@ pub type WhirlShares = Vec<[f64; 2]>;
 /// value (the mode's part across the axis, which the linear modes already have), and
 /// 1/κ − 1 fitted by [`fit`] as h ρ² / (1 + s ρ²) (h = κ_fit, s = κ_fit / S); the other modes
 /// get (0, 0, 0) and stay out of the plane. ι_j = 1 / a_j² as in [`coefficients`]. Also
-/// returns the axis and the measured relative shares. Reports one tick per measured mode.
+/// returns the axis and the measured relative shares ([`WhirlFit`]). Reports one tick per
+/// measured mode.
 ///
 /// # Errors
 /// [`EvalError::Invalid`] when the body has no whirl axis ([`whirl_axis`]).
@@ -153,7 +165,7 @@ pub fn whirl_coefficients(
     data: &StaticNodeData,
     measured: usize,
     progress: &dyn Progress,
-) -> Result<(Vec<[f64; 3]>, [f64; 3], Vec<WhirlShares>), EvalError> {
+) -> Result<WhirlFit, EvalError> {
     let Some(axis) = whirl_axis(lin) else {
         invalid!(
             "--whirl-correction needs a body whose anchors lie off its mass centroid (a whirl turns about the line between them)"
@@ -196,7 +208,11 @@ pub fn whirl_coefficients(
     for x in c.iter_mut().skip(measured) {
         x[0] = 0.0;
     }
-    Ok((c, axis, shares))
+    Ok(WhirlFit {
+        coefficients: c,
+        axis,
+        shares,
+    })
 }
 
 /// One mode's measurement: its amplitude scale a_j and λ_eff,j / λ_j at each converged
@@ -611,9 +627,9 @@ impl Corrections {
                 period_coefficients(truth, lin, modes, data, measured, progress);
         }
         if let Some(measured) = self.whirl_correction {
-            let (c, axis, shares) =
-                whirl_coefficients(truth, lin, modes, data, measured, progress)?;
-            (m.whirl_correction, m.whirl_axis, m.whirl_shares) = (c, Some(axis), shares);
+            let w = whirl_coefficients(truth, lin, modes, data, measured, progress)?;
+            (m.whirl_correction, m.whirl_axis, m.whirl_shares) =
+                (w.coefficients, Some(w.axis), w.shares);
         }
         Ok(m)
     }
