@@ -180,8 +180,8 @@ fn quick_stress_of_a_network_asset_keeps_the_guard_and_round_trips() {
     assert!(ten["training_multiple"].as_f64().unwrap() >= 10.0, "{ten}");
 }
 
-/// The shipped asset (a modal-warping-base f32 network, the deformation damping and the
-/// period correction) passes every case. Its correction is checked against the network's
+/// The shipped asset (a modal-warping-base f32 network, the deformation damping, the period
+/// and the whirl corrections) passes every case. Its correction is checked against the network's
 /// base W_MW(w) ũ, not ũ: at 1000× the training load modal warping's own change of ũ is
 /// thousands of metres, the network's correction two, inside the guard's bound.
 #[test]
@@ -192,6 +192,7 @@ fn quick_stress_of_the_shipped_asset_passes_with_the_guard_on_its_base() {
     let bytes = std::fs::read(&asset).unwrap();
     let decoded = ModalAsset::from_bytes(&bytes).unwrap();
     assert!(!decoded.period_correction.is_empty() && !decoded.deformation_damping.is_empty());
+    assert!(!decoded.whirl_correction.is_empty());
     let j = t.s("s.json");
     let out = stress(asset.to_str().unwrap(), &j, &[]);
     assert_ok(&out);

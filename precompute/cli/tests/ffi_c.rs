@@ -360,6 +360,7 @@ fn shipped_asset_is_current() {
             "surface",
             "--deformation-damping",
             "--period-correction",
+            "--whirl-correction",
         ],
         &fresh,
     );
