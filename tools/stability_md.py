@@ -92,7 +92,7 @@ indicative only). It builds two assets of the training beam `fixtures/meshes/bea
 surface output): a plain linear modal asset, and the DeepWarp asset (stiffness warping, the
 shipped i8 Neo-Hookean network `fixtures/nets/neo-hookean.i8.dwn`, which corrects modal
 warping's W_MW(w) ũ, the deformation damping of `docs/dynamics.md` measured on 6 modes and
-its period correction measured on 2), then runs
+its period and whirl corrections measured on 2), then runs
 `deepwarp stress --asset A.dwa --steps {steps}` on each (`--host` on the second). The command
 exits non-zero, with one line naming the case, if any case produces a non-finite value, has a
 step refused, creates energy or keeps growing; it writes the JSON report either way.
@@ -106,15 +106,21 @@ step refused, creates energy or keeps growing; it writes the JSON report either 
   mesh is missing), keeping the output nodes, warping and network (not the deformation
   damping, which that rebuild does not measure). Stiff cases scale the deformation damping's
   gains g_j = β λ_j κ_j with λ_j; the period correction's coefficients are kept (its ρ_f is
-  the load's linear answer, which shrinks with λ on its own). "undamped" cases zero c_j and
-  drop the deformation damping, and keep the period correction (it adds no dissipation).
+  the load's linear answer, which shrinks with λ on its own). "undamped" cases zero c_j,
+  drop the deformation damping, and keep the period correction (it adds no dissipation). They
+  also drop the whirl correction, which is not a potential (with it the undamped modal energy
+  is not conserved), except "long undamped whirl": it starts at the static linear pose of
+  g_ref turning in the whirl plane at √λ (a deflection turning about the beam's axis), keeps
+  the whirl correction, and is skipped for an asset without one. Its energy drift is reported,
+  not checked (the correction changes the modal energy on purpose); the growth check below
+  applies.
 - **Load.** Uniform gravity along −y, as a multiple of g_ref. With a network, g_ref makes the
   static *linear* response's largest |ũ| equal to the network's training maximum of |ũ|; the
   "10x" case then raises the load until the run's own max |ũ| is at least 10× that (warping
   rotates the force, so ũ is not linear in the load). "free vibration" starts at the static
   linear pose of g_ref and releases it with zero load.
 - **max |u|**: largest output-node displacement written by the runtime (corrected u where the
-  network ran, ũ otherwise). In the two long cases the network runs every 100th step (the
+  network ran, ũ otherwise). In the long cases the network runs every 100th step (the
   modal state does not depend on it), ũ alone on the others.
 - **energy drift.** `equilibrium` measure (constant modal force f: no warping, or no load):
   E* = ½ q̇ᵀM_μ q̇ + ½ (q − q*)ᵀΛ(q − q*) about q* = Λ⁻¹ f (M_μ the period correction's modal
@@ -169,6 +175,11 @@ for rep, label in [(lin, "linear"), (nh, "DeepWarp")]:
     if long:
         obs.append(f"  Undamped free vibration over {long['steps']} steps: modal energy drift "
                    f"{long['energy_drift']:.2e} (equilibrium measure).")
+    w = case(rep, "long undamped whirl")
+    if w and not w["skipped"]:
+        obs.append(f"  Undamped whirl with the whirl correction over {w['steps']} steps: the modal energy "
+                   f"swings by up to {w['energy_drift']:.2e} of its start and does not grow (last-quarter "
+                   f"maximum {w['late_energy_ratio']:.4f} × the earlier one).")
 z = case(nh, "zero load")
 if z and z["max_u"] is not None and z["max_linear_u"] == 0 and z["max_u"] > 0:
     obs.append(f"- Zero load from rest with the network: ũ stays exactly 0, but the corrected output "

@@ -11,7 +11,7 @@ use common::*;
 use deepwarp_learn::asset::ModalAsset;
 use std::path::{Path, PathBuf};
 
-const CASES: [&str; 13] = [
+const CASES: [&str; 14] = [
     "reference",
     "stiff k=1e7",
     "stiff k=1e9",
@@ -24,8 +24,12 @@ const CASES: [&str; 13] = [
     "zero load",
     "free vibration undamped",
     "long undamped free vibration",
+    WHIRL,
     "long damped loaded",
 ];
+
+/// The case only an asset with a whirl correction runs (skipped on the others).
+const WHIRL: &str = "long undamped whirl";
 
 fn build(mesh: &str, asset: &str, extra: &[&str]) {
     let mut a = vec![
@@ -92,7 +96,17 @@ fn check_cases(v: &serde_json::Value, skipped: &[&str]) {
         let planned = if want.starts_with("long") { 5000 } else { 200 };
         assert_eq!(c["steps"], planned, "{name}");
         assert!(c["max_u"].as_f64().unwrap().is_finite());
-        assert!(c["energy_drift"].as_f64().unwrap() <= 1e-3, "{name}");
+        let drift = c["energy_drift"].as_f64().unwrap();
+        if want == WHIRL {
+            // The whirl correction changes the modal energy on purpose: it must not grow.
+            assert_eq!(c["growth_checked"], true, "{name}");
+            assert!(
+                c["late_energy_ratio"].as_f64().unwrap() <= 1.0 + 1e-3,
+                "{name}"
+            );
+        } else {
+            assert!(drift <= 1e-3, "{name}");
+        }
     }
     assert_eq!(v["passed"], true);
 }
@@ -107,7 +121,7 @@ fn quick_stress_of_a_plain_asset_passes_every_case_and_reports_the_host() {
     let out = stress(&asset, &j, &["--host"]);
     assert_ok(&out);
     let v = json(Path::new(&j));
-    check_cases(&v, &[]);
+    check_cases(&v, &[WHIRL]);
     let by = |name: &str| {
         v["cases"]
             .as_array()
@@ -169,10 +183,13 @@ fn quick_stress_of_a_network_asset_keeps_the_guard_and_round_trips() {
     let j = t.s("s.json");
     assert_ok(&stress(&asset, &j, &[]));
     let v = json(Path::new(&j));
-    check_cases(&v, &[]);
+    check_cases(&v, &[WHIRL]);
     let bound = v["correction_bound"].as_f64().unwrap();
     assert!(bound > 0.0);
     for c in v["cases"].as_array().unwrap() {
+        if c["skipped"] == true {
+            continue;
+        }
         let du = c["max_correction"].as_f64().unwrap();
         assert!(du <= bound * (1.0 + 1e-4), "{}: {du} > {bound}", c["name"]);
     }
@@ -234,7 +251,7 @@ fn a_missing_mesh_skips_only_the_poisson_case() {
     let j = t.s("s.json");
     assert_ok(&stress(&asset, &j, &["--host"]));
     let v = json(Path::new(&j));
-    check_cases(&v, &["poisson 0.49"]);
+    check_cases(&v, &["poisson 0.49", WHIRL]);
     assert!(
         v["cases"][4]["skip_reason"]
             .as_str()

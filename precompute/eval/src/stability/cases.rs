@@ -37,7 +37,7 @@ use std::time::Instant;
 /// How long the cases run, and whether the host section runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StressOptions {
-    /// Steps of the two long cases.
+    /// Steps of the long cases.
     pub steps: usize,
     /// Steps of every other case.
     pub case_steps: usize,
@@ -389,6 +389,7 @@ fn run_case(
         start: match spec.start {
             Start::Rest => "rest",
             Start::StaticPose(_) => "static pose, released",
+            Start::Whirl(_) => "static pose turning about the axis, released",
         },
         steps: 0,
         steps_planned: spec.steps,
@@ -403,9 +404,22 @@ fn run_case(
             return Ok(out);
         }
     };
+    let whirl_plane: Vec<usize> = (0..asset.whirl_correction.len())
+        .filter(|&j| asset.whirl_correction[j][0] > 0.0)
+        .collect();
+    if matches!(spec.start, Start::Whirl(_)) && whirl_plane.len() < 2 {
+        out.skip_reason = Some("the asset has no whirl correction".into());
+        out.wall_seconds = started.elapsed().as_secs_f64();
+        return Ok(out);
+    }
     if spec.undamped {
         asset.damping = Damping::PerMode(vec![0.0; asset.mode_count()]);
         asset.deformation_damping.clear();
+        // The whirl correction is not a potential: with it the undamped modal energy is not
+        // conserved, so only the whirl case keeps it (and checks that energy does not grow).
+        if !matches!(spec.start, Start::Whirl(_)) {
+            asset.whirl_correction.clear();
+        }
     }
     let context = |what: &str| {
         let name = spec.name.clone();
@@ -422,10 +436,16 @@ fn run_case(
     let mut words = instance(&scene)?;
     let mut state = words.state();
     let f = modal_force(&asset, g);
-    if let Start::StaticPose(factor) = spec.start {
+    if let Start::StaticPose(factor) | Start::Whirl(factor) = spec.start {
         let f0 = modal_force(&asset, [0.0, -factor * base.g_ref, 0.0]);
         let q: Vec<f32> = static_q(&asset, &f0).iter().map(|&x| x as f32).collect();
-        let v = vec![0.0f32; q.len()];
+        let mut v = vec![0.0f32; q.len()];
+        if let (Start::Whirl(_), [j, k, ..]) = (spec.start, whirl_plane.as_slice()) {
+            // q turned by a quarter in the plane of the first two whirl modes, at √λ.
+            let rate = asset.eigenvalues[*j].min(asset.eigenvalues[*k]).sqrt();
+            v[*j] = (-rate * f64::from(q[*k])) as f32;
+            v[*k] = (rate * f64::from(q[*j])) as f32;
+        }
         // q̈ = f − c q̇ − λ q at the start, with the case's own load f.
         let a: Vec<f32> = (0..q.len())
             .map(|j| (f[j] - asset.eigenvalues[j] * f64::from(q[j])) as f32)
@@ -461,6 +481,9 @@ fn run_case(
         settles,
         Tolerances::default(),
     );
+    if matches!(spec.start, Start::Whirl(_)) {
+        mon = mon.without_drift_check();
+    }
     let n_out = scene.output_node_count();
     let outputs: Vec<usize> = scene.output_nodes().iter().map(|&o| o as usize).collect();
     let mut u = vec![0.0f32; 3 * n_out];

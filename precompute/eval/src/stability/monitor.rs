@@ -131,6 +131,7 @@ pub struct Monitor {
     total_steps: usize,
     guard_bound: Option<f64>,
     check_growth: bool,
+    check_drift: bool,
     last_ratio: Option<f64>,
     // Previous state (f64 copies), its modal masses and its force f̂.
     q: Vec<f64>,
@@ -208,6 +209,7 @@ impl Monitor {
             total_steps: total_steps.max(1),
             guard_bound,
             check_growth,
+            check_drift: true,
             last_ratio: None,
             q: Vec::new(),
             v: Vec::new(),
@@ -242,6 +244,13 @@ impl Monitor {
         m.q = q;
         m.v = v;
         m
+    }
+
+    /// Reports the energy drift without failing on it, for a run whose energy is not meant
+    /// to be conserved (the whirl correction's undamped whirl); the growth check stays.
+    pub fn without_drift_check(mut self) -> Self {
+        self.check_drift = false;
+        self
     }
 
     fn non_finite(state: (&[f32], &[f32], &[f32])) -> usize {
@@ -422,7 +431,7 @@ impl Monitor {
         if self.nan_count > 0 {
             failures.push(format!("{} non-finite values", self.nan_count));
         }
-        if drift.is_nan() || drift > tol {
+        if self.check_drift && (drift.is_nan() || drift > tol) {
             failures.push(format!(
                 "energy drift {drift:.3e} above {tol:.0e} ({} measure)",
                 self.measure.name()

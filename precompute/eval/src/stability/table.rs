@@ -10,6 +10,11 @@ pub(crate) enum Start {
     Rest,
     /// At the static linear pose of this load (×g_ref), at rest; then released.
     StaticPose(f64),
+    /// At the static linear pose of this load (×g_ref), turning in the whirl plane (the
+    /// modes of the asset's whirl correction) at the plane's lowest linear rate √λ; then
+    /// released. Steps with the whirl correction even undamped, and checks that the modal
+    /// energy does not grow (the correction changes it on purpose, so it is not conserved).
+    Whirl(f64),
 }
 
 /// Which asset a case steps.
@@ -156,6 +161,15 @@ pub(crate) fn cases(base: &Base, steps: usize, case_steps: usize) -> Vec<CaseSpe
             frame,
             0.0,
             Start::StaticPose(1.0),
+            true,
+            true,
+        ),
+        c(
+            "long undamped whirl",
+            Variant::Asset,
+            frame,
+            0.0,
+            Start::Whirl(1.0),
             true,
             true,
         ),
