@@ -20,7 +20,7 @@ pub struct StressArgs {
     /// The `.dwa` asset (from `deepwarp build`; its metadata gives k, ν, damping and mesh).
     #[arg(long)]
     pub asset: PathBuf,
-    /// Steps of the two long cases [default: 1000000; 5000 with --quick].
+    /// Steps of the long cases [default: 1000000; 5000 with --quick].
     #[arg(long)]
     pub steps: Option<usize>,
     /// Steps of every other case [default: 2000; 200 with --quick].
