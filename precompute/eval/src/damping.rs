@@ -168,7 +168,7 @@ pub fn whirl_coefficients(
 ) -> Result<WhirlFit, EvalError> {
     let Some(axis) = whirl_axis(lin) else {
         invalid!(
-            "--whirl-correction needs a body whose anchors lie off its mass centroid (a whirl turns about the line between them)"
+            "--whirl-correction needs fully anchored nodes whose centroid lies off the body's mass centroid (a whirl turns about the line between them)"
         );
     };
     let a = Vector3::from(axis);
@@ -769,6 +769,25 @@ mod tests {
         assert!(m.len() >= 4, "{m:?}");
         let (_, t, w) = m[m.len() - 1];
         assert!(t > 1.02 && w > 1.02, "{m:?}");
+    }
+
+    /// The whirl axis: a cantilever's length; none for a beam held at both ends (the anchors'
+    /// centroid is the mass centroid) or for a body with no fully anchored node.
+    #[test]
+    fn the_whirl_axis_runs_from_the_anchors_to_the_mass_centroid() {
+        let axis = whirl_axis(&cantilever(MaterialKind::Linear)).unwrap();
+        assert!((axis[0] - 1.0).abs() < 1e-12 && axis[1].abs() < 1e-12 && axis[2].abs() < 1e-12);
+        let mesh = deepwarp_fem::mesh::generate::beam([6.0, 1.0, 1.0], [12, 2, 2]);
+        let held = |keep: &dyn Fn(&[f64; 3]) -> [bool; 3]| -> Model {
+            let fixed: Vec<bool> = mesh.nodes().iter().flat_map(keep).collect();
+            let material = deepwarp_fem::material::make(MaterialKind::Linear, 1e5, 0.3).unwrap();
+            Model::new(mesh.clone(), material, 1000.0, fixed).unwrap()
+        };
+        let ends = held(&|x| [x[0] <= 1e-9 || x[0] >= 6.0 - 1e-9; 3]);
+        assert_eq!(whirl_axis(&ends), None);
+        // Only y held at x = 0: no node is fully anchored.
+        let partial = held(&|x| [false, x[0] <= 1e-9, false]);
+        assert_eq!(whirl_axis(&partial), None);
     }
 
     /// A whirl about the cantilever's axis: the share of the centrifugal load left after
