@@ -564,13 +564,14 @@ impl<'a> Model<'a> {
     /// ω² = Σ_{j<k in W} (q_j q̇_k − q_k q̇_j)² / |q_W|⁴,
     /// ```
     ///
-    /// each mode j of W gets the modal force −(1 − κ_j) ω² q_j on the step's end q (a stiffness
-    /// (1 − κ_j) ω² added to λ_j for the step), with κ_j = 1 / (1 + h_j ρ² / (1 + s_j ρ²)) ∈
-    /// (0, 1] (ρ² capped at [`DEFORMATION_RHO2_MAX`]).
+    /// each mode j of W gets the modal force −(1 − κ_j) μ_j ω² q_j on the step's end q (a
+    /// stiffness (1 − κ_j) ω² per unit modal mass added for the step; μ_j = 1 without a period
+    /// correction), with κ_j = 1 / (1 + h_j ρ² / (1 + s_j ρ²)) ∈ (0, 1] (ρ² capped at
+    /// [`DEFORMATION_RHO2_MAX`]).
     /// A deflection turning about the body's axis with rate ω is pulled outwards by the
-    /// centrifugal load ω² q of the modal equation; this keeps the share κ of it that is
+    /// centrifugal load μ ω² q of the modal equation; this keeps the share κ of it that is
     /// left once the inertial load is rotated back to the rest frame, as stiffness warping
-    /// rotates every other load (`docs/dynamics.md`), so a whirl turns with ω² = λ / κ where
+    /// rotates every other load (`docs/dynamics.md`), so a whirl turns with ω² = λ / (κ μ) where
     /// the modal equation alone gives λ. The force is along q: it vanishes for a swing in one
     /// plane (ω = 0), keeps the angular momentum of q in W (modes of equal λ turn as one
     /// isotropic system within a step), and is smaller than the centrifugal term it reduces,

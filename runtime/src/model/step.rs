@@ -139,15 +139,19 @@ impl<'a> Model<'a> {
             .zip(force.iter_mut().zip(v_new.iter_mut()).zip(a_new.iter_mut()));
         for (j, (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an))) in modes.enumerate() {
             let c = self.deformed_damping(j, c, rho2);
-            let lambda = self.whirl_stiffened(j, lambda, whirl);
+            let turning = self.whirl_stiffness(j, whirl);
             let n = if self.period_correction.is_empty() {
+                let lambda = finite_sum(f64::from(lambda), turning);
                 newmark::step(ModeState { q, v, a }, lambda, c, *f, dt)
             } else {
                 let (m0, m1) = (self.mass_factor(j, rho2_f0), self.mass_factor(j, rho2_f));
                 let s0 = rescale_mass(ModeState { q, v, a }, c, m0, m1);
                 let inv = 1.0 / m1;
                 let per_mass = |x: Real| (f64::from(x) * inv) as Real;
-                newmark::step(s0, per_mass(lambda), per_mass(c), per_mass(*f), dt)
+                // The centrifugal load of a mass μ is μ ω² q: the share removed scales with it,
+                // so per unit mass the whirl's stiffness is the same.
+                let lambda = finite_sum(f64::from(lambda) * inv, turning);
+                newmark::step(s0, lambda, per_mass(c), per_mass(*f), dt)
             };
             if !(n.q.is_finite() && n.v.is_finite() && n.a.is_finite())
                 || n.q.abs() * self.row_bound > OUTPUT_LIMIT
@@ -242,21 +246,20 @@ impl<'a> Model<'a> {
         (turning / (qq * qq), rho2.min(DEFORMATION_RHO2_MAX))
     }
 
-    /// Mode j's stiffness in a step with the whirl correction's `rates` (ω², ρ²):
-    /// λ_j + (1 − κ_j) ω² for a mode of the whirl plane, κ_j = 1 / (1 + g), g = h_j ρ² /
-    /// (1 + s_j ρ²); λ_j otherwise. The force −(1 − κ_j) ω² q_j on the step's end q, so that
-    /// the plane's modes, with equal λ, turn as one isotropic linear system within the step
-    /// (Newmark keeps its angular momentum exactly). Finite: ω² < ∞ for `f32` q, q̇, and the
-    /// sum is clamped to the `f32` range.
-    fn whirl_stiffened(&self, j: usize, lambda: Real, rates: (f64, f64)) -> Real {
+    /// Mode j's added stiffness per unit modal mass in a step with the whirl correction's
+    /// `rates` (ω², ρ²): (1 − κ_j) ω² for a mode of the whirl plane, κ_j = 1 / (1 + g),
+    /// g = h_j ρ² / (1 + s_j ρ²); 0 otherwise. It is the force −(1 − κ_j) ω² q_j taken on the
+    /// step's end q, so that the plane's modes, with equal λ, turn as one isotropic linear
+    /// system within the step (Newmark keeps its angular momentum exactly). Finite and ≥ 0:
+    /// ω² < ∞ for `f32` q, q̇.
+    fn whirl_stiffness(&self, j: usize, rates: (f64, f64)) -> f64 {
         let (omega2, rho2) = rates;
         match self.whirl_correction.get(3 * j..3 * j + 3) {
             Some(&[iota, h, s]) if iota > 0.0 && omega2 > 0.0 => {
                 let g = f64::from(h) * rho2 / (1.0 + f64::from(s) * rho2);
-                let stiffer = f64::from(lambda) + g / (1.0 + g) * omega2;
-                stiffer.min(f64::from(Real::MAX)) as Real
+                g / (1.0 + g) * omega2
             }
-            _ => lambda,
+            _ => 0.0,
         }
     }
 
@@ -694,6 +697,11 @@ fn reconstruct_some<R: Row>(rows: &[R], nodes: &[u32], q: &[Real], out: &mut [Re
             o.copy_from_slice(&node_displacement(rows, q));
         }
     }
+}
+
+/// `a + b` as the `f32` a step uses, clamped to its range (`b` ≥ 0, both finite).
+fn finite_sum(a: f64, b: f64) -> Real {
+    (a + b).min(f64::from(Real::MAX)) as Real
 }
 
 /// A mode's state carried from modal mass `m0` to `m1` (damping `c`): q̇ scaled by √(m0 / m1)
