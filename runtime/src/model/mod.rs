@@ -568,14 +568,15 @@ impl<'a> Model<'a> {
     /// stiffness (1 − κ_j) ω² per unit modal mass added for the step; μ_j = 1 without a period
     /// correction), with κ_j = 1 / (1 + h_j ρ² / (1 + s_j ρ²)) ∈ (0, 1] (ρ² capped at
     /// [`DEFORMATION_RHO2_MAX`]).
+    ///
     /// A deflection turning about the body's axis with rate ω is pulled outwards by the
     /// centrifugal load μ ω² q of the modal equation; this keeps the share κ of it that is
     /// left once the inertial load is rotated back to the rest frame, as stiffness warping
-    /// rotates every other load (`docs/dynamics.md`), so a whirl turns with ω² = λ / (κ μ) where
-    /// the modal equation alone gives λ. The force is along q: it vanishes for a swing in one
-    /// plane (ω = 0), keeps the angular momentum of q in W (modes of equal λ turn as one
-    /// isotropic system within a step), and is smaller than the centrifugal term it reduces,
-    /// so the effective centrifugal load stays ≥ 0. Taking ω² at the step's start lags a
+    /// rotates every other load (`docs/dynamics.md`). So a whirl turns with ω² = λ / (κ μ),
+    /// where the modal equation alone gives λ / μ. The force is along q: it vanishes for a
+    /// swing in one plane (ω = 0), keeps the angular momentum of q in W (modes of equal λ
+    /// turn as one isotropic system within a step), and is smaller than the centrifugal term
+    /// it reduces, so the effective centrifugal load stays ≥ 0. Taking ω² at the step's start lags a
     /// radial swing of the whirl and damps it slightly, never the other way: the stiffness
     /// falls as the radius grows. O(r) per step.
     pub fn whirl_correction(&self) -> &'a [Real] {
