@@ -414,7 +414,8 @@ fn period_correction_adds_its_runs() {
 /// The whirl correction (`--whirl-correction`): under a field turning about the beam's axis
 /// near the bending period, the runs it adds (alone, and with both other corrections) are
 /// finite, and it brings warped linear and DeepWarp much closer to the truth, whose whirl
-/// turns faster than the linear modes; fewer than two modes are refused.
+/// turns faster than the linear modes, also with the deformation damping; fewer than two
+/// modes are refused.
 #[test]
 fn whirl_correction_adds_its_runs() {
     let t = Tmp::new();
@@ -459,6 +460,15 @@ fn whirl_correction_adds_its_runs() {
         let m = method(&v, name, Some(8));
         assert_eq!(m["non_finite"], 0, "{name}");
     }
+    // The deformation damping takes the radial share of the whirl plane's motion, so it does
+    // not over-damp the whirl. Measured: DeepWarp with all three 0.174 against the whirl
+    // correction alone 0.220 (0.381 with the full extra damping on the whirl).
+    let whirl_only = err("deepwarp_whirl_corrected");
+    let all_three = error_at_8(
+        &v,
+        "deepwarp_deformation_damping_period_corrected_whirl_corrected",
+    );
+    assert!(all_three < whirl_only, "{all_three} vs {whirl_only}");
     let out = deepwarp(&["eval", "--scene", &s, "--whirl-correction", "1"]);
     assert_fails(&out, "at least 2 modes", &[]);
 }

@@ -4,15 +4,19 @@
 //! frequency. With `cross` after MODES, also each mode's stiffness about the equilibria under
 //! every other mode's load (`damping::cross_stiffness`); with `whirl AX,AY,AZ`, a whirl about
 //! that axis at each mode's equilibria (`damping::whirl`: the whirl mass and the share of the
-//! centrifugal load that rotating it back keeps).
+//! centrifugal load that rotating it back keeps); with `damping`, each mode's
+//! λ_eff / λ (`damping::mode_ratios`, the deformation damping's measurement) next to the same
+//! ratio for motion along every other mode about its equilibria (`damping::cross_ratios`).
 //!
 //! ```text
 //! cargo run --release -p deepwarp-eval --example tangent_stiffness -- \
-//!     MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross | whirl AX,AY,AZ]]
+//!     MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross | damping | whirl AX,AY,AZ]]
 //! ```
 
 use deepwarp_eval::body::Body;
-use deepwarp_eval::damping::{RANGE_IN_RADII, cross_stiffness, tangent_stiffness, whirl};
+use deepwarp_eval::damping::{
+    RANGE_IN_RADII, cross_ratios, cross_stiffness, mode_ratios, tangent_stiffness, whirl,
+};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::modal::{self, ModalOptions};
 use deepwarp_learn::asset::ModelModes;
@@ -23,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
     if a.len() < 6 {
         return Err(
-            "usage: MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross | whirl AX,AY,AZ]]"
+            "usage: MESH YOUNG POISSON DENSITY MATERIAL FIX [MODES [cross | damping | whirl AX,AY,AZ]]"
                 .into(),
         );
     }
@@ -70,6 +74,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         k + 1,
                         (w / t).sqrt()
                     );
+                }
+            }
+        }
+    }
+    if a.get(7).map(String::as_str) == Some("damping") {
+        println!("load mode | motion mode | ρ | λ_eff / λ");
+        for j in 0..count {
+            let (pj, lj) = (all.mode(j), all.eigenvalues[j]);
+            for k in 0..count {
+                let ratios = if k == j {
+                    mode_ratios(&truth, &lin, &pj, lj, range).ratios
+                } else {
+                    let (pk, lk) = (all.mode(k), all.eigenvalues[k]);
+                    cross_ratios(&truth, &lin, (&pj, lj), (&pk, lk), range)
+                };
+                for (rho, r) in ratios {
+                    println!("{} | {} | {rho} | {r:.3}", j + 1, k + 1);
                 }
             }
         }

@@ -249,17 +249,64 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
         let Some((plus, jphi)) = truth_response(truth, &load, 1e-2 * s, last.as_ref()) else {
             break;
         };
-        let mass: f64 = jphi
-            .chunks_exact(3)
-            .zip(masses)
-            .map(|(v, m)| m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
-            .sum();
+        let mass = mass_norm(masses, &jphi);
         if mass > 0.0 {
             ratios.push((rho, 2.0 * lin.energy(&jphi) / mass / lambda));
         }
         last = Some(plus);
     }
     ModeRatios { scale, ratios }
+}
+
+/// As [`mode_ratios`], but about the equilibria under mode `load`'s modal load s λ_j M φ_j
+/// (ρ from φ_j's peak) and for motion along another mode `probe` = (φ_k, λ_k): λ_eff / λ_k of
+/// J φ_k, the equilibrium's change under an added ε λ_k M φ_k (ε = s / 100, central
+/// differences): `(ρ, λ_eff / λ_k)` at each amplitude whose solves converged. A deflection
+/// turning about the body's axis (a whirl) moves the body along φ_k while it is deflected
+/// along φ_j; its material keeps the deflection's axial shortening, so K0 sees far less arc
+/// to count as strain (on the training beam the excess over 1 is 9–12 % of j's own).
+pub fn cross_ratios(
+    truth: &Model,
+    lin: &Model,
+    load: (&[f64], f64),
+    probe: (&[f64], f64),
+    range: f64,
+) -> Vec<(f64, f64)> {
+    let ((phi_j, lambda_j), (phi, lambda)) = (load, probe);
+    let peak = peak(phi_j);
+    let masses = lin.lumped_mass();
+    let mut out = Vec::new();
+    if peak <= 0.0 || lambda_j <= 0.0 || lambda <= 0.0 {
+        return out;
+    }
+    let mut last: Option<Vec<f64>> = None;
+    for &rho in &AMPLITUDES {
+        let s = rho * range / peak;
+        let load = |e: f64| -> Vec<f64> {
+            modal_load(masses, phi_j, lambda_j, s)
+                .iter()
+                .zip(modal_load(masses, phi, lambda, e))
+                .map(|(a, b)| a + b)
+                .collect()
+        };
+        let Some((plus, jphi)) = truth_response(truth, &load, 1e-2 * s, last.as_ref()) else {
+            break;
+        };
+        let mass = mass_norm(masses, &jphi);
+        if mass > 0.0 {
+            out.push((rho, 2.0 * lin.energy(&jphi) / mass / lambda));
+        }
+        last = Some(plus);
+    }
+    out
+}
+
+/// ‖v‖²_M with lumped masses `masses`, one per node.
+fn mass_norm(masses: &[f64], v: &[f64]) -> f64 {
+    v.chunks_exact(3)
+        .zip(masses)
+        .map(|(v, m)| m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+        .sum()
 }
 
 /// The modal load s λ M φ (lumped masses `masses`, one per node).

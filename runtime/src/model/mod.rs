@@ -529,7 +529,9 @@ impl<'a> Model<'a> {
     ///
     /// from the step's starting q: the stiffness-proportional damping a nonlinear body's
     /// deformed poses see beyond the linear modes' (`docs/dynamics.md`), at most c_j + g_j / s_j
-    /// (or growing as ρ² where s_j = 0, ρ² capped at [`DEFORMATION_RHO2_MAX`]). O(r) per step.
+    /// (or growing as ρ² where s_j = 0, ρ² capped at [`DEFORMATION_RHO2_MAX`]); a mode of a
+    /// [`Model::whirl_correction`]'s plane takes the radial share of the extra term. O(r) per
+    /// step.
     pub fn deformation_damping(&self) -> &'a [Real] {
         self.deformation_damping
     }
@@ -578,7 +580,14 @@ impl<'a> Model<'a> {
     /// turn as one isotropic system within a step), and is smaller than the centrifugal term
     /// it reduces, so the effective centrifugal load stays ≥ 0. Taking ω² at the step's start lags a
     /// radial swing of the whirl and damps it slightly, never the other way: the stiffness
-    /// falls as the radius grows. O(r) per step.
+    /// falls as the radius grows.
+    ///
+    /// With a [`Model::deformation_damping`] too, each mode of W takes the share
+    /// χ = (q_W·q̇_W)² / (|q_W|²|q̇_W|²) ∈ [0, 1] of its extra damping (from the step's start;
+    /// χ = 1 when q does not turn): the extra term damps motion along the deflection, where a
+    /// deformed body's material swings along arcs, and a whirl moves across it. A swing in
+    /// one plane keeps all of it, a circular whirl none; the damping stays ≥ c_j, so the step
+    /// still never adds energy. O(r) per step.
     pub fn whirl_correction(&self) -> &'a [Real] {
         self.whirl_correction
     }

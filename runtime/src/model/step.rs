@@ -16,7 +16,8 @@
 //!    happens or leaves the state untouched. With a deformation damping each c_j follows the
 //!    step's starting q, and with a period correction each mode has the modal mass μ_j of the
 //!    step's force (q̇, q̈ carried over from the last step's μ first), and with a whirl
-//!    correction the whirl plane's modes the stiffness of their turning rate. O(r).
+//!    correction the whirl plane's modes the stiffness of their turning rate and the radial
+//!    share of the deformation damping's extra term. O(r).
 //! 4. **Pass 2 over Φ — reconstruction** `ũ = Φ q`: every stored node with warping or a
 //!    network (kept for the next step's rotations and this step's correction), else only the
 //!    output nodes, written into `out`. O(N_s r) or O(N_o r).
@@ -43,6 +44,17 @@ use crate::newmark::{self, ModeState};
 /// The largest ρ² the deformation damping uses ([`Model::deformation_damping`]): far past any
 /// pose a network was trained on, and small enough that g_j ρ² stays finite in `f64`.
 pub const DEFORMATION_RHO2_MAX: f64 = 1e6;
+
+/// The whirl plane's motion at a step's start ([`Model::whirl_correction`]).
+#[derive(Clone, Copy)]
+struct Whirl {
+    /// The squared turning rate of q's direction in the plane.
+    omega2: f64,
+    /// ρ² = Σ_W ι_k q_k², capped at [`DEFORMATION_RHO2_MAX`].
+    rho2: f64,
+    /// The radial share (q_W·q̇_W)² / (|q_W|²|q̇_W|²) ∈ [0, 1]; 1 when q does not turn.
+    radial: f64,
+}
 
 impl<'a> Model<'a> {
     /// Advances `state` one step of size `dt` (seconds) under `load` (at the end of the step)
@@ -138,8 +150,8 @@ impl<'a> Model<'a> {
             .zip(s.q.iter().zip(s.v.iter()).zip(s.a.iter()))
             .zip(force.iter_mut().zip(v_new.iter_mut()).zip(a_new.iter_mut()));
         for (j, (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an))) in modes.enumerate() {
-            let c = self.deformed_damping(j, c, rho2);
-            let turning = self.whirl_stiffness(j, whirl);
+            let c = self.deformed_damping(j, c, rho2, self.radial_share(j, &whirl));
+            let turning = self.whirl_stiffness(j, &whirl);
             let n = if self.period_correction.is_empty() {
                 let lambda = finite_sum(f64::from(lambda), turning);
                 newmark::step(ModeState { q, v, a }, lambda, c, *f, dt)
@@ -193,12 +205,13 @@ impl<'a> Model<'a> {
         rho2.min(DEFORMATION_RHO2_MAX)
     }
 
-    /// Mode j's damping at ρ²: c_j + g_j ρ² / (1 + s_j ρ²), or c_j without deformation
-    /// damping; finite and ≥ 0 for any ρ² in [0, [`DEFORMATION_RHO2_MAX`]].
-    fn deformed_damping(&self, j: usize, c: Real, rho2: f64) -> Real {
+    /// Mode j's damping at ρ² with the radial share χ ∈ [0, 1] of its motion:
+    /// c_j + χ g_j ρ² / (1 + s_j ρ²), or c_j without deformation damping; finite and ≥ 0 for
+    /// any ρ² in [0, [`DEFORMATION_RHO2_MAX`]].
+    fn deformed_damping(&self, j: usize, c: Real, rho2: f64, share: f64) -> Real {
         match self.deformation_damping.get(3 * j..3 * j + 3) {
             Some(&[_, g, s]) if rho2 > 0.0 => {
-                let extra = f64::from(g) * rho2 / (1.0 + f64::from(s) * rho2);
+                let extra = share * f64::from(g) * rho2 / (1.0 + f64::from(s) * rho2);
                 (f64::from(c) + extra).min(f64::from(Real::MAX)) as Real
             }
             _ => c,
@@ -222,13 +235,18 @@ impl<'a> Model<'a> {
         rho2.min(DEFORMATION_RHO2_MAX) as Real
     }
 
-    /// The whirl correction's (ω², ρ²) from the step's starting `q` and `v` over the whirl
-    /// plane W ([`Model::whirl_correction`]): (0, 0) without one or when q does not turn. In
-    /// `f64`, |q_W|²|q̇_W|² − (q_W·q̇_W)² (Lagrange's identity, clamped at 0) is
-    /// Σ_{j<k} (q_j q̇_k − q_k q̇_j)², exactly 0 when q moves in one mode alone.
-    fn whirl_rates(&self, q: &[Real], v: &[Real]) -> (f64, f64) {
+    /// The whirl correction's rates from the step's starting `q` and `v` over the whirl plane
+    /// W ([`Model::whirl_correction`]): ω² = 0 without one or when q does not turn, the radial
+    /// share 1 then. In `f64`, |q_W|²|q̇_W|² − (q_W·q̇_W)² (Lagrange's identity, clamped at 0)
+    /// is Σ_{j<k} (q_j q̇_k − q_k q̇_j)², exactly 0 when q moves in one mode alone.
+    fn whirl_rates(&self, q: &[Real], v: &[Real]) -> Whirl {
+        let still = Whirl {
+            omega2: 0.0,
+            rho2: 0.0,
+            radial: 1.0,
+        };
         if self.whirl_correction.is_empty() {
-            return (0.0, 0.0);
+            return still;
         }
         let plane = self.whirl_correction.chunks_exact(3).zip(q.iter().zip(v));
         let (mut qq, mut vv, mut qv, mut rho2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
@@ -241,19 +259,39 @@ impl<'a> Model<'a> {
         }
         let turning = (qq * vv - qv * qv).max(0.0);
         if qq == 0.0 || turning == 0.0 {
-            return (0.0, 0.0);
+            return still;
         }
-        (turning / (qq * qq), rho2.min(DEFORMATION_RHO2_MAX))
+        Whirl {
+            omega2: turning / (qq * qq),
+            rho2: rho2.min(DEFORMATION_RHO2_MAX),
+            // turning ≤ qq vv, and vv > 0 since turning > 0.
+            radial: (1.0 - turning / (qq * vv)).clamp(0.0, 1.0),
+        }
+    }
+
+    /// The share of the deformation damping's extra term that mode j gets in a step with the
+    /// whirl correction's `rates`: the radial share χ = (q_W·q̇_W)² / (|q_W|²|q̇_W|²) of the
+    /// whirl plane's motion for a mode of the plane, 1 for every other mode and without a
+    /// whirl correction. The extra damping is the truth's Rayleigh term counting the arcs a
+    /// deflected body's material swings along; a motion across the deflection keeps the
+    /// deflection's size and swings along far shorter ones (measured: a tenth of the excess,
+    /// left out; `docs/dynamics.md`), so per unit kinetic energy the plane dissipates
+    /// (q̂·q̇)² g ρ² / (1 + s ρ²), χ times the measured extra.
+    fn radial_share(&self, j: usize, rates: &Whirl) -> f64 {
+        match self.whirl_correction.get(3 * j) {
+            Some(&iota) if iota > 0.0 => rates.radial,
+            _ => 1.0,
+        }
     }
 
     /// Mode j's added stiffness per unit modal mass in a step with the whirl correction's
-    /// `rates` (ω², ρ²): (1 − κ_j) ω² for a mode of the whirl plane, κ_j = 1 / (1 + g),
+    /// `rates`: (1 − κ_j) ω² for a mode of the whirl plane, κ_j = 1 / (1 + g),
     /// g = h_j ρ² / (1 + s_j ρ²); 0 otherwise. It is the force −(1 − κ_j) ω² q_j taken on the
     /// step's end q, so that the plane's modes, with equal λ, turn as one isotropic linear
     /// system within the step (Newmark keeps its angular momentum exactly). Finite and ≥ 0:
     /// ω² < ∞ for `f32` q, q̇.
-    fn whirl_stiffness(&self, j: usize, rates: (f64, f64)) -> f64 {
-        let (omega2, rho2) = rates;
+    fn whirl_stiffness(&self, j: usize, rates: &Whirl) -> f64 {
+        let Whirl { omega2, rho2, .. } = *rates;
         match self.whirl_correction.get(3 * j..3 * j + 3) {
             Some(&[iota, h, s]) if iota > 0.0 && omega2 > 0.0 => {
                 let g = f64::from(h) * rho2 / (1.0 + f64::from(s) * rho2);

@@ -1,7 +1,8 @@
 //! The whirl correction: a deflection turning about the axis keeps only the share κ of its
 //! centrifugal load, so a circular whirl turns with ω² = λ / κ; a swing in one plane, and
 //! zero gains, step exactly as without it; a free orbit keeps its angular momentum and a
-//! bounded energy; bad coefficients do not load.
+//! bounded energy; the deformation damping takes the radial share of the plane's motion; bad
+//! coefficients do not load.
 
 extern crate std;
 
@@ -20,8 +21,13 @@ const ONE_PLANE: [f32; 6] = [0.0, 0.0, 0.5, 0.0, 0.0, 0.0];
 
 /// The two-mode asset, undamped, with whirl coefficients `whirl` (6 entries, or none).
 fn asset(whirl: &[f32]) -> Vec<u8> {
+    damped_asset(whirl, &[])
+}
+
+/// [`asset`] with the deformation damping `deformation` (6 entries, or none).
+fn damped_asset(whirl: &[f32], deformation: &[f32]) -> Vec<u8> {
     two_modes_of(&LAMBDA, &[0.0, 0.0], &ONE_PLANE, |w| {
-        w.whirl_correction(whirl)
+        w.whirl_correction(whirl).deformation_damping(deformation)
     })
 }
 
@@ -158,6 +164,45 @@ fn a_free_orbit_keeps_its_angular_momentum_and_a_bounded_energy() {
         let (early, late) = (most(&path[..tenth]), most(&path[path.len() - tenth..]));
         assert!(late <= early && late > 0.75 * early, "{early} → {late}");
     });
+}
+
+#[test]
+fn the_deformation_damping_takes_the_radial_share_of_the_whirl_plane() {
+    // g = 2 at ρ² = 1: a swing at radius 1 would lose e^{−2t} of its energy.
+    let deformation = [1.0f32, 2.0, 0.0, 1.0, 2.0, 0.0];
+    let whirl = [1.0f32, 1.0, 0.0, 1.0, 1.0, 0.0];
+    let (both, damped) = (
+        damped_asset(&whirl, &deformation),
+        damped_asset(&[], &deformation),
+    );
+    let energy = |x: &[f32; 4]| {
+        let [q0, q1, v0, v1] = x.map(f64::from);
+        0.5 * (v0 * v0 + v1 * v1) + 0.5 * 4.0 * (q0 * q0 + q1 * q1)
+    };
+    // A swing along one mode and along the plane's diagonal (q̇ ∥ q, χ = 1): damped exactly as
+    // without the whirl correction, and hard.
+    let released = |q: [f32; 2]| (q, [0.0f32; 2], 4.0);
+    for q in [[1.0f32, 0.0], [0.7, 0.7]] {
+        let path =
+            |bytes: &[u8]| with_model(bytes, |m| orbit(&m.unwrap(), released(q), 3000, |_| 0.0));
+        let (with, without) = (path(&both), path(&damped));
+        assert_eq!(with, without);
+        let (e0, e1) = (energy(&with[0]), energy(&with[with.len() - 1]));
+        assert!(e1 < 0.5 * e0, "the swing kept {e1} of {e0}");
+    }
+    // A circular whirl (q̇ ⊥ q, χ = 0): its first step is the undamped whirl's, bit for bit,
+    // and after three turns it has 99 % of the undamped whirl's energy.
+    let omega = 8.0f64.sqrt();
+    let start = ([1.0f32, 0.0], [0.0f32, omega as f32], 8.0);
+    let steps = (3.0 * core::f64::consts::TAU / omega / f64::from(DT)) as usize;
+    let turning = |bytes: &[u8]| with_model(bytes, |m| orbit(&m.unwrap(), start, steps, |_| 0.0));
+    let (with, free) = (turning(&both), turning(&asset(&whirl)));
+    assert_eq!(with[0], free[0]);
+    let (e0, e1) = (energy(&free[free.len() - 1]), energy(&with[with.len() - 1]));
+    assert!(
+        e1 > 0.99 * e0,
+        "the whirl kept {e1} of the undamped whirl's {e0}"
+    );
 }
 
 #[test]
