@@ -318,8 +318,8 @@ fn circular_load_reaches_the_runtime_as_the_host_applies_it() {
     }
 }
 
-/// The deformation damping (`--deformation-damping`): the four methods it adds, and the
-/// claim behind it. A soft beam released from twice its static deflection, with damping that
+/// The deformation damping (`--deformation-damping`): the four methods it adds at every r of
+/// the scene, and the claim behind it. A soft beam released from twice its static deflection, with damping that
 /// is mostly stiffness-proportional: the nonlinear truth loses its large swings far faster
 /// than linear modal damping can (K0 acting on the arcs the bent beam swings along), and the
 /// deformation damping recovers most of that.
@@ -341,9 +341,12 @@ fn deformation_damping_follows_the_truth_s_decay() {
         "rotation_strain_deformation_damping",
         "deepwarp_deformation_damping",
     ] {
-        let m = method(&v, name, Some(8));
-        assert_eq!(m["non_finite"], 0, "{name}");
-        assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
+        // At every r of the scene (4 and 8).
+        for r in [4, 8] {
+            let m = method(&v, name, Some(r));
+            assert_eq!(m["non_finite"], 0, "{name}, r = {r}");
+            assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
+        }
     }
     // Measured: DeepWarp 1.47 → 0.37, linear modal 1.86 → 0.50.
     let err = |name: &str| error_at_8(&v, name);

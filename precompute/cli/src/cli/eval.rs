@@ -39,21 +39,21 @@ pub struct EvalArgs {
     /// checked on this one.
     #[arg(long)]
     pub damping_scale: Option<f64>,
-    /// Also run the modal methods at the largest r — linear modal, both baselines and DeepWarp
+    /// Also run the modal methods at every r — linear modal, both baselines and DeepWarp
     /// f32 — with the runtime's deformation damping (the scene's own Rayleigh coefficients; the
     /// extra stiffness-proportional damping of deformed poses, measured on the truth's static
     /// equilibria along the MODES lowest modes, default 6), reported as
     /// `NAME_deformation_damping`.
     #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "6")]
     pub deformation_damping: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
     /// period correction (a modal mass per mode giving warping the nonlinear body's period
     /// about a loaded equilibrium, measured on both's static equilibria along the MODES lowest
     /// modes, default 2), reported as `NAME_period_corrected`; with --deformation-damping the
     /// runs have both, reported as `NAME_deformation_damping_period_corrected`.
     #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
     pub period_correction: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
     /// whirl correction (a deflection turning about the body's axis keeps only the share of
     /// its centrifugal load that rotating it back leaves, measured at warping's static
     /// equilibria along the MODES lowest modes, default 2), together with whichever of

@@ -54,16 +54,16 @@ pub struct EvalOptions {
     /// Also run the modal methods at the largest r — linear modal, both baselines and
     /// DeepWarp f32 — with the Rayleigh coefficients times this factor: `NAME_damping_scaled`.
     pub damping_scale: Option<f64>,
-    /// Also run the modal methods at the largest r — linear modal, both baselines and
+    /// Also run the modal methods at every r — linear modal, both baselines and
     /// DeepWarp f32 — with the runtime's deformation damping ([`crate::damping`]) measured on
     /// this many of the scene's lowest modes: `NAME_deformation_damping`.
     pub deformation_damping: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
     /// period correction ([`crate::damping::period_coefficients`]) measured on this many of
     /// the scene's lowest modes: `NAME_period_corrected`, or with
     /// [`Self::deformation_damping`] as well (both applied) `NAME_deformation_damping_period_corrected`.
     pub period_correction: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at the largest r with the runtime's
+    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
     /// whirl correction ([`crate::damping::whirl_coefficients`]) measured on this many of the
     /// scene's lowest modes, together with whichever of the two corrections above are asked
     /// for: `NAME_whirl_corrected`, `NAME_deformation_damping_whirl_corrected`,
@@ -280,6 +280,20 @@ pub fn evaluate(
             progress.finish();
             modal_seconds = Some(t.elapsed().as_secs_f64());
             let all = ModelModes::new(&s.lin, &modes);
+            // The corrections' coefficients are per mode and measured on the lowest modes, so
+            // one measurement at the largest r serves every r, cut to its modes.
+            let measured = if corrections.any() {
+                Some(corrections.measure(
+                    &s.truth_model,
+                    &s.lin,
+                    &all.truncated(r_max),
+                    &s.data,
+                    s.scene.rayleigh[1],
+                    progress,
+                )?)
+            } else {
+                None
+            };
             for &r in &s.scene.modes {
                 let buffers = all.truncated(r);
                 let full = buffers.view(&s.lin, true);
@@ -330,19 +344,12 @@ pub fn evaluate(
                         }
                     }
                 }
-                if r == r_max && corrections.any() {
-                    let c = corrections.measure(
-                        &s.truth_model,
-                        &s.lin,
-                        &buffers,
-                        &s.data,
-                        s.scene.rayleigh[1],
-                        progress,
-                    )?;
+                if let Some(c) = &measured {
+                    let cut = |x: &[[f64; 3]]| x.len().min(r);
                     let (deformation, period, whirl) = (
-                        &c.deformation_damping,
-                        &c.period_correction,
-                        &c.whirl_correction,
+                        &c.deformation_damping[..cut(&c.deformation_damping)],
+                        &c.period_correction[..cut(&c.period_correction)],
+                        &c.whirl_correction[..cut(&c.whirl_correction)],
                     );
                     // Each corrected run: the method without a network, DeepWarp f32, suffix.
                     let mut runs = Vec::new();
