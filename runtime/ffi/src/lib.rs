@@ -495,7 +495,8 @@ pub unsafe extern "C" fn dw_reset(model: *const DwModel, state: *mut DwState) ->
 /// Writes the modal masses μ_j the last step used into `masses` (r floats, `len` =
 /// [`dw_mode_count`]): all 1 without a period correction (`deepwarp build
 /// --period-correction`), at rest and after [`dw_set_modal_state`]. The modal force the step
-/// ended on is μ_j q̈_j + c_j q̇_j + λ_j q_j. Reads the state only. On error nothing is
+/// ended on is μ_j q̈_j + c_j q̇_j + λ_j q_j (c_j the step's damping; a whirl correction adds
+/// its stiffness times μ_j to λ_j). Reads the state only. On error nothing is
 /// written.
 ///
 /// # Safety

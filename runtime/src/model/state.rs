@@ -553,7 +553,8 @@ impl<'s> StateView<'s> {
     /// The modal masses μ_j the last step used ([`Model::period_correction`]), one per mode
     /// into `out`: all 1 without a period correction, at rest and after
     /// [`State::set_state`]. With them the modal force the step ended on is
-    /// f_j = μ_j q̈_j + c_j q̇_j + λ_j q_j, and the kinetic energy ½ μ_j q̇_j².
+    /// f_j = μ_j q̈_j + c_j q̇_j + λ_j q_j (c_j the step's damping; a whirl correction adds its
+    /// stiffness times μ_j to λ_j), and the kinetic energy ½ μ_j q̇_j².
     ///
     /// # Errors
     /// [`StepError::WrongModel`] for a state of another model, [`StepError::StateLength`]
