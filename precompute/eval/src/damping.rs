@@ -238,15 +238,37 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
     let peak = peak(phi);
     let scale = if peak > 0.0 { range / peak } else { 0.0 };
     let masses = lin.lumped_mass();
-    let mut ratios = Vec::new();
     if scale <= 0.0 || lambda <= 0.0 {
-        return ModeRatios { scale, ratios };
+        return ModeRatios {
+            scale,
+            ratios: Vec::new(),
+        };
     }
+    let load = |s: f64, e: f64| modal_load(masses, phi, lambda, s + e);
+    ModeRatios {
+        scale,
+        ratios: energy_ratios(truth, lin, lambda, scale, load),
+    }
+}
+
+/// λ_eff / `lambda` of du/de at the truth's equilibria under `load(s, 0)`, s = ρ `scale` at
+/// each amplitude of [`AMPLITUDES`] (du/de by central differences of `load(s, ±s / 100)`),
+/// load-stepped from the last amplitude's equilibrium; stops at the first that does not
+/// converge.
+fn energy_ratios(
+    truth: &Model,
+    lin: &Model,
+    lambda: f64,
+    scale: f64,
+    load: impl Fn(f64, f64) -> Vec<f64>,
+) -> Vec<(f64, f64)> {
+    let masses = lin.lumped_mass();
+    let mut ratios = Vec::new();
     let mut last: Option<Vec<f64>> = None;
     for &rho in &AMPLITUDES {
         let s = rho * scale;
-        let load = |e: f64| modal_load(masses, phi, lambda, s + e);
-        let Some((plus, jphi)) = truth_response(truth, &load, 1e-2 * s, last.as_ref()) else {
+        let at = |e: f64| load(s, e);
+        let Some((plus, jphi)) = truth_response(truth, &at, 1e-2 * s, last.as_ref()) else {
             break;
         };
         let mass = mass_norm(masses, &jphi);
@@ -255,7 +277,7 @@ pub fn mode_ratios(truth: &Model, lin: &Model, phi: &[f64], lambda: f64, range: 
         }
         last = Some(plus);
     }
-    ModeRatios { scale, ratios }
+    ratios
 }
 
 /// As [`mode_ratios`], but about the equilibria under mode `load`'s modal load s λ_j M φ_j
@@ -274,31 +296,18 @@ pub fn cross_ratios(
 ) -> Vec<(f64, f64)> {
     let ((phi_j, lambda_j), (phi, lambda)) = (load, probe);
     let peak = peak(phi_j);
-    let masses = lin.lumped_mass();
-    let mut out = Vec::new();
     if peak <= 0.0 || lambda_j <= 0.0 || lambda <= 0.0 {
-        return out;
+        return Vec::new();
     }
-    let mut last: Option<Vec<f64>> = None;
-    for &rho in &AMPLITUDES {
-        let s = rho * range / peak;
-        let load = |e: f64| -> Vec<f64> {
-            modal_load(masses, phi_j, lambda_j, s)
-                .iter()
-                .zip(modal_load(masses, phi, lambda, e))
-                .map(|(a, b)| a + b)
-                .collect()
-        };
-        let Some((plus, jphi)) = truth_response(truth, &load, 1e-2 * s, last.as_ref()) else {
-            break;
-        };
-        let mass = mass_norm(masses, &jphi);
-        if mass > 0.0 {
-            out.push((rho, 2.0 * lin.energy(&jphi) / mass / lambda));
-        }
-        last = Some(plus);
-    }
-    out
+    let masses = lin.lumped_mass();
+    let load = |s: f64, e: f64| -> Vec<f64> {
+        modal_load(masses, phi_j, lambda_j, s)
+            .iter()
+            .zip(modal_load(masses, phi, lambda, e))
+            .map(|(a, b)| a + b)
+            .collect()
+    };
+    energy_ratios(truth, lin, lambda, range / peak, load)
 }
 
 /// ‖v‖²_M with lumped masses `masses`, one per node.
@@ -793,6 +802,35 @@ mod tests {
         assert!((t0 - 1.0).abs() < 0.02 && (w0 - 1.0).abs() < 0.02, "{m:?}");
         let (_, t, w) = m[m.len() - 1];
         assert!(w > t && w > 1.05, "{m:?}");
+    }
+
+    /// The damping across the deflection: a linear body's ratio for motion along mode 2
+    /// about mode 1's equilibria is 1 at every amplitude; the Neo-Hookean one's grows, and far
+    /// less than along mode 1 itself (the deflection keeps its axial shortening).
+    #[test]
+    fn a_bent_cantilever_damps_little_across_its_deflection() {
+        let lin = cantilever(MaterialKind::Linear);
+        let nh = cantilever(MaterialKind::NeoHookean);
+        let modes = modal::compute(&lin, 2, &ModalOptions::default()).unwrap();
+        let all = ModelModes::new(&lin, &modes);
+        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
+        let range = RANGE_IN_RADII * data.sphere_radius;
+        let (p1, p2) = (all.mode(0), all.mode(1));
+        let (l1, l2) = (all.eigenvalues[0], all.eigenvalues[1]);
+        let linear = cross_ratios(&lin, &lin, (&p1, l1), (&p2, l2), range);
+        assert_eq!(linear.len(), AMPLITUDES.len());
+        for &(rho, r) in &linear {
+            assert!((r - 1.0).abs() < 1e-6, "ρ = {rho}: {r}");
+        }
+        let across = cross_ratios(&nh, &lin, (&p1, l1), (&p2, l2), range);
+        let along = mode_ratios(&nh, &lin, &p1, l1, range).ratios;
+        assert!(across.len() >= 4, "{across:?}");
+        for (&(rho, a), &(_, b)) in across.iter().zip(&along).skip(1) {
+            assert!(
+                a > 1.0 && a - 1.0 < 0.3 * (b - 1.0),
+                "ρ = {rho}: {a} across, {b} along"
+            );
+        }
     }
 
     /// Across the deflection: a linear body's stiffness along mode 2 about mode 1's
