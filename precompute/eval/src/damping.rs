@@ -751,11 +751,16 @@ mod tests {
     /// The linear and Neo-Hookean test cantilevers, the linear one's first mode, its static
     /// node data and the training range.
     fn first_mode() -> (Model, Model, ModelModes, StaticNodeData, f64) {
+        lowest_modes(1)
+    }
+
+    /// [`first_mode`] with the `count` lowest modes.
+    fn lowest_modes(count: usize) -> (Model, Model, ModelModes, StaticNodeData, f64) {
         let (lin, nh) = (
             cantilever(MaterialKind::Linear),
             cantilever(MaterialKind::NeoHookean),
         );
-        let modes = modal::compute(&lin, 1, &ModalOptions::default()).unwrap();
+        let modes = modal::compute(&lin, count, &ModalOptions::default()).unwrap();
         let all = ModelModes::new(&lin, &modes);
         let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
         let range = RANGE_IN_RADII * data.sphere_radius;
@@ -809,12 +814,7 @@ mod tests {
     /// less than along mode 1 itself (the deflection keeps its axial shortening).
     #[test]
     fn a_bent_cantilever_damps_little_across_its_deflection() {
-        let lin = cantilever(MaterialKind::Linear);
-        let nh = cantilever(MaterialKind::NeoHookean);
-        let modes = modal::compute(&lin, 2, &ModalOptions::default()).unwrap();
-        let all = ModelModes::new(&lin, &modes);
-        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
-        let range = RANGE_IN_RADII * data.sphere_radius;
+        let (lin, nh, all, _, range) = lowest_modes(2);
         let (p1, p2) = (all.mode(0), all.mode(1));
         let (l1, l2) = (all.eigenvalues[0], all.eigenvalues[1]);
         let linear = cross_ratios(&lin, &lin, (&p1, l1), (&p2, l2), range);
@@ -837,12 +837,7 @@ mod tests {
     /// equilibria is λ_2 at every amplitude; the Neo-Hookean truth's and warping's both grow.
     #[test]
     fn the_stiffness_across_a_bent_cantilever() {
-        let lin = cantilever(MaterialKind::Linear);
-        let nh = cantilever(MaterialKind::NeoHookean);
-        let modes = modal::compute(&lin, 2, &ModalOptions::default()).unwrap();
-        let all = ModelModes::new(&lin, &modes);
-        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs()).unwrap();
-        let range = RANGE_IN_RADII * data.sphere_radius;
+        let (lin, nh, all, data, range) = lowest_modes(2);
         let (p1, p2) = (all.mode(0), all.mode(1));
         let (l1, l2) = (all.eigenvalues[0], all.eigenvalues[1]);
         let linear = cross_stiffness(&lin, &lin, &data, (&p1, l1), (&p2, l2), range);
