@@ -300,13 +300,7 @@ pub fn cross_ratios(
         return Vec::new();
     }
     let masses = lin.lumped_mass();
-    let load = |s: f64, e: f64| -> Vec<f64> {
-        modal_load(masses, phi_j, lambda_j, s)
-            .iter()
-            .zip(modal_load(masses, phi, lambda, e))
-            .map(|(a, b)| a + b)
-            .collect()
-    };
+    let load = |s: f64, e: f64| two_mode_load(masses, (phi_j, lambda_j, s), (phi, lambda, e));
     energy_ratios(truth, lin, lambda, range / peak, load)
 }
 
@@ -316,6 +310,15 @@ fn mass_norm(masses: &[f64], v: &[f64]) -> f64 {
         .zip(masses)
         .map(|(v, m)| m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
         .sum()
+}
+
+/// The load s λ_j M φ_j + e λ_k M φ_k of two modes (φ, λ, amount) each.
+fn two_mode_load(masses: &[f64], j: (&[f64], f64, f64), k: (&[f64], f64, f64)) -> Vec<f64> {
+    modal_load(masses, j.0, j.1, j.2)
+        .iter()
+        .zip(modal_load(masses, k.0, k.1, k.2))
+        .map(|(a, b)| a + b)
+        .collect()
 }
 
 /// The modal load s λ M φ (lumped masses `masses`, one per node).
@@ -417,14 +420,7 @@ pub fn cross_stiffness(
         }
         if den > 0.0 { num / den } else { f64::NAN }
     };
-    // The load s λ_j M φ_j + e λ_k M φ_k.
-    let load_at = |s: f64, e: f64| -> Vec<f64> {
-        modal_load(masses, phi_j, lambda_j, s)
-            .iter()
-            .zip(modal_load(masses, phi, lambda, e))
-            .map(|(a, b)| a + b)
-            .collect()
-    };
+    let load_at = |s: f64, e: f64| two_mode_load(masses, (phi_j, lambda_j, s), (phi, lambda, e));
     let (mut last_truth, mut last_warped): (Option<Vec<f64>>, Option<Vec<f64>>) = (None, None);
     for &rho in &AMPLITUDES {
         let s = rho * range / peak;
