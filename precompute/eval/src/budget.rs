@@ -30,6 +30,7 @@ use crate::storage::model_of;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::load::{self, Load};
 use deepwarp_fem::mesh::topology;
+use deepwarp_fem::modal::Modes;
 use deepwarp_fem::progress::Progress;
 use deepwarp_fem::solver::{self, NewtonOptions};
 use deepwarp_learn::asset::{Damping, ModalAsset, ModelModes, Provenance};
@@ -433,6 +434,57 @@ pub fn measure(
     Ok(table)
 }
 
+/// Without `--budget-load`, the reference load is gravity along −y scaled so that the body's
+/// linear static displacement peaks at this fraction of the training ramps' range
+/// (`train-data --max-displacement 2`: max |ũ| = 2 R, R half the bounding-box diagonal here):
+/// a load that bends every body as much, whatever its size and stiffness.
+const DEFAULT_LOAD_FRACTION: f64 = 0.3;
+
+/// Gravity along −y whose linear static displacement through the modes,
+/// u = Σ_j φ_j φ_jᵀ M g / λ_j, peaks at [`DEFAULT_LOAD_FRACTION`] of 2 R.
+///
+/// # Errors
+/// [`EvalError::Invalid`] when the modes do not move under that gravity.
+pub fn default_load(model: &Model, modes: &Modes) -> Result<Load, EvalError> {
+    let mass = model.lumped_mass();
+    let nodes = model.mesh().nodes();
+    let mut u = vec![0.0; 3 * nodes.len()];
+    let mut phi = vec![0.0; 3 * nodes.len()];
+    for (j, &lambda) in modes.eigenvalues.iter().enumerate() {
+        modes.expand_into(j, &mut phi);
+        // φ_jᵀ M g for g = (0, −1, 0).
+        let f: f64 = -phi
+            .iter()
+            .skip(1)
+            .step_by(3)
+            .zip(mass)
+            .map(|(p, m)| p * m)
+            .sum::<f64>();
+        for (u, p) in u.iter_mut().zip(&phi) {
+            *u += p * f / lambda;
+        }
+    }
+    let peak = u
+        .chunks_exact(3)
+        .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
+        .fold(0.0, f64::max);
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for x in nodes {
+        for k in 0..3 {
+            lo[k] = lo[k].min(x[k]);
+            hi[k] = hi[k].max(x[k]);
+        }
+    }
+    let radius = 0.5 * (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    let g = DEFAULT_LOAD_FRACTION * 2.0 * radius / peak;
+    if !(g.is_finite() && g > 0.0) {
+        invalid!(
+            "cannot scale the default --budget-load to this body (its modes do not move under gravity along -y); give --budget-load"
+        );
+    }
+    Ok(Load::Gravity([0.0, -g, 0.0]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -449,6 +501,38 @@ mod tests {
             p99_us,
             relative_error,
         }
+    }
+
+    /// The default reference load: gravity along −y, and its linear answer through the modes
+    /// (the load assembled as any other, projected on each mode) peaks at 0.3 of 2 R.
+    #[test]
+    fn the_default_load_bends_the_body_to_its_fraction_of_the_range() {
+        use deepwarp_fem::material::MaterialKind;
+        use deepwarp_fem::modal::{self, ModalOptions};
+        let model = crate::test_bodies::cantilever(MaterialKind::Linear);
+        let modes = modal::compute(&model, 4, &ModalOptions::default()).unwrap();
+        let load = default_load(&model, &modes).unwrap();
+        let Load::Gravity(g) = load else {
+            panic!("{load:?}")
+        };
+        assert!(g[0] == 0.0 && g[1] < 0.0 && g[2] == 0.0, "{g:?}");
+        let nodes = model.mesh().nodes();
+        let f = load::assemble(&[load], nodes, model.lumped_mass()).unwrap();
+        let (mut u, mut phi) = (vec![0.0; f.len()], vec![0.0; f.len()]);
+        for (j, &lambda) in modes.eigenvalues.iter().enumerate() {
+            modes.expand_into(j, &mut phi);
+            let fj: f64 = phi.iter().zip(&f).map(|(p, f)| p * f).sum();
+            u.iter_mut()
+                .zip(&phi)
+                .for_each(|(u, p)| *u += p * fj / lambda);
+        }
+        let peak = u
+            .chunks_exact(3)
+            .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
+            .fold(0.0, f64::max);
+        // R: half the 6 × 1 × 1 box's diagonal.
+        let want = DEFAULT_LOAD_FRACTION * 2.0 * 0.5 * 38.0f64.sqrt();
+        assert!((peak / want - 1.0).abs() < 1e-9, "{peak} vs {want}");
     }
 
     #[test]

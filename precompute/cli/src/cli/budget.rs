@@ -3,11 +3,12 @@
 //! and picks one (the method is described there); this file validates the flags and writes
 //! the chosen asset and the report.
 
-use super::build::{BuildArgs, BuildReport, OutputNodes};
+use super::build::{BuildArgs, OutputNodes};
 use super::common::{emit_json, write_atomic};
 use super::progress::Bars;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
+use deepwarp_eval::assembly::BuildReport;
 use deepwarp_eval::budget::{self, BudgetCase, OutputSet, phi_name};
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::load::Load;
@@ -19,11 +20,6 @@ use deepwarp_learn::net::{NetFile, WeightKind};
 use deepwarp_runtime::PhiPrecision;
 use std::time::Instant;
 
-/// Without `--budget-load`, the reference load is gravity along −y scaled so that the body's
-/// linear static displacement peaks at this fraction of the training ramps' range
-/// (`train-data --max-displacement 2`: max |ũ| = 2 R, R half the bounding-box diagonal here):
-/// a load that bends every body as much, whatever its size and stiffness.
-const DEFAULT_LOAD_FRACTION: f64 = 0.3;
 /// Timed steps per candidate when `--budget-steps` is not given.
 const DEFAULT_STEPS: usize = 2000;
 /// Load increments of the truth solve (as `deepwarp compare`'s default).
@@ -143,7 +139,7 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
     let candidates = budget::candidates(&budget::mode_counts(a.modes), &phis, &weights, &outputs);
     let loads = match plan.loads {
         Some(l) => l,
-        None => vec![default_load(b.model, b.modes)?],
+        None => vec![budget::default_load(b.model, b.modes)?],
     };
     let case = BudgetCase {
         truth_model: nonlinear.as_ref().unwrap_or(b.model),
@@ -193,46 +189,4 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
     report.candidates = Some(table);
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &report)
-}
-
-/// Gravity along −y whose linear static displacement through the modes,
-/// u = Σ_j φ_j φ_jᵀ M g / λ_j, peaks at [`DEFAULT_LOAD_FRACTION`] of 2 R.
-fn default_load(model: &Model, modes: &Modes) -> Result<Load> {
-    let mass = model.lumped_mass();
-    let nodes = model.mesh().nodes();
-    let mut u = vec![0.0; 3 * nodes.len()];
-    let mut phi = vec![0.0; 3 * nodes.len()];
-    for (j, &lambda) in modes.eigenvalues.iter().enumerate() {
-        modes.expand_into(j, &mut phi);
-        // φ_jᵀ M g for g = (0, −1, 0).
-        let f: f64 = -phi
-            .iter()
-            .skip(1)
-            .step_by(3)
-            .zip(mass)
-            .map(|(p, m)| p * m)
-            .sum::<f64>();
-        for (u, p) in u.iter_mut().zip(&phi) {
-            *u += p * f / lambda;
-        }
-    }
-    let peak = u
-        .chunks_exact(3)
-        .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
-        .fold(0.0, f64::max);
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for x in nodes {
-        for k in 0..3 {
-            lo[k] = lo[k].min(x[k]);
-            hi[k] = hi[k].max(x[k]);
-        }
-    }
-    let radius = 0.5 * (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
-    let g = DEFAULT_LOAD_FRACTION * 2.0 * radius / peak;
-    if !(g.is_finite() && g > 0.0) {
-        bail!(
-            "cannot scale the default --budget-load to this body (its modes do not move under gravity along -y); give --budget-load"
-        );
-    }
-    Ok(Load::Gravity([0.0, -g, 0.0]))
 }

@@ -2,6 +2,7 @@
 //! the deformed one of `deepwarp play --out-obj`.
 
 use anyhow::{Context, Result, anyhow, bail};
+use deepwarp_eval::assembly::RenderReport;
 use deepwarp_fem::mesh::TetMesh;
 use deepwarp_fem::mesh::embed::{self, EmbedError, Embedding};
 use deepwarp_fem::mesh::obj;
@@ -9,7 +10,6 @@ use deepwarp_fem::mesh::surface::SurfaceMesh;
 use deepwarp_learn::asset::render::touched_nodes;
 use deepwarp_learn::asset::{ModalAsset, RenderSection};
 use deepwarp_runtime::Model;
-use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
@@ -19,19 +19,6 @@ pub struct Embedded {
     pub surface: SurfaceMesh,
     pub embedding: Embedding,
     pub seconds: f64,
-}
-
-/// What `build --json` reports about the render mesh.
-#[derive(Debug, Serialize)]
-pub struct RenderReport {
-    vertices: usize,
-    triangles: usize,
-    /// Vertices outside the simulation mesh (embedded in their nearest tet, extrapolated).
-    outside: usize,
-    /// The largest distance of such a vertex from its tet (mesh units).
-    max_outside_distance: f64,
-    /// Wall time of reading the OBJ and embedding its vertices.
-    embed_seconds: f64,
 }
 
 /// Reads `path` and embeds its vertices in `mesh`; errors name the file and, for a vertex
