@@ -319,10 +319,10 @@ fn circular_load_reaches_the_runtime_as_the_host_applies_it() {
 }
 
 /// The deformation damping (`--deformation-damping`): the four methods it adds at every r of
-/// the scene, and the claim behind it. A soft beam released from twice its static deflection, with damping that
-/// is mostly stiffness-proportional: the nonlinear truth loses its large swings far faster
-/// than linear modal damping can (K0 acting on the arcs the bent beam swings along), and the
-/// deformation damping recovers most of that.
+/// the scene, and the claim behind it. A soft beam released from twice its static deflection,
+/// with damping that is mostly stiffness-proportional: the nonlinear truth loses its large
+/// swings far faster than linear modal damping can (K0 acting on the arcs the bent beam swings
+/// along), and the deformation damping recovers most of that.
 #[test]
 fn deformation_damping_follows_the_truth_s_decay() {
     let t = Tmp::new();

@@ -282,18 +282,13 @@ pub fn evaluate(
             let all = ModelModes::new(&s.lin, &modes);
             // The corrections' coefficients are per mode and measured on the lowest modes, so
             // one measurement at the largest r serves every r, cut to its modes.
-            let measured = if corrections.any() {
-                Some(corrections.measure(
-                    &s.truth_model,
-                    &s.lin,
-                    &all.truncated(r_max),
-                    &s.data,
-                    s.scene.rayleigh[1],
-                    progress,
-                )?)
-            } else {
-                None
-            };
+            let measured = corrections
+                .any()
+                .then(|| {
+                    let beta = s.scene.rayleigh[1];
+                    corrections.measure(&s.truth_model, &s.lin, &all, &s.data, beta, progress)
+                })
+                .transpose()?;
             for &r in &s.scene.modes {
                 let buffers = all.truncated(r);
                 let full = buffers.view(&s.lin, true);
