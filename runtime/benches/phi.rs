@@ -14,7 +14,9 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use deepwarp_runtime::model::{SECTION_ALIGN, narrow_rows_f16, quantize_rows_i16};
-use deepwarp_runtime::{AssetWriter, Load, ModeSections, Model, NodeSections, PhiRows, State};
+use deepwarp_runtime::{
+    AssetWriter, Load, ModeSections, Model, NodeSections, PhiRows, Prepared, State,
+};
 
 const MODES: usize = 40;
 
@@ -141,8 +143,10 @@ fn bench(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(2));
     for (name, bytes, size) in &files {
         let model = Model::from_bytes(bytes).expect("model");
+        let mut shared = vec![0.0f32; model.prepared_len()];
+        let prepared = Prepared::new(&model, &mut shared).expect("prepared");
         let mut words = vec![0.0f32; model.state_len()];
-        let mut state = State::new(&model, &mut words).expect("state");
+        let mut state = State::new(&model, &prepared, &mut words).expect("state");
         let mut out = vec![0.0f32; model.output_len()];
         let load = Load::uniform([0.0, -9.81, 0.0]).with_forces(&forces);
         // Bytes of Φ one step streams: two passes.

@@ -1,12 +1,10 @@
 //! Correction cost per output node: times `Model::step` against `Model::step_linear` on an
-//! asset with an embedded network (`deepwarp build … --net`), with the fast tanh and with
-//! `libm::tanhf`, in a release build (best of 7 runs of 2,000 steps each; the criterion
+//! asset with an embedded network (`deepwarp build … --net`), in a release build (best of 7 runs of 2,000 steps each; the criterion
 //! version on the training beam is `cargo bench --bench correction`):
 //!
 //! `cargo run -p deepwarp-runtime --release --example correction_cost --features net-f32,net-i16,net-i8 -- ASSET.dwa…`
 
-use deepwarp_runtime::net::Tanh;
-use deepwarp_runtime::{Load, Model, State, copy_aligned};
+use deepwarp_runtime::{Load, Model, Prepared, State, copy_aligned};
 use std::time::Instant;
 
 fn time(mut f: impl FnMut(), reps: usize) -> f64 {
@@ -28,15 +26,16 @@ fn main() {
         let mut aligned = vec![0u8; bytes.len() + 15];
         let file = copy_aligned(&bytes, &mut aligned).expect("copy");
         let model = Model::from_bytes(file).expect("valid asset");
+        let mut shared = vec![0.0f32; model.prepared_len()];
+        let prepared = Prepared::new(&model, &mut shared).expect("prepared");
         let mut words = vec![0.0f32; model.state_len()];
-        let mut state = State::new(&model, &mut words).expect("state");
+        let mut state = State::new(&model, &prepared, &mut words).expect("state");
         let mut out = vec![0.0f32; model.output_len()];
         let load = Load::uniform([0.0, -9.81, 0.0]);
         let reps = 2000;
         let n = model.output_node_count() as f64;
         let kind = model.net().map_or("none".into(), |n| n.kind().to_string());
-        for (name, tanh) in [("fast tanh", Tanh::Fast), ("libm tanhf", Tanh::Libm)] {
-            state.set_net_tanh(tanh);
+        {
             let lin = time(
                 || model.step_linear(&mut state, 1e-3, load, &mut out).unwrap(),
                 reps,
@@ -46,7 +45,7 @@ fn main() {
                 reps,
             );
             println!(
-                "{path}: {kind}, {name}, {} output nodes, r = {}: step_linear {:.0} ns, step {:.0} ns, correction {:.1} ns/node",
+                "{path}: {kind}, {} output nodes, r = {}: step_linear {:.0} ns, step {:.0} ns, correction {:.1} ns/node",
                 model.output_node_count(),
                 model.mode_count(),
                 lin,

@@ -32,7 +32,11 @@
 //! finite (a displacement near `f32::MAX`) skips the correction: the linear ũ stands.
 
 use crate::Real;
-use crate::net::{CorrectionBase, INPUTS, Net, OUTPUTS};
+#[cfg(test)]
+use crate::net::Net;
+#[cfg(test)]
+use crate::net::OUTPUTS;
+use crate::net::{CorrectionBase, INPUTS};
 use crate::vec3::{at, cross, dot, norm};
 use crate::warping::axial_vector;
 
@@ -247,6 +251,7 @@ pub(crate) fn modal_warp_delta(u: [Real; 3], w: [Real; 3]) -> [Real; 3] {
 
 /// The world-frame, mesh-unit correction ρ Qᵀ δ for the aligned-frame network output δ.
 #[inline]
+#[cfg(test)]
 pub(crate) fn to_world(radius: Real, q: &[[Real; 3]; 3], delta: [Real; OUTPUTS]) -> [Real; 3] {
     core::array::from_fn(|a| {
         radius * (q[0][a] * delta[0] + q[1][a] * delta[1] + q[2][a] * delta[2])
@@ -277,8 +282,8 @@ pub(crate) fn correction_base(
 /// One node's corrected displacement: the base (ũ, or modal warping's W_MW(w) ũ) plus the
 /// network's correction. `None` leaves ũ: a linear-base network whose features are not finite.
 /// With the modal-warping base such a node keeps the base.
+#[cfg(test)]
 #[allow(clippy::too_many_arguments)]
-#[inline]
 pub(crate) fn correct_node(
     net: &Net<'_>,
     st: &NetStatic<'_>,

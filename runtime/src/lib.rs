@@ -28,10 +28,11 @@
 //!   precision.
 //!
 //! ```
-//! # fn demo(bytes: &[u8], words: &mut [f32], out: &mut [f32]) -> Result<(), Box<dyn core::error::Error>> {
-//! use deepwarp_runtime::{Load, Model, State};
+//! # fn demo(bytes: &[u8], shared: &mut [f32], words: &mut [f32], out: &mut [f32]) -> Result<(), Box<dyn core::error::Error>> {
+//! use deepwarp_runtime::{Load, Model, Prepared, State};
 //! let model = Model::from_bytes(bytes)?; // 16-byte-aligned; nothing copied
-//! let mut state = State::new(&model, &mut words[..model.state_len()])?;
+//! let prepared = Prepared::new(&model, &mut shared[..model.prepared_len()])?; // once per model
+//! let mut state = State::new(&model, &prepared, &mut words[..model.state_len()])?;
 //! model.step(&mut state, 1.0 / 60.0, Load::uniform([0.0, -9.81, 0.0]), out)?;
 //! # Ok(()) }
 //! ```
@@ -127,8 +128,8 @@ pub use load::Circular;
 pub use load::{Load, StepError};
 pub use model::{
     Aligned, AssetWriter, ModeSections, Model, NetNodeData, NetSections, NodeSections,
-    PhiPrecision, PhiRows, RenderMesh, SectionKind, State, StateView, Stencil, WriteError,
-    copy_aligned,
+    PREPARED_HEADER_WORDS, PhiPrecision, PhiRows, Prepared, RenderMesh, SectionKind, State,
+    StateView, Stencil, WriteError, copy_aligned,
 };
 pub use model::{LoadError, Section};
 #[cfg(feature = "alloc")]

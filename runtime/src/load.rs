@@ -232,6 +232,12 @@ pub enum StepError {
     /// The model has no render mesh ([`crate::Model::render_positions`],
     /// [`crate::Model::render_normals`]).
     NoRenderMesh,
+    /// A node range of a stage that is reversed or reaches past the model's nodes, or an
+    /// output slice whose length is not 3 per node of the range.
+    NodeRange,
+    /// The modal force slice of [`crate::Model::project`] or [`crate::Model::integrate`] is
+    /// not r long.
+    ForceModes,
 }
 
 impl fmt::Display for StepError {
@@ -249,6 +255,8 @@ impl fmt::Display for StepError {
             StepError::Stride => "vertex stride is below 3 floats",
             StepError::PositionsLength => "positions buffer is too short for its vertices",
             StepError::NoRenderMesh => "the model has no render mesh",
+            StepError::NodeRange => "node range reversed, out of bounds or not matching its slice",
+            StepError::ForceModes => "modal force slice is not one word per mode",
         })
     }
 }

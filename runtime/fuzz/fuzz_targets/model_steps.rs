@@ -11,7 +11,7 @@
 
 use deepwarp_runtime::model::{CRC_FIELD, model_crc};
 use deepwarp_runtime::copy_aligned;
-use deepwarp_runtime::{Load, Model, State};
+use deepwarp_runtime::{Load, Model, Prepared, State};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -28,8 +28,12 @@ fuzz_target!(|data: &[u8]| {
     let Ok(model) = Model::from_bytes(bytes) else {
         return;
     };
+    let mut shared = vec![0.0f32; model.prepared_len()];
+    let Ok(prepared) = Prepared::new(&model, &mut shared) else {
+        return;
+    };
     let mut words = vec![0.0f32; model.state_len()];
-    let Ok(mut state) = State::new(&model, &mut words) else {
+    let Ok(mut state) = State::new(&model, &prepared, &mut words) else {
         return;
     };
     let mut out = vec![0.0f32; model.output_len()];

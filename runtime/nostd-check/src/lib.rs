@@ -15,7 +15,7 @@ use core::panic::PanicInfo;
 
 use deepwarp_runtime::model::{narrow_rows_f16, quantize_rows_i16};
 use deepwarp_runtime::{
-    Aligned, AssetWriter, Load, ModeSections, Model, NodeSections, PhiRows, Real, State,
+    Aligned, AssetWriter, Load, ModeSections, Model, NodeSections, PhiRows, Prepared, Real, State,
 };
 
 #[panic_handler]
@@ -48,8 +48,12 @@ pub extern "C" fn deepwarp_check_render(bytes: &Aligned<[u8; 4096]>, len: usize,
     let Some(Ok(model)) = bytes.0.get(..len).map(Model::from_bytes) else {
         return Real::NAN;
     };
+    let mut shared = [0.0 as Real; 1024];
+    let Ok(prepared) = Prepared::new(&model, &mut shared) else {
+        return Real::NAN;
+    };
     let mut words = [0.0 as Real; 2048];
-    let Ok(mut state) = State::new(&model, &mut words) else {
+    let Ok(mut state) = State::new(&model, &prepared, &mut words) else {
         return Real::NAN;
     };
     let mut out = [0.0 as Real; 24];
@@ -86,8 +90,12 @@ pub extern "C" fn deepwarp_check_forces_step(
     let Some(Ok(model)) = bytes.0.get(..len).map(Model::from_bytes) else {
         return Real::NAN;
     };
+    let mut shared = [0.0 as Real; 1024];
+    let Ok(prepared) = Prepared::new(&model, &mut shared) else {
+        return Real::NAN;
+    };
     let mut words = [0.0 as Real; 2048];
-    let Ok(mut state) = State::new(&model, &mut words) else {
+    let Ok(mut state) = State::new(&model, &prepared, &mut words) else {
         return Real::NAN;
     };
     let mut out = [0.0 as Real; 24];
@@ -177,8 +185,12 @@ pub extern "C" fn deepwarp_check_circular_step(
     let Some(Ok(model)) = bytes.0.get(..len).map(Model::from_bytes) else {
         return Real::NAN;
     };
+    let mut shared = [0.0 as Real; 1024];
+    let Ok(prepared) = Prepared::new(&model, &mut shared) else {
+        return Real::NAN;
+    };
     let mut words = [0.0 as Real; 2048];
-    let Ok(mut state) = State::new(&model, &mut words) else {
+    let Ok(mut state) = State::new(&model, &prepared, &mut words) else {
         return Real::NAN;
     };
     let Ok(load) = Load::circular(*axis, [0.0; 3], 2.0) else {
@@ -269,8 +281,12 @@ pub extern "C" fn deepwarp_check_model_step(
     let Ok(model) = Model::from_bytes(bytes) else {
         return Real::NAN;
     };
+    let mut shared = [0.0 as Real; 1024];
+    let Ok(prepared) = Prepared::new(&model, &mut shared) else {
+        return Real::NAN;
+    };
     let mut words = [0.0 as Real; 2048];
-    let Ok(mut state) = State::new(&model, &mut words) else {
+    let Ok(mut state) = State::new(&model, &prepared, &mut words) else {
         return Real::NAN;
     };
     let mut out = [0.0 as Real; 24];

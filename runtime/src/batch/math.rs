@@ -36,7 +36,7 @@ pub(crate) fn mask(c: bool) -> u32 {
 }
 
 /// Branch-free, correctly rounded f32 square root (module doc): equals `libm::sqrtf`.
-#[cfg_attr(not(any(test, feature = "batch-arrays")), allow(dead_code))]
+#[cfg_attr(not(test), allow(dead_code))]
 #[inline(always)]
 pub(crate) fn sqrt(d: f32) -> f32 {
     let x = f64::from(d);

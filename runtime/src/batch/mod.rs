@@ -23,11 +23,12 @@
 //! the matvec's inner loop broadcasts four weights onto eight lanes of one input; then the
 //! layer's ⌈n_out/4⌉·4 scales (1 for f32 weights, whose `1 · a` is exactly `a`) and as many
 //! biases, padding rows zero. The batched forward reads only f32. The hidden units always use
-//! the fast [`tanh`] (`crate::net::tanh`), whatever [`Net::tanh_kind`] says.
+//! the fast [`tanh`] (`crate::net::tanh`).
 //!
 //! The lanes are nalgebra `Vector3<simba::simd::WideF32x8>` (`simd.rs`); the same batch on
-//! plain `[f32; 8]` arrays (`arrays/`, feature `batch-arrays`) measured slower, and both are
-//! tested against the scalar path ([`correct_scalar`]). Per lane the operations and their
+//! plain `[f32; 8]` arrays measured slower (`docs/batched-correction.md`). The lanes are
+//! tested against the scalar path (`scalar.rs`, test-only: node by node through
+//! `crate::correction`). Per lane the operations and their
 //! order are the scalar path's — frame, features, clamps, `s Σ W x + b`, tanh, saturation,
 //! rotation back — and the square roots are correctly rounded on both sides, so the two agree
 //! to the last bit except through the angle feature: the batched `math::atan2` is
@@ -36,11 +37,9 @@
 //!
 //! [`tanh`]: crate::net::tanh
 
-#[cfg(any(test, feature = "batch-arrays"))]
-mod arrays;
 pub(crate) mod math;
+#[cfg(test)]
 mod scalar;
-#[cfg(any(test, not(feature = "batch-arrays")))]
 mod simd;
 
 use core::fmt;
@@ -49,7 +48,6 @@ use crate::Real;
 use crate::net::{INPUTS, MAX_LAYERS, Net, OUTPUTS};
 
 pub use math::LANES;
-pub use scalar::correct_scalar;
 
 /// Outputs per matvec block.
 const BLOCK: usize = 4;
@@ -218,11 +216,7 @@ pub fn correct(
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
-    #[cfg(not(feature = "batch-arrays"))]
-    let lanes = simd::batch;
-    #[cfg(feature = "batch-arrays")]
-    let lanes = arrays::batch;
-    correct_with(lanes, net, radius, poisson, u, w, gh, pd, du)
+    correct_with(simd::batch, net, radius, poisson, u, w, gh, pd, du)
 }
 
 /// [`correct`] with the batch implementation `lanes`.
@@ -254,6 +248,7 @@ fn correct_with(
 /// Adds modal warping's W_MW(w) ũ − ũ (`crate::correction::modal_warp_delta`) node by node to
 /// `du`: the base of a [`crate::net::CorrectionBase::ModalWarping`] network, for the paths
 /// that do not compute it in their lanes.
+#[cfg(test)]
 fn add_modal_warping(u: &[Real], w: &[Real], du: &mut [Real]) {
     let node = u.chunks_exact(3).zip(w.chunks_exact(3));
     for ((ui, wi), di) in node.zip(du.chunks_exact_mut(3)) {

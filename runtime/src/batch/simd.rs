@@ -1,8 +1,7 @@
 //! The production batch: eight nodes per nalgebra `Vector3<simba::simd::WideF32x8>`
 //! (`wide::f32x8` lanes: two SSE registers, or one AVX register with `target-cpu` flags), with
 //! simba's lane-wise compare and select. It measured faster than the same batch on plain
-//! `[f32; 8]` arrays ([`super::arrays`], feature `batch-arrays`) with default and native flags
-//! alike (`docs/batched-correction.md`). The square roots are wide's `sqrt` (the hardware's,
+//! `[f32; 8]` arrays with default and native flags alike (`docs/batched-correction.md`). The square roots are wide's `sqrt` (the hardware's,
 //! correctly rounded, so equal to the scalar path's `libm::sqrtf`); atan2 and tanh are the
 //! lane functions of [`super::math`], applied to the eight lanes of a vector.
 

@@ -3,6 +3,7 @@
 
 extern crate std;
 
+use super::scalar::correct_scalar;
 use super::*;
 use crate::correction::{NetStatic, correct_node};
 use crate::net::{NetHeader, WeightKind, net_preamble, required_storage};
@@ -173,20 +174,10 @@ fn compare(net: &Net<'_>, n: usize, seed: u64) -> f64 {
     let wide = widen_weights(net, &mut wide_buf).unwrap();
     let mut reference = std::vec![f32::NAN; 3 * n];
     correct_scalar(net, radius, poisson, &u, &w, &g, &pd, &mut reference).unwrap();
-    // The production path, then the other lane implementation.
     let mut outputs = Vec::new();
     let mut du = std::vec![f32::NAN; 3 * n];
     correct(&wide, radius, poisson, &u, &w, &g, &pd, &mut du).unwrap();
     outputs.push(du);
-    {
-        #[cfg(feature = "batch-arrays")]
-        let other = simd::batch;
-        #[cfg(not(feature = "batch-arrays"))]
-        let other = arrays::batch;
-        let mut du = std::vec![f32::NAN; 3 * n];
-        correct_with(other, &wide, radius, poisson, &u, &w, &g, &pd, &mut du).unwrap();
-        outputs.push(du);
-    }
     let sigma = net
         .standardisation()
         .3
@@ -405,7 +396,6 @@ fn zero_displacement_gives_zero_correction() {
 
 /// The lanes' modal-warping change against the scalar one, in batches whose |w| spans both
 /// branches (series below θ = 2, closed form in a batch with any lane above), with a NaN lane.
-#[cfg(not(feature = "batch-arrays"))]
 #[test]
 fn lane_modal_warp_delta_matches_the_scalar_one() {
     use nalgebra::Vector3;

@@ -7,6 +7,7 @@ use std::vec;
 use std::vec::Vec;
 
 use super::coefficient_tests::{check_bad_coefficients, two_modes, with_model};
+use super::tests::prepared;
 use super::*;
 use crate::Load;
 use crate::newmark::{self, ModeState};
@@ -23,7 +24,7 @@ fn asset(c: [f32; 2], deformation: &[f32]) -> Vec<u8> {
 /// final (q, q̇) of both modes.
 fn run(model: &Model<'_>, steps: usize, on: usize) -> (Vec<[f32; 3]>, [f32; 4]) {
     let mut words = vec![0.0; model.state_len()];
-    let mut state = State::new(model, &mut words).unwrap();
+    let mut state = State::new(model, &prepared(&model), &mut words).unwrap();
     let mut out = [0.0f32; 3];
     let mut path = Vec::new();
     for k in 0..steps {
@@ -45,7 +46,7 @@ fn the_step_follows_the_formula() {
         let m = m.unwrap();
         assert_eq!(m.deformation_damping(), &d);
         let mut words = vec![0.0; m.state_len()];
-        let mut state = State::new(&m, &mut words).unwrap();
+        let mut state = State::new(&m, &prepared(&m), &mut words).unwrap();
         let mut out = [0.0f32; 3];
         // The reference: each mode's Newmark step with c_j + g_j ρ²/(1 + s_j ρ²) from the
         // step's starting q.
@@ -109,7 +110,7 @@ fn it_never_adds_energy_even_with_huge_gains() {
     with_model(&bytes, |m| {
         let m = m.unwrap();
         let mut words = vec![0.0; m.state_len()];
-        let mut state = State::new(&m, &mut words).unwrap();
+        let mut state = State::new(&m, &prepared(&m), &mut words).unwrap();
         let mut out = [0.0f32; 3];
         let energy = |s: &State<'_>| -> f64 {
             (0..2)

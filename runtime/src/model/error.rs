@@ -134,6 +134,9 @@ pub enum LoadError {
     /// was made for another model (another CRC), or holds values no step leaves (NaN, a q
     /// whose ũ would overflow, an unknown tag).
     BadState,
+    /// A [`crate::Prepared`] built for another model (another CRC), or words offered to
+    /// [`crate::Prepared::attach`] that [`crate::Prepared::new`] did not write for this model.
+    WrongPrepared,
     /// A model asset borrowed in place on a big-endian target: the arrays are little-endian
     /// and would need decoding, which a borrow cannot do.
     BigEndianTarget,
@@ -193,6 +196,9 @@ impl fmt::Display for LoadError {
                 write!(f, "asset mode-row precision {p} is not supported")
             }
             LoadError::BadState => f.write_str("storage does not hold a state of this model"),
+            LoadError::WrongPrepared => {
+                f.write_str("the prepared model was built for another model")
+            }
             LoadError::BigEndianTarget => {
                 f.write_str("model assets are borrowed in place only on little-endian targets")
             }

@@ -11,10 +11,12 @@
 //!
 //! ```
 //! # fn demo(bytes: &[u8]) -> Result<(), Box<dyn core::error::Error>> {
-//! use deepwarp_runtime::{Load, Model, State};
+//! use deepwarp_runtime::{Load, Model, Prepared, State};
 //! let model = Model::from_bytes(bytes)?; // 16-byte-aligned bytes, validated, not copied
+//! let mut shared = vec![0.0f32; model.prepared_len()];
+//! let prepared = Prepared::new(&model, &mut shared)?; // once per model, shared by every state
 //! let mut words = vec![0.0f32; model.state_len()];
-//! let mut state = State::new(&model, &mut words)?; // at rest
+//! let mut state = State::new(&model, &prepared, &mut words)?; // at rest
 //! let mut out = vec![0.0f32; model.output_len()];
 //! model.step(&mut state, 1.0 / 60.0, Load::uniform([0.0, -9.81, 0.0]), &mut out)?;
 //! # Ok(()) }
@@ -135,7 +137,10 @@ mod owned;
 mod period_tests;
 mod phi;
 mod positions;
+mod prepared;
 mod render;
+#[cfg(test)]
+mod stage_tests;
 mod state;
 mod step;
 #[cfg(test)]
@@ -157,8 +162,9 @@ pub(crate) use phi::widen_f16;
 pub use phi::{
     NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16, quantize_rows_i16,
 };
+pub use prepared::{PREPARED_HEADER_WORDS, Prepared};
 pub use render::RenderMesh;
-pub use state::{BATCH_SCRATCH_WORDS, STATE_HEADER_WORDS, State, StateView};
+pub use state::{STATE_HEADER_WORDS, State, StateView};
 pub use step::DEFORMATION_RHO2_MAX;
 pub use writer::{AssetWriter, ModeSections, NetSections, NodeSections, WriteError};
 
@@ -446,9 +452,9 @@ impl<'a> Model<'a> {
     /// f32 words of per-instance state ([`State::new`]'s storage):
     /// [`STATE_HEADER_WORDS`] + 3 r (q, q̇, q̈) + with warping or a network 3 N_s (ũ of the
     /// stored nodes) + with a network 2 N_o (the p, d cache) + the scratch, 3 r words for
-    /// the modal force and the staged Newmark update, and with a network at least
-    /// [`BATCH_SCRATCH_WORDS`] for the batched correction. That is at most
-    /// 3 r + 3 N_s + 2 N_o + 1024 for r ≤ 336.
+    /// the modal force and the staged Newmark update. The widened network weights are not
+    /// per instance: they are in the [`Prepared`] every state borrows
+    /// ([`Model::prepared_len`]).
     pub fn state_len(&self) -> usize {
         state::StateDims::of(self).len()
     }
@@ -496,8 +502,7 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// The correction network, if any (its tanh is [`crate::net::Tanh::Fast`]; a
-    /// [`State`] picks its own with [`State::set_net_tanh`]).
+    /// The correction network, if any.
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
     pub fn net(&self) -> Option<&crate::net::Net<'a>> {
         self.net.as_ref().map(|n| &n.net)

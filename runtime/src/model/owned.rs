@@ -1,4 +1,5 @@
-//! Heap-owning forms of [`Model`] and [`State`] for hosts with an allocator (feature `alloc`).
+//! Heap-owning forms of [`Model`], [`Prepared`] and [`State`] for hosts with an allocator
+//! (feature `alloc`).
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -6,12 +7,15 @@ use alloc::vec::Vec;
 use super::format::{self, Layout};
 use super::render::RenderBound;
 use super::state::{STATE_HEADER_WORDS, StateDims};
-use super::{Model, State, copy_aligned};
+use super::{Model, Prepared, State, copy_aligned};
 use crate::{LoadError, Real};
 
-/// A validated model that owns a 16-byte-aligned copy of its asset bytes.
+/// A validated model that owns a 16-byte-aligned copy of its asset bytes and its
+/// [`Prepared`] words.
 #[derive(Clone, Debug)]
 pub struct OwnedModel {
+    /// The prepared words ([`Prepared::new`] of the model), shared by every state.
+    prepared: Vec<Real>,
     /// The copy, at `start..start + len` of `buf` (the first aligned offset).
     buf: Vec<u8>,
     start: usize,
@@ -36,7 +40,10 @@ impl OwnedModel {
             .ok_or(LoadError::Truncated)?;
         let (model, layout) = Model::load(copy)?;
         let (row_bound, render_bound) = (model.row_bound, model.render_bound);
+        let mut prepared = vec![0.0; model.prepared_len()];
+        Prepared::new(&model, &mut prepared)?;
         Ok(Self {
+            prepared,
             len: bytes.len(),
             buf,
             start,
@@ -58,6 +65,12 @@ impl OwnedModel {
         model.render_bound = self.render_bound;
         model
     }
+
+    /// The model's prepared data, borrowed from this value's words (built once, in
+    /// [`OwnedModel::from_bytes`]).
+    pub fn prepared(&self) -> Prepared<'_> {
+        Prepared::trusted(&self.model(), &self.prepared)
+    }
 }
 
 /// A state that owns its storage.
@@ -71,17 +84,18 @@ impl OwnedState {
     /// A state of `model` at rest, in a heap buffer of [`Model::state_len`] words.
     ///
     /// # Errors
-    /// None in practice; the signature matches [`State::new`].
-    pub fn new(model: &Model<'_>) -> Result<Self, LoadError> {
+    /// As [`State::new`].
+    pub fn new(model: &Model<'_>, prepared: &Prepared<'_>) -> Result<Self, LoadError> {
         let mut words = vec![0.0; model.state_len()];
-        let dims = State::new(model, &mut words)?.dims;
+        let dims = State::new(model, prepared, &mut words)?.dims;
         Ok(Self { words, dims })
     }
 
-    /// The state, as the last step left it.
-    pub fn state(&mut self) -> State<'_> {
+    /// The state, as the last step left it, borrowing `prepared` (a step refuses it as
+    /// another model's if `prepared` is not its model's).
+    pub fn state<'a>(&'a mut self, prepared: &Prepared<'a>) -> State<'a> {
         // `words` was sized for `dims` in `new` and is never resized.
-        State::view(self.dims, &mut self.words)
+        State::view(self.dims, *prepared, &mut self.words)
     }
 
     /// `len` words from `at` of the state's storage (the layout of [`State`]).

@@ -9,6 +9,7 @@ use std::vec;
 use std::vec::Vec;
 
 use super::coefficient_tests::{check_bad_coefficients, two_modes, with_model};
+use super::tests::prepared;
 use super::*;
 use crate::newmark::{self, ModeState};
 use crate::{Load, StepError};
@@ -31,7 +32,7 @@ fn asset_with(c: [f32; 2], period: &[f32], projection: &[f32; 6]) -> Vec<u8> {
 /// q of both modes over `steps` steps from rest, under g_y = `g(k)` at step k.
 fn path(model: &Model<'_>, steps: usize, g: impl Fn(usize) -> f32) -> Vec<[f32; 2]> {
     let mut words = vec![0.0; model.state_len()];
-    let mut state = State::new(model, &mut words).unwrap();
+    let mut state = State::new(model, &prepared(&model), &mut words).unwrap();
     let mut out = [0.0f32; 3];
     (0..steps)
         .map(|k| {
@@ -95,7 +96,7 @@ fn the_period_grows_by_the_root_of_mu_about_an_unmoved_equilibrium() {
         assert!((t / want - 1.0).abs() < 2e-4, "{t} vs {want}");
         // The masses a state reports: 1 at rest, μ after a loaded step, 1 again released.
         let mut words = vec![0.0; m.state_len()];
-        let mut state = State::new(&m, &mut words).unwrap();
+        let mut state = State::new(&m, &prepared(&m), &mut words).unwrap();
         let (mut mu, mut out) = ([0.0f32; 2], [0.0f32; 3]);
         state.modal_masses(&m, &mut mu).unwrap();
         assert_eq!(mu, [1.0, 1.0]);
@@ -120,7 +121,7 @@ fn a_read_only_view_reads_what_the_state_holds() {
     with_model(&bytes, |m| {
         let m = m.unwrap();
         let mut words = vec![0.0; m.state_len()];
-        let mut state = State::new(&m, &mut words).unwrap();
+        let mut state = State::new(&m, &prepared(&m), &mut words).unwrap();
         let mut out = [0.0f32; 3];
         for _ in 0..37 {
             let load = Load::uniform([0.0, -30.0, 0.0]);
@@ -165,7 +166,7 @@ fn a_read_only_view_reads_what_the_state_holds() {
                 Some(LoadError::BadState)
             );
             let mut mine = vec![0.0; m.state_len()];
-            let s = State::new(&m, &mut mine).unwrap();
+            let s = State::new(&m, &prepared(&m), &mut mine).unwrap();
             assert_eq!(s.as_view().modal_energy(&o), Err(StepError::WrongModel));
         });
     });
@@ -195,7 +196,7 @@ fn a_reset_or_set_state_starts_the_masses_from_one() {
         let m = m.unwrap();
         let fresh = path(&m, 50, |_| -30.0);
         let mut words = vec![0.0; m.state_len()];
-        let mut state = State::new(&m, &mut words).unwrap();
+        let mut state = State::new(&m, &prepared(&m), &mut words).unwrap();
         // q of both modes after each of `steps` steps under g_y.
         let run = |state: &mut State<'_>, steps: usize, g: f32| -> Vec<[f32; 2]> {
             let mut out = [0.0f32; 3];
@@ -264,7 +265,7 @@ fn no_sequence_of_loads_pumps_a_mode_through_its_mass() {
     with_model(&bytes, |m| {
         let m = m.unwrap();
         let mut words = vec![0.0; m.state_len()];
-        let mut state = State::new(&m, &mut words).unwrap();
+        let mut state = State::new(&m, &prepared(&m), &mut words).unwrap();
         let mut out = [0.0f32; 3];
         let (mut most, mut switches, mut heavy) = (0.0f64, 0, false);
         for k in 0..steps {

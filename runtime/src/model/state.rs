@@ -4,35 +4,33 @@
 //!
 //! | words | what |
 //! |---|---|
-//! | [`STATE_HEADER_WORDS`] | the model's CRC (two exact 16-bit halves), the tanh choice, the field the p, d cache was computed for, the last step's period-correction amplitude |
+//! | [`STATE_HEADER_WORDS`] | the model's CRC (two exact 16-bit halves), the field the p, d cache was computed for, the last step's period-correction amplitude |
 //! | 3 r | q, q̇, q̈ |
 //! | 3 N_s | ũ of every stored node after the last step (warping or a network; 0 otherwise) |
 //! | 2 N_o | p, d per output node (network only) |
-//! | max(3 r, [`BATCH_SCRATCH_WORDS`]) with a network, 3 r without | scratch: the modal force and the staged Newmark update, then the batched correction's lanes |
-//! | `batch::widened_len` (network only) | the network's weights widened once to f32 in the batched layout, at [`State::new`] and [`State::resume`] (504 words for 7-16-16-3, 792 for 7-16-16-16-3) |
+//! | 3 r | scratch: the modal force and the staged Newmark update |
 //!
 //! Everything a step needs between calls lives in the storage (the header included), so a
 //! `State` is only a typed view: the same words can be viewed again later without a reset.
+//! What every instance derives from the model alike (the widened network weights) is not
+//! here but in the [`Prepared`] the state borrows.
 
-// The p, d cache and the tanh choice are the network's; without one they stay unread.
+// The p, d cache is the network's; without one it stays unread.
 #![cfg_attr(
     not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")),
     allow(dead_code)
 )]
 
-use super::Model;
+use super::{Model, Prepared};
 use crate::{LoadError, Real, StepError};
 
-/// Words at the start of a state's storage: model identity, tanh choice, cached field.
+/// Words at the start of a state's storage: model identity, cached field.
 pub const STATE_HEADER_WORDS: usize = 16;
-
-/// Scratch words of the batched per-node correction in the state of a model with a network:
-/// 8 lanes × (ũ 3, w 3, g and h 2, p and d 2, δu 3).
-pub const BATCH_SCRATCH_WORDS: usize = 8 * 13;
 
 const CRC_LO: usize = 0;
 const CRC_HI: usize = 1;
-const TANH: usize = 2;
+/// Reserved, 0 (a state written by an earlier runtime may hold 1 here).
+const RESERVED: usize = 2;
 const FIELD_TAG: usize = 3;
 const FIELD_A: usize = 4;
 const FIELD_B: usize = 7;
@@ -62,8 +60,6 @@ pub(crate) struct StateDims {
     pub output: usize,
     pub keep_u: bool,
     pub net: bool,
-    /// Words of the widened network weights (0 without a network).
-    pub wide: usize,
 }
 
 impl StateDims {
@@ -76,7 +72,6 @@ impl StateDims {
             output: model.output_node_count(),
             keep_u: model.uses_warping() || net,
             net,
-            wide: widened_len(model),
         }
     }
 
@@ -89,27 +84,18 @@ impl StateDims {
     }
 
     fn scratch_len(&self) -> usize {
-        if self.net {
-            (3 * self.modes).max(BATCH_SCRATCH_WORDS)
-        } else {
-            3 * self.modes
-        }
+        3 * self.modes
     }
 
     /// Total words. The model's counts come from a validated asset whose arrays are that
     /// large, so these sums do not overflow.
     pub fn len(&self) -> usize {
-        STATE_HEADER_WORDS
-            + 3 * self.modes
-            + self.u_len()
-            + self.pd_len()
-            + self.scratch_len()
-            + self.wide
+        STATE_HEADER_WORDS + 3 * self.modes + self.u_len() + self.pd_len() + self.scratch_len()
     }
 }
 
 /// One instance of a [`Model`]: q, q̇, q̈, the warping ũ, the p, d cache and scratch, in
-/// caller storage of [`Model::state_len`] f32 words.
+/// caller storage of [`Model::state_len`] f32 words, borrowing the model's [`Prepared`].
 #[derive(Debug)]
 pub struct State<'s> {
     pub(crate) dims: StateDims,
@@ -122,8 +108,8 @@ pub struct State<'s> {
     /// (p, d) per output node (network only).
     pub(crate) pd: &'s mut [Real],
     pub(crate) scratch: &'s mut [Real],
-    /// The network's weights widened to f32 for the batched correction (network only).
-    pub(crate) wide: &'s mut [Real],
+    /// What every instance of the model shares (the widened network weights).
+    pub(crate) prepared: Prepared<'s>,
 }
 
 /// Splits up to `n` words off `buf` (fewer only if `buf` is shorter, which the callers
@@ -133,16 +119,6 @@ fn take<'s>(buf: &mut &'s mut [Real], n: usize) -> &'s mut [Real] {
     let (head, tail) = whole.split_at_mut(n.min(whole.len()));
     *buf = tail;
     head
-}
-
-/// Words of `model`'s widened network weights (0 without a network).
-fn widened_len(model: &Model<'_>) -> usize {
-    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-    if let Some(net) = model.net() {
-        return crate::batch::widened_len(net);
-    }
-    let _ = model;
-    0
 }
 
 impl<'s> State<'s> {
@@ -162,28 +138,27 @@ impl<'s> State<'s> {
         }
     }
 
-    /// Widens the model's network weights into the state (once per `new` or `resume`).
-    fn widen(&mut self, model: &Model<'_>) {
-        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-        if let Some(net) = model.net() {
-            // `wide` was sized by `widened_len`, so this cannot fail; if it ever did, the
-            // step falls back to the scalar correction (`WideNet::view` refuses the words).
-            let _ = crate::batch::widen_weights(net, self.wide);
-        }
-        let _ = model;
-    }
-
     /// A state of `model` at rest (q = q̇ = q̈ = 0, ũ = 0), in the first
-    /// [`Model::state_len`] words of `storage` (any further words are left untouched).
+    /// [`Model::state_len`] words of `storage` (any further words are left untouched),
+    /// borrowing `prepared`.
     ///
     /// # Errors
-    /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`].
-    pub fn new(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
+    /// [`LoadError::WrongPrepared`] if `prepared` was built for another model,
+    /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`];
+    /// nothing is written then.
+    pub fn new(
+        model: &Model<'_>,
+        prepared: &Prepared<'s>,
+        storage: &'s mut [Real],
+    ) -> Result<Self, LoadError> {
+        if !prepared.belongs_to(model) {
+            return Err(LoadError::WrongPrepared);
+        }
         let dims = StateDims::of(model);
         if storage.len() < dims.len() {
             return Err(LoadError::StorageTooSmall);
         }
-        let mut state = Self::view(dims, storage);
+        let mut state = Self::view(dims, *prepared, storage);
         state.head.fill(0.0);
         if let Some(h) = state.head.get_mut(CRC_LO..=CRC_HI) {
             h[0] = (dims.crc & 0xFFFF) as Real;
@@ -193,7 +168,6 @@ impl<'s> State<'s> {
             *m = Real::from_bits(MARK_VALUE);
         }
         state.clear(model);
-        state.widen(model);
         Ok(state)
     }
 
@@ -203,10 +177,15 @@ impl<'s> State<'s> {
     /// values a step can leave.
     ///
     /// # Errors
+    /// [`LoadError::WrongPrepared`] if `prepared` was built for another model,
     /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`],
     /// [`LoadError::BadState`] if it holds another model's state or invalid values.
-    pub fn resume(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
-        let mut state = Self::attach(model, storage)?;
+    pub fn resume(
+        model: &Model<'_>,
+        prepared: &Prepared<'s>,
+        storage: &'s mut [Real],
+    ) -> Result<Self, LoadError> {
+        let state = Self::attach(model, prepared, storage)?;
         let finite = state.head.iter().all(|x| x.is_finite())
             && [&*state.q, &*state.v, &*state.a, &*state.u, &*state.pd]
                 .iter()
@@ -215,14 +194,12 @@ impl<'s> State<'s> {
         if !finite || q_max * model.row_bound > super::validate::OUTPUT_LIMIT {
             return Err(LoadError::BadState);
         }
-        // The widened weights are the model's, whatever the words held.
-        state.widen(model);
         Ok(state)
     }
 
     /// The state a previous [`State::new`] (and any steps since) left in `storage`, viewed
     /// again in O(1): only the identity in the header is checked (the model's CRC and the
-    /// two tags), not the values, and the widened weights are not rewritten. For a caller
+    /// two tags), not the values. For a caller
     /// that keeps the words between steps and re-wraps them every frame — a C ABI, say —
     /// where [`State::resume`]'s full check would cost a pass over the words each step.
     /// The words must be ones only the runtime has written: values changed behind its back
@@ -230,11 +207,19 @@ impl<'s> State<'s> {
     /// unknown origin.
     ///
     /// # Errors
+    /// [`LoadError::WrongPrepared`] if `prepared` was built for another model,
     /// [`LoadError::StorageTooSmall`] if `storage` is shorter than [`Model::state_len`],
     /// [`LoadError::BadState`] if its header is not that of a state of `model`.
-    pub fn attach(model: &Model<'_>, storage: &'s mut [Real]) -> Result<Self, LoadError> {
+    pub fn attach(
+        model: &Model<'_>,
+        prepared: &Prepared<'s>,
+        storage: &'s mut [Real],
+    ) -> Result<Self, LoadError> {
+        if !prepared.belongs_to(model) {
+            return Err(LoadError::WrongPrepared);
+        }
         let dims = identify(model, storage)?;
-        Ok(Self::view(dims, storage))
+        Ok(Self::view(dims, *prepared, storage))
     }
 
     /// This state's modal words, read-only ([`StateView`]).
@@ -249,7 +234,7 @@ impl<'s> State<'s> {
     }
 
     /// The typed view of `storage` (at least `dims.len()` words) for `dims`, as it is.
-    pub(crate) fn view(dims: StateDims, storage: &'s mut [Real]) -> Self {
+    pub(crate) fn view(dims: StateDims, prepared: Prepared<'s>, storage: &'s mut [Real]) -> Self {
         let mut rest = storage;
         Self {
             dims,
@@ -260,13 +245,13 @@ impl<'s> State<'s> {
             u: take(&mut rest, dims.u_len()),
             pd: take(&mut rest, dims.pd_len()),
             scratch: take(&mut rest, dims.scratch_len()),
-            wide: take(&mut rest, dims.wide),
+            prepared,
         }
     }
 
-    /// Whether this state was made for `model`.
+    /// Whether this state was made for `model` (and borrows its prepared data).
     pub(crate) fn belongs_to(&self, model: &Model<'_>) -> bool {
-        self.dims == StateDims::of(model)
+        self.dims == StateDims::of(model) && self.prepared.belongs_to(model)
     }
 
     fn check(&self, model: &Model<'_>) -> Result<(), StepError> {
@@ -312,7 +297,7 @@ impl<'s> State<'s> {
         let _ = model;
     }
 
-    /// Back to rest: q = q̇ = q̈ = 0 (and ũ = 0, so every R_i = I). The tanh choice stays.
+    /// Back to rest: q = q̇ = q̈ = 0 (and ũ = 0, so every R_i = I).
     ///
     /// # Errors
     /// [`StepError::WrongModel`] for a state of another model (then nothing changes).
@@ -354,9 +339,21 @@ impl<'s> State<'s> {
         self.v.copy_from_slice(v);
         self.a.copy_from_slice(a);
         self.set_period_rho2(0.0);
-        let (sq, _) = self.scratch.split_at_mut(r.min(self.scratch.len()));
-        model.reconstruct_stored(self.q, sq, self.u);
+        let (row_q, _) = self.scratch.split_at_mut(r.min(self.scratch.len()));
+        model.write_row_q(self.q, row_q);
+        if !self.u.is_empty() {
+            let _ = model.reconstruct(row_q, 0..self.dims.stored, self.u);
+        }
         Ok(())
+    }
+
+    /// What [`Model::reconstruct`] reads and writes, split so that threads can each take a
+    /// range of the stored nodes: the q the mode rows multiply (r words, as the last
+    /// [`Model::integrate`] or [`State::set_state`] left it) and ũ of every stored node (3
+    /// per node; empty unless [`Model::keeps_linear_displacements`]).
+    pub fn reconstruct_parts(&mut self) -> (&[Real], &mut [Real]) {
+        let r = self.dims.modes;
+        (self.scratch.get(..r).unwrap_or(&[]), &mut *self.u)
     }
 
     /// Modal displacements q (r).
@@ -395,30 +392,6 @@ impl<'s> State<'s> {
     /// unless `out` is r long (then nothing is written).
     pub fn modal_masses(&self, model: &Model<'_>, out: &mut [Real]) -> Result<(), StepError> {
         self.as_view().modal_masses(model, out)
-    }
-
-    /// Chooses this instance's hidden-layer tanh for the correction network (see
-    /// [`crate::net::Tanh`]; [`crate::net::Tanh::Fast`] after [`State::new`]). Returns whether
-    /// the state's model has a network.
-    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-    pub fn set_net_tanh(&mut self, tanh: crate::net::Tanh) -> bool {
-        if let Some(w) = self.head.get_mut(TANH) {
-            *w = match tanh {
-                crate::net::Tanh::Fast => 0.0,
-                crate::net::Tanh::Libm => 1.0,
-            };
-        }
-        self.dims.net
-    }
-
-    /// This instance's hidden-layer tanh.
-    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-    pub fn net_tanh(&self) -> crate::net::Tanh {
-        if self.head.get(TANH).copied() == Some(1.0) {
-            crate::net::Tanh::Libm
-        } else {
-            crate::net::Tanh::Fast
-        }
     }
 
     /// The field the p, d cache was computed for.
@@ -461,7 +434,7 @@ fn identify(model: &Model<'_>, storage: &[Real]) -> Result<StateDims, LoadError>
     let tag = |x: Real| x == 0.0 || x == 1.0;
     let head = storage.get(..STATE_HEADER_WORDS).unwrap_or(&[]);
     let word = |i: usize| head.get(i).copied().unwrap_or(Real::NAN);
-    if State::header_crc(head) != Some(dims.crc) || !tag(word(TANH)) || !tag(word(FIELD_TAG)) {
+    if State::header_crc(head) != Some(dims.crc) || !tag(word(RESERVED)) || !tag(word(FIELD_TAG)) {
         return Err(LoadError::BadState);
     }
     Ok(dims)

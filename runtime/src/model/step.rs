@@ -40,6 +40,11 @@ use crate::Real;
 use crate::kernels::{Row, axpy3, node_displacement};
 use crate::load::{Load, StepError, node_force};
 use crate::newmark::{self, ModeState};
+use core::ops::Range;
+
+/// Words of the batched correction's lanes: 8 lanes × (ũ 3, w 3, g and h 2, p and d 2, δu 3).
+#[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+const BATCH_LANE_WORDS: usize = 8 * 13;
 
 /// The largest ρ² the deformation damping uses ([`Model::deformation_damping`]): far past any
 /// pose a network was trained on, and small enough that g_j ρ² stays finite in `f64`.
@@ -64,6 +69,10 @@ impl<'a> Model<'a> {
     /// uniform field's, or with per-node forces that of the total force `Σ f_i + g Σ m_i`
     /// over the stored nodes; a zero load keeps the previous direction. A load with a circular
     /// field of nonzero magnitude (feature `circular`) uses the circular features instead.
+    ///
+    /// It is the stages in order: [`Model::project`], [`Model::integrate`],
+    /// [`Model::reconstruct`] over every stored node, and [`Model::reconstruct_correct`] over
+    /// every output node (module doc).
     ///
     /// Cost: O(r) for a uniform field alone without warping, plus O(N_s r) for per-node forces
     /// or warping, plus O(N_o r) for the output (O(N_s r) with warping or a network), plus
@@ -106,12 +115,40 @@ impl<'a> Model<'a> {
         out: &mut [Real],
         correct: bool,
     ) -> Result<(), StepError> {
+        self.check_step(s, dt, &load)?;
+        if out.len() != 3 * self.output {
+            return Err(StepError::OutputLength);
+        }
+        let r = self.modes;
+        // The modal force lives in the state's scratch between the first two stages; the
+        // staged update then takes those words (q over the spent force).
+        {
+            let (force, _) = s.scratch.split_at_mut(r.min(s.scratch.len()));
+            self.project_sum(&load, s.u, force);
+        }
+        self.integrate_staged(s, dt, None)?;
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        if correct {
+            self.update_field(s, &load);
+        }
+        self.reconstruct_all_stored(s);
+        self.reconstruct_range(s, 0..self.output, out, correct);
+        Ok(())
+    }
+
+    /// The checks every step makes before it writes anything: the state is this model's, dt
+    /// finite and > 0, the load finite and of the right length.
+    fn check_step(&self, s: &State<'_>, dt: Real, load: &Load<'_>) -> Result<(), StepError> {
         if !s.belongs_to(self) {
             return Err(StepError::WrongModel);
         }
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepError::BadTimeStep);
         }
+        self.check_load(load)
+    }
+
+    fn check_load(&self, load: &Load<'_>) -> Result<(), StepError> {
         if !load.acceleration.iter().all(|x| x.is_finite()) {
             return Err(StepError::NonFiniteLoad);
         }
@@ -123,32 +160,176 @@ impl<'a> Model<'a> {
                 return Err(StepError::NonFiniteLoad);
             }
         }
-        if out.len() != 3 * self.output {
-            return Err(StepError::OutputLength);
-        }
+        Ok(())
+    }
 
+    /// **Stage 1, projection**: the load to the modal force `force = Φᵀ f` (r words), with
+    /// the warping rotations from the state's ũ of the last step when the model warps; with
+    /// a network, the state's cache of the load's features p, d follows the load's
+    /// direction. Reads the state, writes `force` and the p, d cache. O(r) for a uniform
+    /// field alone without warping, O(N_s r) otherwise.
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model,
+    /// [`StepError::NonFiniteLoad`] or [`StepError::ForceLength`] for a bad load,
+    /// [`StepError::ForceModes`] unless `force` is r long; nothing is written then.
+    pub fn project(
+        &self,
+        state: &mut State<'_>,
+        load: &Load<'_>,
+        force: &mut [Real],
+    ) -> Result<(), StepError> {
+        if !state.belongs_to(self) {
+            return Err(StepError::WrongModel);
+        }
+        self.check_load(load)?;
+        if force.len() != self.modes {
+            return Err(StepError::ForceModes);
+        }
+        self.project_sum(load, state.u, force);
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        self.update_field(state, load);
+        Ok(())
+    }
+
+    /// **Stage 2, the modal solve**: one Newmark step of size `dt` per mode under the model's
+    /// modal law (module doc) for the modal force `force` of [`Model::project`]. O(r). Each
+    /// mode's update is computed into the state's scratch and checked first; q, q̇, q̈ change
+    /// only if every mode passes.
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`], [`StepError::BadTimeStep`], [`StepError::ForceModes`]
+    /// unless `force` is r long, [`StepError::Overflow`] for a non-finite force or an
+    /// update that would overflow; the state is unchanged then.
+    pub fn integrate(
+        &self,
+        state: &mut State<'_>,
+        dt: Real,
+        force: &[Real],
+    ) -> Result<(), StepError> {
+        if !state.belongs_to(self) {
+            return Err(StepError::WrongModel);
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(StepError::BadTimeStep);
+        }
+        if force.len() != self.modes {
+            return Err(StepError::ForceModes);
+        }
+        self.integrate_staged(state, dt, Some(force))
+    }
+
+    /// **Stage 3a, the stored ũ**: ũ = Φ q of stored nodes `nodes` into `u` (3 per node of
+    /// the range), from `row_q`, the q the rows multiply ([`State::reconstruct_parts`]). The
+    /// correction's stencil reads the ũ of a node's neighbours, so with warping or a network
+    /// ([`Model::keeps_linear_displacements`]) every stored node's ũ is written before any
+    /// [`Model::reconstruct_correct`]; disjoint ranges may run on different threads.
+    /// O(r) per node.
+    ///
+    /// # Errors
+    /// [`StepError::NodeRange`] if `nodes` is reversed, reaches past the stored nodes, or `u`
+    /// is not 3 per node of it, [`StepError::ForceModes`] unless `row_q` is r long; nothing is
+    /// written then.
+    pub fn reconstruct(
+        &self,
+        row_q: &[Real],
+        nodes: Range<usize>,
+        u: &mut [Real],
+    ) -> Result<(), StepError> {
+        if nodes.start > nodes.end || nodes.end > self.stored || u.len() != 3 * nodes.len() {
+            return Err(StepError::NodeRange);
+        }
+        if row_q.len() != self.modes {
+            return Err(StepError::ForceModes);
+        }
+        let r = self.modes;
+        let span = 3 * r * nodes.start..3 * r * nodes.end;
+        match self.phi {
+            PhiRows::F32(rows) => reconstruct_all(rows.get(span).unwrap_or(&[]), row_q, u),
+            PhiRows::F16(rows) => reconstruct_all(rows.get(span).unwrap_or(&[]), row_q, u),
+            PhiRows::I16 { rows, .. } => reconstruct_all(rows.get(span).unwrap_or(&[]), row_q, u),
+        }
+        Ok(())
+    }
+
+    /// Whether states of this model keep ũ of every stored node between steps (with warping
+    /// or a network), so that [`Model::reconstruct`] must run before
+    /// [`Model::reconstruct_correct`].
+    pub fn keeps_linear_displacements(&self) -> bool {
+        self.uses_warping() || self.has_net()
+    }
+
+    /// **Stage 3b, output**: for output nodes `nodes`, ũ = Φ q (or the state's stored ũ),
+    /// then with a network the correction u = ũ + δu, into `out` (3 per node of the range,
+    /// in output order). Reads the state only, so disjoint ranges may run on different
+    /// threads into disjoint slices of the output, with results identical to one call.
+    /// O(r) per node without stored ũ, plus one network evaluation per node with a network.
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`] for a state of another model, [`StepError::NodeRange`] if
+    /// `nodes` is reversed, reaches past the output nodes, or `out` is not 3 per node of it;
+    /// nothing is written then.
+    pub fn reconstruct_correct(
+        &self,
+        state: &State<'_>,
+        nodes: Range<usize>,
+        out: &mut [Real],
+    ) -> Result<(), StepError> {
+        if !state.belongs_to(self) {
+            return Err(StepError::WrongModel);
+        }
+        if nodes.start > nodes.end || nodes.end > self.output || out.len() != 3 * nodes.len() {
+            return Err(StepError::NodeRange);
+        }
+        self.reconstruct_range(state, nodes, out, true);
+        Ok(())
+    }
+
+    /// Stage 2 on checked arguments: `force` is the given modal force, or `None` for the one
+    /// stage 1 left in the state's scratch. On success the state's scratch holds the q the
+    /// rows multiply (q, or S q for `i16` rows) for stage 3.
+    fn integrate_staged(
+        &self,
+        s: &mut State<'_>,
+        dt: Real,
+        force: Option<&[Real]>,
+    ) -> Result<(), StepError> {
         let r = self.modes;
         let rho2_f0 = s.period_rho2();
-        let (force, rest) = s.scratch.split_at_mut(r.min(s.scratch.len()));
+        let (staged_q, rest) = s.scratch.split_at_mut(r.min(s.scratch.len()));
         let (v_new, rest) = rest.split_at_mut(r.min(rest.len()));
         let (a_new, _) = rest.split_at_mut(r.min(rest.len()));
-        self.project(&load, s.u, force, v_new);
-        if !force.iter().all(|x| x.is_finite()) {
-            return Err(StepError::Overflow);
+        if let Some(f) = force {
+            staged_q.copy_from_slice(f);
+        }
+        // On a refusal the scratch is put back to the q the rows multiply, which stage 3
+        // reads: a refused step leaves every word stage 3 reads as it was.
+        let refuse = |staged_q: &mut [Real], q: &[Real]| {
+            self.write_row_q(q, staged_q);
+            Err(StepError::Overflow)
+        };
+        if !staged_q.iter().all(|x| x.is_finite()) {
+            return refuse(staged_q, s.q);
         }
 
         // Each mode's update once: staged in the scratch (q over the spent force), checked,
         // then committed. |q_j| · bound ≤ limit for every j is the same test as
         // max_j |q_j| · bound ≤ limit, since rounding is monotone.
         let rho2 = self.deformation_rho2(s.q);
-        let rho2_f = self.period_rho2(force);
+        let rho2_f = self.period_rho2(staged_q);
         let whirl = self.whirl_rates(s.q, s.v);
+        let mut overflow = false;
         let modes = self
             .eigenvalues
             .iter()
             .zip(self.damping)
             .zip(s.q.iter().zip(s.v.iter()).zip(s.a.iter()))
-            .zip(force.iter_mut().zip(v_new.iter_mut()).zip(a_new.iter_mut()));
+            .zip(
+                staged_q
+                    .iter_mut()
+                    .zip(v_new.iter_mut())
+                    .zip(a_new.iter_mut()),
+            );
         for (j, (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an))) in modes.enumerate() {
             let c = self.deformed_damping(j, c, rho2, self.radial_share(j, &whirl));
             let turning = self.whirl_stiffness(j, &whirl);
@@ -168,29 +349,65 @@ impl<'a> Model<'a> {
             if !(n.q.is_finite() && n.v.is_finite() && n.a.is_finite())
                 || n.q.abs() * self.row_bound > OUTPUT_LIMIT
             {
-                return Err(StepError::Overflow);
+                overflow = true;
+                break;
             }
             (*f, *vn, *an) = (n.q, n.v, n.a);
         }
+        if overflow {
+            return refuse(staged_q, s.q);
+        }
         for (dst, src) in [
-            (&mut *s.q, &*force),
+            (&mut *s.q, &*staged_q),
             (&mut *s.v, &*v_new),
             (&mut *s.a, &*a_new),
         ] {
             dst.iter_mut().zip(src).for_each(|(d, x)| *d = *x);
         }
+        // The spent force's words take the q the rows multiply.
+        self.write_row_q(s.q, staged_q);
         s.set_period_rho2(rho2_f);
+        Ok(())
+    }
 
-        // The spent force's words take S q for i16 rows.
-        let (sq, _) = s.scratch.split_at_mut(r.min(s.scratch.len()));
-        self.reconstruct(s.q, sq, s.u, out);
+    /// ũ of every stored node into the state, when it keeps them.
+    fn reconstruct_all_stored(&self, s: &mut State<'_>) {
+        let (row_q, u) = s.reconstruct_parts();
+        if !u.is_empty() {
+            let _ = self.reconstruct(row_q, 0..self.stored, u);
+        }
+    }
+
+    /// Stage 3b on checked arguments; `correct` false writes ũ alone.
+    fn reconstruct_range(
+        &self,
+        s: &State<'_>,
+        nodes: Range<usize>,
+        out: &mut [Real],
+        correct: bool,
+    ) {
+        let outputs = self.output_nodes.get(nodes.clone()).unwrap_or(&[]);
+        if !s.u.is_empty() {
+            for (o, &k) in out.chunks_exact_mut(3).zip(outputs) {
+                let k = k as usize;
+                if let Some(uk) = s.u.get(3 * k..3 * k + 3) {
+                    o.copy_from_slice(uk);
+                }
+            }
+        } else {
+            let row_q = s.scratch.get(..self.modes).unwrap_or(&[]);
+            match self.phi {
+                PhiRows::F32(rows) => reconstruct_some(rows, outputs, row_q, out),
+                PhiRows::F16(rows) => reconstruct_some(rows, outputs, row_q, out),
+                PhiRows::I16 { rows, .. } => reconstruct_some(rows, outputs, row_q, out),
+            }
+        }
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
         if correct {
-            self.correct_outputs(s, load, out);
+            self.correct_outputs(s, nodes, out);
         }
         #[cfg(not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")))]
-        let _ = correct;
-        Ok(())
+        let _ = (correct, nodes);
     }
 
     /// ρ² = Σ_k ι_k q_k² of the deformation damping (0 without it), capped at
@@ -314,34 +531,42 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// `force = Φᵀ f` for the load; with warping, the rotations from the previous ũ `u`.
-    /// `sum` (r words) is scratch for the unscaled Φ̂ᵀ f of `i16` rows.
-    fn project(&self, load: &Load<'_>, u: &[Real], force: &mut [Real], sum: &mut [Real]) {
+    /// `force = Φᵀ f` (r words) for the checked load; with warping, the rotations from the
+    /// previous ũ `u`. For `i16` rows the per-node sum Φ̂ᵀ f is taken in `force` first and
+    /// scaled once, `force_j = p_j · g + s_j (Φ̂ᵀ f)_j`.
+    fn project_sum(&self, load: &Load<'_>, u: &[Real], force: &mut [Real]) {
         let (g, forces, circular) = (load.acceleration, load.forces, load.circular_field());
         let r = self.modes;
         let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
         let (p1, p2) = rest.split_at(r.min(rest.len()));
-        for (((f, &a), &b), &c) in force.iter_mut().zip(p0).zip(p1).zip(p2) {
-            *f = a * g[0] + b * g[1] + c * g[2];
-        }
+        let uniform = |(&a, &b), &c| a * g[0] + b * g[1] + c * g[2];
+        let per_node = self.warps() || forces.is_some() || circular.is_some();
         let nodes = NodeLoad {
             g,
             forces,
             circular,
             u,
         };
-        if !self.warps() && forces.is_none() && circular.is_none() {
-            return;
-        }
         match self.phi {
-            PhiRows::F32(rows) => self.project_nodes(rows, &nodes, force),
-            PhiRows::F16(rows) => self.project_nodes(rows, &nodes, force),
-            PhiRows::I16 { rows, scales } => {
-                debug_assert!(sum.len() == r && scales.len() == r);
-                sum.fill(0.0);
-                self.project_nodes(rows, &nodes, sum);
-                for ((f, &x), &s) in force.iter_mut().zip(sum.iter()).zip(scales) {
-                    *f += s * x;
+            PhiRows::I16 { rows, scales } if per_node => {
+                debug_assert!(scales.len() == r);
+                force.fill(0.0);
+                self.project_nodes(rows, &nodes, force);
+                let columns = p0.iter().zip(p1).zip(p2).zip(scales);
+                for (f, ((ab, c), &s)) in force.iter_mut().zip(columns) {
+                    *f = uniform(ab, c) + s * *f;
+                }
+            }
+            _ => {
+                for (f, (ab, c)) in force.iter_mut().zip(p0.iter().zip(p1).zip(p2)) {
+                    *f = uniform(ab, c);
+                }
+                if per_node {
+                    match self.phi {
+                        PhiRows::F32(rows) => self.project_nodes(rows, &nodes, force),
+                        PhiRows::F16(rows) => self.project_nodes(rows, &nodes, force),
+                        PhiRows::I16 { .. } => {}
+                    }
                 }
             }
         }
@@ -412,60 +637,26 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// The q the rows multiply: q itself, or for `i16` rows S q, written into `sq` (r words).
-    fn row_q<'q>(&self, q: &'q [Real], sq: &'q mut [Real]) -> &'q [Real] {
+    /// The q the rows multiply into `dst` (r words): q itself, or for `i16` rows S q.
+    pub(crate) fn write_row_q(&self, q: &[Real], dst: &mut [Real]) {
         match self.phi {
             PhiRows::I16 { scales, .. } => {
-                debug_assert!(sq.len() == q.len() && scales.len() == q.len());
-                for ((d, &x), &s) in sq.iter_mut().zip(q).zip(scales) {
+                debug_assert!(dst.len() == q.len() && scales.len() == q.len());
+                for ((d, &x), &s) in dst.iter_mut().zip(q).zip(scales) {
                     *d = x * s;
                 }
-                sq
             }
-            _ => q,
-        }
-    }
-
-    /// ũ = Φ q of every stored node into `u` (nothing if `u` is empty); `sq` is r words of
-    /// scratch.
-    pub(crate) fn reconstruct_stored(&self, q: &[Real], sq: &mut [Real], u: &mut [Real]) {
-        if u.is_empty() {
-            return;
-        }
-        let q = self.row_q(q, sq);
-        match self.phi {
-            PhiRows::F32(rows) => reconstruct_all(rows, q, u),
-            PhiRows::F16(rows) => reconstruct_all(rows, q, u),
-            PhiRows::I16 { rows, .. } => reconstruct_all(rows, q, u),
-        }
-    }
-
-    /// ũ = Φ q into `out` (and, when the state keeps it, into every stored node's `u`);
-    /// `sq` is r words of scratch.
-    fn reconstruct(&self, q: &[Real], sq: &mut [Real], u: &mut [Real], out: &mut [Real]) {
-        if !u.is_empty() {
-            self.reconstruct_stored(q, sq, u);
-            for (o, &k) in out.chunks_exact_mut(3).zip(self.output_nodes) {
-                let k = k as usize;
-                if let Some(uk) = u.get(3 * k..3 * k + 3) {
-                    o.copy_from_slice(uk);
-                }
-            }
-        } else {
-            let q = self.row_q(q, sq);
-            let nodes = self.output_nodes;
-            match self.phi {
-                PhiRows::F32(rows) => reconstruct_some(rows, nodes, q, out),
-                PhiRows::F16(rows) => reconstruct_some(rows, nodes, q, out),
-                PhiRows::I16 { rows, .. } => reconstruct_some(rows, nodes, q, out),
-            }
+            _ => dst.iter_mut().zip(q).for_each(|(d, &x)| *d = x),
         }
     }
 
     /// Brings the state's p, d cache up to date for `load`'s field.
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-    pub(super) fn update_field(&self, n: &super::ModelNet<'_>, s: &mut State<'_>, load: &Load<'_>) {
+    pub(super) fn update_field(&self, s: &mut State<'_>, load: &Load<'_>) {
         use crate::correction::{potential_digression, unit_direction};
+        let Some(n) = &self.net else {
+            return;
+        };
         #[cfg(feature = "circular")]
         if let Some(cf) = load.circular.filter(|cf| cf.magnitude() != 0.0) {
             let key = FieldKey::Circular(cf.axis(), cf.point());
@@ -503,32 +694,27 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// Overwrites `out` with u = ũ + δu when the model has a network.
+    /// Overwrites `out` (output nodes `nodes`) with u = ũ + δu when the model has a network.
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-    fn correct_outputs(&self, s: &mut State<'_>, load: Load<'_>, out: &mut [Real]) {
+    fn correct_outputs(&self, s: &State<'_>, nodes: Range<usize>, out: &mut [Real]) {
         let (Some(n), Some(st)) = (&self.net, self.stencil) else {
             return;
         };
-        self.update_field(n, s, &load);
-        let tanh = s.net_tanh();
-        let wide = crate::batch::WideNet::view(&n.net, s.wide);
-        match wide {
-            // The batched path evaluates the fast tanh; a state that chose libm's (to measure
-            // against it) takes the scalar path, as does one whose widened words are missing.
-            Some(wide) if tanh == crate::net::Tanh::Fast => {
-                self.correct_batched(&wide, n, st, s.u, s.pd, s.scratch, out)
-            }
-            _ => {
-                let mut net = n.net;
-                net.set_tanh(tanh);
-                self.correct_scalar(&net, n, st, s.u, s.pd, out);
-            }
-        }
+        // The prepared words belong to this model (checked with the state), so the view exists.
+        let Some(wide) = crate::batch::WideNet::view(&n.net, s.prepared.wide()) else {
+            return;
+        };
+        let pd = s.pd.get(2 * nodes.start..2 * nodes.end).unwrap_or(&[]);
+        let outputs = self.output_nodes.get(nodes).unwrap_or(&[]);
+        self.correct_batched(&wide, n, st, outputs, s.u, pd, out);
     }
 
-    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    #[cfg(all(
+        test,
+        any(feature = "net-f32", feature = "net-i16", feature = "net-i8")
+    ))]
     /// The correction one node at a time (`crate::correction::correct_node`): the oracle the
-    /// batched path is tested against, and the path of a state that chose `Tanh::Libm`.
+    /// batched path is tested against.
     pub(super) fn correct_scalar(
         &self,
         net: &crate::net::Net<'_>,
@@ -559,21 +745,25 @@ impl<'a> Model<'a> {
     }
 
     #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
-    /// The correction over batches of [`crate::batch::LANES`] output nodes in
-    /// structure-of-arrays form (`crate::batch::correct`): per batch, gather ũ, w (from the
-    /// stencil), g, h and p, d into the scratch lanes, correct, and add δu to `out`.
+    /// The correction over batches of [`crate::batch::LANES`] of the output nodes `outputs`
+    /// (stored-node indices; `pd_all` and `out` theirs) in structure-of-arrays form
+    /// (`crate::batch::correct`): per batch, gather ũ, w (from the stencil), g, h and p, d
+    /// into lanes on the stack, correct, and add δu to `out`. Each lane's arithmetic is its
+    /// own, so how the nodes fall into batches does not change any result.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn correct_batched(
         &self,
         wide: &crate::batch::WideNet<'_>,
         n: &super::ModelNet<'_>,
         st: super::Stencil<'_>,
+        outputs: &[u32],
         u_all: &[Real],
         pd_all: &[Real],
-        scratch: &mut [Real],
         out: &mut [Real],
     ) {
         use crate::batch::LANES;
+        let mut lanes = [0.0 as Real; BATCH_LANE_WORDS];
+        let scratch = &mut lanes[..];
         let (u, rest) = scratch.split_at_mut((3 * LANES).min(scratch.len()));
         let (w, rest) = rest.split_at_mut((3 * LANES).min(rest.len()));
         let (gh, rest) = rest.split_at_mut((2 * LANES).min(rest.len()));
@@ -581,7 +771,7 @@ impl<'a> Model<'a> {
         let (du, _) = rest.split_at_mut((3 * LANES).min(rest.len()));
         let batches = out
             .chunks_mut(3 * LANES)
-            .zip(self.output_nodes.chunks(LANES))
+            .zip(outputs.chunks(LANES))
             .zip(pd_all.chunks(2 * LANES));
         for ((out, nodes), pd_in) in batches {
             let m = nodes.len();

@@ -3,6 +3,7 @@
 
 extern crate std;
 
+use std::boxed::Box;
 use std::vec;
 use std::vec::Vec;
 
@@ -36,14 +37,14 @@ impl Rng {
 /// Network weight kinds the tests can build (`.dwn` tags).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(dead_code)]
-enum Kind {
+pub(super) enum Kind {
     F32 = 0,
     I16 = 1,
     I8 = 2,
 }
 
 /// The arrays of one synthetic asset, independent of either format.
-struct Content {
+pub(super) struct Content {
     warping: bool,
     stencil: bool,
     net: Option<Kind>,
@@ -195,7 +196,7 @@ fn dwn(rng: &mut Rng, kind: Kind) -> Vec<u8> {
 }
 
 impl Content {
-    fn new(seed: u64, warping: bool, net: Option<Kind>) -> Self {
+    pub(super) fn new(seed: u64, warping: bool, net: Option<Kind>) -> Self {
         let mut rng = Rng(seed);
         let (r, n, o) = (6usize, 24usize, 10usize);
         let stencil = warping || net.is_some();
@@ -322,7 +323,7 @@ impl Content {
     }
 
     /// The version-2 file.
-    fn v1(&self) -> Vec<u8> {
+    pub(super) fn v1(&self) -> Vec<u8> {
         let w = self.writer();
         let mut out = vec![0u8; w.encoded_len().unwrap()];
         assert_eq!(w.write(&mut out).unwrap(), out.len());
@@ -331,14 +332,14 @@ impl Content {
 }
 
 /// Bytes copied to a 16-byte-aligned address (plus `shift`).
-struct Placed {
+pub(super) struct Placed {
     buf: Vec<u8>,
     at: usize,
     len: usize,
 }
 
 impl Placed {
-    fn new(bytes: &[u8], shift: usize) -> Self {
+    pub(super) fn new(bytes: &[u8], shift: usize) -> Self {
         let mut buf = vec![0u8; bytes.len() + 32];
         let at = buf.as_ptr().align_offset(16) + shift;
         buf[at..at + bytes.len()].copy_from_slice(bytes);
@@ -349,7 +350,7 @@ impl Placed {
         }
     }
 
-    fn bytes(&self) -> &[u8] {
+    pub(super) fn bytes(&self) -> &[u8] {
         &self.buf[self.at..self.at + self.len]
     }
 }
@@ -790,7 +791,7 @@ fn corruption_never_panics() {
                 let placed = Placed::new(&b, 0);
                 let m = Model::from_bytes(placed.bytes()).unwrap();
                 let mut w = vec![0.0; m.state_len()];
-                let mut s = State::new(&m, &mut w).unwrap();
+                let mut s = State::new(&m, &prepared(&m), &mut w).unwrap();
                 let mut out = vec![0.0; m.output_len()];
                 for _ in 0..3 {
                     let _ = m.step(&mut s, 1e-2, Load::uniform([0.0, -9.81, 0.0]), &mut out);
@@ -816,11 +817,11 @@ fn state_storage_and_identity() {
     let mb = Model::from_bytes(b.bytes()).unwrap();
     let mut short = vec![0.0; ma.state_len() - 1];
     assert_eq!(
-        State::new(&ma, &mut short).unwrap_err(),
+        State::new(&ma, &prepared(&ma), &mut short).unwrap_err(),
         LoadError::StorageTooSmall
     );
     let mut words = vec![0.0; ma.state_len() + 8];
-    let mut s = State::new(&ma, &mut words).unwrap();
+    let mut s = State::new(&ma, &prepared(&ma), &mut words).unwrap();
     assert_eq!(s.model_crc(), ma.crc());
     let mut out = vec![0.0; mb.output_len()];
     let g = Load::uniform([0.0, -9.81, 0.0]);
@@ -848,7 +849,7 @@ fn bad_step_input_leaves_the_state_unchanged() {
     let placed = Placed::new(&rich(21).v1(), 0);
     let m = Model::from_bytes(placed.bytes()).unwrap();
     let mut words = vec![0.0; m.state_len()];
-    let mut s = State::new(&m, &mut words).unwrap();
+    let mut s = State::new(&m, &prepared(&m), &mut words).unwrap();
     let mut out = vec![0.0; m.output_len()];
     let g = Load::uniform([0.0, -9.81, 0.0]);
     for _ in 0..20 {
@@ -934,8 +935,8 @@ fn states_share_one_model() {
     let placed = Placed::new(&rich(22).v1(), 0);
     let m = Model::from_bytes(placed.bytes()).unwrap();
     let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
-    let mut s1 = State::new(&m, &mut w1).unwrap();
-    let mut s2 = State::new(&m, &mut w2).unwrap();
+    let mut s1 = State::new(&m, &prepared(&m), &mut w1).unwrap();
+    let mut s2 = State::new(&m, &prepared(&m), &mut w2).unwrap();
     let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
     for _ in 0..50 {
         m.step(&mut s1, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o1)
@@ -949,7 +950,7 @@ fn states_share_one_model() {
         }
     }
     assert_ne!(o1, o2);
-    let mut s3 = State::new(&m, &mut w2).unwrap();
+    let mut s3 = State::new(&m, &prepared(&m), &mut w2).unwrap();
     for _ in 0..50 {
         m.step(&mut s3, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o2)
             .unwrap();
@@ -959,30 +960,21 @@ fn states_share_one_model() {
 
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 #[test]
-fn tanh_choice_is_per_state() {
-    use crate::net::Tanh;
+fn the_correction_moves_the_output_and_reports_its_features() {
     let c = rich(23);
     let placed = Placed::new(&c.v1(), 0);
     let m = Model::from_bytes(placed.bytes()).unwrap();
-    let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
-    let mut fast = State::new(&m, &mut w1).unwrap();
-    let mut exact = State::new(&m, &mut w2).unwrap();
-    assert!(exact.set_net_tanh(Tanh::Libm));
-    assert_eq!(exact.net_tanh(), Tanh::Libm);
-    assert_eq!(fast.net_tanh(), Tanh::Fast);
-    let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
+    let mut w1 = vec![0.0; m.state_len()];
+    let mut fast = State::new(&m, &prepared(&m), &mut w1).unwrap();
+    let mut o1 = vec![0.0; m.output_len()];
     for _ in 0..100 {
-        let g = Load::uniform([0.0, -9.81, 0.0]);
-        m.step(&mut fast, 1e-3, g, &mut o1).unwrap();
-        m.step(&mut exact, 1e-3, g, &mut o2).unwrap();
+        m.step(&mut fast, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o1)
+            .unwrap();
     }
     let scale = o1.iter().fold(0.0f32, |a, x| a.max(x.abs()));
-    for (a, b) in o1.iter().zip(&o2) {
-        assert!((a - b).abs() <= 1e-5 * scale);
-    }
     // The correction is not a no-op on this content.
     let mut w3 = vec![0.0; m.state_len()];
-    let mut linear = State::new(&m, &mut w3).unwrap();
+    let mut linear = State::new(&m, &prepared(&m), &mut w3).unwrap();
     let mut o3 = vec![0.0; m.output_len()];
     for _ in 0..100 {
         m.step_linear(&mut linear, 1e-3, Load::uniform([0.0, -9.81, 0.0]), &mut o3)
@@ -1021,17 +1013,18 @@ fn owned_model_and_state() {
     let m = owned.model();
     let placed = Placed::new(&bytes, 0);
     let borrowed = Model::from_bytes(placed.bytes()).unwrap();
-    let mut st = OwnedState::new(&m).unwrap();
+    let mut st = OwnedState::new(&m, &prepared(&m)).unwrap();
     let mut words = vec![0.0; borrowed.state_len()];
-    let mut s = State::new(&borrowed, &mut words).unwrap();
+    let mut s = State::new(&borrowed, &prepared(&borrowed), &mut words).unwrap();
     let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
     for _ in 0..30 {
         let g = Load::uniform([1.0, -9.81, 0.0]);
-        m.step(&mut st.state(), 1e-3, g, &mut o1).unwrap();
+        m.step(&mut st.state(&owned.prepared()), 1e-3, g, &mut o1)
+            .unwrap();
         borrowed.step(&mut s, 1e-3, g, &mut o2).unwrap();
     }
     assert_eq!(o1, o2);
-    assert_eq!(st.state().q(), s.q());
+    assert_eq!(st.state(&owned.prepared()).q(), s.q());
     assert_eq!(
         OwnedModel::from_bytes(&bytes[1..]).unwrap_err(),
         LoadError::BadMagic
@@ -1047,33 +1040,36 @@ fn resume_views_the_same_words_again() {
     let g = Load::uniform([0.5, -9.81, 0.0]);
     let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
     let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
-    let mut s1 = State::new(&m, &mut w1).unwrap();
+    let mut s1 = State::new(&m, &prepared(&m), &mut w1).unwrap();
     for _ in 0..40 {
         m.step(&mut s1, 1e-3, g, &mut o1).unwrap();
     }
-    State::new(&m, &mut w2).unwrap();
+    State::new(&m, &prepared(&m), &mut w2).unwrap();
     for _ in 0..40 {
         // A fresh view every frame, as a C caller would make.
-        let mut s2 = State::resume(&m, &mut w2).unwrap();
+        let mut s2 = State::resume(&m, &prepared(&m), &mut w2).unwrap();
         m.step(&mut s2, 1e-3, g, &mut o2).unwrap();
     }
     assert_eq!(o1, o2);
     assert_eq!(
-        State::resume(&m, &mut w2[..10]).unwrap_err(),
+        State::resume(&m, &prepared(&m), &mut w2[..10]).unwrap_err(),
         LoadError::StorageTooSmall
     );
     let mut w3 = vec![0.0; other.state_len().max(m.state_len())];
-    State::new(&other, &mut w3).unwrap();
-    assert_eq!(State::resume(&m, &mut w3).unwrap_err(), LoadError::BadState);
+    State::new(&other, &prepared(&other), &mut w3).unwrap();
+    assert_eq!(
+        State::resume(&m, &prepared(&m), &mut w3).unwrap_err(),
+        LoadError::BadState
+    );
     let mut bad = w2.clone();
     bad[STATE_HEADER_WORDS] = f32::NAN;
     assert_eq!(
-        State::resume(&m, &mut bad).unwrap_err(),
+        State::resume(&m, &prepared(&m), &mut bad).unwrap_err(),
         LoadError::BadState
     );
     let mut zero = vec![0.0; m.state_len()];
     assert_eq!(
-        State::resume(&m, &mut zero).unwrap_err(),
+        State::resume(&m, &prepared(&m), &mut zero).unwrap_err(),
         LoadError::BadState
     );
 }
@@ -1087,36 +1083,39 @@ fn attach_rewraps_in_constant_time_and_checks_identity() {
     let g = Load::uniform([0.0, -9.81, 0.3]);
     let (mut w1, mut w2) = (vec![0.0; m.state_len()], vec![0.0; m.state_len()]);
     let (mut o1, mut o2) = (vec![0.0; m.output_len()], vec![0.0; m.output_len()]);
-    let mut s1 = State::new(&m, &mut w1).unwrap();
-    State::new(&m, &mut w2).unwrap();
+    let mut s1 = State::new(&m, &prepared(&m), &mut w1).unwrap();
+    State::new(&m, &prepared(&m), &mut w2).unwrap();
     for _ in 0..40 {
         m.step(&mut s1, 1e-3, g, &mut o1).unwrap();
-        let mut s2 = State::attach(&m, &mut w2).unwrap();
+        let mut s2 = State::attach(&m, &prepared(&m), &mut w2).unwrap();
         m.step(&mut s2, 1e-3, g, &mut o2).unwrap();
     }
     assert_eq!(o1, o2);
     assert_eq!(w1, w2);
     assert_eq!(State::header_crc(&w2), Some(m.crc()));
     assert_eq!(
-        State::attach(&m, &mut w2[..STATE_HEADER_WORDS]).unwrap_err(),
+        State::attach(&m, &prepared(&m), &mut w2[..STATE_HEADER_WORDS]).unwrap_err(),
         LoadError::StorageTooSmall
     );
     // Another model's state, zeroed words and a damaged header carry no identity of `m`.
     let mut w3 = vec![0.0; other.state_len().max(m.state_len())];
-    State::new(&other, &mut w3).unwrap();
+    State::new(&other, &prepared(&other), &mut w3).unwrap();
     assert_eq!(State::header_crc(&w3), Some(other.crc()));
-    assert_eq!(State::attach(&m, &mut w3).unwrap_err(), LoadError::BadState);
+    assert_eq!(
+        State::attach(&m, &prepared(&m), &mut w3).unwrap_err(),
+        LoadError::BadState
+    );
     let mut zero = vec![0.0; m.state_len()];
     assert_eq!(State::header_crc(&zero), None);
     assert_eq!(
-        State::attach(&m, &mut zero).unwrap_err(),
+        State::attach(&m, &prepared(&m), &mut zero).unwrap_err(),
         LoadError::BadState
     );
     for k in 0..STATE_HEADER_WORDS {
         let mut bad = w2.clone();
         bad[k] = 0.5;
         // Words 0-3 and 10 are the identity and the tags; the others are the cached field.
-        let refused = State::attach(&m, &mut bad).is_err();
+        let refused = State::attach(&m, &prepared(&m), &mut bad).is_err();
         assert_eq!(refused, matches!(k, 0..=3 | 10), "header word {k}");
     }
     assert_eq!(State::header_crc(&[]), None);
@@ -1127,7 +1126,7 @@ fn output_positions_are_rest_plus_displacement() {
     let a = Placed::new(&rich(30).v1(), 0);
     let m = Model::from_bytes(a.bytes()).unwrap();
     let mut w = vec![0.0; m.state_len()];
-    let mut s = State::new(&m, &mut w).unwrap();
+    let mut s = State::new(&m, &prepared(&m), &mut w).unwrap();
     let mut u = vec![0.0; m.output_len()];
     for _ in 0..10 {
         m.step(&mut s, 1e-2, Load::uniform([0.0, -9.81, 0.0]), &mut u)
@@ -1183,7 +1182,7 @@ fn batched_correction_matches_the_scalar_one() {
         let placed = Placed::new(&c.v1(), 0);
         let m = Model::from_bytes(placed.bytes()).unwrap();
         let mut words = vec![0.0f32; m.state_len()];
-        let mut s = State::new(&m, &mut words).unwrap();
+        let mut s = State::new(&m, &prepared(&m), &mut words).unwrap();
         let mut lin = vec![0.0f32; m.output_len()];
         let mut worst = 0.0f32;
         let mut scale = 0.0f32;
@@ -1194,11 +1193,11 @@ fn batched_correction_matches_the_scalar_one() {
             let (Some(n), Some(st)) = (&m.net, m.stencil) else {
                 panic!("the content has a network and a stencil");
             };
-            m.update_field(n, &mut s, &Load::uniform(g));
+            m.update_field(&mut s, &Load::uniform(g));
             let (mut a, mut b) = (lin.clone(), lin.clone());
             m.correct_scalar(&n.net, n, st, s.u, s.pd, &mut a);
-            let wide = crate::batch::WideNet::view(&n.net, s.wide).unwrap();
-            m.correct_batched(&wide, n, st, s.u, s.pd, s.scratch, &mut b);
+            let wide = crate::batch::WideNet::view(&n.net, s.prepared.wide()).unwrap();
+            m.correct_batched(&wide, n, st, m.output_nodes, s.u, s.pd, &mut b);
             for (x, y) in a.iter().zip(&b) {
                 worst = worst.max((x - y).abs());
                 scale = scale.max(x.abs());
@@ -1272,7 +1271,7 @@ fn absent_hold_is_zero_hold() {
         let placed = Placed::new(&bytes, 0);
         let m = Model::from_bytes(placed.bytes()).unwrap();
         let mut words = vec![0.0f32; m.state_len()];
-        let mut s = State::new(&m, &mut words).unwrap();
+        let mut s = State::new(&m, &prepared(&m), &mut words).unwrap();
         let mut out = vec![0.0f32; m.output_len()];
         let mut all = Vec::new();
         for k in 0..20 {
@@ -1315,7 +1314,7 @@ fn load_at<'f>(k: usize, forces: &'f [f32]) -> crate::Load<'f> {
 
 impl Content {
     /// The version-2 file with Φ narrowed to `precision` by the public helpers.
-    fn v1_as(&self, precision: PhiPrecision) -> Vec<u8> {
+    pub(super) fn v1_as(&self, precision: PhiPrecision) -> Vec<u8> {
         let r = self.eigenvalues.len();
         let mut halves = vec![0u16; self.mode_rows.len()];
         let mut shorts = vec![0i16; self.mode_rows.len()];
@@ -1362,8 +1361,8 @@ fn precision_error(content: &Content, precision: PhiPrecision) -> PrecisionError
     let mut w0 = vec![0.0f32; m0.state_len()];
     let mut w1 = vec![0.0f32; m1.state_len()];
     assert_eq!(w0.len(), w1.len());
-    let mut s0 = State::new(&m0, &mut w0).unwrap();
-    let mut s1 = State::new(&m1, &mut w1).unwrap();
+    let mut s0 = State::new(&m0, &prepared(&m0), &mut w0).unwrap();
+    let mut s1 = State::new(&m1, &prepared(&m1), &mut w1).unwrap();
     let n = m0.stored_node_count();
     let forces: Vec<f32> = (0..3 * n).map(|i| 0.05 * libm::sinf(i as f32)).collect();
     let mut o0 = vec![0.0f32; m0.output_len()];
@@ -1497,7 +1496,7 @@ fn set_state_reconstructs_in_every_precision() {
         let placed = Placed::new(&c.v1_as(precision), 0);
         let model = Model::from_bytes(placed.bytes()).unwrap();
         let mut words = vec![0.0f32; model.state_len()];
-        let mut state = State::new(&model, &mut words).unwrap();
+        let mut state = State::new(&model, &prepared(&model), &mut words).unwrap();
         state.set_state(&model, &q, &zeros, &zeros).unwrap();
         let u = state.linear_displacements().to_vec();
         match &want {
@@ -1930,4 +1929,11 @@ fn writer_refuses_inconsistent_render_sections() {
         c.writer().encoded_len(),
         Err(WriteError::Shape(SectionKind::RenderVertices))
     );
+}
+
+/// A prepared model for `model` whose words live for the rest of the test run (leaked: test
+/// code only), so a test can make states without keeping the words in scope.
+pub(super) fn prepared(model: &Model<'_>) -> Prepared<'static> {
+    let words = Box::leak(vec![0.0f32; model.prepared_len()].into_boxed_slice());
+    Prepared::new(model, words).unwrap()
 }

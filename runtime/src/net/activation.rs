@@ -22,8 +22,8 @@
 //!
 //! Cost: one clamp, two multiplies, a float→int→float round trip, five multiply-adds, one
 //! integer add into the exponent, one divide — no branches, no table, so the loop over a
-//! layer's outputs vectorises. libm's `tanhf` (kept as [`Tanh::Libm`] to compare against)
-//! branches on |x| and calls `expm1f`.
+//! layer's outputs vectorises. libm's `tanhf`, which branches on |x| and calls `expm1f`, is what
+//! the benches measure it against.
 
 /// |x| beyond which tanh x is taken as tanh 9.
 pub(crate) const SATURATE: f32 = 9.0;
@@ -37,17 +37,6 @@ pub(crate) const C2: f32 = 0.240_159_27;
 pub(crate) const C3: f32 = 0.055_818_677;
 pub(crate) const C4: f32 = 0.008_990_995;
 pub(crate) const C5: f32 = 0.001_879_318_6;
-
-/// Which tanh the hidden layers use.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Tanh {
-    /// [`tanh`]: branch-free, max abs error < 2e-6 over every f32. The default.
-    #[default]
-    Fast,
-    /// `libm::tanhf` (≈ 1 ulp, slower: `docs/benchmarks.md`): kept to measure the fast one
-    /// against.
-    Libm,
-}
 
 /// Fast f32 tanh (see the module doc): odd, non-decreasing, |tanh x| ≤ 1, NaN → NaN.
 #[inline(always)]

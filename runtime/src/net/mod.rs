@@ -75,9 +75,9 @@ mod activation;
 mod error;
 mod format;
 
+pub use activation::tanh;
 /// The fast tanh's constants, for the batched copy in `crate::batch::math`.
 pub(crate) use activation::{C1, C2, C3, C4, C5, SATURATE, TWO_LOG2_E};
-pub use activation::{Tanh, tanh};
 pub use error::{ForwardError, NetError, NetSection};
 pub use format::{NET_PREAMBLE_LEN, NetHeader, NetStorage, net_preamble};
 pub(crate) use format::{Shape, parse as parse_file};
@@ -346,7 +346,6 @@ pub struct Net<'a> {
     output_std: [f32; OUTPUTS],
     output_bound: f32,
     layer: [Layer<'a>; MAX_LAYERS],
-    tanh: Tanh,
 }
 
 fn take<'a, T>(buf: &mut &'a mut [T], n: usize) -> Result<&'a mut [T], NetError> {
@@ -492,7 +491,6 @@ impl<'a> Net<'a> {
             output_std: [0.0; OUTPUTS],
             output_bound: 0.0,
             layer: [EMPTY_LAYER; MAX_LAYERS],
-            tanh: Tanh::Fast,
         };
         let (a, rest) = norm.split_at(INPUTS);
         net.input_mean.copy_from_slice(a);
@@ -705,16 +703,6 @@ impl<'a> Net<'a> {
         })
     }
 
-    /// The hidden layers' tanh ([`Tanh::Fast`] after load).
-    pub fn tanh_kind(&self) -> Tanh {
-        self.tanh
-    }
-
-    /// Chooses the hidden layers' tanh; [`Tanh::Libm`] exists to measure [`tanh`] against.
-    pub fn set_tanh(&mut self, tanh: Tanh) {
-        self.tanh = tanh;
-    }
-
     /// μ_in, σ_in, μ_out, σ_out: the affine maps around the layers, for the batched forward
     /// (`crate::batch`).
     pub(crate) fn standardisation(
@@ -794,11 +782,9 @@ impl<'a> Net<'a> {
         for (l, layer) in self.layer.iter().take(self.layers).enumerate() {
             layer.apply(&cur[..], &mut next[..]);
             if l < last {
-                let hidden = next.iter_mut().take(layer.n_out);
-                match self.tanh {
-                    Tanh::Fast => hidden.for_each(|v| *v = tanh(*v)),
-                    Tanh::Libm => hidden.for_each(|v| *v = libm::tanhf(*v)),
-                }
+                next.iter_mut()
+                    .take(layer.n_out)
+                    .for_each(|v| *v = tanh(*v));
             }
             core::mem::swap(&mut cur, &mut next);
         }

@@ -1,0 +1,131 @@
+//! What every instance of a [`Model`] derives from it, built once into caller memory and
+//! borrowed by every [`crate::State`]: the network's weights widened to f32 in the batched
+//! layout (`crate::batch`).
+//!
+//! Layout of the words, f32 ([`Model::prepared_len`]):
+//!
+//! | words | what |
+//! |---|---|
+//! | [`PREPARED_HEADER_WORDS`] | a fixed mark and the model's CRC (two exact 16-bit halves) |
+//! | `batch::widened_len` (network only) | the widened weights (504 words for 7-16-16-3, 792 for 7-16-16-16-3) |
+//!
+//! A hundred instances of one model share one `Prepared`: the widened weights exist once,
+//! where the GPU path also uploads them from.
+
+use super::Model;
+use crate::{LoadError, Real};
+
+/// Words at the start of a prepared model's storage: a mark and the model's CRC.
+pub const PREPARED_HEADER_WORDS: usize = 4;
+
+const MARK: usize = 0;
+const CRC_LO: usize = 1;
+const CRC_HI: usize = 2;
+/// "DWP1" as f32 bits (a finite number), so that zeroed words carry no identity.
+const MARK_VALUE: u32 = u32::from_le_bytes(*b"1PWD");
+
+/// The per-model data every [`crate::State`] of a model borrows (module doc): a `Copy` view
+/// of caller words, `Send + Sync`.
+#[derive(Clone, Copy, Debug)]
+pub struct Prepared<'p> {
+    crc: u32,
+    wide: &'p [Real],
+}
+
+/// Words of `model`'s widened network weights (0 without a network).
+pub(crate) fn widened_len(model: &Model<'_>) -> usize {
+    #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+    if let Some(net) = model.net() {
+        return crate::batch::widened_len(net);
+    }
+    let _ = model;
+    0
+}
+
+impl Model<'_> {
+    /// Words a [`Prepared`] of this model needs ([`Prepared::new`]): [`PREPARED_HEADER_WORDS`]
+    /// plus the widened network weights.
+    pub fn prepared_len(&self) -> usize {
+        PREPARED_HEADER_WORDS + widened_len(self)
+    }
+}
+
+impl<'p> Prepared<'p> {
+    /// The view of words that [`Prepared::new`] wrote for `model`, with no check.
+    #[cfg(feature = "alloc")]
+    pub(crate) fn trusted(model: &Model<'_>, words: &'p [Real]) -> Self {
+        Self {
+            crc: model.crc(),
+            wide: words.get(PREPARED_HEADER_WORDS..).unwrap_or(&[]),
+        }
+    }
+
+    /// Builds `model`'s prepared data in the first [`Model::prepared_len`] words of `words`
+    /// (any further words are left untouched). O(weights), once per model.
+    ///
+    /// # Errors
+    /// [`LoadError::StorageTooSmall`] if `words` is shorter than [`Model::prepared_len`];
+    /// nothing is written then.
+    pub fn new(model: &Model<'_>, words: &'p mut [Real]) -> Result<Self, LoadError> {
+        let words = words
+            .get_mut(..model.prepared_len())
+            .ok_or(LoadError::StorageTooSmall)?;
+        let (head, wide) = words.split_at_mut(PREPARED_HEADER_WORDS);
+        let crc = model.crc();
+        head.fill(0.0);
+        head[MARK] = Real::from_bits(MARK_VALUE);
+        head[CRC_LO] = (crc & 0xFFFF) as Real;
+        head[CRC_HI] = (crc >> 16) as Real;
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        if let Some(net) = model.net() {
+            // `wide` is exactly `widened_len` long, so this cannot fail.
+            let _ = crate::batch::widen_weights(net, wide);
+        }
+        let wide: &'p [Real] = wide;
+        Ok(Self { crc, wide })
+    }
+
+    /// The prepared data a previous [`Prepared::new`] of `model` left in `words`, viewed again
+    /// in O(1): only the mark and the CRC are checked, not the widened values. For a caller
+    /// that keeps the words and re-wraps them per call (a C ABI, say). Words changed behind
+    /// the runtime's back give wrong (never out-of-bounds) results.
+    ///
+    /// # Errors
+    /// [`LoadError::StorageTooSmall`] if `words` is shorter than [`Model::prepared_len`],
+    /// [`LoadError::WrongPrepared`] if they were not prepared for `model`.
+    pub fn attach(model: &Model<'_>, words: &'p [Real]) -> Result<Self, LoadError> {
+        let words = words
+            .get(..model.prepared_len())
+            .ok_or(LoadError::StorageTooSmall)?;
+        let (head, wide) = words.split_at(PREPARED_HEADER_WORDS);
+        let half =
+            |x: Real| ((0.0..=65535.0).contains(&x) && (x as u32) as Real == x).then_some(x as u32);
+        let crc = match (half(head[CRC_LO]), half(head[CRC_HI])) {
+            (Some(lo), Some(hi)) => lo | hi << 16,
+            _ => return Err(LoadError::WrongPrepared),
+        };
+        if head[MARK].to_bits() != MARK_VALUE || crc != model.crc() {
+            return Err(LoadError::WrongPrepared);
+        }
+        Ok(Self { crc, wide })
+    }
+
+    /// The CRC of the model this was prepared for ([`Model::crc`]).
+    pub fn model_crc(&self) -> u32 {
+        self.crc
+    }
+
+    /// Whether this was prepared for `model`.
+    pub(crate) fn belongs_to(&self, model: &Model<'_>) -> bool {
+        self.crc == model.crc() && self.wide.len() == widened_len(model)
+    }
+
+    /// The widened network weights (empty without a network).
+    #[cfg_attr(
+        not(any(feature = "net-f32", feature = "net-i16", feature = "net-i8")),
+        allow(dead_code)
+    )]
+    pub(crate) fn wide(&self) -> &'p [Real] {
+        self.wide
+    }
+}
