@@ -1,11 +1,13 @@
-//! The per-node network correction, scalar against batched, in ns per node: 4,096 nodes with
-//! seeded random ũ and w (magnitudes over four decades, as a load ramp gives), random g, h, p, d,
-//! and random 7-16-16-3 and 7-16-16-16-3 networks of each weight kind (the cost does not depend
-//! on the weights' values).
+//! The per-node network correction, batched, against the scalar network forward alone, in ns
+//! per node: 4,096 nodes with seeded random ũ and w (magnitudes over four decades, as a load
+//! ramp gives), random g, h, p, d, and random 7-16-16-3 and 7-16-16-16-3 networks of each
+//! weight kind (the cost does not depend on the weights' values).
 //!
-//! - `scalar`: `batch::correct_scalar`, node by node through the scalar path
-//!   (`correct_node` less its stencil gradient: frame, features, `Net::forward`, rotation back);
-//! - `batched`: `batch::correct` over the widened f32 weights, eight nodes per batch.
+//! - `scalar_forward`: `Net::forward` node by node on features built from the same data (|ũ|,
+//!   |w|, g, p, d, ν, h; no frame and no rotation back), the baseline measured in the same run:
+//!   a lower bound of the scalar path's cost;
+//! - `batched`: `batch::correct` over the widened f32 weights, eight nodes per batch: frame,
+//!   features, network and rotation back.
 //!
 //! Throughput is the node count, so criterion's time divided by 4,096 (or 1 / its elements/s)
 //! is the ns per node. Time is the benchmark thread's on-CPU time (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`)
@@ -17,7 +19,7 @@
 
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use deepwarp_runtime::batch::{correct, correct_scalar, widen_weights, widened_len};
+use deepwarp_runtime::batch::{correct, widen_weights, widened_len};
 use deepwarp_runtime::net::{
     MAX_LAYERS, Net, NetHeader, WeightKind, net_preamble, required_storage,
 };
@@ -195,10 +197,21 @@ fn bench(c: &mut Criterion<CpuTime>) {
             let mut wide_buf = vec![0.0; widened_len(&net)];
             let wide = widen_weights(&net, &mut wide_buf).expect("widen");
             let Nodes { u, w, gh, pd } = &nodes;
-            group.bench_function(format!("{shape}/{kind}/scalar"), |b| {
+            let features: Vec<[f32; 8]> = (0..NODES)
+                .map(|i| {
+                    let norm = |v: &[f32]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                    let (ui, wi) = (&u[3 * i..3 * i + 3], &w[3 * i..3 * i + 3]);
+                    let (g, h, p, d) = (gh[2 * i], gh[2 * i + 1], pd[2 * i], pd[2 * i + 1]);
+                    [norm(ui) / RADIUS, norm(wi), 1.0, g, p, d, POISSON, h]
+                })
+                .collect();
+            group.bench_function(format!("{shape}/{kind}/scalar_forward"), |b| {
                 b.iter(|| {
-                    correct_scalar(&net, RADIUS, POISSON, black_box(u), w, gh, pd, &mut du)
-                        .expect("lengths");
+                    for (f, d) in features.iter().zip(du.chunks_exact_mut(3)) {
+                        let mut y = [0.0f32; 3];
+                        let _ = net.forward(black_box(f), &mut y);
+                        d.copy_from_slice(&y);
+                    }
                     black_box(&du);
                 })
             });

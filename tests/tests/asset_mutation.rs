@@ -11,7 +11,7 @@ use deepwarp_fem::mesh::embed::embed;
 use deepwarp_fem::mesh::surface::SurfaceMesh;
 use deepwarp_learn::asset::{ModalAsset, RenderSection};
 use deepwarp_runtime::model::{CRC_FIELD, model_crc};
-use deepwarp_runtime::{Load, Model, SectionKind, State, copy_aligned};
+use deepwarp_runtime::{Load, Model, Prepared, SectionKind, State, copy_aligned};
 use proptest::prelude::*;
 use std::sync::OnceLock;
 
@@ -49,8 +49,12 @@ fn exercise(bytes: &[u8], original: &[u8]) {
             Model::from_bytes(copy_aligned(original, &mut vec![0u8; original.len() + 15]).unwrap())
                 .unwrap()
                 .state_len();
+        let mut shared = vec![0.0f32; model.prepared_len()];
+        let Ok(prepared) = Prepared::new(&model, &mut shared) else {
+            return;
+        };
         let mut words = vec![0.0f32; budget.max(model.state_len())];
-        if let Ok(mut state) = State::new(&model, &mut words) {
+        if let Ok(mut state) = State::new(&model, &prepared, &mut words) {
             let mut out = vec![0.0; model.output_len()];
             for dt in [0.01, 0.01, 1.0] {
                 let _ = model.step(&mut state, dt, Load::uniform([0.0, -9.81, 0.0]), &mut out);

@@ -116,10 +116,11 @@ fn round_trip_reproduces_every_array() {
     }
     // The state's size is exact: one word less is refused.
     let model = scene.model();
+    let prepared = scene.prepared();
     let mut words = vec![0.0f32; model.state_len()];
-    assert!(State::new(&model, &mut words).is_ok());
+    assert!(State::new(&model, &prepared, &mut words).is_ok());
     assert_eq!(
-        State::new(&model, &mut words[1..]).unwrap_err(),
+        State::new(&model, &prepared, &mut words[1..]).unwrap_err(),
         LoadError::StorageTooSmall
     );
     // The model borrows the bytes in place: Φ is a view into them, not a copy.

@@ -4,7 +4,7 @@
 
 mod correction_support;
 
-use deepwarp_runtime::{Load, Model, State, copy_aligned};
+use deepwarp_runtime::{Load, Model, Prepared, State, copy_aligned};
 
 fn assert_send_sync<T: Send + Sync + Copy>() {}
 
@@ -17,12 +17,15 @@ fn states_step_against_one_model_from_several_threads() {
     let mut aligned = vec![0u8; bytes.len() + 15];
     let file = copy_aligned(&bytes, &mut aligned).unwrap();
     let model = Model::from_bytes(file).unwrap();
+    // One prepared model, borrowed by every instance on every thread.
+    let mut shared = vec![0.0f32; model.prepared_len()];
+    let prepared = Prepared::new(&model, &mut shared).unwrap();
     let gravity = |k: usize| [0.3 * k as f32, -9.81, 0.1 * k as f32];
 
     // Each instance alone, one after the other.
     let alone = |k: usize| {
         let mut words = vec![0.0f32; model.state_len()];
-        let mut state = State::new(&model, &mut words).unwrap();
+        let mut state = State::new(&model, &prepared, &mut words).unwrap();
         let mut out = vec![0.0f32; model.output_len()];
         for _ in 0..50 {
             model
@@ -37,10 +40,10 @@ fn states_step_against_one_model_from_several_threads() {
     let got: Vec<Vec<f32>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..8)
             .map(|k| {
-                let model = &model;
+                let (model, prepared) = (&model, &prepared);
                 scope.spawn(move || {
                     let mut words = vec![0.0f32; model.state_len()];
-                    let mut state = State::new(model, &mut words).unwrap();
+                    let mut state = State::new(model, prepared, &mut words).unwrap();
                     let mut out = vec![0.0f32; model.output_len()];
                     for _ in 0..50 {
                         model
@@ -70,8 +73,10 @@ fn a_state_of_another_model_is_refused() {
     let (mut sa, mut sb) = (vec![0u8; a.len() + 15], vec![0u8; b.len() + 15]);
     let ma = Model::from_bytes(copy_aligned(&a, &mut sa).unwrap()).unwrap();
     let mb = Model::from_bytes(copy_aligned(&b, &mut sb).unwrap()).unwrap();
+    let mut shared = vec![0.0f32; ma.prepared_len()];
+    let prepared = Prepared::new(&ma, &mut shared).unwrap();
     let mut words = vec![0.0f32; ma.state_len().max(mb.state_len())];
-    let mut state = State::new(&ma, &mut words).unwrap();
+    let mut state = State::new(&ma, &prepared, &mut words).unwrap();
     let mut out = vec![0.0f32; mb.output_len()];
     let before = state.q().to_vec();
     assert_eq!(

@@ -83,15 +83,13 @@ fn corrected_steps_allocate_nothing() {
         let point = f.data.anchor_centroid_mesh().map(|x| x as f32);
         let mut aligned = vec![0u8; bytes.len() + 15];
         let file = deepwarp_runtime::copy_aligned(&bytes, &mut aligned).unwrap();
-        let mut words = vec![
-            0.0f32;
-            deepwarp_runtime::Model::from_bytes(file)
-                .unwrap()
-                .state_len()
-        ];
+        let sizes = deepwarp_runtime::Model::from_bytes(file).unwrap();
+        let mut words = vec![0.0f32; sizes.state_len()];
+        let mut shared = vec![0.0f32; sizes.prepared_len()];
         let n = allocations_in(|| {
             let model = deepwarp_runtime::Model::from_bytes(file).unwrap();
-            let mut state = deepwarp_runtime::State::new(&model, &mut words).unwrap();
+            let prepared = deepwarp_runtime::Prepared::new(&model, &mut shared).unwrap();
+            let mut state = deepwarp_runtime::State::new(&model, &prepared, &mut words).unwrap();
             for k in 0..200 {
                 let g = [(k % 7) as f32, -9.81, 0.5];
                 let load = if k % 3 == 0 {

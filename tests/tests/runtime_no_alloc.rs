@@ -9,7 +9,7 @@ mod counting_alloc;
 use counting_alloc::allocations_in;
 
 use deepwarp_learn::asset::Damping;
-use deepwarp_runtime::{Load, Model, State, copy_aligned};
+use deepwarp_runtime::{Load, Model, Prepared, State, copy_aligned};
 use runtime_support::{all, system};
 
 #[test]
@@ -37,13 +37,15 @@ fn load_and_thousands_of_steps_allocate_nothing() {
         // aligned storage, and the state's words.
         let mut aligned = vec![0u8; bytes.len() + 15];
         let file = copy_aligned(&bytes, &mut aligned).unwrap();
-        let state_len = Model::from_bytes(file).unwrap().state_len();
-        let mut words = vec![0.0f32; state_len];
+        let sizes = Model::from_bytes(file).unwrap();
+        let mut words = vec![0.0f32; sizes.state_len()];
+        let mut shared = vec![0.0f32; sizes.prepared_len()];
         let mut out = vec![0.0f32; 3 * n];
         let forces: Vec<f32> = (0..3 * n).map(|k| (k as f32).sin()).collect();
         let count = allocations_in(|| {
             let model = Model::from_bytes(file).unwrap();
-            let mut state = State::new(&model, &mut words).unwrap();
+            let prepared = Prepared::new(&model, &mut shared).unwrap();
+            let mut state = State::new(&model, &prepared, &mut words).unwrap();
             for k in 0..10_000 {
                 let load = match k % 3 {
                     0 => Load::uniform([0.0, -9.81, 0.0]),

@@ -85,7 +85,7 @@ pub fn time_model(
     dt: f32,
 ) -> Result<StepStats, EvalError> {
     let mut words = instance(model)?;
-    let mut state = words.state();
+    let mut state = words.state(model)?;
     let mut out = vec![0.0f32; model.output_len()];
     let mut ns = Vec::with_capacity(steps);
     for i in 0..warm + steps {
@@ -152,7 +152,7 @@ fn time_tail(
     dt: f32,
 ) -> Result<(StepStats, Option<StepStats>), EvalError> {
     let mut words = instance(model)?;
-    let mut state = words.state();
+    let mut state = words.state(model)?;
     let mut out = vec![0.0f32; model.output_len()];
     let warm = warm_up(steps);
     let mut wall = Vec::with_capacity(steps);

@@ -236,7 +236,7 @@ pub(crate) fn runtime_equilibrium(
     let owned = model_of(&bytes)?;
     let scene = owned.model();
     let mut words = instance(&scene)?;
-    let mut state = words.state();
+    let mut state = words.state(&scene)?;
     let h = (2.0 / wmax) as f32;
     let steps = ((30.0 * wmax / w1).ceil() as usize).clamp(50, 20_000);
     let mut out = vec![0.0f32; scene.output_len()];

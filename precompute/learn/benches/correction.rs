@@ -1,5 +1,5 @@
 //! The network correction inside the runtime step, in ns per output node, for f32, i16 and i8
-//! weights and for both hidden-layer tanh implementations (the fast one and `libm::tanhf`).
+//! weights.
 //!
 //! The scene is the training beam as `deepwarp build` makes it for `docs/training.md`, built
 //! in-process: `fixtures/meshes/beam.msh` (700 nodes, 2,592 tets) clamped at x ≤ 0.001, linear
@@ -7,7 +7,7 @@
 //! output, stiffness warping, and a 7-16-16-3 network (briefly trained on synthetic data: the
 //! cost does not depend on the weights' values: `train::synthetic_correction_set`). The load is gravity along (0.3, −0.5, 0.2).
 //!
-//! Per kind and tanh, three numbers:
+//! Per kind, three numbers:
 //! - `linear`: `Model::step_linear` (warping, no correction);
 //! - `corrected`: `Model::step` (warping + the correction of every output node) — the
 //!   runtime's whole DeepWarp step, to compare with the paper's 1.5 ms for its 2,629-tet beam;
@@ -28,7 +28,6 @@ use deepwarp_learn::asset::{Damping, ModelModes};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{MaterialTag, NetFile, WeightKind};
 use deepwarp_learn::train::{TrainConfig, synthetic_correction_set, train};
-use deepwarp_runtime::net::Tanh;
 use deepwarp_runtime::{Load, OwnedModel, State};
 use std::hint::black_box;
 use std::path::Path;
@@ -104,27 +103,27 @@ fn correction(c: &mut Criterion) {
     for (kind, bytes) in assets() {
         let owned = OwnedModel::from_bytes(&bytes).expect("valid asset");
         let model = owned.model();
+        let prepared = owned.prepared();
         let mut words = vec![0.0f32; model.state_len()];
-        let mut state = State::new(&model, &mut words).expect("state");
+        let mut state = State::new(&model, &prepared, &mut words).expect("state");
         assert!(model.has_net() && model.uses_warping());
         let nodes = model.output_node_count();
         let mut out = vec![0.0f32; 3 * nodes];
-        for (name, tanh) in [("fast", Tanh::Fast), ("libm", Tanh::Libm)] {
-            state.set_net_tanh(tanh);
+        {
             state.reset(&model).expect("own state");
             // Settle the load direction (p, d are then cached) and the state.
             for _ in 0..50 {
                 model.step(&mut state, DT, load, &mut out).expect("step");
             }
             group.throughput(Throughput::Elements(1));
-            group.bench_function(format!("{kind}/{name}/linear"), |b| {
+            group.bench_function(format!("{kind}/linear"), |b| {
                 b.iter(|| model.step_linear(&mut state, DT, black_box(load), &mut out))
             });
-            group.bench_function(format!("{kind}/{name}/corrected"), |b| {
+            group.bench_function(format!("{kind}/corrected"), |b| {
                 b.iter(|| model.step(&mut state, DT, black_box(load), &mut out))
             });
             group.throughput(Throughput::Elements(nodes as u64));
-            group.bench_function(format!("{kind}/{name}/correction_{nodes}_nodes"), |b| {
+            group.bench_function(format!("{kind}/correction_{nodes}_nodes"), |b| {
                 b.iter_custom(|iters| {
                     let t = Instant::now();
                     for _ in 0..iters {

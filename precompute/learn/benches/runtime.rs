@@ -112,8 +112,9 @@ fn bench_mesh(c: &mut Criterion, name: &str, model: &Model) {
         let bytes = synthetic_asset(model, r, r as u64);
         let owned = OwnedModel::from_bytes(&bytes).expect("asset loads");
         let model = owned.model();
+        let prepared = owned.prepared();
         let mut words = vec![0.0f32; model.state_len()];
-        let mut state = State::new(&model, &mut words).expect("state");
+        let mut state = State::new(&model, &prepared, &mut words).expect("state");
         let mut out = vec![0.0f32; model.output_len()];
         let load = Load::uniform([0.0, -9.81, 0.0]);
         g.bench_function(format!("r{r}"), |b| {

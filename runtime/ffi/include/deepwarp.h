@@ -54,6 +54,7 @@ typedef struct DwState DwState;
 #define DW_E_BAD_STATE               (-21) /* state memory does not hold a state (not initialised, or overwritten) */
 #define DW_E_BIG_ENDIAN_TARGET       (-22) /* assets are borrowed in place only on little-endian targets */
 #define DW_E_WEIGHT_SUM              (-23) /* render-mesh weights of a vertex do not sum to 1 */
+#define DW_E_WRONG_PREPARED          (-24) /* prepared data was built for another model */
 #define DW_E_BAD_TIME_STEP           (-32) /* time step must be finite and positive */
 #define DW_E_NON_FINITE_LOAD         (-33) /* load is not finite */
 #define DW_E_ZERO_DIRECTION          (-34) /* uniform field direction has zero length */
@@ -66,6 +67,8 @@ typedef struct DwState DwState;
 #define DW_E_STRIDE                  (-41) /* vertex stride is below 3 floats */
 #define DW_E_POSITIONS_LENGTH        (-42) /* positions buffer is too short for its vertices */
 #define DW_E_NO_RENDER_MESH          (-43) /* the model has no render mesh */
+#define DW_E_NODE_RANGE              (-44) /* node range reversed, out of bounds or not matching its buffer */
+#define DW_E_FORCE_MODES             (-45) /* modal force length is not the mode count */
 #define DW_E_NULL                    (-64) /* a required pointer is NULL */
 #define DW_E_STORAGE_MISALIGNED      (-65) /* model or state memory not 16-byte aligned, or a float buffer not 4-byte aligned */
 #define DW_E_NOT_INITIALIZED         (-66) /* model memory was not written by dw_model_init */

@@ -53,6 +53,8 @@ pub const DW_E_BAD_STATE: i32 = -21;
 pub const DW_E_BIG_ENDIAN_TARGET: i32 = -22;
 /// `LoadError::WeightSum`: a render vertex's weights do not sum to 1.
 pub const DW_E_WEIGHT_SUM: i32 = -23;
+/// `LoadError::WrongPrepared`: prepared data was built for another model.
+pub const DW_E_WRONG_PREPARED: i32 = -24;
 /// `StepError::BadTimeStep`: time step must be finite and positive.
 pub const DW_E_BAD_TIME_STEP: i32 = -32;
 /// `StepError::NonFiniteLoad`: load is not finite.
@@ -77,6 +79,10 @@ pub const DW_E_STRIDE: i32 = -41;
 pub const DW_E_POSITIONS_LENGTH: i32 = -42;
 /// `StepError::NoRenderMesh`: the model has no render mesh.
 pub const DW_E_NO_RENDER_MESH: i32 = -43;
+/// `StepError::NodeRange`: node range reversed, out of bounds or not matching its buffer.
+pub const DW_E_NODE_RANGE: i32 = -44;
+/// `StepError::ForceModes`: modal force length is not the mode count.
+pub const DW_E_FORCE_MODES: i32 = -45;
 /// The boundary: a required pointer is NULL.
 pub const DW_E_NULL: i32 = -64;
 /// The boundary: model or state memory not 16-byte aligned, or a float buffer not 4-byte aligned.
@@ -205,6 +211,11 @@ pub const CODES: &[(&str, i32, &CStr)] = &[
         c"render-mesh weights of a vertex do not sum to 1",
     ),
     (
+        "DW_E_WRONG_PREPARED",
+        DW_E_WRONG_PREPARED,
+        c"prepared data was built for another model",
+    ),
+    (
         "DW_E_BAD_TIME_STEP",
         DW_E_BAD_TIME_STEP,
         c"time step must be finite and positive",
@@ -260,6 +271,16 @@ pub const CODES: &[(&str, i32, &CStr)] = &[
         DW_E_NO_RENDER_MESH,
         c"the model has no render mesh",
     ),
+    (
+        "DW_E_NODE_RANGE",
+        DW_E_NODE_RANGE,
+        c"node range reversed, out of bounds or not matching its buffer",
+    ),
+    (
+        "DW_E_FORCE_MODES",
+        DW_E_FORCE_MODES,
+        c"modal force length is not the mode count",
+    ),
     ("DW_E_NULL", DW_E_NULL, c"a required pointer is NULL"),
     (
         "DW_E_STORAGE_MISALIGNED",
@@ -314,6 +335,7 @@ pub(crate) fn load_code(e: LoadError) -> i32 {
         LoadError::BadState => DW_E_BAD_STATE,
         LoadError::BigEndianTarget => DW_E_BIG_ENDIAN_TARGET,
         LoadError::WeightSum => DW_E_WEIGHT_SUM,
+        LoadError::WrongPrepared => DW_E_WRONG_PREPARED,
         _ => DW_E_UNKNOWN,
     }
 }
@@ -333,6 +355,8 @@ pub(crate) fn step_code(e: StepError) -> i32 {
         StepError::Stride => DW_E_STRIDE,
         StepError::PositionsLength => DW_E_POSITIONS_LENGTH,
         StepError::NoRenderMesh => DW_E_NO_RENDER_MESH,
+        StepError::NodeRange => DW_E_NODE_RANGE,
+        StepError::ForceModes => DW_E_FORCE_MODES,
         _ => DW_E_UNKNOWN,
     }
 }

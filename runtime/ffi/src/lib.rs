@@ -32,7 +32,7 @@
 use core::ffi::c_char;
 use core::ops::Range;
 use deepwarp_runtime::model::STATE_HEADER_WORDS;
-use deepwarp_runtime::{Load, LoadError, Model, Real, State, StateView, StepError};
+use deepwarp_runtime::{Load, LoadError, Model, Prepared, Real, State, StateView, StepError};
 
 mod codes;
 pub use codes::*;
@@ -127,6 +127,29 @@ unsafe fn model_at<'m>(model: *const DwModel) -> Result<&'m Model<'static>, i32>
     Ok(unsafe { &(*model).model })
 }
 
+/// Words of one `DwState`: the runtime's state, then the model's prepared data (the widened
+/// network weights), which each C instance keeps beside its state.
+fn instance_len(m: &Model<'_>) -> usize {
+    m.state_len() + m.prepared_len()
+}
+
+/// A new state of `m` at rest in `storage` ([`instance_len`] words).
+fn new_state(m: &Model<'_>, storage: &mut [Real]) -> Result<(), i32> {
+    let (head, tail) = storage.split_at_mut(m.state_len().min(storage.len()));
+    let prepared = Prepared::new(m, tail).map_err(load_code)?;
+    State::new(m, &prepared, head)
+        .map(|_| ())
+        .map_err(load_code)
+}
+
+/// The state [`new_state`] (and any steps since) left in `storage`, re-wrapped in O(1).
+fn attach_state<'s>(m: &Model<'_>, storage: &'s mut [Real]) -> Result<State<'s>, i32> {
+    let (head, tail) = storage.split_at_mut(m.state_len().min(storage.len()));
+    let tail: &'s [Real] = tail;
+    let prepared = Prepared::attach(m, tail).map_err(load_code)?;
+    State::attach(m, &prepared, head).map_err(load_code)
+}
+
 fn result(r: Result<(), i32>) -> i32 {
     match r {
         Ok(()) => DW_OK,
@@ -190,7 +213,7 @@ pub unsafe extern "C" fn dw_model_init(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dw_state_size(model: *const DwModel) -> usize {
     // SAFETY: forwarded contract.
-    unsafe { model_at(model) }.map_or(0, |m| m.state_len() * size_of::<Real>())
+    unsafe { model_at(model) }.map_or(0, |m| instance_len(m) * size_of::<Real>())
 }
 
 /// Puts the instance in `state[..state_size]` at rest for `model`.
@@ -212,7 +235,7 @@ pub unsafe extern "C" fn dw_state_init(
         if !(state as usize).is_multiple_of(ALIGN) {
             return Err(DW_E_STORAGE_MISALIGNED);
         }
-        let words = m.state_len();
+        let words = instance_len(m);
         if state_size < words * size_of::<Real>() {
             return Err(load_code(LoadError::StorageTooSmall));
         }
@@ -230,7 +253,7 @@ pub unsafe extern "C" fn dw_state_init(
             core::ptr::write_bytes(p, 0, words);
             core::slice::from_raw_parts_mut(p, words)
         };
-        State::new(m, storage).map(|_| ()).map_err(load_code)
+        new_state(m, storage)
     })())
 }
 
@@ -287,7 +310,7 @@ pub unsafe extern "C" fn dw_step(
         }
         // SAFETY: forwarded contract.
         let st = unsafe { state_words(m, state) }?;
-        let words = m.state_len();
+        let words = instance_len(m);
         let out = span(displacements.cast_const(), displacements_len);
         let inputs = [
             span(acceleration, 3),
@@ -310,7 +333,7 @@ pub unsafe extern "C" fn dw_step(
                 core::slice::from_raw_parts_mut(displacements, displacements_len),
             )
         };
-        let mut state = State::attach(m, storage).map_err(load_code)?;
+        let mut state = attach_state(m, storage)?;
         let load = match forces {
             Some(f) => Load::uniform(g).with_forces(f),
             None => Load::uniform(g),
@@ -331,7 +354,7 @@ pub unsafe extern "C" fn dw_mode_count(model: *const DwModel) -> usize {
 }
 
 /// The words of the state at `state` for `m`, checked: non-NULL, aligned, carrying `m`'s
-/// CRC in its header (so it is `m.state_len()` words long).
+/// CRC in its header (so it is `instance_len(m)` words long).
 ///
 /// # Safety
 /// `state` is NULL or a state [`dw_state_init`] wrote (for any model).
@@ -347,7 +370,7 @@ unsafe fn state_words(m: &Model<'_>, state: *const DwState) -> Result<Range<usiz
     // contract: dw_state_init wrote it), aligned.
     let head = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), STATE_HEADER_WORDS) };
     match State::header_crc(head) {
-        Some(crc) if crc == m.crc() => Ok(span(state.cast::<Real>(), m.state_len())),
+        Some(crc) if crc == m.crc() => Ok(span(state.cast::<Real>(), instance_len(m))),
         Some(_) => Err(step_code(StepError::WrongModel)),
         None => Err(load_code(LoadError::BadState)),
     }
@@ -411,7 +434,7 @@ pub unsafe extern "C" fn dw_modal_state(
         }
         // SAFETY: the state carries this model's CRC, so it is the state_len() words
         // dw_state_init wrote; read only, here and by the view.
-        let storage = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), m.state_len()) };
+        let storage = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), instance_len(m)) };
         let view = StateView::attach(m, storage).map_err(load_code)?;
         let from = [view.q(), view.velocities(), view.accelerations()];
         for (&p, src) in outs.iter().zip(from) {
@@ -463,17 +486,16 @@ pub unsafe extern "C" fn dw_set_modal_state(
         // inputs, which are `len` readable floats each).
         let (storage, [q, v, a]) = unsafe {
             (
-                core::slice::from_raw_parts_mut(state.cast::<Real>(), m.state_len()),
+                core::slice::from_raw_parts_mut(state.cast::<Real>(), instance_len(m)),
                 ins.map(|p| core::slice::from_raw_parts(p, len)),
             )
         };
-        let mut state = State::attach(m, storage).map_err(load_code)?;
+        let mut state = attach_state(m, storage)?;
         state.set_state(m, q, v, a).map_err(step_code)
     })())
 }
 
-/// Puts `state` back at rest (q = q̇ = q̈ = 0), as [`dw_state_init`] left it; the tanh
-/// choice stays.
+/// Puts `state` back at rest (q = q̇ = q̈ = 0), as [`dw_state_init`] left it.
 ///
 /// # Safety
 /// `model` as for [`dw_state_size`]; `state` NULL or a state [`dw_state_init`] wrote.
@@ -486,8 +508,8 @@ pub unsafe extern "C" fn dw_reset(model: *const DwModel, state: *mut DwState) ->
         unsafe { state_words(m, state) }?;
         // SAFETY: the state carries this model's CRC: state_len() words.
         let storage =
-            unsafe { core::slice::from_raw_parts_mut(state.cast::<Real>(), m.state_len()) };
-        let mut state = State::attach(m, storage).map_err(load_code)?;
+            unsafe { core::slice::from_raw_parts_mut(state.cast::<Real>(), instance_len(m)) };
+        let mut state = attach_state(m, storage)?;
         state.reset(m).map_err(step_code)
     })())
 }
@@ -527,7 +549,7 @@ pub unsafe extern "C" fn dw_modal_masses(
         // SAFETY: as in dw_modal_state; `masses` is `len` writable floats apart from it.
         let (storage, out) = unsafe {
             (
-                core::slice::from_raw_parts(state.cast::<Real>(), m.state_len()),
+                core::slice::from_raw_parts(state.cast::<Real>(), instance_len(m)),
                 core::slice::from_raw_parts_mut(masses, len),
             )
         };
@@ -562,7 +584,7 @@ pub unsafe extern "C" fn dw_modal_energy(
             return Err(DW_E_OVERLAP);
         }
         // SAFETY: as in dw_modal_state.
-        let storage = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), m.state_len()) };
+        let storage = unsafe { core::slice::from_raw_parts(state.cast::<Real>(), instance_len(m)) };
         let view = StateView::attach(m, storage).map_err(load_code)?;
         let e = view.modal_energy(m).map_err(step_code)?;
         // SAFETY: `energy` is one writable, aligned float apart from the state.

@@ -103,8 +103,10 @@ fn step_matches_the_runtime_bit_for_bit() {
     assert_eq!(n, 2);
 
     let reference = Model::from_bytes(a.bytes()).unwrap();
+    let mut shared = vec![0.0; reference.prepared_len()];
+    let prepared = Prepared::new(&reference, &mut shared).unwrap();
     let mut words = vec![0.0; reference.state_len()];
-    let mut rs = State::new(&reference, &mut words).unwrap();
+    let mut rs = State::new(&reference, &prepared, &mut words).unwrap();
     let g = [0.0f32, -9.81, 1.0];
     let forces = [0.5f32; 12];
     let (mut u, mut ru) = (vec![0.0f32; 3 * n], vec![0.0f32; 3 * n]);
@@ -412,8 +414,10 @@ fn modal_state_calls_match_the_runtime() {
     let mut s = state(&mut m);
     let sp = s.ptr().cast::<DwState>();
     let reference = Model::from_bytes(a.bytes()).unwrap();
+    let mut shared = vec![0.0; reference.prepared_len()];
+    let prepared = Prepared::new(&reference, &mut shared).unwrap();
     let mut words = vec![0.0; reference.state_len()];
-    let mut rs = State::new(&reference, &mut words).unwrap();
+    let mut rs = State::new(&reference, &prepared, &mut words).unwrap();
     let g = [0.0f32, -9.81, 1.0];
     let (mut u, mut ru) = (vec![0.0f32; 6], vec![0.0f32; 6]);
     let step = |u: &mut [f32]| {

@@ -3,8 +3,8 @@
 //! `State<'_>` borrow, so a test can keep it in a variable).
 #![allow(dead_code)]
 
-use deepwarp_runtime::net::{INPUTS, Net, Tanh};
-use deepwarp_runtime::{Load, LoadError, Model, OwnedModel, OwnedState, StepError};
+use deepwarp_runtime::net::{INPUTS, Net};
+use deepwarp_runtime::{Load, LoadError, Model, OwnedModel, OwnedState, Prepared, StepError};
 
 /// A model and one state of it.
 #[derive(Debug)]
@@ -22,7 +22,7 @@ impl Sim {
     /// The instance of `bytes`, or the runtime's refusal.
     pub fn try_new(bytes: &[u8]) -> Result<Self, LoadError> {
         let model = OwnedModel::from_bytes(bytes)?;
-        let state = OwnedState::new(&model.model())?;
+        let state = OwnedState::new(&model.model(), &model.prepared())?;
         Ok(Self { model, state })
     }
 
@@ -31,11 +31,16 @@ impl Sim {
         self.model.model()
     }
 
+    /// The model's prepared data, borrowed.
+    pub fn prepared(&self) -> Prepared<'_> {
+        self.model.prepared()
+    }
+
     /// `Model::step`.
     pub fn step(&mut self, dt: f32, load: Load<'_>, out: &mut [f32]) -> Result<(), StepError> {
         self.model
             .model()
-            .step(&mut self.state.state(), dt, load, out)
+            .step(&mut self.state.state(&self.model.prepared()), dt, load, out)
     }
 
     /// `Model::step_linear`.
@@ -47,7 +52,7 @@ impl Sim {
     ) -> Result<(), StepError> {
         self.model
             .model()
-            .step_linear(&mut self.state.state(), dt, load, out)
+            .step_linear(&mut self.state.state(&self.model.prepared()), dt, load, out)
     }
 
     pub fn q(&self) -> &[f32] {
@@ -68,36 +73,40 @@ impl Sim {
 
     pub fn modal_energy(&mut self) -> f32 {
         let m = self.model.model();
-        self.state.state().modal_energy(&m).expect("own state")
+        self.state
+            .state(&self.model.prepared())
+            .modal_energy(&m)
+            .expect("own state")
     }
 
     pub fn set_state(&mut self, q: &[f32], v: &[f32], a: &[f32]) -> Result<(), StepError> {
         let m = self.model.model();
-        self.state.state().set_state(&m, q, v, a)
+        self.state
+            .state(&self.model.prepared())
+            .set_state(&m, q, v, a)
     }
 
     pub fn reset(&mut self) {
         let m = self.model.model();
-        self.state.state().reset(&m).expect("own state");
+        self.state
+            .state(&self.model.prepared())
+            .reset(&m)
+            .expect("own state");
     }
 
     pub fn node_rotation(&mut self, node: usize) -> Option<[[f32; 3]; 3]> {
         let m = self.model.model();
-        m.node_rotation(&self.state.state(), node)
+        m.node_rotation(&self.state.state(&self.model.prepared()), node)
     }
 
     pub fn correction_base(&mut self, output: usize) -> Option<[f32; 3]> {
         let m = self.model.model();
-        m.correction_base(&self.state.state(), output)
+        m.correction_base(&self.state.state(&self.model.prepared()), output)
     }
 
     pub fn correction_features(&mut self, output: usize) -> Option<[f32; INPUTS]> {
         let m = self.model.model();
-        m.correction_features(&self.state.state(), output)
-    }
-
-    pub fn set_net_tanh(&mut self, tanh: Tanh) -> bool {
-        self.state.state().set_net_tanh(tanh)
+        m.correction_features(&self.state.state(&self.model.prepared()), output)
     }
 
     pub fn net(&self) -> Option<Net<'_>> {

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 pub use deepwarp_eval::body::fixed_dofs;
 pub use deepwarp_eval::metrics::{max_displacement, mean_displacement, quantile};
 pub use deepwarp_eval::output::write_atomic;
-pub use deepwarp_eval::storage::{instance as new_state, model_of};
+pub use deepwarp_eval::storage::model_of;
 
 /// The flags that define a body: mesh, elastic constants, density, anchors.
 #[derive(Debug, Args, Clone)]

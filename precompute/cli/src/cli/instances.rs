@@ -6,17 +6,18 @@
 //! the loads as given, the others evenly weaker down to just over half, so that no two bodies
 //! follow the same trajectory and none is loaded beyond what was asked.
 
-use super::common::new_state;
 use anyhow::{Result, anyhow};
-use deepwarp_runtime::{Load, Model, OwnedState};
+use deepwarp_runtime::{Load, Model, OwnedState, Prepared};
 
 /// The load factor of instance `k` of `count`: 1 − k / (2 · count).
 pub fn load_scale(k: usize, count: usize) -> f32 {
     1.0 - k as f32 / (2 * count.max(1)) as f32
 }
 
-/// K states of one model, with each one's load and output buffer.
+/// K states of one model, borrowing one prepared model, with each one's load and output
+/// buffer.
 pub struct Instances {
+    prepared: Vec<f32>,
     states: Vec<OwnedState>,
     gravity: Vec<[f32; 3]>,
     forces: Vec<Option<Vec<f32>>>,
@@ -32,15 +33,21 @@ impl Instances {
         g: [f32; 3],
         forces: Option<&[f32]>,
     ) -> Result<Self> {
+        let mut prepared = vec![0.0; model.prepared_len()];
+        let view = Prepared::new(model, &mut prepared)?;
+        let mut states = Vec::with_capacity(count);
+        for _ in 0..count {
+            states.push(OwnedState::new(model, &view)?);
+        }
         let mut me = Self {
-            states: Vec::with_capacity(count),
+            prepared,
+            states,
             gravity: Vec::with_capacity(count),
             forces: Vec::with_capacity(count),
             outputs: Vec::with_capacity(count),
         };
         for k in 0..count {
             let s = load_scale(k, count);
-            me.states.push(new_state(model)?);
             me.gravity.push(g.map(|x| x * s));
             me.forces
                 .push(forces.map(|f| f.iter().map(|x| x * s).collect()));
@@ -56,6 +63,7 @@ impl Instances {
 
     /// One `Model::step` of every instance, in order.
     pub fn step_all(&mut self, model: &Model<'_>, dt: f32, step: usize) -> Result<()> {
+        let prepared = Prepared::attach(model, &self.prepared)?;
         let all = self
             .states
             .iter_mut()
@@ -69,7 +77,7 @@ impl Instances {
                 None => Load::uniform(g),
             };
             model
-                .step(&mut state.state(), dt, load, out)
+                .step(&mut state.state(&prepared), dt, load, out)
                 .map_err(|e| anyhow!("step {step} of instance {k}: {e}"))?;
         }
         Ok(())

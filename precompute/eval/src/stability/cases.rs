@@ -434,7 +434,7 @@ fn run_case(
     let owned = model_of(&bytes)?;
     let scene = owned.model();
     let mut words = instance(&scene)?;
-    let mut state = words.state();
+    let mut state = words.state(&scene)?;
     let f = modal_force(&asset, g);
     if let Start::StaticPose(factor) | Start::Whirl(factor) = spec.start {
         let f0 = modal_force(&asset, [0.0, -factor * base.g_ref, 0.0]);

@@ -281,7 +281,7 @@ pub(crate) fn run_modal(
     let owned = model_of(&bytes)?;
     let rt = owned.model();
     let mut state_words = instance(&rt)?;
-    let mut state = state_words.state();
+    let mut state = state_words.state(&rt)?;
     let loads = runtime_loads(s, &rt, truth.len())?;
     let label = match variant {
         Variant::Linear => format!("linear_modal r={r} (+ baselines)"),
