@@ -47,7 +47,7 @@ const TINY: Real = 1e-14;
 const PARALLEL: Real = 1e-6;
 
 /// The static data of the network sections, borrowed from the model's bytes.
-pub(crate) use crate::model::NetNodeData as NetStatic;
+pub(crate) use crate::net_nodes::NetNodeData as NetStatic;
 
 /// `e / |e|`, or `None` for a zero or non-finite vector.
 pub(crate) use crate::vec3::unit as unit_direction;

@@ -38,8 +38,32 @@ impl Row for u16 {
     /// binary16 bits, finite (the loader rejects infinities and NaNs).
     #[inline(always)]
     fn widen(self) -> Real {
-        crate::model::widen_f16(self)
+        widen_f16(self)
     }
+}
+
+/// binary16 → f32 for finite bit patterns, exactly (every binary16 value is an f32). The
+/// step's decode: no branch and no int-to-float conversion — integer adds, one float
+/// subtract, one signed compare and a select, all of which SSE2 has lane-wise — so a loop
+/// over it vectorises. An infinity or NaN pattern gives a finite wrong value;
+/// [`crate::Model::from_bytes`] rejects those before any step.
+#[inline(always)]
+pub(crate) fn widen_f16(h: u16) -> Real {
+    let h = u32::from(h);
+    let em = (h & 0x7FFF) << 13;
+    // Normal: the exponent rebiased 15 → 127, the 10-bit fraction widened to 23 bits.
+    let normal = Real::from_bits(em + ((127 - 15) << 23));
+    // Zero and subnormal (exponent field 0): 2⁻¹⁴ (1 + f/1024) − 2⁻¹⁴ = 2⁻¹⁴ f/1024, exact
+    // (Sterbenz), and never an f32 subnormal, so no slow denormal arithmetic.
+    const TWO_M14: Real = 1.0 / 16384.0;
+    let subnormal = Real::from_bits(em + ((127 - 14) << 23)) - TWO_M14;
+    // Signed compare (em < 2²⁸): SSE2 has no unsigned one.
+    let magnitude = if (em as i32) < (0x0400 << 13) {
+        subnormal
+    } else {
+        normal
+    };
+    Real::from_bits(magnitude.to_bits() | ((h & 0x8000) << 16))
 }
 
 /// `Σ_j a_j b_j` over the common length, in eight interleaved partial sums.
@@ -115,7 +139,8 @@ mod tests {
         // The same rows as i16 and as binary16 (all exact in both).
         let ints = rows.map(|x| x as i16);
         assert_eq!(node_displacement(&ints, &[1.0, -1.0]), [-1.0, -1.0, -1.0]);
-        let halves = rows.map(|x| crate::model::f32_to_f16(x).unwrap());
+        // 1.0 … 6.0 as binary16 bits.
+        let halves: [u16; 6] = [0x3C00, 0x4000, 0x4200, 0x4400, 0x4500, 0x4600];
         assert_eq!(node_displacement(&halves, &[1.0, -1.0]), [-1.0, -1.0, -1.0]);
         let mut y = [1.0, 1.0];
         axpy3(

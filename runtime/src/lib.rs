@@ -111,6 +111,7 @@ mod load;
 pub mod model;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 pub mod net;
+mod net_nodes;
 mod newmark;
 mod vec3;
 #[cfg(any(

@@ -150,6 +150,7 @@ pub(crate) mod validate;
 mod whirl_tests;
 mod writer;
 
+pub use crate::net_nodes::NetNodeData;
 pub use align::{Aligned, copy_aligned};
 pub use error::{LoadError, Section};
 pub use format::{
@@ -158,7 +159,6 @@ pub use format::{
 };
 #[cfg(feature = "alloc")]
 pub use owned::{OwnedModel, OwnedState};
-pub(crate) use phi::widen_f16;
 pub use phi::{
     NarrowError, PhiRows, f16_is_finite, f16_to_f32, f32_to_f16, narrow_rows_f16, quantize_rows_i16,
 };
@@ -189,29 +189,6 @@ pub struct Stencil<'a> {
 pub(crate) struct ModelNet<'a> {
     pub net: crate::net::Net<'a>,
     pub st: crate::correction::NetStatic<'a>,
-}
-
-/// The static per-node data the network's features read ([`Model::net_node_data`]), as the
-/// writer's [`NetSections`](crate::NetSections) without the network.
-#[derive(Clone, Copy, Debug)]
-pub struct NetNodeData<'a> {
-    /// Unit-sphere centre, mesh coordinates.
-    pub center: [Real; 3],
-    /// Unit-sphere radius ρ, mesh units.
-    pub radius: Real,
-    /// Anchors' centroid, unit-sphere coordinates.
-    pub centroid: [Real; 3],
-    /// Poisson's ratio ν.
-    pub poisson: Real,
-    /// Unit-sphere rest position per stored node, 3 N_s entries.
-    pub rest_unit: &'a [Real],
-    /// Geodesic g per stored node, N_s entries.
-    pub geodesic: &'a [Real],
-    /// Nearest anchor's unit-sphere position per stored node, 3 N_s entries.
-    pub nearest_anchor: &'a [Real],
-    /// Hold h per stored node, N_s entries, or empty: h = 0 at every node (one anchor group;
-    /// the writer then leaves the section out).
-    pub hold: &'a [Real],
 }
 
 /// A validated model asset, borrowed in place: read-only, shared by every instance.

@@ -104,35 +104,11 @@ pub const fn f16_is_finite(h: u16) -> bool {
     h & F16_EXP != F16_EXP
 }
 
-/// binary16 → f32 for finite bit patterns, exactly (every binary16 value is an f32). The
-/// step's decode: no branch and no int-to-float conversion — integer adds, one float
-/// subtract, one signed compare and a select, all of which SSE2 has lane-wise — so a loop
-/// over it vectorises. An infinity or NaN pattern gives a finite wrong value;
-/// [`crate::Model::from_bytes`] rejects those before any step.
-#[inline(always)]
-pub(crate) fn widen_f16(h: u16) -> Real {
-    let h = u32::from(h);
-    let em = (h & 0x7FFF) << 13;
-    // Normal: the exponent rebiased 15 → 127, the 10-bit fraction widened to 23 bits.
-    let normal = Real::from_bits(em + ((127 - 15) << 23));
-    // Zero and subnormal (exponent field 0): 2⁻¹⁴ (1 + f/1024) − 2⁻¹⁴ = 2⁻¹⁴ f/1024, exact
-    // (Sterbenz), and never an f32 subnormal, so no slow denormal arithmetic.
-    const TWO_M14: Real = 1.0 / 16384.0;
-    let subnormal = Real::from_bits(em + ((127 - 14) << 23)) - TWO_M14;
-    // Signed compare (em < 2²⁸): SSE2 has no unsigned one.
-    let magnitude = if (em as i32) < (0x0400 << 13) {
-        subnormal
-    } else {
-        normal
-    };
-    Real::from_bits(magnitude.to_bits() | ((h & 0x8000) << 16))
-}
-
 /// binary16 bits → f32, exactly, for every bit pattern (infinities stay infinite, a NaN stays
 /// a NaN with its payload).
 pub fn f16_to_f32(h: u16) -> Real {
     if f16_is_finite(h) {
-        widen_f16(h)
+        crate::kernels::widen_f16(h)
     } else {
         let h = u32::from(h);
         Real::from_bits(((h & 0x8000) << 16) | 0x7F80_0000 | ((h & 0x03FF) << 13))
@@ -295,7 +271,11 @@ mod tests {
             assert_eq!(got.is_sign_negative(), h & 0x8000 != 0, "{h:#06x}");
             assert_eq!(f16_is_finite(h), want.is_finite(), "{h:#06x}");
             if f16_is_finite(h) {
-                assert_eq!(widen_f16(h).to_bits(), got.to_bits(), "{h:#06x}");
+                assert_eq!(
+                    crate::kernels::widen_f16(h).to_bits(),
+                    got.to_bits(),
+                    "{h:#06x}"
+                );
                 // Every finite value narrows back to itself.
                 assert_eq!(f32_to_f16(got), Ok(h), "{h:#06x}");
             }
