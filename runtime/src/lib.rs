@@ -107,6 +107,7 @@ pub mod batch;
 mod correction;
 mod crc;
 mod kernels;
+mod law;
 mod load;
 pub mod model;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]

@@ -1,5 +1,5 @@
-//! The byte layout of a model asset, format version 2, and the checks that need only its
-//! header and section table. See the [module documentation](super) for the tables.
+//! The byte layout of a model asset, format version 3 (and the version 2 it still reads), and
+//! the checks that need only its header and section table. See the [module documentation](super) for the tables.
 //!
 //! Everything here is O(1) in the array sizes except the CRC, one pass over the file.
 
@@ -8,9 +8,13 @@ use core::fmt;
 use crate::LoadError;
 use crate::crc::crc32_update;
 
-/// The model asset format version this runtime reads (`.dwa` files start with
-/// [`crate::ASSET_MAGIC`]).
-pub const MODEL_FORMAT_VERSION: u16 = 2;
+/// The model asset format version this runtime writes (`.dwa` files start with
+/// [`crate::ASSET_MAGIC`]). It also reads [`MODEL_FORMAT_V2`].
+pub const MODEL_FORMAT_VERSION: u16 = 3;
+
+/// The previous format version, still read: the per-mode dynamics in separate sections
+/// (eigenvalues, damping and each correction's) instead of one [`SectionKind::ModalLaw`].
+pub const MODEL_FORMAT_V2: u16 = 2;
 
 /// Bytes of the fixed little-endian header; the section table follows it.
 pub const HEADER_LEN: usize = 64;
@@ -51,8 +55,22 @@ pub mod flags {
     /// The network's correction is added to modal warping's W_MW(w) ũ, not to ũ
     /// (`crate::net::CorrectionBase::ModalWarping`); needs [`NET`].
     pub const MODAL_WARPING_BASE: u32 = 1 << 3;
+    /// Version 3: the modal law has the deformation damping's terms.
+    pub const DEFORMATION_DAMPING: u32 = 1 << 4;
+    /// Version 3: the modal law has the period correction's terms.
+    pub const PERIOD_CORRECTION: u32 = 1 << 5;
+    /// Version 3: the modal law has the whirl correction's terms.
+    pub const WHIRL_CORRECTION: u32 = 1 << 6;
+    /// The modal law's optional terms, in the order their columns follow λ and c.
+    pub const LAW_TERMS: [u32; 3] = [DEFORMATION_DAMPING, PERIOD_CORRECTION, WHIRL_CORRECTION];
     /// Every bit this runtime understands.
-    pub const KNOWN: u32 = STENCIL | WARPING | NET | MODAL_WARPING_BASE;
+    pub const KNOWN: u32 = STENCIL
+        | WARPING
+        | NET
+        | MODAL_WARPING_BASE
+        | DEFORMATION_DAMPING
+        | PERIOD_CORRECTION
+        | WHIRL_CORRECTION;
 }
 
 /// How the mode rows Φ are stored (the header's precision field): the asset's per-scene
@@ -204,6 +222,11 @@ pub enum SectionKind {
     /// Whirl correction, f32 × 3 r: mode j's inverse squared amplitude scale ι_j, gain h_j
     /// and saturation s_j at `3 j` (optional; see [`super::Model::whirl_correction`]).
     WhirlCorrection = 26,
+    /// Version 3: the modal law, every per-mode coefficient of the modal dynamics in one
+    /// section, f32 column after column of r: λ, c, then for each term the header's flags
+    /// name ([`flags::LAW_TERMS`] order) its three columns ι, gain, saturation, mode j's at
+    /// `3 j` within the term (as the version-2 sections lay them).
+    ModalLaw = 27,
     /// Render-mesh barycentric weights, f32 × 4 V: vertex v's four weights at `4 v`, summing
     /// to 1 (optional, with the other `Render*` sections).
     RenderWeights = 0x100,
@@ -221,8 +244,8 @@ pub enum SectionKind {
     InterfaceFrames = 0x201,
 }
 
-/// Kinds version 2 reads, in their canonical (writer) order; index = slot in [`Layout`].
-pub(crate) const KNOWN_KINDS: [SectionKind; 30] = [
+/// Kinds versions 2 and 3 read, in their canonical (writer) order; index = slot in [`Layout`].
+pub(crate) const KNOWN_KINDS: [SectionKind; 31] = [
     SectionKind::Eigenvalues,
     SectionKind::Damping,
     SectionKind::ModeRows,
@@ -249,6 +272,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 30] = [
     SectionKind::NetHold,
     SectionKind::PeriodCorrection,
     SectionKind::WhirlCorrection,
+    SectionKind::ModalLaw,
     SectionKind::RenderWeights,
     SectionKind::RenderVertices,
     SectionKind::RenderTriangles,
@@ -336,6 +360,7 @@ impl fmt::Display for SectionKind {
             K::NetHold => "hold",
             K::PeriodCorrection => "period correction",
             K::WhirlCorrection => "whirl correction",
+            K::ModalLaw => "modal law",
             K::RenderWeights => "render-mesh weights",
             K::RenderVertices => "render-mesh rest positions",
             K::RenderTriangles => "render-mesh triangles",
@@ -357,6 +382,7 @@ pub(crate) struct Span {
 /// What the header and section table say, after [`parse`] checked them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Layout {
+    pub version: u16,
     pub crc: u32,
     pub flags: u32,
     pub precision: PhiPrecision,
@@ -414,7 +440,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Layout, LoadError> {
         return Err(LoadError::BadMagic);
     }
     let version = half(head, 4);
-    if version != MODEL_FORMAT_VERSION {
+    if version != MODEL_FORMAT_VERSION && version != MODEL_FORMAT_V2 {
         return Err(LoadError::UnsupportedVersion(version));
     }
     if usize::from(half(head, 6)) != HEADER_LEN {
@@ -431,8 +457,13 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Layout, LoadError> {
         return Err(LoadError::ChecksumMismatch);
     }
     let flags = word(head, 16);
-    if flags & !flags::KNOWN != 0 {
-        return Err(LoadError::UnsupportedFlags(flags & !flags::KNOWN));
+    let known = if version == MODEL_FORMAT_V2 {
+        flags::STENCIL | flags::WARPING | flags::NET | flags::MODAL_WARPING_BASE
+    } else {
+        flags::KNOWN
+    };
+    if flags & !known != 0 {
+        return Err(LoadError::UnsupportedFlags(flags & !known));
     }
     let tag = half(head, 36);
     let precision = PhiPrecision::from_tag(tag).ok_or(LoadError::UnsupportedPrecision(tag))?;
@@ -441,6 +472,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Layout, LoadError> {
     }
     let cvt = |x: u32| usize::try_from(x).map_err(|_| LoadError::BadCounts);
     let mut layout = Layout {
+        version,
         crc,
         flags,
         precision,

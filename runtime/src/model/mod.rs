@@ -154,8 +154,8 @@ pub use crate::net_nodes::NetNodeData;
 pub use align::{Aligned, copy_aligned};
 pub use error::{LoadError, Section};
 pub use format::{
-    CRC_FIELD, Element, HEADER_LEN, MODEL_FORMAT_VERSION, NET_SCALARS, NET_SHAPE_WORDS,
-    PhiPrecision, SECTION_ALIGN, SECTION_ENTRY_LEN, SectionKind, flags, model_crc,
+    CRC_FIELD, Element, HEADER_LEN, MODEL_FORMAT_V2, MODEL_FORMAT_VERSION, NET_SCALARS,
+    NET_SHAPE_WORDS, PhiPrecision, SECTION_ALIGN, SECTION_ENTRY_LEN, SectionKind, flags, model_crc,
 };
 #[cfg(feature = "alloc")]
 pub use owned::{OwnedModel, OwnedState};
@@ -280,6 +280,7 @@ impl<'a> Model<'a> {
     pub(crate) fn bind(bytes: &'a [u8], layout: &Layout) -> Self {
         use SectionKind as K;
         let span = |k| layout.span(k);
+        let law = bind_law(bytes, layout);
         let stencil = layout.has(flags::STENCIL).then(|| Stencil {
             offsets: view(bytes, span(K::StencilOffsets)),
             neighbours: view(bytes, span(K::StencilNeighbours)),
@@ -293,11 +294,11 @@ impl<'a> Model<'a> {
             output: layout.output,
             warping: layout.has(flags::WARPING),
             row_bound: 0.0,
-            eigenvalues: view(bytes, span(K::Eigenvalues)),
-            damping: view(bytes, span(K::Damping)),
-            deformation_damping: view(bytes, span(K::DeformationDamping)),
-            period_correction: view(bytes, span(K::PeriodCorrection)),
-            whirl_correction: view(bytes, span(K::WhirlCorrection)),
+            eigenvalues: law[0],
+            damping: law[1],
+            deformation_damping: law[2],
+            period_correction: law[3],
+            whirl_correction: law[4],
             phi: match layout.precision {
                 PhiPrecision::F32 => PhiRows::F32(view(bytes, span(K::ModeRows))),
                 PhiPrecision::F16 => PhiRows::F16(view(bytes, span(K::ModeRows))),
@@ -646,6 +647,40 @@ enum Need {
 /// The layout checks that need the counts but no values: nonzero counts, flags against cargo
 /// features, every required section present with its exact length, no section the flags
 /// exclude.
+/// Columns of r in a version-3 modal law: λ and c, and three per term `flags` names.
+pub(crate) fn law_columns(flags: u32) -> usize {
+    2 + 3 * flags::LAW_TERMS.iter().filter(|&&t| flags & t != 0).count()
+}
+
+/// The per-mode slices of the modal dynamics: from the version-3 law's columns, or the
+/// version-2 sections (each correction empty when absent).
+fn bind_law<'a>(bytes: &'a [u8], layout: &Layout) -> [&'a [Real]; 5] {
+    use SectionKind as K;
+    let span = |k| layout.span(k);
+    if layout.version == format::MODEL_FORMAT_V2 {
+        return [
+            view(bytes, span(K::Eigenvalues)),
+            view(bytes, span(K::Damping)),
+            view(bytes, span(K::DeformationDamping)),
+            view(bytes, span(K::PeriodCorrection)),
+            view(bytes, span(K::WhirlCorrection)),
+        ];
+    }
+    let law: &[Real] = view(bytes, span(K::ModalLaw));
+    let r = layout.modes;
+    let (lambda, rest) = law.split_at(r.min(law.len()));
+    let (damping, mut rest) = rest.split_at(r.min(rest.len()));
+    let mut terms: [&[Real]; 3] = [&[]; 3];
+    for (term, flag) in terms.iter_mut().zip(flags::LAW_TERMS) {
+        if layout.has(flag) {
+            let (t, tail) = rest.split_at((3 * r).min(rest.len()));
+            *term = t;
+            rest = tail;
+        }
+    }
+    [lambda, damping, terms[0], terms[1], terms[2]]
+}
+
 pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     use SectionKind as K;
     let has_stencil = layout.has(flags::STENCIL);
@@ -678,8 +713,21 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
             *slot = need;
         }
     };
-    set(K::Eigenvalues, words(r)?);
-    set(K::Damping, words(r)?);
+    if layout.version == format::MODEL_FORMAT_V2 {
+        set(K::Eigenvalues, words(r)?);
+        set(K::Damping, words(r)?);
+        for k in [
+            K::DeformationDamping,
+            K::PeriodCorrection,
+            K::WhirlCorrection,
+        ] {
+            if layout.span(k).is_some() {
+                set(k, words(mul(3, r)?)?);
+            }
+        }
+    } else {
+        set(K::ModalLaw, words(mul(r, law_columns(layout.flags))?)?);
+    }
     let phi = layout.precision;
     set(
         K::ModeRows,
@@ -694,15 +742,6 @@ pub(crate) fn check_layout(layout: &Layout) -> Result<(), LoadError> {
     set(K::NodeIds, words(n)?);
     set(K::OutputNodes, words(o)?);
     set(K::Metadata, Need::Optional);
-    if layout.span(K::DeformationDamping).is_some() {
-        set(K::DeformationDamping, words(mul(3, r)?)?);
-    }
-    if layout.span(K::PeriodCorrection).is_some() {
-        set(K::PeriodCorrection, words(mul(3, r)?)?);
-    }
-    if layout.span(K::WhirlCorrection).is_some() {
-        set(K::WhirlCorrection, words(mul(3, r)?)?);
-    }
     if has_stencil {
         set(
             K::StencilOffsets,

@@ -6,7 +6,7 @@ use alloc::vec::Vec;
 
 use super::format::{self, Layout};
 use super::render::RenderBound;
-use super::state::{STATE_HEADER_WORDS, StateDims};
+use super::state::{LAW_WORDS, STATE_HEADER_WORDS, StateDims};
 use super::{Model, Prepared, State, copy_aligned};
 use crate::{LoadError, Real};
 
@@ -126,7 +126,7 @@ impl OwnedState {
         } else {
             0
         };
-        self.words(STATE_HEADER_WORDS + 3 * self.dims.modes, len)
+        self.words(STATE_HEADER_WORDS + 3 * self.dims.modes + LAW_WORDS, len)
     }
 
     /// The state's size in bytes.

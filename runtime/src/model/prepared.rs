@@ -1,18 +1,20 @@
 //! What every instance of a [`Model`] derives from it, built once into caller memory and
-//! borrowed by every [`crate::State`]: the network's weights widened to f32 in the batched
-//! layout (`crate::batch`).
+//! borrowed by every [`crate::State`]: the modal law's per-mode plan (`crate::law`) and the
+//! network's weights widened to f32 in the batched layout (`crate::batch`).
 //!
 //! Layout of the words, f32 ([`Model::prepared_len`]):
 //!
 //! | words | what |
 //! |---|---|
 //! | [`PREPARED_HEADER_WORDS`] | a fixed mark and the model's CRC (two exact 16-bit halves) |
+//! | 11 r | the modal law's plan: per mode λ, c and each correction's three coefficients (zeros for one the asset leaves out) |
 //! | `batch::widened_len` (network only) | the widened weights (504 words for 7-16-16-3, 792 for 7-16-16-16-3) |
 //!
 //! A hundred instances of one model share one `Prepared`: the widened weights exist once,
 //! where the GPU path also uploads them from.
 
 use super::Model;
+use crate::law;
 use crate::{LoadError, Real};
 
 /// Words at the start of a prepared model's storage: a mark and the model's CRC.
@@ -29,7 +31,13 @@ const MARK_VALUE: u32 = u32::from_le_bytes(*b"1PWD");
 #[derive(Clone, Copy, Debug)]
 pub struct Prepared<'p> {
     crc: u32,
+    plan: &'p [Real],
     wide: &'p [Real],
+}
+
+/// Words of `model`'s law plan.
+fn plan_len(model: &Model<'_>) -> usize {
+    law::RECORD * model.mode_count()
 }
 
 /// Words of `model`'s widened network weights (0 without a network).
@@ -43,10 +51,10 @@ pub(crate) fn widened_len(model: &Model<'_>) -> usize {
 }
 
 impl Model<'_> {
-    /// Words a [`Prepared`] of this model needs ([`Prepared::new`]): [`PREPARED_HEADER_WORDS`]
-    /// plus the widened network weights.
+    /// Words a [`Prepared`] of this model needs ([`Prepared::new`]): [`PREPARED_HEADER_WORDS`],
+    /// 11 per mode for the modal law's plan, and the widened network weights.
     pub fn prepared_len(&self) -> usize {
-        PREPARED_HEADER_WORDS + widened_len(self)
+        PREPARED_HEADER_WORDS + plan_len(self) + widened_len(self)
     }
 }
 
@@ -54,9 +62,12 @@ impl<'p> Prepared<'p> {
     /// The view of words that [`Prepared::new`] wrote for `model`, with no check.
     #[cfg(feature = "alloc")]
     pub(crate) fn trusted(model: &Model<'_>, words: &'p [Real]) -> Self {
+        let rest = words.get(PREPARED_HEADER_WORDS..).unwrap_or(&[]);
+        let (plan, wide) = rest.split_at(plan_len(model).min(rest.len()));
         Self {
             crc: model.crc(),
-            wide: words.get(PREPARED_HEADER_WORDS..).unwrap_or(&[]),
+            plan,
+            wide,
         }
     }
 
@@ -70,19 +81,26 @@ impl<'p> Prepared<'p> {
         let words = words
             .get_mut(..model.prepared_len())
             .ok_or(LoadError::StorageTooSmall)?;
-        let (head, wide) = words.split_at_mut(PREPARED_HEADER_WORDS);
+        let (head, rest) = words.split_at_mut(PREPARED_HEADER_WORDS);
+        let (plan, wide) = rest.split_at_mut(plan_len(model));
         let crc = model.crc();
         head.fill(0.0);
         head[MARK] = Real::from_bits(MARK_VALUE);
         head[CRC_LO] = (crc & 0xFFFF) as Real;
         head[CRC_HI] = (crc >> 16) as Real;
+        let terms = [
+            model.deformation_damping(),
+            model.period_correction(),
+            model.whirl_correction(),
+        ];
+        law::write(model.eigenvalues(), model.damping(), terms, plan);
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
         if let Some(net) = model.net() {
             // `wide` is exactly `widened_len` long, so this cannot fail.
             let _ = crate::batch::widen_weights(net, wide);
         }
-        let wide: &'p [Real] = wide;
-        Ok(Self { crc, wide })
+        let (plan, wide): (&'p [Real], &'p [Real]) = (plan, wide);
+        Ok(Self { crc, plan, wide })
     }
 
     /// The prepared data a previous [`Prepared::new`] of `model` left in `words`, viewed again
@@ -97,7 +115,8 @@ impl<'p> Prepared<'p> {
         let words = words
             .get(..model.prepared_len())
             .ok_or(LoadError::StorageTooSmall)?;
-        let (head, wide) = words.split_at(PREPARED_HEADER_WORDS);
+        let (head, rest) = words.split_at(PREPARED_HEADER_WORDS);
+        let (plan, wide) = rest.split_at(plan_len(model));
         let half =
             |x: Real| ((0.0..=65535.0).contains(&x) && (x as u32) as Real == x).then_some(x as u32);
         let crc = match (half(head[CRC_LO]), half(head[CRC_HI])) {
@@ -107,7 +126,7 @@ impl<'p> Prepared<'p> {
         if head[MARK].to_bits() != MARK_VALUE || crc != model.crc() {
             return Err(LoadError::WrongPrepared);
         }
-        Ok(Self { crc, wide })
+        Ok(Self { crc, plan, wide })
     }
 
     /// The CRC of the model this was prepared for ([`Model::crc`]).
@@ -117,7 +136,14 @@ impl<'p> Prepared<'p> {
 
     /// Whether this was prepared for `model`.
     pub(crate) fn belongs_to(&self, model: &Model<'_>) -> bool {
-        self.crc == model.crc() && self.wide.len() == widened_len(model)
+        self.crc == model.crc()
+            && self.plan.len() == plan_len(model)
+            && self.wide.len() == widened_len(model)
+    }
+
+    /// The modal law's per-mode plan.
+    pub(crate) fn plan(&self) -> law::Plan<'p> {
+        law::Plan::new(self.plan)
     }
 
     /// The widened network weights (empty without a network).

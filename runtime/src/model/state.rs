@@ -4,8 +4,9 @@
 //!
 //! | words | what |
 //! |---|---|
-//! | [`STATE_HEADER_WORDS`] | the model's CRC (two exact 16-bit halves), the field the p, d cache was computed for, the last step's period-correction amplitude |
+//! | [`STATE_HEADER_WORDS`] | the model's CRC (two exact 16-bit halves), the field the p, d cache was computed for |
 //! | 3 r | q, q̇, q̈ |
+//! | 1 | the modal law's memory: ρ_f² of the last step's period correction (0 at rest and without one), from which its modal masses follow |
 //! | 3 N_s | ũ of every stored node after the last step (warping or a network; 0 otherwise) |
 //! | 2 N_o | p, d per output node (network only) |
 //! | 3 r | scratch: the modal force and the staged Newmark update |
@@ -27,6 +28,9 @@ use crate::{LoadError, Real, StepError};
 /// Words at the start of a state's storage: model identity, cached field.
 pub const STATE_HEADER_WORDS: usize = 16;
 
+/// Words of the modal law's memory after q, q̇, q̈: ρ_f² of the last step.
+pub(crate) const LAW_WORDS: usize = 1;
+
 const CRC_LO: usize = 0;
 const CRC_HI: usize = 1;
 /// Reserved, 0 (a state written by an earlier runtime may hold 1 here).
@@ -35,8 +39,6 @@ const FIELD_TAG: usize = 3;
 const FIELD_A: usize = 4;
 const FIELD_B: usize = 7;
 const MARK: usize = 10;
-/// ρ_f² of the last step's period correction (0 at rest and without one).
-const PERIOD_RHO2: usize = 11;
 /// The word at [`MARK`] of every state: "DWS1" as f32 bits (a finite 861.3), so that words
 /// never written by [`State::new`] (zeroed memory, say) carry no identity at all.
 const MARK_VALUE: u32 = u32::from_le_bytes(*b"1SWD");
@@ -90,7 +92,12 @@ impl StateDims {
     /// Total words. The model's counts come from a validated asset whose arrays are that
     /// large, so these sums do not overflow.
     pub fn len(&self) -> usize {
-        STATE_HEADER_WORDS + 3 * self.modes + self.u_len() + self.pd_len() + self.scratch_len()
+        STATE_HEADER_WORDS
+            + 3 * self.modes
+            + LAW_WORDS
+            + self.u_len()
+            + self.pd_len()
+            + self.scratch_len()
     }
 }
 
@@ -103,6 +110,8 @@ pub struct State<'s> {
     pub(crate) q: &'s mut [Real],
     pub(crate) v: &'s mut [Real],
     pub(crate) a: &'s mut [Real],
+    /// The modal law's memory ([`LAW_WORDS`]): ρ_f² of the last step.
+    pub(crate) law: &'s mut [Real],
     /// ũ of every stored node after the last step (warping or network; empty otherwise).
     pub(crate) u: &'s mut [Real],
     /// (p, d) per output node (network only).
@@ -187,9 +196,16 @@ impl<'s> State<'s> {
     ) -> Result<Self, LoadError> {
         let state = Self::attach(model, prepared, storage)?;
         let finite = state.head.iter().all(|x| x.is_finite())
-            && [&*state.q, &*state.v, &*state.a, &*state.u, &*state.pd]
-                .iter()
-                .all(|xs| xs.iter().all(|x| x.is_finite()));
+            && [
+                &*state.q,
+                &*state.v,
+                &*state.a,
+                &*state.law,
+                &*state.u,
+                &*state.pd,
+            ]
+            .iter()
+            .all(|xs| xs.iter().all(|x| x.is_finite()));
         let q_max = state.q.iter().fold(0.0 as Real, |m, x| m.max(x.abs()));
         if !finite || q_max * model.row_bound > super::validate::OUTPUT_LIMIT {
             return Err(LoadError::BadState);
@@ -226,10 +242,10 @@ impl<'s> State<'s> {
     pub fn as_view(&self) -> StateView<'_> {
         StateView {
             dims: self.dims,
-            head: self.head,
             q: self.q,
             v: self.v,
             a: self.a,
+            law: self.law,
         }
     }
 
@@ -242,6 +258,7 @@ impl<'s> State<'s> {
             q: take(&mut rest, dims.modes),
             v: take(&mut rest, dims.modes),
             a: take(&mut rest, dims.modes),
+            law: take(&mut rest, LAW_WORDS),
             u: take(&mut rest, dims.u_len()),
             pd: take(&mut rest, dims.pd_len()),
             scratch: take(&mut rest, dims.scratch_len()),
@@ -265,12 +282,12 @@ impl<'s> State<'s> {
     /// The period correction's ρ_f² of the last step, as stored (0 at rest, after
     /// [`State::set_state`] and without a correction).
     pub(crate) fn period_rho2(&self) -> Real {
-        period_rho2(self.head)
+        self.law.first().copied().unwrap_or(0.0)
     }
 
     /// Stores the period correction's ρ_f² for the next step.
     pub(crate) fn set_period_rho2(&mut self, rho2: Real) {
-        if let Some(w) = self.head.get_mut(PERIOD_RHO2) {
+        if let Some(w) = self.law.first_mut() {
             *w = rho2;
         }
     }
@@ -419,11 +436,6 @@ impl<'s> State<'s> {
     }
 }
 
-/// The period correction's ρ_f² stored in a state's header `head`.
-fn period_rho2(head: &[Real]) -> Real {
-    head.get(PERIOD_RHO2).copied().unwrap_or(0.0)
-}
-
 /// The shape of `model`'s states, if `storage` is long enough for one and its header is that
 /// of a state of `model` (the CRC and the two tags; the values are not checked).
 fn identify(model: &Model<'_>, storage: &[Real]) -> Result<StateDims, LoadError> {
@@ -447,10 +459,10 @@ fn identify(model: &Model<'_>, storage: &[Real]) -> Result<StateDims, LoadError>
 #[derive(Clone, Copy, Debug)]
 pub struct StateView<'s> {
     dims: StateDims,
-    head: &'s [Real],
     q: &'s [Real],
     v: &'s [Real],
     a: &'s [Real],
+    law: &'s [Real],
 }
 
 impl<'s> StateView<'s> {
@@ -470,10 +482,13 @@ impl<'s> StateView<'s> {
         };
         Ok(Self {
             dims,
-            head: storage.get(..STATE_HEADER_WORDS).unwrap_or(&[]),
             q: words(0),
             v: words(1),
             a: words(2),
+            law: {
+                let at = STATE_HEADER_WORDS + 3 * r;
+                storage.get(at..at + LAW_WORDS).unwrap_or(&[])
+            },
         })
     }
 
@@ -513,7 +528,7 @@ impl<'s> StateView<'s> {
     /// [`StepError::WrongModel`] for a state of another model.
     pub fn modal_energy(&self, model: &Model<'_>) -> Result<Real, StepError> {
         self.check(model)?;
-        let rho2 = period_rho2(self.head);
+        let rho2 = self.law.first().copied().unwrap_or(0.0);
         let mut e = 0.0;
         let modes = self.q.iter().zip(self.v.iter()).zip(model.eigenvalues);
         for (j, ((&q, &v), &l)) in modes.enumerate() {
@@ -537,7 +552,7 @@ impl<'s> StateView<'s> {
         if out.len() != self.dims.modes {
             return Err(StepError::StateLength);
         }
-        let rho2 = period_rho2(self.head);
+        let rho2 = self.law.first().copied().unwrap_or(0.0);
         for (j, mu) in out.iter_mut().enumerate() {
             *mu = model.mass_factor(j, rho2) as Real;
         }

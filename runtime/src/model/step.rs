@@ -38,6 +38,7 @@ use super::validate::OUTPUT_LIMIT;
 use super::{Model, PhiRows, State};
 use crate::Real;
 use crate::kernels::{Row, axpy3, node_displacement};
+use crate::law;
 use crate::load::{Load, StepError, node_force};
 use crate::newmark::{self, ModeState};
 use core::ops::Range;
@@ -46,20 +47,9 @@ use core::ops::Range;
 #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
 const BATCH_LANE_WORDS: usize = 8 * 13;
 
-/// The largest ρ² the deformation damping uses ([`Model::deformation_damping`]): far past any
+/// The largest ρ² the modal law's terms use ([`Model::deformation_damping`]): far past any
 /// pose a network was trained on, and small enough that g_j ρ² stays finite in `f64`.
-pub const DEFORMATION_RHO2_MAX: f64 = 1e6;
-
-/// The whirl plane's motion at a step's start ([`Model::whirl_correction`]).
-#[derive(Clone, Copy)]
-struct Whirl {
-    /// The squared turning rate of q's direction in the plane.
-    omega2: f64,
-    /// ρ² = Σ_W ι_k q_k², capped at [`DEFORMATION_RHO2_MAX`].
-    rho2: f64,
-    /// The radial share (q_W·q̇_W)² / (|q_W|²|q̇_W|²) ∈ [0, 1]; 1 when q does not turn.
-    radial: f64,
-}
+pub const DEFORMATION_RHO2_MAX: f64 = crate::law::RHO2_MAX;
 
 impl<'a> Model<'a> {
     /// Advances `state` one step of size `dt` (seconds) under `load` (at the end of the step)
@@ -315,14 +305,13 @@ impl<'a> Model<'a> {
         // Each mode's update once: staged in the scratch (q over the spent force), checked,
         // then committed. |q_j| · bound ≤ limit for every j is the same test as
         // max_j |q_j| · bound ≤ limit, since rounding is monotone.
-        let rho2 = self.deformation_rho2(s.q);
-        let rho2_f = self.period_rho2(staged_q);
-        let whirl = self.whirl_rates(s.q, s.v);
+        let plan = s.prepared.plan();
+        let rho2 = law::deformation::rho2(plan.modes(), s.q);
+        let rho2_f = law::period::rho2(plan.modes(), staged_q);
+        let whirl = law::whirl::rates(plan.modes(), s.q, s.v);
         let mut overflow = false;
-        let modes = self
-            .eigenvalues
-            .iter()
-            .zip(self.damping)
+        let modes = plan
+            .modes()
             .zip(s.q.iter().zip(s.v.iter()).zip(s.a.iter()))
             .zip(
                 staged_q
@@ -330,22 +319,21 @@ impl<'a> Model<'a> {
                     .zip(v_new.iter_mut())
                     .zip(a_new.iter_mut()),
             );
-        for (j, (((&lambda, &c), ((&q, &v), &a)), ((f, vn), an))) in modes.enumerate() {
-            let c = self.deformed_damping(j, c, rho2, self.radial_share(j, &whirl));
-            let turning = self.whirl_stiffness(j, &whirl);
-            let n = if self.period_correction.is_empty() {
-                let lambda = finite_sum(f64::from(lambda), turning);
-                newmark::step(ModeState { q, v, a }, lambda, c, *f, dt)
-            } else {
-                let (m0, m1) = (self.mass_factor(j, rho2_f0), self.mass_factor(j, rho2_f));
-                let s0 = rescale_mass(ModeState { q, v, a }, c, m0, m1);
-                let inv = 1.0 / m1;
-                let per_mass = |x: Real| (f64::from(x) * inv) as Real;
-                // The centrifugal load of a mass μ is μ ω² q: the share removed scales with it,
-                // so per unit mass the whirl's stiffness is the same.
-                let lambda = finite_sum(f64::from(lambda) * inv, turning);
-                newmark::step(s0, lambda, per_mass(c), per_mass(*f), dt)
-            };
+        for (m, ((&q, &v), &a), ((f, vn), an)) in modes.map(|((m, s), n)| (m, s, n)) {
+            let c = law::deformation::damping(&m, rho2, law::whirl::radial_share(&m, &whirl));
+            let turning = law::whirl::stiffness(&m, &whirl);
+            let (m0, m1) = (
+                law::period::mass(m.period, rho2_f0),
+                law::period::mass(m.period, rho2_f),
+            );
+            let s0 = law::period::rescale(ModeState { q, v, a }, c, m0, m1);
+            let inv = 1.0 / m1;
+            let per_mass = |x: Real| (f64::from(x) * inv) as Real;
+            // The centrifugal load of a mass μ is μ ω² q: the share removed scales with it,
+            // so per unit mass the whirl's stiffness is the same. With μ = 1 every division
+            // is exact and this is the plain law.
+            let lambda = finite_sum(f64::from(m.lambda) * inv, turning);
+            let n = newmark::step(s0, lambda, per_mass(c), per_mass(*f), dt);
             if !(n.q.is_finite() && n.v.is_finite() && n.a.is_finite())
                 || n.q.abs() * self.row_bound > OUTPUT_LIMIT
             {
@@ -410,125 +398,14 @@ impl<'a> Model<'a> {
         let _ = (correct, nodes);
     }
 
-    /// ρ² = Σ_k ι_k q_k² of the deformation damping (0 without it), capped at
-    /// [`DEFORMATION_RHO2_MAX`].
-    fn deformation_rho2(&self, q: &[Real]) -> f64 {
-        let rho2: f64 = self
-            .deformation_damping
-            .chunks_exact(3)
-            .zip(q)
-            .map(|(d, &q)| f64::from(d[0]) * f64::from(q) * f64::from(q))
-            .sum();
-        rho2.min(DEFORMATION_RHO2_MAX)
-    }
-
-    /// Mode j's damping at ρ² with the radial share χ ∈ [0, 1] of its motion:
-    /// c_j + χ g_j ρ² / (1 + s_j ρ²), or c_j without deformation damping; finite and ≥ 0 for
-    /// any ρ² in [0, [`DEFORMATION_RHO2_MAX`]].
-    fn deformed_damping(&self, j: usize, c: Real, rho2: f64, share: f64) -> Real {
-        match self.deformation_damping.get(3 * j..3 * j + 3) {
-            Some(&[_, g, s]) if rho2 > 0.0 => {
-                let extra = share * f64::from(g) * rho2 / (1.0 + f64::from(s) * rho2);
-                (f64::from(c) + extra).min(f64::from(Real::MAX)) as Real
-            }
-            _ => c,
-        }
-    }
-
-    /// ρ_f² = Σ_k ι_k (f_k / λ_k)² of the period correction for the modal load `force` (0
-    /// without one; modes with λ_k = 0 left out), capped at [`DEFORMATION_RHO2_MAX`] and
-    /// rounded to the `f32` the state stores, so the next step's μ_old is this step's μ.
-    fn period_rho2(&self, force: &[Real]) -> Real {
-        let rho2: f64 = self
-            .period_correction
-            .chunks_exact(3)
-            .zip(self.eigenvalues.iter().zip(force))
-            .filter(|(_, (lambda, _))| **lambda > 0.0)
-            .map(|(p, (&lambda, &f))| {
-                let x = f64::from(f) / f64::from(lambda);
-                f64::from(p[0]) * x * x
-            })
-            .sum();
-        rho2.min(DEFORMATION_RHO2_MAX) as Real
-    }
-
-    /// The whirl correction's rates from the step's starting `q` and `v` over the whirl plane
-    /// W ([`Model::whirl_correction`]): ω² = 0 without one or when q does not turn, the radial
-    /// share 1 then. In `f64`, |q_W|²|q̇_W|² − (q_W·q̇_W)² (Lagrange's identity, clamped at 0)
-    /// is Σ_{j<k} (q_j q̇_k − q_k q̇_j)², exactly 0 when q moves in one mode alone.
-    fn whirl_rates(&self, q: &[Real], v: &[Real]) -> Whirl {
-        let still = Whirl {
-            omega2: 0.0,
-            rho2: 0.0,
-            radial: 1.0,
-        };
-        if self.whirl_correction.is_empty() {
-            return still;
-        }
-        let plane = self.whirl_correction.chunks_exact(3).zip(q.iter().zip(v));
-        let (mut qq, mut vv, mut qv, mut rho2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for (c, (&qj, &vj)) in plane.filter(|(c, _)| c[0] > 0.0) {
-            let (qj, vj) = (f64::from(qj), f64::from(vj));
-            qq += qj * qj;
-            vv += vj * vj;
-            qv += qj * vj;
-            rho2 += f64::from(c[0]) * qj * qj;
-        }
-        let turning = (qq * vv - qv * qv).max(0.0);
-        if qq == 0.0 || turning == 0.0 {
-            return still;
-        }
-        Whirl {
-            omega2: turning / (qq * qq),
-            rho2: rho2.min(DEFORMATION_RHO2_MAX),
-            // turning ≤ qq vv, and vv > 0 since turning > 0.
-            radial: (1.0 - turning / (qq * vv)).clamp(0.0, 1.0),
-        }
-    }
-
-    /// The share of the deformation damping's extra term that mode j gets in a step with the
-    /// whirl correction's `rates`: the radial share χ = (q_W·q̇_W)² / (|q_W|²|q̇_W|²) of the
-    /// whirl plane's motion for a mode of the plane, 1 for every other mode and without a
-    /// whirl correction. The extra damping is the truth's Rayleigh term counting the arcs a
-    /// deflected body's material swings along; a motion across the deflection keeps the
-    /// deflection's size and swings along far shorter ones (measured: a tenth of the excess,
-    /// left out; `docs/dynamics.md`), so per unit kinetic energy the plane dissipates
-    /// (q̂·q̇)² g ρ² / (1 + s ρ²), χ times the measured extra.
-    fn radial_share(&self, j: usize, rates: &Whirl) -> f64 {
-        match self.whirl_correction.get(3 * j) {
-            Some(&iota) if iota > 0.0 => rates.radial,
-            _ => 1.0,
-        }
-    }
-
-    /// Mode j's added stiffness per unit modal mass in a step with the whirl correction's
-    /// `rates`: (1 − κ_j) ω² for a mode of the whirl plane, κ_j = 1 / (1 + g),
-    /// g = h_j ρ² / (1 + s_j ρ²); 0 otherwise. It is the force −(1 − κ_j) ω² q_j taken on the
-    /// step's end q, so that the plane's modes, with equal λ, turn as one isotropic linear
-    /// system within the step (Newmark keeps its angular momentum exactly). Finite and ≥ 0:
-    /// ω² < ∞ for `f32` q, q̇.
-    fn whirl_stiffness(&self, j: usize, rates: &Whirl) -> f64 {
-        let Whirl { omega2, rho2, .. } = *rates;
-        match self.whirl_correction.get(3 * j..3 * j + 3) {
-            Some(&[iota, h, s]) if iota > 0.0 && omega2 > 0.0 => {
-                let g = f64::from(h) * rho2 / (1.0 + f64::from(s) * rho2);
-                g / (1.0 + g) * omega2
-            }
-            _ => 0.0,
-        }
-    }
-
-    /// Mode j's modal mass at ρ_f²: 1 + h_j ρ_f² / (1 + s_j ρ_f²), in [1, ∞) and finite for
-    /// any stored ρ_f² (one outside [0, [`DEFORMATION_RHO2_MAX`]], which only words changed
-    /// behind the runtime's back hold, counts as 0); 1 without a period correction.
+    /// Mode j's modal mass at ρ_f² = `rho2` (`crate::law::period`); 1 without a period
+    /// correction.
     pub(super) fn mass_factor(&self, j: usize, rho2: Real) -> f64 {
-        let rho2 = f64::from(rho2);
-        match self.period_correction.get(3 * j..3 * j + 3) {
-            Some(&[_, h, s]) if rho2 > 0.0 && rho2 <= DEFORMATION_RHO2_MAX => {
-                1.0 + f64::from(h) * rho2 / (1.0 + f64::from(s) * rho2)
-            }
-            _ => 1.0,
+        let mut period = [0.0; 3];
+        if let Some(c) = self.period_correction.get(3 * j..3 * j + 3) {
+            period.copy_from_slice(c);
         }
+        law::period::mass(period, rho2)
     }
 
     /// `force = Φᵀ f` (r words) for the checked load; with warping, the rotations from the
@@ -930,21 +807,4 @@ fn reconstruct_some<R: Row>(rows: &[R], nodes: &[u32], q: &[Real], out: &mut [Re
 /// `a + b` as the `f32` a step uses, clamped to its range (`b` ≥ 0, both finite).
 fn finite_sum(a: f64, b: f64) -> Real {
     (a + b).min(f64::from(Real::MAX)) as Real
-}
-
-/// A mode's state carried from modal mass `m0` to `m1` (damping `c`): q̇ scaled by √(m0 / m1)
-/// so that the kinetic energy ½ m q̇² carries over, and q̈ so that m q̈ + c q̇ (the load's
-/// balance against λ q) does. The state itself when the masses are equal.
-fn rescale_mass(s: ModeState, c: Real, m0: f64, m1: f64) -> ModeState {
-    if m0 == m1 {
-        return s;
-    }
-    let (v0, a0) = (f64::from(s.v), f64::from(s.a));
-    let v1 = v0 * libm::sqrt(m0 / m1);
-    let a1 = (m0 * a0 + f64::from(c) * (v0 - v1)) / m1;
-    ModeState {
-        q: s.q,
-        v: v1 as Real,
-        a: a1 as Real,
-    }
 }

@@ -322,7 +322,7 @@ impl Content {
         }
     }
 
-    /// The version-2 file.
+    /// The file, in the current format version.
     pub(super) fn v1(&self) -> Vec<u8> {
         let w = self.writer();
         let mut out = vec![0u8; w.encoded_len().unwrap()];
@@ -532,8 +532,8 @@ fn header_errors() {
     b[0] = b'X';
     assert_eq!(load(&b).unwrap_err(), LoadError::BadMagic);
     let mut b = bytes.clone();
-    b[4] = 3;
-    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedVersion(3));
+    b[4] = 4;
+    assert_eq!(load(&b).unwrap_err(), LoadError::UnsupportedVersion(4));
     // Version 1 (seven network inputs, no hold) is refused, not misread.
     let mut b = bytes.clone();
     b[4] = 1;
@@ -662,7 +662,7 @@ fn value_errors() {
     let c = rich(17);
     let bytes = c.v1();
     let n = c.masses.len() as u32;
-    let cases: [(SectionKind, usize, f32, LoadError); 6] = [
+    let cases: [(SectionKind, usize, f32, LoadError); 7] = [
         (
             SectionKind::ModeRows,
             5,
@@ -682,10 +682,16 @@ fn value_errors() {
             LoadError::Negative(crate::Section::Masses),
         ),
         (
-            SectionKind::Eigenvalues,
+            SectionKind::ModalLaw,
             0,
             -1.0,
             LoadError::Negative(crate::Section::Eigenvalues),
+        ),
+        (
+            SectionKind::ModalLaw,
+            c.eigenvalues.len(),
+            f32::NAN,
+            LoadError::NonFinite(crate::Section::Damping),
         ),
         (
             SectionKind::ModeRows,
@@ -1936,4 +1942,63 @@ fn writer_refuses_inconsistent_render_sections() {
 pub(super) fn prepared(model: &Model<'_>) -> Prepared<'static> {
     let words = Box::leak(vec![0.0f32; model.prepared_len()].into_boxed_slice());
     Prepared::new(model, words).unwrap()
+}
+
+/// A version-2 file (the per-mode dynamics in separate sections) still loads, and steps
+/// exactly as the version-3 file of the same content, with and without every correction.
+#[test]
+fn a_version_2_file_loads_and_steps_as_version_3() {
+    let mut c = rich(31);
+    let r = c.eigenvalues.len();
+    let coefficients: Vec<f32> = (0..3 * r).map(|k| 0.05 + 0.01 * k as f32).collect();
+    for with_corrections in [false, true] {
+        let writer = c.writer();
+        let writer = if with_corrections {
+            writer
+                .deformation_damping(&coefficients)
+                .period_correction(&coefficients)
+                .whirl_correction(&coefficients)
+        } else {
+            writer
+        };
+        let encode = |w: AssetWriter<'_>| {
+            let mut out = vec![0u8; w.encoded_len().unwrap()];
+            w.write(&mut out).unwrap();
+            out
+        };
+        let (v3, v2) = (encode(writer), encode(writer.version_2()));
+        assert_eq!(u16::from_le_bytes([v2[4], v2[5]]), MODEL_FORMAT_V2);
+        assert_eq!(u16::from_le_bytes([v3[4], v3[5]]), MODEL_FORMAT_VERSION);
+        let (p2, p3) = (Placed::new(&v2, 0), Placed::new(&v3, 0));
+        let (m2, m3) = (
+            Model::from_bytes(p2.bytes()).unwrap(),
+            Model::from_bytes(p3.bytes()).unwrap(),
+        );
+        assert_eq!(m2.deformation_damping(), m3.deformation_damping());
+        assert_eq!(
+            m2.whirl_correction().len(),
+            if with_corrections { 3 * r } else { 0 }
+        );
+        let (mut w2, mut w3) = (vec![0.0; m2.state_len()], vec![0.0; m3.state_len()]);
+        let mut s2 = State::new(&m2, &prepared(&m2), &mut w2).unwrap();
+        let mut s3 = State::new(&m3, &prepared(&m3), &mut w3).unwrap();
+        let (mut o2, mut o3) = (vec![0.0; m2.output_len()], vec![0.0; m3.output_len()]);
+        for k in 0..40 {
+            let g = Load::uniform([0.3 * (k % 4) as f32, -9.81, 0.0]);
+            m2.step(&mut s2, 0.01, g, &mut o2).unwrap();
+            m3.step(&mut s3, 0.01, g, &mut o3).unwrap();
+            assert_eq!(o2, o3);
+        }
+    }
+    // The law's flags belong to version 3: a version-2 header carrying one is refused.
+    c.render = None;
+    let mut v2 = vec![0u8; c.writer().version_2().encoded_len().unwrap()];
+    c.writer().version_2().write(&mut v2).unwrap();
+    let flags = get_word(&v2, 16) | flags::PERIOD_CORRECTION;
+    put_word(&mut v2, 16, flags);
+    recrc(&mut v2);
+    assert_eq!(
+        load(&v2).unwrap_err(),
+        LoadError::UnsupportedFlags(flags::PERIOD_CORRECTION)
+    );
 }

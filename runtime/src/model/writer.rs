@@ -1,4 +1,5 @@
-//! The model asset writer: sections in, one version-2 file out, into a caller buffer.
+//! The model asset writer: sections in, one version-3 file out (or a version-2 one, for the
+//! tests of that version's reader), into a caller buffer.
 //!
 //! `no_std` and allocation-free so that the host, a C tool through the FFI, and the tests
 //! produce byte-identical files from the same arrays. It checks only that the arrays agree
@@ -12,8 +13,9 @@
 use core::fmt;
 
 use super::format::{
-    Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_VERSION, NET_NORM_FLOATS, NET_SCALARS,
-    NET_SHAPE_WORDS, PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags, model_crc,
+    Element, HEADER_LEN, KNOWN_KINDS, MODEL_FORMAT_V2, MODEL_FORMAT_VERSION, NET_NORM_FLOATS,
+    NET_SCALARS, NET_SHAPE_WORDS, PhiPrecision, SECTION_ENTRY_LEN, SectionKind, align_up, flags,
+    model_crc,
 };
 use super::{NetNodeData, PhiRows, RenderMesh, Stencil};
 use crate::Real;
@@ -81,7 +83,7 @@ impl fmt::Display for WriteError {
 
 impl core::error::Error for WriteError {}
 
-/// Builds one version-2 model asset from borrowed sections.
+/// Builds one model asset (format version 3) from borrowed sections.
 ///
 /// ```
 /// use deepwarp_runtime::{AssetWriter, Model, ModeSections, NodeSections};
@@ -117,12 +119,15 @@ pub struct AssetWriter<'a> {
     deformation_damping: &'a [Real],
     period_correction: &'a [Real],
     whirl_correction: &'a [Real],
+    version: u16,
 }
 
 /// Where a section's bytes come from.
 #[derive(Clone, Copy)]
 enum Source<'a> {
     Reals(&'a [Real]),
+    /// Columns written one after another (the modal law: λ, c, each present term).
+    Columns([&'a [Real]; 5]),
     Words(&'a [u32]),
     Halves(&'a [u16]),
     Shorts(&'a [i16]),
@@ -259,6 +264,16 @@ impl<'a> AssetWriter<'a> {
             period_correction: &[],
             whirl_correction: &[],
             phi: None,
+            version: MODEL_FORMAT_VERSION,
+        }
+    }
+
+    /// Writes the previous format version instead: the per-mode dynamics as separate
+    /// sections. Files of that version are still read; this exists to test that they are.
+    pub fn version_2(self) -> Self {
+        Self {
+            version: MODEL_FORMAT_V2,
+            ..self
         }
     }
 
@@ -360,16 +375,41 @@ impl<'a> AssetWriter<'a> {
             count: 0,
         };
         let big = |a: usize, b: usize| a.checked_mul(b).ok_or(WriteError::TooLarge);
-        p.reals(K::Eigenvalues, m.eigenvalues, r)?;
-        p.reals(K::Damping, m.damping, r)?;
-        if !self.deformation_damping.is_empty() {
-            p.reals(K::DeformationDamping, self.deformation_damping, big(3, r)?)?;
+        let terms = [
+            (K::DeformationDamping, self.deformation_damping),
+            (K::PeriodCorrection, self.period_correction),
+            (K::WhirlCorrection, self.whirl_correction),
+        ];
+        if m.damping.len() != r {
+            return Err(WriteError::Shape(K::Damping));
         }
-        if !self.period_correction.is_empty() {
-            p.reals(K::PeriodCorrection, self.period_correction, big(3, r)?)?;
+        for (kind, xs) in terms {
+            if !xs.is_empty() && xs.len() != big(3, r)? {
+                return Err(WriteError::Shape(kind));
+            }
         }
-        if !self.whirl_correction.is_empty() {
-            p.reals(K::WhirlCorrection, self.whirl_correction, big(3, r)?)?;
+        if self.version == MODEL_FORMAT_V2 {
+            p.reals(K::Eigenvalues, m.eigenvalues, r)?;
+            p.reals(K::Damping, m.damping, r)?;
+            for (kind, xs) in terms.into_iter().filter(|(_, xs)| !xs.is_empty()) {
+                p.reals(kind, xs, big(3, r)?)?;
+            }
+        } else {
+            let mut columns = 2;
+            for ((_, xs), flag) in terms.iter().zip(flags::LAW_TERMS) {
+                if !xs.is_empty() {
+                    p.header[0] |= flag;
+                    columns += 3;
+                }
+            }
+            let [(_, dd), (_, pc), (_, wc)] = terms;
+            let law = [m.eigenvalues, m.damping, dd, pc, wc];
+            p.push(
+                K::ModalLaw,
+                Element::F32,
+                4 * big(columns, r)?,
+                Source::Columns(law),
+            );
         }
         let entries = big(big(3, ns)?, r)?;
         if phi.len() != entries {
@@ -466,7 +506,7 @@ impl<'a> AssetWriter<'a> {
             }
         };
         file[0..4].copy_from_slice(&crate::ASSET_MAGIC);
-        file[4..6].copy_from_slice(&MODEL_FORMAT_VERSION.to_le_bytes());
+        file[4..6].copy_from_slice(&self.version.to_le_bytes());
         file[6..8].copy_from_slice(&(HEADER_LEN as u16).to_le_bytes());
         put(file, 8, count(len)?);
         for (i, &h) in plan.header.iter().enumerate() {
@@ -500,6 +540,15 @@ fn fill(dst: &mut [u8], source: Source<'_>) {
     }
     match source {
         Source::Reals(xs) => reals(dst, xs),
+        Source::Columns(columns) => {
+            let mut rest = dst;
+            for xs in columns {
+                let n = (4 * xs.len()).min(rest.len());
+                let (d, tail) = core::mem::take(&mut rest).split_at_mut(n);
+                reals(d, xs);
+                rest = tail;
+            }
+        }
         Source::Scalars(xs) => reals(dst, &xs),
         Source::Words(xs) => {
             for (d, x) in dst.chunks_exact_mut(4).zip(xs) {
