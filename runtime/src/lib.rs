@@ -74,11 +74,11 @@
 //!   ([`net`], paper §3.3) with f32, i16 or i8 weights. Any one of them compiles the module; a
 //!   `.dwn` file of a kind whose feature is off is rejected ([`net::NetError::FeatureDisabled`]).
 //!   The hidden layers use a branch-free f32 tanh ([`net::tanh`], max abs error below 2e-6,
-//!   measured in `docs/training.md`); `libm::tanhf` stays selectable ([`net::Tanh::Libm`]) for comparison.
+//!   measured in `docs/training.md`).
 //!   Any of them also compiles [`batch`], the batched correction (eight nodes per batch,
-//!   weights widened once to f32, branch-free per lane), on nalgebra `Vector3` lanes of
-//!   simba's `WideF32x8` (nalgebra, simba and wide, all without std); `batch-arrays` switches
-//!   it to plain `[f32; 8]` arrays, which measured slower and are kept to compare.
+//!   weights widened once to f32 into the shared [`Prepared`], branch-free per lane), on
+//!   nalgebra `Vector3` lanes of simba's `WideF32x8` (nalgebra, simba and wide, all without
+//!   std).
 //! - `circular` (off by default): circular (torque-like) load fields about an axis
 //!   (`Circular`, `Load::circular`), as the host's circular training fields. Costs one cross
 //!   product, one sqrt and one divide per stored node per step plus the O(N_s r) projection;

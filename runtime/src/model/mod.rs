@@ -22,7 +22,7 @@
 //! # Ok(()) }
 //! ```
 //!
-//! # Layout (format version 2, all little-endian)
+//! # Layout (format version 3, all little-endian; version 2 is still read)
 //!
 //! A fixed 64-byte header, a section table, then the sections. A fixed little-endian header
 //! rather than a postcard-encoded one: every field sits at a known offset, so a C tool,
@@ -32,11 +32,11 @@
 //! | bytes | field |
 //! |---|---|
 //! | 0..4 | magic `DWA\0` ([`crate::ASSET_MAGIC`]) |
-//! | 4..6 | format version, `u16` = 2 ([`MODEL_FORMAT_VERSION`]) |
+//! | 4..6 | format version, `u16` = 3 ([`MODEL_FORMAT_VERSION`]; 2, [`MODEL_FORMAT_V2`], is still read) |
 //! | 6..8 | header length, `u16` = 64 ([`HEADER_LEN`]) |
 //! | 8..12 | file length in bytes, `u32` (the file is exactly this long) |
 //! | 12..16 | CRC-32/IEEE ([`crate::crc32`]'s variant) of every byte of the file except these four: bytes 0..12 then 16..end ([`model_crc`]) |
-//! | 16..20 | [`flags`]: stencil, warping, network, the network's modal-warping base |
+//! | 16..20 | [`flags`]: stencil, warping, network, the network's modal-warping base, and (version 3) which corrections the modal law has |
 //! | 20..24 | r, modes |
 //! | 24..28 | N_s, stored nodes (output nodes plus the stencil neighbours they need) |
 //! | 28..32 | N_o, output nodes |
@@ -54,8 +54,8 @@
 //!
 //! | kind | section | element × count | present |
 //! |---|---|---|---|
-//! | 1 | eigenvalues λ_j ≥ 0 | f32 × r | always |
-//! | 2 | damping c_j ≥ 0 | f32 × r | always |
+//! | 1 | eigenvalues λ_j ≥ 0 | f32 × r | version 2 only |
+//! | 2 | damping c_j ≥ 0 | f32 × r | version 2 only |
 //! | 3 | mode rows: DOF (i, a) at `(3 i + a) r` ([`PhiRows`]) | f32, binary16 or i16 (the precision's) × 3 N_s r | always |
 //! | 4 | uniform projection Φᵀ M e_a over all mesh nodes, axis a at `a r` | f32 × 3 r | always |
 //! | 5 | masses m_i ≥ 0 | f32 × N_s | always |
@@ -76,10 +76,11 @@
 //! | 20 | biases of every layer | f32 × Σ n_out | [`flags::NET`] |
 //! | 21 | host-only metadata (never read by the runtime) | bytes | optional |
 //! | 22 | mode scales s_j > 0: Φ_ij = Φ̂_ij s_j | f32 × r | precision i16 |
-//! | 23 | deformation damping (ι_j, g_j, s_j) ≥ 0 per mode at `3 j` ([`Model::deformation_damping`]) | f32 × 3 r | optional |
+//! | 23 | deformation damping (ι_j, g_j, s_j) ≥ 0 per mode at `3 j` ([`Model::deformation_damping`]) | f32 × 3 r | version 2, optional |
 //! | 24 | hold h (absent: 0 at every node) | f32 × N_s | optional, [`flags::NET`] |
-//! | 25 | period correction (ι_j, h_j, s_j) ≥ 0 per mode at `3 j` ([`Model::period_correction`]) | f32 × 3 r | optional |
-//! | 26 | whirl correction (ι_j, h_j, s_j) ≥ 0 per mode at `3 j` ([`Model::whirl_correction`]) | f32 × 3 r | optional |
+//! | 25 | period correction (ι_j, h_j, s_j) ≥ 0 per mode at `3 j` ([`Model::period_correction`]) | f32 × 3 r | version 2, optional |
+//! | 26 | whirl correction (ι_j, h_j, s_j) ≥ 0 per mode at `3 j` ([`Model::whirl_correction`]) | f32 × 3 r | version 2, optional |
+//! | 27 | the modal law: columns of r — λ_j ≥ 0, c_j ≥ 0, then the three columns (ι, gain, saturation, mode j's at `3 j`) of each correction the flags name, in the order deformation damping, period correction, whirl correction | f32 × r (2 + 3 terms) | version 3, always |
 //! | 0x100 | render-mesh barycentric weights w_vk, vertex v's four at `4 v`, each vertex's summing to 1 | f32 × 4 V | render mesh |
 //! | 0x101 | render-mesh rest positions x̄_v (V is this length / 3, ≥ 1) | f32 × 3 V | render mesh |
 //! | 0x102 | render-mesh triangles (render-vertex indices < V) | u32 × 3 T | render mesh |
