@@ -2,8 +2,7 @@
 # Regenerates the shipped scenes' reports (docs/scenes/NAME/) and the error-against-run-time
 # summary (docs/scenes/README.md, also copied between the markers in README.md).
 # Usage: bash tools/scenes.sh [SCENE.toml ...]   (from the repository root; default: every
-# scene in fixtures/scenes). The dragon scene reads ../shared/meshes/paper/ and is skipped,
-# with a note, when that folder is absent.
+# scene in fixtures/scenes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q
@@ -18,10 +17,6 @@ mkdir -p docs/scenes
 SCALE=""
 for S in "${SCENES[@]}"; do
   N=$(basename "$S" .toml)
-  if grep -q "shared/meshes" "$S" && [ ! -d ../shared/meshes/paper ]; then
-    echo "skipping $N: ../shared/meshes/paper is not here" >&2
-    continue
-  fi
   echo "== $N" >&2
   mkdir -p "docs/scenes/$N"
   EXTRA=()

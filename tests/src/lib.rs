@@ -18,9 +18,9 @@ pub fn fixture(rel: &str) -> PathBuf {
     repo_root().join("fixtures").join(rel)
 }
 
-/// A file of the paper's meshes, read in place from `../shared/meshes/paper/`.
+/// A file of the paper's meshes (`fixtures/meshes/paper/`).
 pub fn paper_mesh(name: &str) -> PathBuf {
-    repo_root().join("../shared/meshes/paper").join(name)
+    fixture("meshes/paper").join(name)
 }
 
 /// A parsed JSON file under `fixtures/reference_values/`.

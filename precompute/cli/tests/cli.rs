@@ -7,9 +7,10 @@ use common::*;
 
 use std::path::{Path, PathBuf};
 
+/// A file of the paper's meshes, committed under `fixtures/meshes/paper/`.
 fn paper(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/meshes/paper")
+        .join("../../fixtures/meshes/paper")
         .join(name)
 }
 

@@ -1,6 +1,6 @@
 //! FEM hot paths, on the training beam (6 × 1 × 1, 27 × 4 × 4 cells = 2,592 tets, 700 nodes,
-//! one end clamped) and on the paper's dragon (13,749 nodes, 51,850 tets, its own anchors, read
-//! in place from `../shared/meshes/paper/`), for the linear and the Neo-Hookean law:
+//! one end clamped) and on the paper's dragon (13,749 nodes, 51,850 tets, its own anchors,
+//! `fixtures/meshes/paper/`), for the linear and the Neo-Hookean law:
 //!
 //! - `assembly/*`: internal force (+ energy), and the tangent stiffness into the precomputed
 //!   CSC pattern;
@@ -32,17 +32,17 @@ fn training_beam(kind: MaterialKind) -> Model {
     Model::new(mesh, mat, 1000.0, fixed).expect("valid model")
 }
 
-fn dragon(kind: MaterialKind) -> Option<Model> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes/paper");
-    let mesh = mesh::read(&dir.join("dragon.1.node")).ok()?;
-    let text = std::fs::read_to_string(dir.join("dragon.1.fixed.txt")).ok()?;
+fn dragon(kind: MaterialKind) -> Model {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/meshes/paper");
+    let mesh = mesh::read(&dir.join("dragon.1.node")).expect("the dragon mesh");
+    let text = std::fs::read_to_string(dir.join("dragon.1.fixed.txt")).expect("its anchors");
     let mut fixed = vec![false; 3 * mesh.node_count()];
     for dof in text.split_whitespace().skip(1) {
-        fixed[dof.parse::<usize>().ok()?] = true;
+        fixed[dof.parse::<usize>().expect("a DOF index")] = true;
     }
     // The paper's default material: k = 30, ν = 0.2, density 1.
     let mat = material::make(kind, 30.0, 0.2).expect("valid material");
-    Model::new(mesh, mat, 1.0, fixed).ok()
+    Model::new(mesh, mat, 1.0, fixed).expect("valid model")
 }
 
 /// A gravity-like load along −y, scaled so the static answer sags by ≈ 5 % of the body size,
@@ -147,10 +147,7 @@ fn bench(c: &mut Criterion) {
     g.finish();
 
     for kind in [MaterialKind::Linear, MaterialKind::NeoHookean] {
-        match dragon(kind) {
-            Some(m) => bench_model(c, "dragon", &m),
-            None => eprintln!("dragon mesh not found under ../shared/meshes/paper: skipped"),
-        }
+        bench_model(c, "dragon", &dragon(kind));
     }
 }
 

@@ -1,7 +1,8 @@
 //! Mesh file IO through the public dispatcher (`mesh::read` / `mesh::write`): round trips
 //! for every format, hand-made inputs the writers never produce (1-based TetGen, Gmsh files
 //! with boundary triangles and sparse tags), each kind of bad input with its `file:line`
-//! message, all-or-nothing writes, and the paper's own meshes read in place.
+//! message, all-or-nothing writes, and the paper's own meshes (`fixtures/meshes/paper/`) with
+//! their anchor and domain files.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -313,19 +314,22 @@ fn msh_version_2_is_rejected_clearly() {
     );
 }
 
-/// The paper's meshes, read in place from `shared/` beside the repository (never copied).
+/// A file of the paper's meshes, committed under `fixtures/meshes/paper/`.
 fn paper(name: &str) -> PathBuf {
-    let p = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/meshes/paper/"
-    ))
-    .join(name);
-    assert!(
-        p.exists(),
-        "{} is missing: the paper meshes live in shared/ beside the repository",
-        p.display()
-    );
-    p
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/meshes/paper")
+        .join(name)
+}
+
+/// The whitespace-separated integers of a text file.
+fn integers(path: &Path) -> Vec<usize> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.split_whitespace()
+        .map(|t| {
+            t.parse()
+                .unwrap_or_else(|e| panic!("{}: '{t}': {e}", path.display()))
+        })
+        .collect()
 }
 
 #[test]
@@ -365,4 +369,45 @@ fn paper_dragon_and_armadillo_counts() {
         assert_eq!((c.mismatched, c.nonmanifold), (0, 0), "{name}");
         assert_eq!(4 * m.tet_count(), c.boundary + 2 * c.interior, "{name}");
     }
+}
+
+/// The anchor files are as `fixtures/meshes/README.md` describes them: the count, then
+/// 0-based DOF indices, all three DOFs of each anchored node, distinct and in range; the
+/// armadillo's domain file is the domain count, the tet count, then one id per tet, every
+/// domain non-empty.
+#[test]
+fn paper_anchor_and_domain_files_have_their_documented_layout() {
+    for (name, anchored_nodes) in [("dummybar", 49), ("dragon", 107), ("armadillo", 528)] {
+        let m = mesh::read(&paper(&format!("{name}.1.node"))).unwrap();
+        let v = integers(&paper(&format!("{name}.1.fixed.txt")));
+        let (count, dofs) = (v[0], &v[1..]);
+        assert_eq!(dofs.len(), count, "{name}");
+        let set: std::collections::BTreeSet<usize> = dofs.iter().copied().collect();
+        assert_eq!(set.len(), count, "{name}: repeated DOFs");
+        assert!(set.iter().all(|&d| d < 3 * m.node_count()), "{name}");
+        let nodes: std::collections::BTreeSet<usize> = set.iter().map(|d| d / 3).collect();
+        assert_eq!(nodes.len(), anchored_nodes, "{name}");
+        assert_eq!(
+            count,
+            3 * anchored_nodes,
+            "{name}: a node with only some DOFs anchored"
+        );
+        if name == "dummybar" {
+            // The beam is clamped at its x = +3 face.
+            assert!(nodes.iter().all(|&i| m.nodes()[i][0] == 3.0));
+        }
+    }
+    let m = mesh::read(&paper("armadillo.1.ele")).unwrap();
+    let v = integers(&paper("armadillo.1.domains.txt"));
+    let (domains, tets, ids) = (v[0], v[1], &v[2..]);
+    assert_eq!(
+        (domains, tets, ids.len()),
+        (15, m.tet_count(), m.tet_count())
+    );
+    let mut size = vec![0usize; domains];
+    for &d in ids {
+        assert!(d < domains, "domain id {d}");
+        size[d] += 1;
+    }
+    assert!(size.iter().all(|&s| s > 0), "{size:?}");
 }

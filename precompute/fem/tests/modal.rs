@@ -211,12 +211,7 @@ fn read_fixed(path: &Path, dofs: usize) -> Vec<bool> {
 #[test]
 #[ignore = "multi-second timing on the paper's dragon; run in release with --ignored"]
 fn dragon_eigensolve_timing() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes/paper");
-    let dir = if dir.exists() {
-        dir
-    } else {
-        Path::new("/work/shared/meshes/paper").to_path_buf()
-    };
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/meshes/paper");
     let t = Instant::now();
     let mesh = mesh::read(&dir.join("dragon.1.node")).unwrap();
     let fixed = read_fixed(&dir.join("dragon.1.fixed.txt"), 3 * mesh.node_count());

@@ -5,7 +5,7 @@
 //!
 //! - `beam1k`: `generate::beam([6,1,1], [30,5,5])`, 1,116 nodes, clamped at x = 0;
 //! - `dragon`, `armadillo`: the paper's meshes (≈ 14k nodes, ≈ 52k tets) with their own
-//!   `.fixed.txt` anchors, read in place from `../shared/meshes/paper/` (skipped if absent);
+//!   `.fixed.txt` anchors (`fixtures/meshes/paper/`);
 //! - `box62k`: `generate::beam([2,1,1.1], [60,30,32])`, 62,403 nodes, 345,600 tets, clamped at
 //!   x = 0 — only with `DEEPWARP_BENCH_LARGE=1` (its model and factorization take tens of
 //!   seconds and ≈ 1 GB).
@@ -46,16 +46,17 @@ fn clamped_box(size: [f64; 3], cells: [usize; 3]) -> Model {
 }
 
 /// A paper mesh with its anchors, the paper's default constants (k = 30, ν = 0.2, ρ = 1).
-fn paper(name: &str) -> Option<Model> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes/paper");
-    let mesh = mesh::read(&dir.join(format!("{name}.1.node"))).ok()?;
-    let text = std::fs::read_to_string(dir.join(format!("{name}.1.fixed.txt"))).ok()?;
+fn paper(name: &str) -> Model {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/meshes/paper");
+    let mesh = mesh::read(&dir.join(format!("{name}.1.node"))).expect("the paper mesh");
+    let text =
+        std::fs::read_to_string(dir.join(format!("{name}.1.fixed.txt"))).expect("its anchors");
     let mut fixed = vec![false; 3 * mesh.node_count()];
     for dof in text.split_whitespace().skip(1) {
-        *fixed.get_mut(dof.parse::<usize>().ok()?)? = true;
+        fixed[dof.parse::<usize>().expect("a DOF index")] = true;
     }
     let law = material::make(MaterialKind::Linear, 30.0, 0.2).expect("valid constants");
-    Model::new(mesh, law, 1.0, fixed).ok()
+    Model::new(mesh, law, 1.0, fixed).expect("valid model")
 }
 
 /// An all-nodes-output asset with `r` synthetic modes over `model`'s nodes and masses.
@@ -139,10 +140,7 @@ fn bench_mesh(c: &mut Criterion, name: &str, model: &Model) {
 fn bench(c: &mut Criterion) {
     bench_mesh(c, "beam1k", &clamped_box([6.0, 1.0, 1.0], [30, 5, 5]));
     for name in ["dragon", "armadillo"] {
-        match paper(name) {
-            Some(m) => bench_mesh(c, name, &m),
-            None => eprintln!("{name} mesh not found under ../shared/meshes/paper: skipped"),
-        }
+        bench_mesh(c, name, &paper(name));
     }
     if std::env::var_os("DEEPWARP_BENCH_LARGE").is_some() {
         bench_mesh(c, "box62k", &clamped_box([2.0, 1.0, 1.1], [60, 30, 32]));
