@@ -1,4 +1,4 @@
-//! The network correction u = ũ + δu, node by node (paper §3.3 and §5; DESIGN.md step 11e).
+//! The network correction u = ũ + δu, node by node (paper §3.3 and §5; ARCHITECTURE.md step 11e).
 //!
 //! For output node i (stored node k) with linear displacement ũ_k (mesh units):
 //!

@@ -1,4 +1,4 @@
-//! The runtime's network correction (paper §3.3, DESIGN.md step 11e) against the host:
+//! The runtime's network correction (paper §3.3, ARCHITECTURE.md step 11e) against the host:
 //!
 //! - the runtime's eight features equal the host's `features` pipeline on the same ũ;
 //! - the corrected u equals a host reference (host features → `NetFile::forward` → Qᵀ, ρ)

@@ -7,7 +7,7 @@
 //! vectors, 3 per node) and return a warped u; neither knows the material.
 //!
 //! **Rotation vector.** w is the axial vector of the skew part of the displacement gradient
-//! G = ∇ũ: [w]× = (G − Gᵀ)/2, i.e. w = ½ ∇ × ũ (the project's convention, DESIGN.md step 7,
+//! G = ∇ũ: [w]× = (G − Gᵀ)/2, i.e. w = ½ ∇ × ũ (the project's convention, ARCHITECTURE.md step 7,
 //! [`deepwarp_learn::features::rotation::axial_vector`]). The paper writes "wᵢ = ∇ × uᵢ"; taken
 //! literally that is twice the infinitesimal rotation (a rigid u = θ × x has ∇ × u = 2θ), so
 //! exp([∇ × u]×) would rotate by twice the angle. Choi & Ko use the infinitesimal rotation

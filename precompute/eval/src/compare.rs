@@ -1,4 +1,4 @@
-//! One quasi-static case, every method side by side against the nonlinear truth (DESIGN.md
+//! One quasi-static case, every method side by side against the nonlinear truth (ARCHITECTURE.md
 //! "Numbers the project reports about itself"); what `deepwarp compare` runs.
 //!
 //! - `truth`: the nonlinear static equilibrium f_int(u) = f (load-stepped Newton).

@@ -1,4 +1,4 @@
-//! The error figures the project reports about itself (DESIGN.md "Numbers the project reports
+//! The error figures the project reports about itself (ARCHITECTURE.md "Numbers the project reports
 //! about itself"): the relative nodal L2 error ‖u − u_truth‖ / ‖u_truth‖, the worst node's
 //! error, and the small helpers every report uses (mean and largest nodal displacement,
 //! nearest-rank quantiles).

@@ -1,4 +1,4 @@
-//! Load specifications (DESIGN.md, "Contracts that tests rely on"):
+//! Load specifications (ARCHITECTURE.md, "Contracts that tests rely on"):
 //! - `gravity:GX,GY,GZ` — a uniform acceleration g, applied as the body force f_i = m_i g on the
 //!   lumped mass of every node;
 //! - `nodes:REGION:FX,FY,FZ` — a total force F shared equally by the nodes in REGION.

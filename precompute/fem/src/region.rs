@@ -1,5 +1,5 @@
 //! Region selectors: conjunctions of coordinate bounds in mesh units, such as `x<=0.001` or
-//! `x>=0.999&y>0` (DESIGN.md, "Contracts that tests rely on").
+//! `x>=0.999&y>0` (ARCHITECTURE.md, "Contracts that tests rely on").
 //!
 //! A region picks nodes by their rest position. Comparisons are exact: the caller writes the
 //! tolerance into the bound (`x<=0.001` for the face x = 0 of a mesh in metres).

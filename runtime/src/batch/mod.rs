@@ -1,6 +1,6 @@
 //! The network correction δu of paper §3.3 and §5 for many nodes, eight at a time in
 //! structure-of-arrays form, so that each step of it is one vector instruction over eight
-//! nodes (DESIGN.md step 11e; the scalar `crate::correction::correct_node` is its oracle).
+//! nodes (ARCHITECTURE.md step 11e; the scalar `crate::correction::correct_node` is its oracle).
 //!
 //! Per node, with ũ its linear displacement (mesh units), w the axial vector of its eq. 6
 //! stencil, g, h, p, d its static and load features, ν Poisson's ratio and ρ the unit-sphere

@@ -1,6 +1,6 @@
 //! The runtime as an engine part: a read-only [`Model`] borrowed in place from the asset's
 //! bytes and shared by any number of instances, and a small per-instance [`State`] in caller
-//! memory (DESIGN.md, "The runtime as an engine part").
+//! memory (ARCHITECTURE.md, "The runtime as an engine part").
 //!
 //! The step integrates `q̈ + C_r q̇ + Λ q = Φᵀ f` per mode (Newmark β = ¼, γ = ½,
 //! `crate::newmark`), reconstructs ũ = Φ q on the nodes it needs, and with a network corrects

@@ -1,5 +1,5 @@
 //! The per-node correction network: a small MLP `δu = N(features)` evaluated node by node
-//! (paper §3.3, Fig. 4; DESIGN.md step 11e), loaded from a validated `.dwn` file into caller
+//! (paper §3.3, Fig. 4; ARCHITECTURE.md step 11e), loaded from a validated `.dwn` file into caller
 //! storage.
 //!
 //! With L dense layers of widths n_0 = 8 → n_1 → … → n_L = 3:

@@ -1,5 +1,5 @@
 //! `deepwarp build`: the linear modal subspace of a body, cut down to what one scene needs, as
-//! a validated `.dwa` asset for the no_std runtime (DESIGN.md step 10).
+//! a validated `.dwa` asset for the no_std runtime (ARCHITECTURE.md step 10).
 //!
 //! The asset's host-only metadata records how it was built (mesh, constants, anchors, modes,
 //! damping) so that host tools such as `deepwarp bench` can rebuild the full-space system the

@@ -1,4 +1,4 @@
-//! `deepwarp train`: one small MLP per material on a `train-data` folder (paper §5, DESIGN.md
+//! `deepwarp train`: one small MLP per material on a `train-data` folder (paper §5, ARCHITECTURE.md
 //! step 8), its training curve, and the f32 / i16 / i8 network files the runtime loads.
 
 use super::common::{check_output, emit_json, write_atomic};

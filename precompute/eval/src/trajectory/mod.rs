@@ -1,4 +1,4 @@
-//! One scene's trajectory with every method, all in one run (DESIGN.md step 12 and "Numbers
+//! One scene's trajectory with every method, all in one run (ARCHITECTURE.md step 12 and "Numbers
 //! the project reports about itself"); what `deepwarp eval` runs.
 //!
 //! Methods (each stepped with the scene's dt, steps, Rayleigh damping and loads):

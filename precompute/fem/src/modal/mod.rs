@@ -3,7 +3,7 @@
 //! K φ = λ M φ,   ΦᵀMΦ = I,   ΦᵀKΦ = Λ = diag(ω₁², …, ω_r²),
 //!
 //! over the free DOFs (anchors removed), with K = K0 the linear stiffness at rest and M the
-//! lumped (diagonal) mass. This is the reduced basis of paper §6 / DESIGN.md step 4 (linear
+//! lumped (diagonal) mass. This is the reduced basis of paper §6 / ARCHITECTURE.md step 4 (linear
 //! modal analysis as in Pentland & Williams 1989 and Barbič & James 2005); ω = √λ and the
 //! natural frequency is f = ω / 2π.
 //!

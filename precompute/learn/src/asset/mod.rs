@@ -1,9 +1,11 @@
-//! Asset export: a scene's modal data → the `.dwa` bytes the runtime loads (DESIGN.md step 10).
+//! Asset export: a scene's modal data → the `.dwa` bytes the runtime loads (ARCHITECTURE.md
+//! step 10).
 //!
 //! The runtime steps `q̈ + C_r q̇ + Λ q = Φᵀ f`, `ũ = Φ q`; this module writes what that needs
-//! for the stored nodes (layout: `deepwarp_runtime::model`, format version 1). All host data is `f64`; this
-//! module is the **one place** where it is narrowed to `f32`, and every value is checked finite
-//! *after* narrowing (an `f64` like 1e300 is finite but becomes `inf` in `f32`).
+//! for the stored nodes (layout: `deepwarp_runtime::model`, format version 2). All host data
+//! is `f64`; this module is the **one place** where it is narrowed to `f32`, and every value
+//! is checked finite *after* narrowing (an `f64` like 1e300 is finite but becomes `inf` in
+//! `f32`).
 //!
 //! - [`ModalAsset`] is the plain description of one asset, already restricted to the stored
 //!   nodes; [`ModalAsset::to_bytes`] validates it as strictly as the runtime will and encodes it.

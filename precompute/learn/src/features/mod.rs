@@ -1,5 +1,5 @@
 //! The per-node network inputs: the seven of paper §3.3 and §5 and the hold, and the static
-//! per-node data they are computed from (DESIGN.md steps 5 and 7).
+//! per-node data they are computed from (ARCHITECTURE.md steps 5 and 7).
 //!
 //! For node i with linear displacement ũ_i and rotation vector w_i = axial(skew G_i) (eq. 6),
 //! the feature vector, in this fixed order ([`FEATURE_NAMES`]), is
@@ -90,7 +90,7 @@ pub enum FeatureError {
     Stencil(#[from] StencilError),
 }
 
-/// Per-node data that depends only on the rest shape and the anchors (DESIGN.md step 5).
+/// Per-node data that depends only on the rest shape and the anchors (ARCHITECTURE.md step 5).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StaticNodeData {
     /// Centre of the unit bounding sphere (mesh coordinates).

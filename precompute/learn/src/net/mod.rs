@@ -1,4 +1,4 @@
-//! Network export: a trained [`Mlp`] → the `.dwn` bytes the runtime loads (DESIGN.md step 9),
+//! Network export: a trained [`Mlp`] → the `.dwn` bytes the runtime loads (ARCHITECTURE.md step 9),
 //! in f32 (the reference) or with i16 / i8 weights and per-output-channel scales
 //! ([`quantize`]).
 //!

@@ -1,4 +1,4 @@
-//! Symmetric per-output-channel weight quantization (DESIGN.md step 9).
+//! Symmetric per-output-channel weight quantization (ARCHITECTURE.md step 9).
 //!
 //! For each row W_o of a layer (one output channel) with `M_o = max_j |W_oj|`:
 //!

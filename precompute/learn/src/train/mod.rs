@@ -1,4 +1,4 @@
-//! Training the per-material correction network (paper §3.3 and §5; DESIGN.md step 8).
+//! Training the per-material correction network (paper §3.3 and §5; ARCHITECTURE.md step 8).
 //!
 //! One MLP per material maps the eight node features (the paper's seven and the hold,
 //! `crate::features`) to the correction δu = u − ũ in the aligned frame: 8 → 16 → 16 → 3

@@ -1,4 +1,4 @@
-//! Training data by registration (paper §3.2, §5; DESIGN.md step 6): for each force field, a
+//! Training data by registration (paper §3.2, §5; ARCHITECTURE.md step 6): for each force field, a
 //! quasi-static linear sequence ũ_1, ũ_2, … of growing magnitude, and for each ũ the
 //! nonlinear displacement u registered to it by eq. 7,
 //!
