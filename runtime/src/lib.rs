@@ -7,11 +7,11 @@
 //! result by a small network (DeepWarp, Luo et al., paper §3 and §6).
 //!
 //! ## Model and State
-//! - [`Model`] is the read-only part: [`Model::from_bytes`] validates a format-1 asset (see
-//!   [`model`] for the layout) and borrows every array where the bytes are, copying nothing.
-//!   It is `Copy`, `Send` and `Sync`, shared by every instance. Bytes that are not 16-byte
-//!   aligned are refused ([`LoadError::Misaligned`]): copy them once with [`copy_aligned`],
-//!   or wrap an `include_bytes!` in [`Aligned`].
+//! - [`Model`] is the read-only part: [`Model::from_bytes`] validates an asset of format
+//!   version 2 ([`ASSET_FORMAT_VERSION`]; [`model`] has the layout) and borrows every array
+//!   where the bytes are, copying nothing. It is `Copy`, `Send` and `Sync`, shared by every
+//!   instance. Bytes that are not 16-byte aligned are refused ([`LoadError::Misaligned`]):
+//!   copy them once with [`copy_aligned`], or wrap an `include_bytes!` in [`Aligned`].
 //! - [`State`] is one instance: [`Model::state_len`] f32 words of caller memory holding q,
 //!   q̇, q̈, the warping ũ, the network's p/d cache and the batch scratch. It records its
 //!   model's CRC; stepping it with another model is refused ([`StepError::WrongModel`]).
@@ -92,7 +92,7 @@
 //! [`LoadError::BigEndianTarget`].
 //!
 //! ## MSRV
-//! Rust 1.90 (edition 2024; `wide`, behind the optional `batch-nalgebra` feature, needs 1.89).
+//! Rust 1.90 (edition 2024; `wide`, which simba pulls in with any net feature, needs 1.89).
 
 #![no_std]
 #![deny(missing_docs)]

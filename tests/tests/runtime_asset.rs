@@ -1,4 +1,4 @@
-//! Host writer → `.dwa` bytes (format version 1) → `Model::from_bytes`: every array survives
+//! Host writer → `.dwa` bytes (format version 2) → `Model::from_bytes`: every array survives
 //! (to f32), and every kind of corruption is rejected with a `LoadError`, never a panic.
 //!
 //! The edits below read the file as an outside tool would: the 64-byte header and the

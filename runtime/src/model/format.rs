@@ -136,7 +136,7 @@ impl Element {
 }
 
 /// What a section holds. The numbering is part of the format: kinds are never renumbered,
-/// new ones take new numbers. Version 1 reads kinds 1–23 and the optional render mesh
+/// new ones take new numbers. Version 2 reads kinds 1–26 and the optional render mesh
 /// 0x100–0x103; the reserved ones name sections a later version adds (substructured bodies),
 /// which this runtime rejects ([`LoadError::UnsupportedSection`]) rather than ignores, since
 /// stepping without them would be wrong.
@@ -256,7 +256,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 30] = [
 ];
 
 impl SectionKind {
-    /// The slot of a kind version 2 reads (its index in `KNOWN_KINDS`: 1–25 → 0–24, the
+    /// The slot of a kind version 2 reads (its index in `KNOWN_KINDS`: 1–26 → 0–25, the
     /// render kinds after them); `None` for the reserved ones.
     pub(crate) const fn slot(self) -> Option<usize> {
         let k = self as u32;
