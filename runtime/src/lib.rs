@@ -6,15 +6,26 @@
 //! memory the caller owns: the reduced linear dynamics, warped node by node into the nonlinear
 //! result by a small network (DeepWarp, Luo et al., paper §3 and §6).
 //!
-//! ## Model and State
+//! ## Model, Prepared and State
 //! - [`Model`] is the read-only part: [`Model::from_bytes`] validates an asset of format
-//!   version 2 ([`ASSET_FORMAT_VERSION`]; [`model`] has the layout) and borrows every array
-//!   where the bytes are, copying nothing. It is `Copy`, `Send` and `Sync`, shared by every
-//!   instance. Bytes that are not 16-byte aligned are refused ([`LoadError::Misaligned`]):
-//!   copy them once with [`copy_aligned`], or wrap an `include_bytes!` in [`Aligned`].
+//!   version 3 ([`ASSET_FORMAT_VERSION`]; version 2 is still read; [`model`] has the layout)
+//!   and borrows every array where the bytes are, copying nothing. It is `Copy`, `Send` and
+//!   `Sync`, shared by every instance. Bytes that are not 16-byte aligned are refused
+//!   ([`LoadError::Misaligned`]): copy them once with [`copy_aligned`], or wrap an
+//!   `include_bytes!` in [`Aligned`].
+//! - [`Prepared`] is what every instance derives from the model alike, built once into
+//!   [`Model::prepared_len`] words of caller memory: the modal law's per-mode plan and the
+//!   network's weights widened for the batched correction. Every state borrows it.
 //! - [`State`] is one instance: [`Model::state_len`] f32 words of caller memory holding q,
-//!   q̇, q̈, the warping ũ, the network's p/d cache and the batch scratch. It records its
-//!   model's CRC; stepping it with another model is refused ([`StepError::WrongModel`]).
+//!   q̇, q̈, the modal law's memory, the warping ũ, the network's p/d cache and scratch. It
+//!   records its model's CRC; stepping it with another model is refused
+//!   ([`StepError::WrongModel`]).
+//! - [`Model::step`] is three stages, each public and callable alone, per node range and per
+//!   thread: [`Model::project`] (the load to the modal force), [`Model::integrate`] (the
+//!   O(r) modal solve under the modal law), and the per-node stage — [`Model::reconstruct`]
+//!   over the stored nodes when the model keeps their ũ, then [`Model::reconstruct_correct`]
+//!   over any range of output nodes, which reads the state only, so an engine can split it
+//!   over its own job system with results identical to one call.
 //! - A render mesh in the asset (optional; `deepwarp build --render-mesh`) is a fine triangle
 //!   surface embedded in the simulation mesh by barycentric weights over the output nodes:
 //!   [`Model::render_positions`] writes x̄ + Σ w u from a step's output into an engine's

@@ -154,8 +154,8 @@ impl Element {
 }
 
 /// What a section holds. The numbering is part of the format: kinds are never renumbered,
-/// new ones take new numbers. Version 2 reads kinds 1–26 and the optional render mesh
-/// 0x100–0x103; the reserved ones name sections a later version adds (substructured bodies),
+/// new ones take new numbers. Version 3 reads kinds 3–22, 24 and 27 (version 2: 1–26) and
+/// the optional render mesh 0x100–0x103; the reserved ones name sections a later version adds (substructured bodies),
 /// which this runtime rejects ([`LoadError::UnsupportedSection`]) rather than ignores, since
 /// stepping without them would be wrong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -280,7 +280,7 @@ pub(crate) const KNOWN_KINDS: [SectionKind; 31] = [
 ];
 
 impl SectionKind {
-    /// The slot of a kind version 2 reads (its index in `KNOWN_KINDS`: 1–26 → 0–25, the
+    /// The slot of a kind versions 2 and 3 read (its index in `KNOWN_KINDS`: 1–27 → 0–26, the
     /// render kinds after them); `None` for the reserved ones.
     pub(crate) const fn slot(self) -> Option<usize> {
         let k = self as u32;
@@ -294,7 +294,7 @@ impl SectionKind {
         None
     }
 
-    /// The element type version 2 stores this kind as (`None` for [`Self::ModeRows`] and
+    /// The element type this kind is stored as (`None` for [`Self::ModeRows`] and
     /// [`Self::NetWeights`], whose types follow the Φ precision and the network's weight
     /// kind, and for reserved kinds).
     pub(crate) const fn element(self) -> Option<Element> {

@@ -91,10 +91,10 @@
 //! A section kind is a number that is never reused. A body of several domains (paper §4,
 //! substructuring) is added as new kinds — a domain table listing per domain its modal
 //! subspace (its own eigenvalue, damping and mode-row sections, by table index), its parent
-//! and its interface frame — beside the version-2 kinds, which stay the single-domain case; a
+//! and its interface frame — beside the version-3 kinds, which stay the single-domain case; a
 //! render mesh is the optional group 0x100–0x103: all four sections or none ([`RenderMesh`],
 //! written into an engine's vertex buffer by [`Model::render_positions`]; an asset without
-//! them loads and steps as before). A version-2 reader rejects every
+//! them loads and steps as before). A reader rejects every
 //! kind it does not read ([`LoadError::UnsupportedSection`]), so it never steps a body it only
 //! half understands; a new Φ precision is a new [`PhiPrecision`] value, rejected the same way.
 //!
@@ -247,7 +247,7 @@ fn aligned(bytes: &[u8]) -> bool {
 }
 
 impl<'a> Model<'a> {
-    /// Validates the version-2 asset in `bytes` completely and borrows it in place.
+    /// Validates the asset (format version 3 or 2) in `bytes` completely and borrows it in place.
     ///
     /// # Errors
     /// [`LoadError::Misaligned`] unless `bytes` starts at a 16-byte-aligned address,

@@ -1319,7 +1319,7 @@ fn load_at<'f>(k: usize, forces: &'f [f32]) -> crate::Load<'f> {
 }
 
 impl Content {
-    /// The version-2 file with Φ narrowed to `precision` by the public helpers.
+    /// The file with Φ narrowed to `precision` by the public helpers.
     pub(super) fn v1_as(&self, precision: PhiPrecision) -> Vec<u8> {
         let r = self.eigenvalues.len();
         let mut halves = vec![0u16; self.mode_rows.len()];

@@ -125,7 +125,7 @@ pub enum CorrectionBase {
     #[default]
     Linear = 0,
     /// Modal warping's displacement (paper eq. 4, static form): u = W_MW(w) ũ + δu with
-    /// W_MW(w) = I + a [w]× + b [w]×², w the node's stencil rotation vector — where the guard
+    /// W_MW(w) = I + a \[w\]× + b \[w\]×², w the node's stencil rotation vector — where the guard
     /// saturates the correction, modal warping's answer stands instead of linear's.
     ModalWarping = 1,
 }

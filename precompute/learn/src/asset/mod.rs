@@ -2,7 +2,7 @@
 //! step 10).
 //!
 //! The runtime steps `q̈ + C_r q̇ + Λ q = Φᵀ f`, `ũ = Φ q`; this module writes what that needs
-//! for the stored nodes (layout: `deepwarp_runtime::model`, format version 2). All host data
+//! for the stored nodes (layout: `deepwarp_runtime::model`, format version 3). All host data
 //! is `f64`; this module is the **one place** where it is narrowed to `f32`, and every value
 //! is checked finite *after* narrowing (an `f64` like 1e300 is finite but becomes `inf` in
 //! `f32`).
