@@ -211,18 +211,23 @@ fn quick_stress_of_the_shipped_asset_passes_with_the_guard_on_its_base() {
     assert!(!decoded.period_correction.is_empty() && !decoded.deformation_damping.is_empty());
     assert!(!decoded.whirl_correction.is_empty());
     let j = t.s("s.json");
-    let out = stress(asset.to_str().unwrap(), &j, &[]);
+    // The ν = 0.49 case rebuilds from the mesh the metadata names, relative to the
+    // repository root (where the documented build command runs): so run from there.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let out = deepwarp_in(
+        &root,
+        &[
+            "stress",
+            "--asset",
+            asset.to_str().unwrap(),
+            "--quick",
+            "--json",
+            &j,
+        ],
+    );
     assert_ok(&out);
     let v = json(Path::new(&j));
-    // The ν = 0.49 case rebuilds from the mesh the metadata names, relative to the
-    // repository root: skipped when run from elsewhere.
-    let poisson = &v["cases"][4];
-    let skipped: &[&str] = if poisson["skipped"] == true {
-        &["poisson 0.49"]
-    } else {
-        &[]
-    };
-    check_cases(&v, skipped);
+    check_cases(&v, &[]);
     let bound = v["correction_bound"].as_f64().unwrap();
     for c in v["cases"].as_array().unwrap() {
         if c["skipped"] == true {

@@ -6,7 +6,7 @@
 //! runtime is compared against; the runtime never reads it.
 
 use super::budget::{self, BudgetArgs};
-use super::common::{ModelArgs, absolute, check_output, emit_json, parse_list, write_atomic};
+use super::common::{ModelArgs, check_output, emit_json, parse_list, write_atomic};
 use super::progress::Bars;
 use super::render;
 use anyhow::{Context, Result, bail};
@@ -242,10 +242,12 @@ pub fn run(a: BuildArgs) -> Result<()> {
     let provenance = Provenance {
         density: body.density,
         fix: body.fix.clone(),
-        fix_file: body.fix_file.as_deref().map(absolute),
+        // Paths as given (relative ones to the directory `build` ran in), so that an asset
+        // built inside a repository names its inputs the same way in every clone.
+        fix_file: body.fix_file.as_deref().map(|p| p.display().to_string()),
         material: kind.name().to_string(),
         max_residual: modes.max_residual(),
-        mesh: absolute(&body.mesh),
+        mesh: body.mesh.display().to_string(),
         modes: a.modes,
         net: a.net.as_ref().map(|path| path.display().to_string()),
         net_kind: net_file.as_ref().map(|f| f.kind().to_string()),

@@ -7,6 +7,19 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs the binary under test (`DEEPWARP_BIN` overrides it, e.g. to test an installed copy).
+/// `deepwarp ARGS` run in `dir`.
+pub fn deepwarp_in(dir: &Path, args: &[&str]) -> Output {
+    let bin = std::env::var_os("DEEPWARP_BIN").map_or_else(
+        || PathBuf::from(env!("CARGO_BIN_EXE_deepwarp")),
+        PathBuf::from,
+    );
+    Command::new(bin)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the deepwarp binary runs")
+}
+
 pub fn deepwarp(args: &[&str]) -> Output {
     let bin = std::env::var_os("DEEPWARP_BIN").map_or_else(
         || PathBuf::from(env!("CARGO_BIN_EXE_deepwarp")),
