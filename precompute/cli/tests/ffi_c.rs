@@ -1,12 +1,15 @@
 //! The C ABI from C: builds `deepwarp-ffi` (`--profile ffi`), compiles the example
-//! `runtime/ffi/examples/step.c`, the refusal test `runtime/ffi/tests/bad_input.c` and the
-//! modal-state test `runtime/ffi/tests/modal.c` with the system C compiler, links the static
-//! library (and the shared one), runs them, and compares the example's trajectories with
-//! `deepwarp play` on the same shipped asset. The header also compiles as C++.
+//! `runtime/ffi/examples/step.c` and the C tests in `runtime/ffi/tests/` (refusals, the modal
+//! state, the render mesh and its normals, the version, states over a shared prepared, the
+//! step's stages) with the system C compiler, links the static library (and the shared one),
+//! runs them, and compares their output with `deepwarp play` or the runtime on the same
+//! assets. The header also compiles as C++; the installed package (`runtime/ffi/install.sh`)
+//! is used from CMake by the C++ test `runtime/ffi/tests/cpp/` and from pkg-config.
 
 mod common;
 
 use common::*;
+use deepwarp_runtime::{Load, OwnedModel, OwnedState};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
@@ -213,12 +216,9 @@ fn c_example_matches_play_on_the_shipped_asset() {
     assert_eq!(String::from_utf8(run.stdout).unwrap(), stdout);
 }
 
-#[test]
-fn every_refusal_from_c() {
-    let t = Tmp::new();
-    let libs = ffi_libs();
-    // A second, different model: the small beam, 4 modes, no network.
-    let mesh = small_beam(&t);
+/// A second model, different from the shipped one: the small beam, 4 modes, no network.
+fn other_asset(t: &Tmp) -> String {
+    let mesh = small_beam(t);
     let other = t.s("other.dwa");
     assert_ok(&deepwarp(&[
         "build",
@@ -239,6 +239,47 @@ fn every_refusal_from_c() {
         "-o",
         &other,
     ]));
+    other
+}
+
+/// Runs the C check program `exe` with `args`: it must exit 0, print `0 failures`, no `FAIL`
+/// and at least `checks` lines starting `ok `. Returns its stdout.
+#[track_caller]
+fn run_checks(exe: &Path, args: &[&std::ffi::OsStr], checks: usize) -> String {
+    let run = Command::new(exe).args(args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stdout}{stderr}");
+    assert!(stdout.contains("0 failures"), "{stdout}");
+    assert!(!stdout.contains("FAIL"), "{stdout}");
+    let ok = stdout.lines().filter(|l| l.starts_with("ok ")).count();
+    assert!(
+        ok >= checks,
+        "{ok} checks passed, {checks} expected: {stdout}"
+    );
+    stdout
+}
+
+/// Compiles `runtime/ffi/tests/NAME.c` against the static library, into the temp folder.
+fn compile_test(t: &Tmp, name: &str) -> PathBuf {
+    let exe = t.path(name);
+    compile(
+        &workspace().join(format!("runtime/ffi/tests/{name}.c")),
+        &[ffi_libs().join("libdeepwarp_ffi.a").to_str().unwrap()],
+        &exe,
+    );
+    exe
+}
+
+fn shipped_asset() -> PathBuf {
+    workspace().join("fixtures/assets/beam-neo-hookean.dwa")
+}
+
+#[test]
+fn every_refusal_from_c() {
+    let t = Tmp::new();
+    let libs = ffi_libs();
+    let other = other_asset(&t);
     let exe = t.path("bad_input");
     compile(
         &workspace().join("runtime/ffi/tests/bad_input.c"),
@@ -446,4 +487,327 @@ fn render_positions_from_c_match_play_out_obj() {
             );
         }
     }
+}
+
+#[test]
+fn version_from_c() {
+    let t = Tmp::new();
+    let exe = compile_test(&t, "version");
+    let stdout = run_checks(&exe, &[shipped_asset().as_os_str()], 9);
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("abi "))
+        .expect("the version line");
+    let w: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(w[2], "format");
+    let format: u32 = w[3].parse().unwrap();
+    assert_eq!(
+        format,
+        u32::from(deepwarp_runtime::ASSET_FORMAT_VERSION),
+        "{line}"
+    );
+    let abi: u32 = w[1].parse().unwrap();
+    assert!(abi >> 16 >= 1, "{line}");
+}
+
+/// 8 states over one shared prepared step as 8 inline states, and every misuse of the
+/// prepared is refused (`runtime/ffi/tests/shared.c`). Prints the bytes per instance of the
+/// shipped asset.
+#[test]
+fn shared_prepared_from_c() {
+    let t = Tmp::new();
+    let other = other_asset(&t);
+    let exe = compile_test(&t, "shared");
+    let stdout = run_checks(
+        &exe,
+        &[shipped_asset().as_os_str(), std::ffi::OsStr::new(&other)],
+        40,
+    );
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("bytes "))
+        .expect("the bytes line");
+    println!("beam-neo-hookean.dwa, {line}");
+    let w: Vec<&str> = line.split_whitespace().collect();
+    let (inline, shared, prepared): (usize, usize, usize) = (
+        w[2].parse().unwrap(),
+        w[4].parse().unwrap(),
+        w[6].parse().unwrap(),
+    );
+    // The inline state carries the prepared words (less their 16-byte head) the shared one
+    // borrows (its own 16-byte head aside).
+    assert_eq!(inline + 16, shared - 16 + prepared, "{line}");
+    assert!(
+        prepared > 1000,
+        "the shipped asset has a network to widen: {line}"
+    );
+}
+
+/// The stages in order give `dw_step` bit for bit on the shipped asset (warping and a
+/// network), output ranges compose, and bad ranges are refused
+/// (`runtime/ffi/tests/stages.c`).
+#[test]
+fn stages_from_c() {
+    let t = Tmp::new();
+    let exe = compile_test(&t, "stages");
+    run_checks(&exe, &[shipped_asset().as_os_str()], 18);
+}
+
+/// The `v` and `vn` lines of the normals program's output.
+fn obj_normals(text: &str) -> Vec<[f32; 3]> {
+    text.lines()
+        .filter_map(|l| l.strip_prefix("vn "))
+        .map(|rest| {
+            let w: Vec<f32> = rest
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect();
+            [w[0], w[1], w[2]]
+        })
+        .collect()
+}
+
+/// `dw_render_normals` from C gives the runtime's `Model::render_normals` of the same
+/// deformed render mesh, stepped in Rust (`runtime/ffi/tests/normals.c`).
+#[test]
+fn render_normals_from_c_match_the_runtime() {
+    let t = Tmp::new();
+    let ws = workspace();
+    let asset = t.s("render.dwa");
+    let obj = ws.join("fixtures/render/beam-fine.obj");
+    build_beam(&["--render-mesh", obj.to_str().unwrap()], &asset);
+    let exe = compile_test(&t, "normals");
+    let (steps, dt) = (20, 0.01f32);
+    let run = Command::new(&exe)
+        .arg(&asset)
+        .arg(shipped_asset())
+        .args([steps.to_string(), dt.to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let stdout = String::from_utf8(run.stdout).unwrap();
+    let (c_xyz, c_normals) = (obj_vertices(&stdout), obj_normals(&stdout));
+
+    // The same in Rust.
+    let owned = OwnedModel::from_bytes(&std::fs::read(&asset).unwrap()).unwrap();
+    let (model, prepared) = (owned.model(), owned.prepared());
+    let mut words = OwnedState::new(&model, &prepared).unwrap();
+    let mut state = words.state(&prepared);
+    let mut u = vec![0.0f32; model.output_len()];
+    for _ in 0..steps {
+        model
+            .step(&mut state, dt, Load::uniform([0.0, -9.81, 0.0]), &mut u)
+            .unwrap();
+    }
+    let v = model.render_vertex_count();
+    let mut xyz = vec![0.0f32; 3 * v];
+    model.render_positions(&u, &mut xyz, 3).unwrap();
+    let mut normals = vec![0.0f32; 3 * v];
+    model.render_normals(&xyz, 3, &mut normals, 3).unwrap();
+
+    assert!(v > 1000);
+    assert_eq!((c_xyz.len(), c_normals.len()), (v, v));
+    let mut unit = 0;
+    for k in 0..v {
+        let n = &normals[3 * k..3 * k + 3];
+        for j in 0..3 {
+            assert!(
+                (c_xyz[k][j] - f64::from(xyz[3 * k + j])).abs() <= 1e-6 * 6.0,
+                "vertex {k}: C {:?} vs Rust {:?}",
+                c_xyz[k],
+                &xyz[3 * k..3 * k + 3]
+            );
+            assert!(
+                (c_normals[k][j] - n[j]).abs() <= 1e-5,
+                "normal {k}: C {:?} vs Rust {n:?}",
+                c_normals[k]
+            );
+        }
+        let len = n.iter().map(|x| x * x).sum::<f32>().sqrt();
+        unit += usize::from((len - 1.0).abs() < 1e-4);
+    }
+    assert!(unit > v * 9 / 10, "{unit} of {v} normals are unit vectors");
+}
+
+/// Whether `tool` runs (`tool --version`). Missing, the packaging test fails under CI
+/// (`CI=true`, where `.ci/run` installs it) and is skipped with a printed line elsewhere.
+fn have(tool: &str) -> bool {
+    let found = Command::new(tool)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !found {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{tool} is missing; .ci/run installs it"
+        );
+        println!("skipping: {tool} not found");
+    }
+    found
+}
+
+/// `runtime/ffi/install.sh PREFIX`, with the libraries `ffi_libs` built (so cargo has
+/// nothing to do but check).
+fn install(prefix: &Path) {
+    ffi_libs();
+    let out = Command::new("bash")
+        .arg(workspace().join("runtime/ffi/install.sh"))
+        .arg(prefix)
+        .env(
+            "CARGO_TARGET_DIR",
+            Path::new(env!("CARGO_TARGET_TMPDIR")).join("ffi-target"),
+        )
+        .output()
+        .expect("bash runs");
+    assert!(
+        out.status.success(),
+        "install.sh failed: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for file in [
+        "include/deepwarp.h",
+        "lib/libdeepwarp_ffi.a",
+        "lib/libdeepwarp_ffi.so",
+        "lib/pkgconfig/deepwarp.pc",
+        "lib/cmake/deepwarp/deepwarpConfig.cmake",
+        "lib/cmake/deepwarp/deepwarpConfigVersion.cmake",
+    ] {
+        assert!(prefix.join(file).is_file(), "{file} not installed");
+    }
+}
+
+#[track_caller]
+fn run_ok(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The installed package from CMake: `find_package(deepwarp)` and the C++ test
+/// `runtime/ffi/tests/cpp/`, linked against `deepwarp::deepwarp` (shared) and
+/// `deepwarp::deepwarp_static`, whose tip trajectory is `deepwarp play`'s.
+#[test]
+fn cpp_through_the_installed_cmake_package() {
+    if !have("cmake") {
+        return;
+    }
+    let t = Tmp::new();
+    let prefix = t.path("prefix");
+    install(&prefix);
+    let build = t.path("build");
+    run_ok(
+        Command::new("cmake")
+            .arg("-S")
+            .arg(workspace().join("runtime/ffi/tests/cpp"))
+            .arg("-B")
+            .arg(&build)
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display()))
+            .env("CXX", cxx()),
+    );
+    run_ok(Command::new("cmake").arg("--build").arg(&build));
+    let steps = 30;
+    let asset = shipped_asset();
+    let mut outputs = Vec::new();
+    for exe in ["step_shared", "step_static"] {
+        outputs.push(run_ok(
+            Command::new(build.join(exe))
+                .arg(&asset)
+                .arg(steps.to_string())
+                .arg("0.01"),
+        ));
+    }
+    assert_eq!(outputs[0], outputs[1], "shared and static builds differ");
+    let c = parse(&outputs[0]);
+    assert_eq!(c.a.len(), steps);
+    let probe = format!("x>={}", c.threshold);
+    assert_same(&c.a, &play(&t, &asset, "gravity:0,-9.81,0", &probe, steps));
+
+    // A version the package is not is refused.
+    let bad = t.path("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    std::fs::write(
+        bad.join("CMakeLists.txt"),
+        "cmake_minimum_required(VERSION 3.16)\nproject(p LANGUAGES C)\n\
+         find_package(deepwarp 9.0 REQUIRED CONFIG)\n",
+    )
+    .unwrap();
+    let out = Command::new("cmake")
+        .arg("-S")
+        .arg(&bad)
+        .arg("-B")
+        .arg(bad.join("build"))
+        .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display()))
+        .output()
+        .unwrap();
+    assert!(
+        !out.status.success(),
+        "find_package(deepwarp 9.0) succeeded"
+    );
+}
+
+/// The installed package from pkg-config: `pkg-config --cflags --libs deepwarp` compiles and
+/// links the C example, which prints what the example built in the tree prints.
+#[test]
+fn c_example_through_pkg_config() {
+    if !have("pkg-config") {
+        return;
+    }
+    let t = Tmp::new();
+    let prefix = t.path("prefix");
+    install(&prefix);
+    let pc = prefix.join("lib/pkgconfig");
+    let pkg = |args: &[&str]| {
+        run_ok(
+            Command::new("pkg-config")
+                .args(args)
+                .env("PKG_CONFIG_PATH", &pc),
+        )
+    };
+    assert_eq!(
+        pkg(&["--modversion", "deepwarp"]).trim(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let flags = pkg(&["--cflags", "--libs", "deepwarp"]);
+    let flags: Vec<&str> = flags.split_whitespace().collect();
+    assert!(flags.contains(&"-ldeepwarp_ffi"), "{flags:?}");
+    let example = workspace().join("runtime/ffi/examples/step.c");
+    let exe = t.path("step-pkg-config");
+    let lib = prefix.join("lib");
+    run_ok(
+        Command::new(cc())
+            .args([
+                "-std=c11",
+                "-O2",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+            ])
+            .arg(&example)
+            .args(&flags)
+            .arg(format!("-Wl,-rpath,{}", lib.display()))
+            .arg("-o")
+            .arg(&exe),
+    );
+    let reference = t.path("step-tree");
+    compile(
+        &example,
+        &[ffi_libs().join("libdeepwarp_ffi.a").to_str().unwrap()],
+        &reference,
+    );
+    let asset = shipped_asset();
+    let run = |exe: &Path| run_ok(Command::new(exe).arg(&asset).args(["20", "0.01"]));
+    let (via_pkg, in_tree) = (run(&exe), run(&reference));
+    assert!(via_pkg.lines().count() > 40, "{via_pkg}");
+    assert_eq!(via_pkg, in_tree);
 }

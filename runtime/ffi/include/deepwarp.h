@@ -4,14 +4,25 @@
  * One read-only model, borrowed in place from an asset written by `deepwarp build`, shared
  * by any number of instance states; all memory is the caller's. Build the library with
  *     cargo build -p deepwarp-ffi --profile ffi
- * and link target/ffi/libdeepwarp_ffi.a (or libdeepwarp_ffi.so). Example:
+ * and link target/ffi/libdeepwarp_ffi.a (or libdeepwarp_ffi.so), or install it with
+ *     runtime/ffi/install.sh PREFIX
+ * and use `pkg-config --cflags --libs deepwarp` or CMake's find_package(deepwarp) (targets
+ * deepwarp::deepwarp, shared, and deepwarp::deepwarp_static). Example:
  * runtime/ffi/examples/step.c.
  *
- * Every call checks its pointers for NULL and alignment, its lengths against the model, and
- * that the buffers it writes overlap nothing else it is given. A refused call returns a
- * negative DW_E_* code and changes nothing. The functions do not allocate, do not block and
- * never unwind. A DwModel may be read by several threads at once; a DwState by one thread at
- * a time.
+ * Start: dw_version() against DW_ABI_VERSION; dw_model_init over the asset's bytes; one
+ * dw_prepared_init per model (what every instance shares: the network's weights widened to
+ * f32); then per instance dw_shared_state_init against that prepared (or dw_state_init, a
+ * state that keeps its own copy of the prepared words: more bytes, nothing shared). Each
+ * frame: dw_step per instance, or its stages dw_project, dw_integrate, dw_reconstruct over
+ * the stored nodes and dw_reconstruct_correct over the output nodes, the last two by node
+ * ranges; then dw_positions or dw_render_positions and dw_render_normals into vertex buffers.
+ *
+ * Every call checks its pointers for NULL and alignment, its lengths and node ranges against
+ * the model, and that the buffers it writes overlap nothing else it is given or reaches. A
+ * refused call returns a negative DW_E_* code and changes nothing. The functions do not
+ * allocate, do not block and never unwind. A DwModel and a DwPrepared may be read by several
+ * threads at once; a DwState by one thread at a time.
  */
 #ifndef DEEPWARP_H
 #define DEEPWARP_H
@@ -23,9 +34,21 @@
 extern "C" {
 #endif
 
+/* The ABI version: major in the high 16 bits, minor in the low. A program built against this
+ * header runs with a library whose dw_version() reports an abi of the same major and at least
+ * this minor: abi >> 16 == DW_ABI_VERSION_MAJOR && abi >= DW_ABI_VERSION. */
+#define DW_ABI_VERSION_MAJOR 1u
+#define DW_ABI_VERSION_MINOR 0u
+#define DW_ABI_VERSION ((DW_ABI_VERSION_MAJOR << 16) | DW_ABI_VERSION_MINOR)
+
 /* Opaque; caller-allocated, dw_model_size() bytes, 16-byte aligned. */
 typedef struct DwModel DwModel;
-/* Opaque; caller-allocated, dw_state_size(model) bytes, 16-byte aligned; one per instance. */
+/* Opaque; caller-allocated, dw_prepared_size(model) bytes, 16-byte aligned; one per model,
+ * read by every state made against it. */
+typedef struct DwPrepared DwPrepared;
+/* Opaque; caller-allocated, 16-byte aligned, one per instance: dw_shared_state_size(model)
+ * bytes for a state made against a DwPrepared, dw_state_size(model) for one that keeps its
+ * own copy of the prepared words. */
 typedef struct DwState DwState;
 
 /* Return codes: 0 for success; -1 .. -31 the asset's (LoadError), -32 .. -63 the step's
@@ -76,6 +99,11 @@ typedef struct DwState DwState;
 #define DW_E_OVERLAP                 (-68) /* a buffer the call writes overlaps another it is given */
 #define DW_E_UNKNOWN                 (-127) /* an error this ABI version has no code for */
 
+/* Writes the ABI version (DW_ABI_VERSION of the header the library was built with) into
+ * *abi and the asset format version the library reads (an asset's u16 at bytes 4..6) into
+ * *asset_format, each unless NULL. */
+int32_t dw_version(uint32_t *abi, uint32_t *asset_format);
+
 /* Bytes a DwModel needs. */
 size_t dw_model_size(void);
 
@@ -83,14 +111,40 @@ size_t dw_model_size(void);
  * zero-copy, so the asset must outlive the model and stay unchanged. */
 int32_t dw_model_init(DwModel *model, const uint8_t *asset, size_t asset_len);
 
-/* Bytes one DwState of `model` needs; 0 for a NULL or uninitialised model. */
+/* Bytes of the DwPrepared of `model`; 0 for a NULL or uninitialised model. */
+size_t dw_prepared_size(const DwModel *model);
+
+/* Builds what every instance of `model` shares into prepared[0 .. size), once per model. It is
+ * only read afterwards and must outlive, unchanged, every state made against it. */
+int32_t dw_prepared_init(const DwModel *model, DwPrepared *prepared, size_t size);
+
+/* Bytes one DwState of `model` made against a DwPrepared needs; 0 for a NULL or
+ * uninitialised model. */
+size_t dw_shared_state_size(const DwModel *model);
+
+/* Puts the instance in state[0 .. state_size) at rest, borrowing `prepared` (written by
+ * dw_prepared_init for this model, else DW_E_WRONG_PREPARED). Every call taking a DwState
+ * works on it. */
+int32_t dw_shared_state_init(const DwModel *model, const DwPrepared *prepared, DwState *state,
+                             size_t state_size);
+
+/* Bytes one DwState of `model` that keeps its own copy of the prepared words needs; 0 for a
+ * NULL or uninitialised model. */
 size_t dw_state_size(const DwModel *model);
 
-/* Puts the instance in state[0 .. state_size) at rest. */
+/* Puts the instance in state[0 .. state_size) at rest, with its own prepared words. */
 int32_t dw_state_init(const DwModel *model, DwState *state, size_t state_size);
 
 /* Output nodes of `model` (3 displacement floats each); 0 for a NULL or uninitialised model. */
 size_t dw_output_count(const DwModel *model);
+
+/* Stored nodes of `model` (3 node-force floats each); 0 for a NULL or uninitialised model. */
+size_t dw_stored_count(const DwModel *model);
+
+/* 1 if states of `model` keep the linear displacement of every stored node (warping or a
+ * network): dw_reconstruct over all stored nodes must then precede dw_reconstruct_correct.
+ * 0 if not, or for a NULL or uninitialised model. */
+int32_t dw_keeps_linear_displacements(const DwModel *model);
 
 /* One step of dt seconds under the uniform acceleration[3] (gravity, mesh units / s^2) plus,
  * unless node_forces_len is 0 (node_forces may then be NULL), forces on the asset's stored
@@ -101,9 +155,38 @@ int32_t dw_step(const DwModel *model, DwState *state, float dt,
                 const float acceleration[3], const float *node_forces, size_t node_forces_len,
                 float *displacements, size_t displacements_len);
 
+/* dw_step in stages, bit for bit the same when called in this order:
+ *     dw_project(model, state, acceleration, node_forces, node_forces_len, force, r);
+ *     dw_integrate(model, state, dt, force, r);
+ *     dw_reconstruct(model, state, 0, dw_stored_count(model));     (ranges may split it)
+ *     dw_reconstruct_correct(model, state, 0, n, displacements, 3 * n);  (likewise)
+ * r = dw_mode_count(model), n = dw_output_count(model). Node ranges are [first, end); one
+ * reversed, past the nodes or not matching its buffer is DW_E_NODE_RANGE; a modal buffer not
+ * r long is DW_E_FORCE_MODES. */
+
+/* Stage 1: the load (as dw_step's) to the modal force, r floats into force. Also updates the
+ * state's cache of the load's features (with a network). */
+int32_t dw_project(const DwModel *model, DwState *state, const float acceleration[3],
+                   const float *node_forces, size_t node_forces_len, float *force,
+                   size_t force_len);
+
+/* Stage 2: one Newmark step of dt seconds of every mode under the modal force (r floats). */
+int32_t dw_integrate(const DwModel *model, DwState *state, float dt, const float *force,
+                     size_t force_len);
+
+/* Stage 3a: the linear displacement of the stored nodes [first, end) into the state, from the
+ * last dw_integrate. A valid range does nothing when dw_keeps_linear_displacements is 0. */
+int32_t dw_reconstruct(const DwModel *model, DwState *state, size_t first, size_t end);
+
+/* Stage 3b: the displacements of the output nodes [first, end), corrected with a network, into
+ * out (out_len = 3 * (end - first)); only those floats are written. Reads the state only. */
+int32_t dw_reconstruct_correct(const DwModel *model, DwState *state, size_t first, size_t end,
+                               float *out, size_t out_len);
+
 /* The modal state. r = dw_mode_count(model) (0 for a NULL or uninitialised model); each
  * buffer below is r floats (len = r). A state's bytes may also be copied as they are
- * (memcpy of dw_state_size bytes) to save and restore it exactly. */
+ * (memcpy of its dw_state_size or dw_shared_state_size bytes) to save and restore it
+ * exactly; a copy of a shared state borrows the same DwPrepared. */
 size_t dw_mode_count(const DwModel *model);
 
 /* Copies q, dq/dt and d2q/dt2 of `state` into whichever of the three buffers is not NULL.
@@ -149,6 +232,17 @@ const uint32_t *dw_render_triangles(const DwModel *model);
  * (count - 1) * stride_floats + 3 floats. */
 int32_t dw_render_positions(const DwModel *model, const float *displacements, size_t len,
                             float *out, size_t stride_floats, size_t count);
+
+/* Unit normal of each render vertex at the render positions `positions` (as
+ * dw_render_positions wrote them, stride_floats apart), vertex v's at
+ * normals[v * normal_stride_floats]: the area-weighted sum of its triangles' normals,
+ * normalised; (0, 0, 0) for a vertex of no triangle or a degenerate sum. The other floats of
+ * normals are left untouched. count = dw_render_vertex_count(model), both strides >= 3; each
+ * buffer holds (count - 1) * stride + 3 floats of its stride. The buffers must not overlap
+ * (DW_E_OVERLAP): for positions and normals in one interleaved vertex buffer, pass a copy of
+ * the positions. */
+int32_t dw_render_normals(const DwModel *model, const float *positions, size_t stride_floats,
+                          float *normals, size_t normal_stride_floats, size_t count);
 
 /* A static description of `code`; never NULL. */
 const char *dw_error_string(int32_t code);

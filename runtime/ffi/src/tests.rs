@@ -2,7 +2,10 @@
 //! exported functions and codes.
 
 use super::*;
-use deepwarp_runtime::{AssetWriter, ModeSections, NodeSections};
+use deepwarp_runtime::{
+    AssetWriter, Load, LoadError, ModeSections, NodeSections, Prepared, RenderMesh, State,
+    StepError,
+};
 use std::vec;
 use std::vec::Vec;
 
@@ -39,6 +42,13 @@ impl Asset {
 }
 
 fn asset(scale: f32) -> Asset {
+    asset_with(scale, false, false)
+}
+
+/// As [`asset`], with stiffness warping over a gradient stencil (each node's neighbours the
+/// other three) if `warping`, and a render mesh of three vertices and one triangle
+/// following the two output nodes if `render`.
+fn asset_with(scale: f32, warping: bool, render: bool) -> Asset {
     let r = 2;
     let n = 4;
     let eigenvalues = [10.0 * scale, 40.0];
@@ -49,7 +59,18 @@ fn asset(scale: f32) -> Asset {
     let rest_positions = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
     let node_ids = [0, 1, 2, 3];
     let output_nodes = [1, 3];
-    let w = AssetWriter::new(
+    let offsets = [0u32, 3, 6, 9, 12];
+    let neighbours: Vec<u32> = (0..n as u32)
+        .flat_map(|i| (0..n as u32).filter(move |&k| k != i))
+        .collect();
+    let weights: Vec<f32> = (0..3 * neighbours.len())
+        .map(|k| 0.3 * ((k % 5) as f32 - 2.0))
+        .collect();
+    let render_weights = [0.5, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.25, 0.75, 0.0, 0.0];
+    let render_nodes = [0, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0];
+    let render_rest = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.5];
+    let triangles = [0, 1, 2];
+    let mut w = AssetWriter::new(
         ModeSections {
             eigenvalues: &eigenvalues,
             damping: &damping,
@@ -63,6 +84,21 @@ fn asset(scale: f32) -> Asset {
             output_nodes: &output_nodes,
         },
     );
+    if warping {
+        w = w.warping(true).stencil(deepwarp_runtime::Stencil {
+            offsets: &offsets,
+            neighbours: &neighbours,
+            weights: &weights,
+        });
+    }
+    if render {
+        w = w.render(RenderMesh {
+            weights: &render_weights,
+            nodes: &render_nodes,
+            rest_positions: &render_rest,
+            triangles: &triangles,
+        });
+    }
     let len = w.encoded_len().unwrap();
     let mut buf = Buf::new(len);
     let bytes: &mut [u8] =
@@ -717,6 +753,7 @@ fn every_runtime_error_has_its_own_code() {
         LoadError::BadState,
         LoadError::BigEndianTarget,
         LoadError::WeightSum,
+        LoadError::WrongPrepared,
     ];
     let step = [
         StepError::BadTimeStep,
@@ -731,6 +768,8 @@ fn every_runtime_error_has_its_own_code() {
         StepError::Stride,
         StepError::PositionsLength,
         StepError::NoRenderMesh,
+        StepError::NodeRange,
+        StepError::ForceModes,
     ];
     let mut codes: Vec<i32> = load.iter().map(|&e| load_code(e)).collect();
     codes.extend(step.iter().map(|&e| step_code(e)));
@@ -760,11 +799,30 @@ fn every_runtime_error_has_its_own_code() {
     assert_eq!(unknown, c"unknown DeepWarp error code");
 }
 
-/// The header `#define`s exactly the codes of [`CODES`], and declares every exported function.
+/// Every exported function's name, from the crate's sources.
+fn exported() -> Vec<&'static str> {
+    let sources = [
+        include_str!("lib.rs"),
+        include_str!("instance.rs"),
+        include_str!("modal.rs"),
+        include_str!("render.rs"),
+        include_str!("step.rs"),
+    ];
+    sources
+        .iter()
+        .flat_map(|s| s.split("extern \"C\" fn ").skip(1))
+        .filter_map(|rest| rest.split('(').next())
+        .filter(|name| name.starts_with("dw_"))
+        .collect()
+}
+
+/// The header `#define`s exactly the codes of [`CODES`] and the ABI version of
+/// [`DW_ABI_VERSION`], and declares every exported function.
 #[test]
 fn header_is_current() {
     let header = include_str!("../include/deepwarp.h");
     let mut defined: Vec<(String, i32)> = Vec::new();
+    let mut version: Vec<(String, String)> = Vec::new();
     for line in header.lines() {
         let mut words = line.split_whitespace();
         if words.next() != Some("#define") {
@@ -773,7 +831,9 @@ fn header_is_current() {
         let (Some(name), Some(value)) = (words.next(), words.next()) else {
             continue;
         };
-        if name.starts_with("DW_") {
+        if name.starts_with("DW_ABI_VERSION") {
+            version.push((name.into(), value.into()));
+        } else if name.starts_with("DW_") {
             let v: i32 = value
                 .trim_matches(|c| c == '(' || c == ')')
                 .parse()
@@ -786,15 +846,28 @@ fn header_is_current() {
     defined.sort();
     expected.sort();
     assert_eq!(defined, expected, "deepwarp.h's codes differ from CODES");
+    let version_of = |name: &str| {
+        version
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    };
+    assert_eq!(
+        version_of("DW_ABI_VERSION_MAJOR"),
+        Some(std::format!("{DW_ABI_VERSION_MAJOR}u").as_str())
+    );
+    assert_eq!(
+        version_of("DW_ABI_VERSION_MINOR"),
+        Some(std::format!("{DW_ABI_VERSION_MINOR}u").as_str())
+    );
+    assert!(
+        header.contains(
+            "#define DW_ABI_VERSION ((DW_ABI_VERSION_MAJOR << 16) | DW_ABI_VERSION_MINOR)"
+        )
+    );
 
-    let source = include_str!("lib.rs");
-    let exported: Vec<&str> = source
-        .split("extern \"C\" fn ")
-        .skip(1)
-        .filter_map(|rest| rest.split('(').next())
-        .filter(|name| name.starts_with("dw_"))
-        .collect();
-    assert!(exported.len() >= 8, "{exported:?}");
+    let exported = exported();
+    assert!(exported.len() >= 30, "{exported:?}");
     for name in exported {
         assert!(
             header.contains(&std::format!("{name}(")),
@@ -802,3 +875,8 @@ fn header_is_current() {
         );
     }
 }
+
+mod normals;
+mod shared;
+mod stages;
+mod version;
