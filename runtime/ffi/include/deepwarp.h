@@ -93,7 +93,7 @@ typedef struct DwState DwState;
 #define DW_E_NODE_RANGE              (-44) /* node range reversed, out of bounds or not matching its buffer */
 #define DW_E_FORCE_MODES             (-45) /* modal force length is not the mode count */
 #define DW_E_NULL                    (-64) /* a required pointer is NULL */
-#define DW_E_STORAGE_MISALIGNED      (-65) /* model or state memory not 16-byte aligned, or a float buffer not 4-byte aligned */
+#define DW_E_STORAGE_MISALIGNED      (-65) /* model, prepared or state memory not 16-byte aligned, or a float or u32 buffer not 4-byte aligned */
 #define DW_E_NOT_INITIALIZED         (-66) /* model memory was not written by dw_model_init */
 #define DW_E_LENGTH                  (-67) /* a count or length does not match the model */
 #define DW_E_OVERLAP                 (-68) /* a buffer the call writes overlaps another it is given */
@@ -162,7 +162,8 @@ int32_t dw_step(const DwModel *model, DwState *state, float dt,
  *     dw_reconstruct_correct(model, state, 0, n, displacements, 3 * n);  (likewise)
  * r = dw_mode_count(model), n = dw_output_count(model). Node ranges are [first, end); one
  * reversed, past the nodes or not matching its buffer is DW_E_NODE_RANGE; a modal buffer not
- * r long is DW_E_FORCE_MODES. */
+ * r long is DW_E_FORCE_MODES. Like every call on one DwState, the range calls of one state
+ * run one at a time (different states may run on different threads). */
 
 /* Stage 1: the load (as dw_step's) to the modal force, r floats into force. Also updates the
  * state's cache of the load's features (with a network). */
@@ -200,7 +201,7 @@ int32_t dw_modal_state(const DwModel *model, const DwState *state, float *q,
 int32_t dw_set_modal_state(const DwModel *model, DwState *state, const float *q,
                            const float *velocities, const float *accelerations, size_t len);
 
-/* Back to rest, as dw_state_init left it. */
+/* Back to rest, as its init left it. */
 int32_t dw_reset(const DwModel *model, DwState *state);
 
 /* The modal masses mu_j the last step used: all 1 without a period correction (`deepwarp

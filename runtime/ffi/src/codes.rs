@@ -85,7 +85,8 @@ pub const DW_E_NODE_RANGE: i32 = -44;
 pub const DW_E_FORCE_MODES: i32 = -45;
 /// The boundary: a required pointer is NULL.
 pub const DW_E_NULL: i32 = -64;
-/// The boundary: model or state memory not 16-byte aligned, or a float buffer not 4-byte aligned.
+/// The boundary: model, prepared or state memory not 16-byte aligned, or a float or u32
+/// buffer not 4-byte aligned.
 pub const DW_E_STORAGE_MISALIGNED: i32 = -65;
 /// The boundary: model memory was not written by dw_model_init.
 pub const DW_E_NOT_INITIALIZED: i32 = -66;
@@ -285,7 +286,7 @@ pub const CODES: &[(&str, i32, &CStr)] = &[
     (
         "DW_E_STORAGE_MISALIGNED",
         DW_E_STORAGE_MISALIGNED,
-        c"model or state memory not 16-byte aligned, or a float buffer not 4-byte aligned",
+        c"model, prepared or state memory not 16-byte aligned, or a float or u32 buffer not 4-byte aligned",
     ),
     (
         "DW_E_NOT_INITIALIZED",

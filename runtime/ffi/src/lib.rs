@@ -31,7 +31,8 @@
 //! [`dw_step`] is, bit for bit, [`dw_project`] (the load to the modal force, r floats of the
 //! caller's), [`dw_integrate`] (the modal Newmark step), [`dw_reconstruct`] over every stored
 //! node (when [`dw_keeps_linear_displacements`]) and [`dw_reconstruct_correct`] over every
-//! output node; the last two take node ranges, so an engine can spread them over its jobs.
+//! output node; the last two take node ranges, so an engine can split that work into pieces
+//! (one at a time per state, as every call on a `DwState`).
 //!
 //! ## Checks
 //! Every pointer is checked for NULL and alignment (16 for the model, prepared and states, 4
