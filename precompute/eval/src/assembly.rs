@@ -130,7 +130,7 @@ pub struct BuildReport {
     whirl_axis: Option<[f64; 3]>,
     /// With `--whirl-correction`: per measured mode, `[ρ, κ]` (the share of the centrifugal
     /// load left after rotating it back, over its small-amplitude value) at each amplitude
-    /// whose static solves converged ([`crate::damping::whirl`]).
+    /// whose static solves converged ([`crate::damping::whirl()`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     whirl_share: Option<Vec<Vec<[f64; 2]>>>,
     /// With `--budget-us`: the budget, µs.

@@ -13,6 +13,7 @@ use deepwarp_learn::net::NetFileError;
 use std::path::PathBuf;
 
 use crate::baselines::BaselineError;
+use crate::damping::CorrectionError;
 use crate::scene::SceneError;
 
 /// Why an evaluation stopped.
@@ -56,6 +57,9 @@ pub enum EvalError {
     /// A geometric-warp baseline.
     #[error(transparent)]
     Baseline(#[from] BaselineError),
+    /// A dynamics correction the body cannot have.
+    #[error(transparent)]
+    Correction(#[from] CorrectionError),
     /// The runtime refused an asset.
     #[error("invalid asset: {0}")]
     RuntimeLoad(deepwarp_runtime::LoadError),

@@ -7,6 +7,7 @@
 
 use super::budget::{self, BudgetArgs};
 use super::common::{ModelArgs, absolute, check_output, emit_json, parse_list, write_atomic};
+use super::corrections::{in_flags, refusal_in_flags};
 use super::progress::Bars;
 use super::render;
 use anyhow::{Context, Result, bail};
@@ -204,7 +205,9 @@ pub fn run(a: BuildArgs) -> Result<()> {
         period_correction: a.period_correction,
         whirl_correction: a.whirl_correction,
     };
-    corrections.check(kind, beta, a.warping)?;
+    corrections
+        .check(kind, beta, a.warping)
+        .map_err(refusal_in_flags)?;
     if corrections.any() && plan.is_some() {
         bail!(
             "--deformation-damping, --period-correction and --whirl-correction are not measured by --budget-us: build without them"
@@ -291,7 +294,8 @@ pub fn run(a: BuildArgs) -> Result<()> {
         beta,
         truth: truth.as_ref(),
     };
-    let (mut asset, measured) = assembly::add(asset, &model, &buffers, &additions, &Bars::new())?;
+    let (mut asset, measured) =
+        assembly::add(asset, &model, &buffers, &additions, &Bars::new()).map_err(in_flags)?;
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
     let mut out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;

@@ -3,6 +3,7 @@
 //! and, with `--report`, the report's path; the full result goes to `--json FILE`.
 
 use super::common::{check_output, write_json};
+use super::corrections::in_flags;
 use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::Args;
@@ -132,7 +133,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
         bail!("--frames needs --report DIR (frames go to DIR/frames)");
     }
     let scene = Scene::read(&a.scene)?;
-    let eval = evaluate(scene, &opts, &Bars::new())?;
+    let eval = evaluate(scene, &opts, &Bars::new()).map_err(in_flags)?;
     let out = eval.to_json();
     if let Some(dir) = &a.report {
         let command = format!(

@@ -6,6 +6,7 @@ mod budget;
 mod build;
 mod common;
 mod compare;
+mod corrections;
 mod demo;
 mod eval;
 mod instances;
