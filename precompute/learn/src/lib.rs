@@ -11,6 +11,8 @@
 //! - [`warping`]: stiffness warping's static equilibrium K ũ = Rᵀ(ũ) f on the host.
 //! - [`npy`]: NumPy `.npy` files for the training data.
 //! - [`train`]: the per-material correction MLP, its training (Adam) and training curve.
+//! - [`quantize`]: per-output-channel weight quantization, of the network file and of
+//!   quantization-aware training.
 //! - [`net`]: quantization and the `.dwn` network file the runtime loads.
 //! - [`asset`]: the export of a scene asset (`.dwa`) and its decoding for host checks.
 
@@ -18,6 +20,7 @@ pub mod asset;
 pub mod features;
 pub mod net;
 pub mod npy;
+pub mod quantize;
 pub mod train;
 pub mod traindata;
 pub mod warping;

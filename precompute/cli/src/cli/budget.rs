@@ -3,8 +3,7 @@
 //! and picks one (the method is described there); this file validates the flags and writes
 //! the chosen asset and the report.
 
-use super::build::{BuildArgs, OutputNodes};
-use super::common::{emit_json, write_atomic};
+use super::common::{ModelArgs, emit_json, write_atomic};
 use super::progress::Bars;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
@@ -18,6 +17,7 @@ use deepwarp_learn::asset::{Damping, ModelModes, Provenance};
 use deepwarp_learn::features::StaticNodeData;
 use deepwarp_learn::net::{NetFile, WeightKind};
 use deepwarp_runtime::PhiPrecision;
+use std::path::Path;
 use std::time::Instant;
 
 /// Timed steps per candidate when `--budget-steps` is not given.
@@ -86,6 +86,27 @@ pub fn plan(a: &BudgetArgs) -> Result<Option<Plan>> {
     }))
 }
 
+/// What the build's flags ask of the budget search: a dimension whose flag is given stays
+/// fixed, the others are searched.
+pub struct Request<'a> {
+    /// The body (`--material` gives the nonlinear truth the candidates are scored against).
+    pub model: &'a ModelArgs,
+    /// `--modes`: the largest r tried.
+    pub modes: usize,
+    /// `--warping`.
+    pub warping: bool,
+    /// `--phi`.
+    pub phi: Option<PhiPrecision>,
+    /// `--quantize`.
+    pub quantize: Option<WeightKind>,
+    /// `--output-nodes`.
+    pub output: Option<OutputSet>,
+    /// `--output`: where the chosen asset goes.
+    pub asset: &'a Path,
+    /// `--json`.
+    pub json: Option<&'a Path>,
+}
+
 /// What `build` computed before the budget search takes over.
 pub struct Built<'a> {
     /// The linear model of the body (the modes' model).
@@ -105,7 +126,7 @@ pub struct Built<'a> {
 }
 
 /// Measures the candidates the flags allow, writes the chosen asset and reports.
-pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
+pub fn run(a: &Request<'_>, plan: Plan, b: Built<'_>) -> Result<()> {
     let kind = a.model.kind()?;
     let nonlinear = match kind {
         MaterialKind::Linear => None,
@@ -119,7 +140,7 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
         None => None,
     };
     let phis = match a.phi {
-        Some(p) => vec![p.precision()],
+        Some(p) => vec![p],
         None => vec![PhiPrecision::F32, PhiPrecision::F16, PhiPrecision::I16],
     };
     let weights = match b.net {
@@ -131,9 +152,8 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
         ],
         Some(f) => vec![Some(f.kind())],
     };
-    let outputs = match a.output_nodes {
-        Some(OutputNodes::Surface) => vec![OutputSet::Surface],
-        Some(OutputNodes::All) => vec![OutputSet::All],
+    let outputs = match a.output {
+        Some(o) => vec![o],
         None => vec![OutputSet::Surface, OutputSet::All],
     };
     let candidates = budget::candidates(&budget::mode_counts(a.modes), &phis, &weights, &outputs);
@@ -187,6 +207,6 @@ pub fn run(a: &BuildArgs, plan: Plan, b: Built<'_>) -> Result<()> {
     report.budget_load = Some(loads.iter().map(ToString::to_string).collect());
     report.chosen = Some(chosen);
     report.candidates = Some(table);
-    write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
-    emit_json(a.json.as_deref(), &report)
+    write_atomic(a.asset, &bytes).with_context(|| "writing the asset")?;
+    emit_json(a.json, &report)
 }

@@ -13,6 +13,7 @@ use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_eval::assembly::{self, BuildReport};
+use deepwarp_eval::budget::OutputSet;
 use deepwarp_eval::damping;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh::topology;
@@ -72,6 +73,14 @@ impl OutputNodes {
         match self {
             OutputNodes::All => "all",
             OutputNodes::Surface => "surface",
+        }
+    }
+
+    /// The budget search's output set.
+    fn set(self) -> OutputSet {
+        match self {
+            OutputNodes::All => OutputSet::All,
+            OutputNodes::Surface => OutputSet::Surface,
         }
     }
 }
@@ -271,7 +280,17 @@ pub fn run(a: BuildArgs) -> Result<()> {
             damping: Damping::Rayleigh { alpha, beta },
             started,
         };
-        return budget::run(&a, plan, built);
+        let request = budget::Request {
+            model: &a.model,
+            modes: a.modes,
+            warping: a.warping,
+            phi: a.phi.map(Phi::precision),
+            quantize: a.quantize.map(Quantize::kind),
+            output: a.output_nodes.map(OutputNodes::set),
+            asset: &a.output,
+            json: a.json.as_deref(),
+        };
+        return budget::run(&request, plan, built);
     }
     let full = buffers.view(&model, a.warping || net_file.is_some());
     let outputs: Vec<usize> = match (&render, output_nodes) {

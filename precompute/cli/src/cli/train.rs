@@ -7,8 +7,8 @@ use super::quantize::{Rounding, RoundingReport};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_fem::material::MaterialKind;
-use deepwarp_learn::net::{self, CorrectionBase, Provenance, RoundingConfig, WeightKind};
-use deepwarp_learn::train::{self, Dataset, I8Tuning, Mlp, SetError, TrainConfig};
+use deepwarp_learn::net::{self, CorrectionBase, I8Tuning, Provenance, RoundingConfig, WeightKind};
+use deepwarp_learn::train::{self, Dataset, Mlp, SetError, TrainConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -258,7 +258,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         ],
     };
     let tuning = if a.qat_epochs > 0 {
-        Some(train::tune_i8(
+        Some(net::tune_i8(
             &mlp,
             &train_set,
             &val_set,
@@ -278,7 +278,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             refine: a.i8_refine.unwrap_or(RoundingConfig::default().refine),
             ..RoundingConfig::with_floor(a.i8_relative_loss.or(cfg.relative_floor))
         };
-        Some(train::fit_i8(
+        Some(net::fit_i8(
             &mlp,
             tuned_i8,
             &train_set,
@@ -297,7 +297,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     let mut files = Vec::new();
     let mut test_by_kind = BTreeMap::new();
     for (wk, path, name) in &kinds {
-        let made = train::weight_file(*wk, &mlp, tuned_i8, rounding.as_ref(), tag)?;
+        let made = net::weight_file(*wk, &mlp, tuned_i8, rounding.as_ref(), tag)?;
         let mut file = made.file;
         file.base = base;
         file.metadata = serde_json::to_vec(&Provenance {

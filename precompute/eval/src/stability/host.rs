@@ -3,7 +3,7 @@
 //! the reference, zero load, dt = 1 s and 10⁻⁵ s. It must converge or fail cleanly, and never
 //! produce a non-finite displacement.
 
-use super::cases::Base;
+use super::variants::Base;
 use crate::body::fixed_dofs;
 use crate::error::EvalError;
 use crate::metrics::max_displacement;

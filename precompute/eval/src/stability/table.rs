@@ -2,7 +2,7 @@
 //! rebuilt at ν = 0.49), with which time step, load (a multiple of the reference load along
 //! −y), start and damping, and for how long.
 
-use super::cases::Base;
+use super::variants::{Base, Variant};
 
 /// How a case starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,14 +15,6 @@ pub(crate) enum Start {
     /// released. Steps with the whirl correction even undamped, and checks that the modal
     /// energy does not grow (the correction changes it on purpose, so it is not conserved).
     Whirl(f64),
-}
-
-/// Which asset a case steps.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Variant {
-    Asset,
-    Stiffness(f64),
-    Poisson(f64),
 }
 
 pub(crate) struct CaseSpec {

@@ -10,8 +10,8 @@
 //! runtime's validation.
 
 pub mod provenance;
-pub mod quantize;
 pub mod rounding;
+mod tune;
 
 use std::path::Path;
 
@@ -21,11 +21,12 @@ use deepwarp_runtime::net::{
 };
 pub use deepwarp_runtime::net::{CorrectionBase, MaterialTag, WeightKind};
 
+pub use crate::quantize::{self, quantize_row};
 use crate::train::{Dataset, Mlp};
 use deepwarp_fem::material::MaterialKind;
 pub use provenance::Provenance;
-pub use quantize::quantize_row;
 pub use rounding::{RoundingConfig, RoundingFit, fit_rounding};
+pub use tune::{I8Fit, I8Start, I8Tuning, TuneError, WeightFile, fit_i8, tune_i8, weight_file};
 
 /// The runtime tag of a host material (`None` for linear elasticity, which needs no network).
 pub fn material_tag(kind: MaterialKind) -> Option<MaterialTag> {

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::*;
 use crate::train::tests::synthetic_set;
-use crate::train::{TrainConfig, train};
+use crate::train::{TrainConfig, fine_tune_quantized, train};
 
 /// One network trained on the smooth synthetic function, shared by the tests.
 fn trained() -> &'static Mlp {
@@ -468,4 +468,99 @@ fn the_base_round_trips_and_version_2_files_read_as_linear() {
         b[4..6].copy_from_slice(&v.to_le_bytes());
         assert_eq!(load_err(&b), NetError::UnsupportedVersion(v));
     }
+}
+
+#[test]
+fn fake_quantized_weights_are_the_quantized_files_weights() {
+    let (mlp, _) = train(
+        &synthetic_set(2000, 11),
+        &synthetic_set(200, 12),
+        &TrainConfig {
+            epochs: 1,
+            ..TrainConfig::default()
+        },
+        &Silent,
+    )
+    .unwrap();
+    let q = mlp.fake_quantized(WeightKind::I8.qmax());
+    let file = NetFile::from_mlp(&mlp, WeightKind::I8, MaterialTag::NeoHookean).unwrap();
+    for (l, (ql, fl)) in q.layers.iter().zip(&file.layers).enumerate() {
+        assert_eq!(ql.b, mlp.layers[l].b, "biases are kept");
+        for o in 0..ql.outputs {
+            for j in 0..ql.inputs {
+                let stored = fl.weights.value(ql.inputs, o, j);
+                assert_eq!(
+                    ql.w[o * ql.inputs + j],
+                    stored,
+                    "layer {l} weight ({o}, {j})"
+                );
+            }
+        }
+    }
+}
+
+/// `fit_i8` keeps the start whose written file deviates less on the validation split, and
+/// `weight_file` writes what the run chose: the f32 and i16 files the trained network, the i8
+/// file the fit's, or without a fit the tuned network where there is one.
+#[test]
+fn the_i8_file_comes_from_the_better_start() {
+    let train_set = synthetic_set(3000, 21);
+    let val = synthetic_set(600, 22);
+    let cfg = TrainConfig {
+        epochs: 2,
+        batch_size: 128,
+        seed: 3,
+        ..TrainConfig::default()
+    };
+    let (mlp, _) = train(&train_set, &val, &cfg, &Silent).unwrap();
+    let (tuned, _) =
+        fine_tune_quantized(&mlp, &train_set, &val, &cfg, WeightKind::I8.qmax(), &Silent).unwrap();
+    let tag = MaterialTag::NeoHookean;
+    let one = fit_i8(
+        &mlp,
+        None,
+        &train_set,
+        &val,
+        &RoundingConfig::with_floor(Some(0.02)),
+        tag,
+        &Silent,
+    )
+    .unwrap();
+    assert_eq!(
+        (one.start, one.other_validation, one.floor),
+        (I8Start::F32, None, 0.02)
+    );
+    let two = fit_i8(
+        &mlp,
+        Some(&tuned),
+        &train_set,
+        &val,
+        &RoundingConfig::default(),
+        tag,
+        &Silent,
+    )
+    .unwrap();
+    assert_eq!(two.floor, RoundingConfig::default().floor);
+    let (kept, other) = (two.fit.best_validation(), two.other_validation.unwrap());
+    match two.start {
+        I8Start::Tuned => assert!(kept <= other),
+        I8Start::F32 => assert!(kept < other),
+    }
+
+    let f32_file = weight_file(WeightKind::F32, &mlp, Some(&tuned), Some(&two), tag).unwrap();
+    assert!(!f32_file.tuned && !f32_file.fitted);
+    assert_eq!(
+        f32_file.file,
+        NetFile::from_mlp(&mlp, WeightKind::F32, tag).unwrap()
+    );
+    let i8_file = weight_file(WeightKind::I8, &mlp, Some(&tuned), Some(&two), tag).unwrap();
+    assert_eq!(&i8_file.file, two.fit.best());
+    assert_eq!(i8_file.tuned, two.start == I8Start::Tuned);
+    assert_eq!(i8_file.fitted, two.fit.kept());
+    let plain = weight_file(WeightKind::I8, &mlp, Some(&tuned), None, tag).unwrap();
+    assert!(plain.tuned && !plain.fitted);
+    assert_eq!(
+        plain.file,
+        NetFile::from_mlp(&tuned, WeightKind::I8, tag).unwrap()
+    );
 }

@@ -298,7 +298,7 @@ impl Mlp {
     }
 
     /// A copy whose weights are their per-output-channel quantization to `qmax` levels
-    /// (`crate::net::quantize_row`), dequantized: `s_o · Q_oj`, what a quantized file's
+    /// ([`crate::quantize::quantize_row`]), dequantized: `s_o · Q_oj`, what a quantized file's
     /// forward pass uses. Biases and normalisation are kept. The forward pass of
     /// quantization-aware training.
     pub fn fake_quantized(&self, qmax: i32) -> Mlp {
@@ -306,7 +306,7 @@ impl Mlp {
         for layer in &mut out.layers {
             let n_in = layer.inputs;
             for row in layer.w.chunks_exact_mut(n_in.max(1)) {
-                let (q, scale) = crate::net::quantize_row(row, qmax);
+                let (q, scale) = crate::quantize::quantize_row(row, qmax);
                 let s = f64::from(scale);
                 for (w, qi) in row.iter_mut().zip(q) {
                     *w = s * f64::from(qi);

@@ -23,7 +23,6 @@
 pub mod adam;
 mod data;
 pub mod mlp;
-mod tune;
 
 use std::time::Instant;
 
@@ -38,7 +37,6 @@ use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::progress::Progress;
 pub use deepwarp_runtime::net::CorrectionBase;
 pub use mlp::{BatchCache, Dense, Grads, Mlp, Normalisation};
-pub use tune::{I8Fit, I8Start, I8Tuning, TuneError, WeightFile, fit_i8, tune_i8, weight_file};
 
 /// Input features per sample (paper §3.3 and the hold; `crate::features::FEATURE_COUNT`).
 pub const FEATURES: usize = crate::features::FEATURE_COUNT;

@@ -3,7 +3,6 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
-use crate::net::{MaterialTag, NetFile, RoundingConfig, WeightKind};
 
 /// A smooth 8 → 3 function of inputs in [0.1, 1] × [−1, 1]⁷ (feature 0 is |ũ|, a norm), the
 /// synthetic target of the fit tests.
@@ -356,36 +355,6 @@ fn the_relative_loss_fits_small_corrections_relatively_as_well_as_large_ones() {
 }
 
 #[test]
-fn fake_quantized_weights_are_the_quantized_files_weights() {
-    let (mlp, _) = train(
-        &synthetic_set(2000, 11),
-        &synthetic_set(200, 12),
-        &TrainConfig {
-            epochs: 1,
-            ..TrainConfig::default()
-        },
-        &Silent,
-    )
-    .unwrap();
-    let q = mlp.fake_quantized(WeightKind::I8.qmax());
-    let file =
-        crate::net::NetFile::from_mlp(&mlp, WeightKind::I8, MaterialTag::NeoHookean).unwrap();
-    for (l, (ql, fl)) in q.layers.iter().zip(&file.layers).enumerate() {
-        assert_eq!(ql.b, mlp.layers[l].b, "biases are kept");
-        for o in 0..ql.outputs {
-            for j in 0..ql.inputs {
-                let stored = fl.weights.value(ql.inputs, o, j);
-                assert_eq!(
-                    ql.w[o * ql.inputs + j],
-                    stored,
-                    "layer {l} weight ({o}, {j})"
-                );
-            }
-        }
-    }
-}
-
-#[test]
 fn quantization_aware_tuning_beats_quantizing_a_longer_trained_network() {
     // Ternary weights (−s, 0, s): coarse enough that the quantization, not the fit, dominates
     // (quantized, this net's error is a third above its f32 error; tuned, it is back at it).
@@ -436,70 +405,4 @@ fn quantization_aware_tuning_refuses_no_levels() {
     .unwrap();
     let err = fine_tune_quantized(&mlp, &data, &data, &TrainConfig::default(), 0, &Silent);
     assert!(matches!(err, Err(TrainError::BadConfig(_))));
-}
-
-/// `fit_i8` keeps the start whose written file deviates less on the validation split, and
-/// `weight_file` writes what the run chose: the f32 and i16 files the trained network, the i8
-/// file the fit's, or without a fit the tuned network where there is one.
-#[test]
-fn the_i8_file_comes_from_the_better_start() {
-    let train_set = synthetic_set(3000, 21);
-    let val = synthetic_set(600, 22);
-    let cfg = TrainConfig {
-        epochs: 2,
-        batch_size: 128,
-        seed: 3,
-        ..TrainConfig::default()
-    };
-    let (mlp, _) = train(&train_set, &val, &cfg, &Silent).unwrap();
-    let (tuned, _) =
-        fine_tune_quantized(&mlp, &train_set, &val, &cfg, WeightKind::I8.qmax(), &Silent).unwrap();
-    let tag = MaterialTag::NeoHookean;
-    let one = fit_i8(
-        &mlp,
-        None,
-        &train_set,
-        &val,
-        &RoundingConfig::with_floor(Some(0.02)),
-        tag,
-        &Silent,
-    )
-    .unwrap();
-    assert_eq!(
-        (one.start, one.other_validation, one.floor),
-        (I8Start::F32, None, 0.02)
-    );
-    let two = fit_i8(
-        &mlp,
-        Some(&tuned),
-        &train_set,
-        &val,
-        &RoundingConfig::default(),
-        tag,
-        &Silent,
-    )
-    .unwrap();
-    assert_eq!(two.floor, RoundingConfig::default().floor);
-    let (kept, other) = (two.fit.best_validation(), two.other_validation.unwrap());
-    match two.start {
-        I8Start::Tuned => assert!(kept <= other),
-        I8Start::F32 => assert!(kept < other),
-    }
-
-    let f32_file = weight_file(WeightKind::F32, &mlp, Some(&tuned), Some(&two), tag).unwrap();
-    assert!(!f32_file.tuned && !f32_file.fitted);
-    assert_eq!(
-        f32_file.file,
-        NetFile::from_mlp(&mlp, WeightKind::F32, tag).unwrap()
-    );
-    let i8_file = weight_file(WeightKind::I8, &mlp, Some(&tuned), Some(&two), tag).unwrap();
-    assert_eq!(&i8_file.file, two.fit.best());
-    assert_eq!(i8_file.tuned, two.start == I8Start::Tuned);
-    assert_eq!(i8_file.fitted, two.fit.kept());
-    let plain = weight_file(WeightKind::I8, &mlp, Some(&tuned), None, tag).unwrap();
-    assert!(plain.tuned && !plain.fitted);
-    assert_eq!(
-        plain.file,
-        NetFile::from_mlp(&tuned, WeightKind::I8, tag).unwrap()
-    );
 }

@@ -1,9 +1,9 @@
 //! Quantization-aware tuning of the i8 network, kept only where it lowers the validation error.
 
-use super::{Dataset, Mlp, TrainConfig, TrainError, TrainHistory, fine_tune_quantized};
-use crate::net::{
+use super::{
     MaterialTag, NetFile, NetFileError, RoundingConfig, RoundingFit, WeightKind, fit_rounding,
 };
+use crate::train::{Dataset, Mlp, TrainConfig, TrainError, TrainHistory, fine_tune_quantized};
 use deepwarp_fem::progress::Progress;
 
 /// The i8 network tuned through its quantization, and whether that helped.
