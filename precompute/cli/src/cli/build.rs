@@ -7,11 +7,13 @@
 
 use super::budget::{self, BudgetArgs};
 use super::common::{ModelArgs, check_output, emit_json, parse_list, write_atomic};
+use super::corrections::{in_flags, refusal_in_flags};
 use super::progress::Bars;
 use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_eval::assembly::{self, BuildReport};
+use deepwarp_eval::budget::OutputSet;
 use deepwarp_eval::damping;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh::topology;
@@ -71,6 +73,14 @@ impl OutputNodes {
         match self {
             OutputNodes::All => "all",
             OutputNodes::Surface => "surface",
+        }
+    }
+
+    /// The budget search's output set.
+    fn set(self) -> OutputSet {
+        match self {
+            OutputNodes::All => OutputSet::All,
+            OutputNodes::Surface => OutputSet::Surface,
         }
     }
 }
@@ -204,7 +214,9 @@ pub fn run(a: BuildArgs) -> Result<()> {
         period_correction: a.period_correction,
         whirl_correction: a.whirl_correction,
     };
-    corrections.check(kind, beta, a.warping)?;
+    corrections
+        .check(kind, beta, a.warping)
+        .map_err(refusal_in_flags)?;
     if corrections.any() && plan.is_some() {
         bail!(
             "--deformation-damping, --period-correction and --whirl-correction are not measured by --budget-us: build without them"
@@ -270,7 +282,17 @@ pub fn run(a: BuildArgs) -> Result<()> {
             damping: Damping::Rayleigh { alpha, beta },
             started,
         };
-        return budget::run(&a, plan, built);
+        let request = budget::Request {
+            model: &a.model,
+            modes: a.modes,
+            warping: a.warping,
+            phi: a.phi.map(Phi::precision),
+            quantize: a.quantize.map(Quantize::kind),
+            output: a.output_nodes.map(OutputNodes::set),
+            asset: &a.output,
+            json: a.json.as_deref(),
+        };
+        return budget::run(&request, plan, built);
     }
     let full = buffers.view(&model, a.warping || net_file.is_some());
     let outputs: Vec<usize> = match (&render, output_nodes) {
@@ -293,7 +315,8 @@ pub fn run(a: BuildArgs) -> Result<()> {
         beta,
         truth: truth.as_ref(),
     };
-    let (mut asset, measured) = assembly::add(asset, &model, &buffers, &additions, &Bars::new())?;
+    let (mut asset, measured) =
+        assembly::add(asset, &model, &buffers, &additions, &Bars::new()).map_err(in_flags)?;
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
     let mut out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
