@@ -284,6 +284,55 @@ fn a_small_render_mesh_outputs_only_the_nodes_it_touches() {
     assert!((v[3][1] - 1.01).abs() <= 1e-6 && (v[3][0] - 5.9).abs() <= 1e-6);
 }
 
+/// An OBJ whose faces use its vertices out of order (with texture indices): by default the
+/// render mesh keeps the file's `v` order, so the deformed mesh `play --out-obj` writes has
+/// vertex k where the input's k-th `v` line is; `--render-order gpu` renumbers by first use.
+#[test]
+fn the_render_mesh_keeps_the_obj_vertex_order() {
+    let t = Tmp::new();
+    let obj = t.path("shuffled.obj");
+    let positions = [
+        [6.0, 1.0, 0.0],
+        [6.0, 1.0, 0.25],
+        [5.7777777777777777, 1.0, 0.0],
+    ];
+    std::fs::write(
+        &obj,
+        "v 6 1 0\nv 6 1 0.25\nv 5.7777777777777777 1 0\nvt 0 0\nvt 1 0\nf 3/1 1/2 2/1\n",
+    )
+    .unwrap();
+    let obj_s = obj.to_string_lossy().into_owned();
+    for (order, first) in [("file", positions[0]), ("gpu", positions[2])] {
+        let asset = t.s(&format!("{order}.dwa"));
+        assert_ok(&deepwarp(&build_args(
+            &beam(),
+            &asset,
+            &["--render-mesh", &obj_s, "--render-order", order],
+        )));
+        let out = t.s(&format!("{order}.obj"));
+        assert_ok(&deepwarp(&[
+            "play",
+            "--asset",
+            &asset,
+            "--load",
+            "gravity:0,0,0",
+            "--dt",
+            "0.01",
+            "--steps",
+            "1",
+            "--out-obj",
+            &out,
+        ]));
+        let (v, _) = read_obj(Path::new(&out));
+        assert_eq!(v.len(), 3);
+        let near = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-6);
+        assert!(near(v[0], first), "{order}: first vertex {:?}", v[0]);
+        if order == "file" {
+            assert!(v.iter().zip(&positions).all(|(a, b)| near(*a, *b)), "{v:?}");
+        }
+    }
+}
+
 #[test]
 fn bad_render_input_fails_with_one_line_naming_the_file() {
     let t = Tmp::new();
@@ -302,7 +351,11 @@ fn bad_render_input_fails_with_one_line_naming_the_file() {
         &a,
         &["--render-mesh", &bad.to_string_lossy()],
     ));
-    assert_fails(&out, "bad.obj: not a readable OBJ file", &[&asset]);
+    assert_fails(
+        &out,
+        "bad.obj: line 4: face vertex 7 is not one of the file's 3 vertices",
+        &[&asset],
+    );
     // No faces.
     std::fs::write(&bad, "v 1 0.5 0.5\n").unwrap();
     let out = deepwarp(&build_args(

@@ -25,6 +25,24 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// Which nodes the runtime writes out.
+/// The `--render-order` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RenderOrder {
+    /// The OBJ file's own `v` order.
+    File,
+    /// tobj's GPU order (one index per position, texture and normal corner).
+    Gpu,
+}
+
+impl From<RenderOrder> for deepwarp_fem::mesh::obj::VertexOrder {
+    fn from(o: RenderOrder) -> Self {
+        match o {
+            RenderOrder::File => Self::File,
+            RenderOrder::Gpu => Self::Gpu,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum OutputNodes {
     /// Every mesh node.
@@ -127,6 +145,12 @@ pub struct BuildArgs {
     /// output), and `play --out-obj` writes the deformed mesh. Not with --budget-us.
     #[arg(long, value_name = "FILE.obj")]
     pub render_mesh: Option<PathBuf>,
+    /// The render mesh's vertex order: `file` keeps the OBJ's own `v` order (vertex k is the
+    /// k-th `v` line: what a morph-target or skinning pipeline indexes by), `gpu` takes tobj's
+    /// one-index-per-corner order (a vertex with two texture coordinates or normals becomes
+    /// two, numbered by first use).
+    #[arg(long, value_enum, default_value = "file", requires = "render_mesh")]
+    pub render_order: RenderOrder,
     /// Stiffness warping (paper §6): store the gradient stencil and un-rotate each node's
     /// force by its local rotation every step (needs the runtime's `warping` feature).
     #[arg(long)]
@@ -243,7 +267,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
     let render = a
         .render_mesh
         .as_deref()
-        .map(|path| render::embed_obj(path, model.mesh()))
+        .map(|path| render::embed_obj(path, model.mesh(), a.render_order.into()))
         .transpose()?;
     let modes =
         modal::compute_with_progress(&model, a.modes, &ModalOptions::default(), &Bars::new())?;

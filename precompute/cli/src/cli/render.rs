@@ -23,9 +23,9 @@ pub struct Embedded {
 
 /// Reads `path` and embeds its vertices in `mesh`; errors name the file and, for a vertex
 /// too far outside, the vertex as the OBJ numbers it (1-based), its line and coordinates.
-pub fn embed_obj(path: &Path, mesh: &TetMesh) -> Result<Embedded> {
+pub fn embed_obj(path: &Path, mesh: &TetMesh, order: obj::VertexOrder) -> Result<Embedded> {
     let started = Instant::now();
-    let surface = obj::read(path)?;
+    let surface = obj::read_with(path, order)?;
     let embedding = embed::embed(mesh, surface.vertices()).map_err(|e| describe(path, e))?;
     Ok(Embedded {
         surface,
