@@ -294,7 +294,7 @@ fn the_render_mesh_keeps_the_obj_vertex_order() {
     let positions = [
         [6.0, 1.0, 0.0],
         [6.0, 1.0, 0.25],
-        [5.7777777777777777, 1.0, 0.0],
+        [5.777_777_777_777_778, 1.0, 0.0],
     ];
     std::fs::write(
         &obj,

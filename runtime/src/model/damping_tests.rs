@@ -24,7 +24,7 @@ fn asset(c: [f32; 2], deformation: &[f32]) -> Vec<u8> {
 /// final (q, q̇) of both modes.
 fn run(model: &Model<'_>, steps: usize, on: usize) -> (Vec<[f32; 3]>, [f32; 4]) {
     let mut words = vec![0.0; model.state_len()];
-    let mut state = State::new(model, &prepared(&model), &mut words).unwrap();
+    let mut state = State::new(model, &prepared(model), &mut words).unwrap();
     let mut out = [0.0f32; 3];
     let mut path = Vec::new();
     for k in 0..steps {

@@ -32,7 +32,7 @@ fn asset_with(c: [f32; 2], period: &[f32], projection: &[f32; 6]) -> Vec<u8> {
 /// q of both modes over `steps` steps from rest, under g_y = `g(k)` at step k.
 fn path(model: &Model<'_>, steps: usize, g: impl Fn(usize) -> f32) -> Vec<[f32; 2]> {
     let mut words = vec![0.0; model.state_len()];
-    let mut state = State::new(model, &prepared(&model), &mut words).unwrap();
+    let mut state = State::new(model, &prepared(model), &mut words).unwrap();
     let mut out = [0.0f32; 3];
     (0..steps)
         .map(|k| {

@@ -42,7 +42,7 @@ fn configurations() -> Vec<Vec<u8>> {
 /// The load of step `k`: a turning uniform field, with per-node forces on every third step.
 fn load_of<'f>(k: usize, forces: &'f [Real]) -> Load<'f> {
     let g = [0.5 * (k % 5) as Real - 1.0, -9.81, 0.3 * (k % 3) as Real];
-    if k % 3 == 0 {
+    if k.is_multiple_of(3) {
         Load::uniform(g).with_forces(forces)
     } else {
         Load::uniform(g)

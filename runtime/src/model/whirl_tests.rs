@@ -41,7 +41,7 @@ fn orbit(
     g: impl Fn(usize) -> f32,
 ) -> Vec<[f32; 4]> {
     let mut words = vec![0.0; model.state_len()];
-    let mut state = State::new(model, &prepared(&model), &mut words).unwrap();
+    let mut state = State::new(model, &prepared(model), &mut words).unwrap();
     let a = [-omega2 * q[0], -omega2 * q[1]];
     state.set_state(model, &q, &v, &a).unwrap();
     let mut out = [0.0f32; 3];
