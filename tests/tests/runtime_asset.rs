@@ -234,8 +234,9 @@ fn resealed_bad_values_are_rejected_by_their_own_checks() {
     let e = word(&bytes, 32);
     // Each section's byte offset; pokes address 4-byte words from there.
     let at = |k: SectionKind| section(&bytes, k).0;
-    let lam = at(SectionKind::Eigenvalues);
-    let damp = at(SectionKind::Damping);
+    // The modal law's columns: λ (r), then c (r).
+    let lam = at(SectionKind::ModalLaw);
+    let damp = lam + 4 * R;
     let phi = at(SectionKind::ModeRows);
     let mass = at(SectionKind::Masses);
     let weights = at(SectionKind::StencilWeights);

@@ -87,10 +87,14 @@ pub fn add(
 #[derive(Debug, Serialize)]
 pub struct BuildReport {
     bytes: usize,
-    /// Memory one instance needs: the model (the asset, read in place) plus one state.
+    /// Memory one instance needs: the model (the asset, read in place), its prepared data and
+    /// one state.
     runtime_bytes: usize,
     /// The read-only model, shared by every instance: the asset's bytes.
     model_bytes: usize,
+    /// The prepared data every instance borrows (the modal law's plan, the widened network
+    /// weights), once per model.
+    prepared_bytes: usize,
     /// Storage of Φ: `f32`, `f16` or `i16`.
     phi: &'static str,
     /// One instance's state.
@@ -186,7 +190,8 @@ impl BuildReport {
         };
         Ok(Self {
             bytes: bytes.len(),
-            runtime_bytes: sizes.model_bytes + sizes.state_bytes,
+            runtime_bytes: sizes.model_bytes + sizes.prepared_bytes + sizes.state_bytes,
+            prepared_bytes: sizes.prepared_bytes,
             model_bytes: sizes.model_bytes,
             phi: budget::phi_name(phi),
             state_bytes: sizes.state_bytes,

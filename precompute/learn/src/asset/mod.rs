@@ -349,6 +349,9 @@ pub struct RuntimeSizes {
     pub model_bytes: usize,
     /// One instance's `State`, in bytes (`4 · Model::state_len`).
     pub state_bytes: usize,
+    /// The `Prepared` every instance borrows, once per model, in bytes
+    /// (`4 · Model::prepared_len`).
+    pub prepared_bytes: usize,
 }
 
 impl ModalAsset {
@@ -696,6 +699,7 @@ impl RuntimeSizes {
         Ok(Self {
             model_bytes: bytes.len(),
             state_bytes: 4 * owned.model().state_len(),
+            prepared_bytes: 4 * owned.model().prepared_len(),
         })
     }
 }
@@ -802,14 +806,19 @@ mod tests {
             m.state_len(),
         );
         assert_eq!((modes, stored, warping), (2, 2, false));
-        // State header + q, q̇, q̈ + a 3r scratch.
+        // State header + q, q̇, q̈ + the modal law's one word + a 3r scratch.
         assert_eq!(
             state,
-            deepwarp_runtime::model::STATE_HEADER_WORDS + 3 * 2 + 3 * 2
+            deepwarp_runtime::model::STATE_HEADER_WORDS + 3 * 2 + 1 + 3 * 2
         );
         let sizes = RuntimeSizes::of(&bytes).unwrap();
         assert_eq!(sizes.model_bytes, bytes.len());
         assert_eq!(sizes.state_bytes, 4 * state);
+        // Prepared: its header and the law's 11 words per mode (no network here).
+        assert_eq!(
+            sizes.prepared_bytes,
+            4 * (deepwarp_runtime::model::PREPARED_HEADER_WORDS + 11 * 2)
+        );
     }
 
     #[test]
