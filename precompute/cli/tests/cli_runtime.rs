@@ -81,6 +81,22 @@ fn play_args<'a>(asset: &'a str, json: &'a str) -> Vec<&'a str> {
     ]
 }
 
+/// Without `--modes`, `build` keeps its documented default r (20); `--modes` overrides it.
+#[test]
+fn build_needs_no_modes() {
+    let t = Tmp::new();
+    let mesh = small_beam(&t);
+    let (asset, j) = (t.s("default.dwa"), t.s("default.json"));
+    let mut args = build_args(&mesh, "1", &asset);
+    let at = args.iter().position(|a| *a == "--modes").unwrap();
+    args.drain(at..at + 2);
+    args.extend(["--json", &j]);
+    assert_ok(&deepwarp(&args));
+    assert_eq!(json(Path::new(&j))["modes"], 20);
+    let (_, v) = build(&t, &mesh, "twelve", &[]);
+    assert_eq!(v["modes"], 12);
+}
+
 #[test]
 fn modes_reports_ascending_frequencies_and_small_residuals() {
     let t = Tmp::new();

@@ -25,6 +25,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// Which nodes the runtime writes out.
+/// The modes a build keeps without `--modes`: the shipped asset's r.
+pub const DEFAULT_MODES: usize = 20;
+
+/// The largest r a `--budget-us` search tries without `--modes`.
+pub const BUDGET_MAX_MODES: usize = 40;
+
 /// The `--render-order` values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum RenderOrder {
@@ -127,9 +133,10 @@ pub(super) fn requantize(file: NetFile, kind: WeightKind) -> Result<NetFile> {
 pub struct BuildArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Number of linear modes r kept in the asset.
+    /// Number of linear modes r kept in the asset [default: 20, the shipped asset's; with
+    /// --budget-us, the largest r the search tries, 40 when not given].
     #[arg(long)]
-    pub modes: usize,
+    pub modes: Option<usize>,
     /// Rayleigh damping C = A·M + B·K, as "A,B" (per mode c_j = A + B λ_j).
     #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
     pub rayleigh: String,
@@ -210,9 +217,15 @@ pub struct BuildArgs {
 pub fn run(a: BuildArgs) -> Result<()> {
     let started = Instant::now();
     let kind = a.model.kind()?;
-    if a.modes == 0 {
+    if a.modes == Some(0) {
         bail!("--modes must be at least 1");
     }
+    let budgeted = a.budget.budget_us.is_some();
+    let r = a.modes.unwrap_or(if budgeted {
+        BUDGET_MAX_MODES
+    } else {
+        DEFAULT_MODES
+    });
     let [alpha, beta] = parse_list::<2>("--rayleigh", &a.rayleigh)?;
     if alpha < 0.0 || beta < 0.0 {
         bail!(
@@ -269,8 +282,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         .as_deref()
         .map(|path| render::embed_obj(path, model.mesh(), a.render_order.into()))
         .transpose()?;
-    let modes =
-        modal::compute_with_progress(&model, a.modes, &ModalOptions::default(), &Bars::new())?;
+    let modes = modal::compute_with_progress(&model, r, &ModalOptions::default(), &Bars::new())?;
     let buffers = ModelModes::new(&model, &modes);
     let output_nodes = a.output_nodes.unwrap_or(OutputNodes::All);
     let phi = a.phi.unwrap_or(Phi::F32);
@@ -284,7 +296,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         material: kind.name().to_string(),
         max_residual: modes.max_residual(),
         mesh: body.mesh.display().to_string(),
-        modes: a.modes,
+        modes: r,
         net: a.net.as_ref().map(|path| path.display().to_string()),
         net_kind: net_file.as_ref().map(|f| f.kind().to_string()),
         output_nodes: match &render {
@@ -308,7 +320,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         };
         let request = budget::Request {
             model: &a.model,
-            modes: a.modes,
+            modes: r,
             warping: a.warping,
             phi: a.phi.map(Phi::precision),
             quantize: a.quantize.map(Quantize::kind),
