@@ -2,16 +2,6 @@
 //! loop over the eight lanes vectorises (the same style as [`crate::net::tanh`]):
 //!
 //! - [`tanh`]: [`crate::net::tanh`] bit for bit, without its saturating float→int cast.
-//! - [`sqrt`]: `√d` in f64 from the reciprocal square root
-//!   `y₀ = bits⁻¹(0x5fe6eb50c7b537a9 − bits(d)/2)`, three Newton steps `y ← y (3/2 − d y²/2)`
-//!   (relative error 3.4e-3 → 1.7e-5 → 4e-10 → 3e-19 after the last), `s = d y` and one Newton
-//!   step on s, `s ← s + y (d − s²)/2`, then rounded to f32. The f64 result is within 1e-18 of
-//!   √d, and √d of an f32 is never closer than 2^-51 (relative) to a midpoint between f32s, so
-//!   the rounding is the correct one: the result equals `libm::sqrtf` (hardware `sqrtss`) for
-//!   every f32, which the ignored `sqrt_every_f32` test checks over all 2^31 non-negative
-//!   inputs and a sweep asserts by default. Bit-equal square roots keep the batched frame
-//!   bit-equal to the scalar one, whose ê_x is ill-conditioned when w is nearly parallel to u.
-//!   `sqrt(+∞) = +∞`, `sqrt(±0) = ±0`, NaN → NaN.
 //! - [`atan2`]: octant reduction `t = min(|x|, |y|) / max(|x|, |y|) ∈ [0, 1]`, then
 //!   `t > tan(π/8)` folds to `π/4 + atan((t − 1)/(t + 1))`, and atan on [−tan(π/8), tan(π/8)]
 //!   is Cephes' `atanf` polynomial `r + r z p(z)`, z = r² (degree 4 in z, relative error
@@ -21,10 +11,9 @@
 //!   2.68e-7 rad, at (y, x) = (1, −0.4584) (the ignored `atan2_dense_sweep` test over every
 //!   f32 ratio in all eight octants; < 3e-7 is asserted by the default one).
 //!
-//! Why not libm: `libm::sqrtf` is an inline-assembly `sqrtss` on x86-64, which nothing can
-//! vectorise, and `atan2f` branches on its arguments; here every lane runs the same
-//! instructions whatever the data. (The production lanes, `wide::f32x8`, have a hardware
-//! square root; [`sqrt`] serves the plain-array lanes, which have none in `core`.)
+//! Why not libm: `atan2f` branches on its arguments; here every lane runs the same
+//! instructions whatever the data. (The lanes, `wide::f32x8`, take the hardware's correctly
+//! rounded square root.)
 
 /// Lanes per batch.
 pub const LANES: usize = 8;
@@ -33,24 +22,6 @@ pub const LANES: usize = 8;
 #[inline(always)]
 pub(crate) fn mask(c: bool) -> u32 {
     u32::from(c).wrapping_neg()
-}
-
-/// Branch-free, correctly rounded f32 square root (module doc): equals `libm::sqrtf`.
-#[cfg_attr(not(test), allow(dead_code))]
-#[inline(always)]
-pub(crate) fn sqrt(d: f32) -> f32 {
-    let x = f64::from(d);
-    let h = 0.5 * x;
-    // `h * y * y` is `(h y) y`: at d = 0 the start y ≈ 1.9e154 would overflow y².
-    let y = f64::from_bits(0x5fe6_eb50_c7b5_37a9u64.wrapping_sub(x.to_bits() >> 1));
-    let y = y * (1.5 - h * y * y);
-    let y = y * (1.5 - h * y * y);
-    let y = y * (1.5 - h * y * y);
-    let s = x * y;
-    let s = s + 0.5 * y * (x - s * s);
-    let m = mask(d == f32::INFINITY);
-    let r = s as f32;
-    f32::from_bits((m & f32::INFINITY.to_bits()) | (!m & r.to_bits()))
 }
 
 /// 2^23: adding and subtracting it rounds a float in [0, 2^23) to an integer.
@@ -113,63 +84,6 @@ mod tests {
     extern crate std;
     use super::*;
     use std::println;
-
-    /// ulps between two non-negative finite f32 (or equal specials).
-    fn ulps(a: f32, b: f32) -> u32 {
-        if a == b || (a.is_nan() && b.is_nan()) {
-            return 0;
-        }
-        a.to_bits().abs_diff(b.to_bits())
-    }
-
-    fn sqrt_worst(bits: impl Iterator<Item = u32>) -> (u32, f32, u64, u64) {
-        let (mut worst, mut at, mut exact, mut n) = (0u32, 0.0f32, 0u64, 0u64);
-        for b in bits {
-            let d = f32::from_bits(b);
-            let e = ulps(sqrt(d), libm::sqrtf(d));
-            n += 1;
-            if e == 0 {
-                exact += 1;
-            }
-            if e > worst {
-                (worst, at) = (e, d);
-            }
-        }
-        (worst, at, exact, n)
-    }
-
-    /// Every 251st non-negative f32 bit pattern (subnormals to +∞): equal to the correctly
-    /// rounded square root.
-    #[test]
-    fn sqrt_correctly_rounded_over_a_sweep() {
-        let (worst, at, _, n) = sqrt_worst((0..=0x7f80_0000u32).step_by(251));
-        assert!(n > 8_000_000);
-        assert!(worst == 0, "{worst} ulp at {at:e}");
-    }
-
-    /// Every non-negative f32 (2^31 inputs; run with `--release -- --ignored --nocapture`).
-    #[test]
-    #[ignore = "exhaustive: 2^31 inputs"]
-    fn sqrt_every_f32() {
-        let (worst, at, exact, n) = sqrt_worst(0..=0x7f80_0000u32);
-        println!(
-            "sqrt: max {worst} ulp at {at:e}; exact for {exact} of {n} ({:.1} %)",
-            100.0 * exact as f64 / n as f64
-        );
-        assert!(worst == 0, "{worst} ulp at {at:e}");
-    }
-
-    #[test]
-    fn sqrt_special_values() {
-        assert_eq!(sqrt(0.0).to_bits(), 0.0f32.to_bits());
-        assert_eq!(sqrt(-0.0).to_bits(), (-0.0f32).to_bits());
-        assert_eq!(sqrt(f32::INFINITY), f32::INFINITY);
-        assert!(sqrt(f32::NAN).is_nan());
-        assert_eq!(sqrt(1.0), 1.0);
-        assert_eq!(sqrt(4.0), 2.0);
-        assert_eq!(sqrt(f32::MAX), libm::sqrtf(f32::MAX));
-        assert_eq!(sqrt(f32::from_bits(1)), libm::sqrtf(f32::from_bits(1)));
-    }
 
     fn atan2_err(y: f32, x: f32) -> f64 {
         let r = f64::from(atan2(y, x));
