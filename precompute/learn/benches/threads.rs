@@ -1,11 +1,17 @@
 //! The paper's dragon (13,749 nodes) with every node corrected, stepped on one thread and on
-//! two: the runtime's stages with stage 3 split into node ranges over scoped std threads (the
-//! runtime owns no threads; an engine's job system would take this part).
+//! two: the runtime's stages with stage 3 split into node ranges over a thread pool (rayon's,
+//! in this bench only: the runtime owns no threads; an engine's job system takes this part).
+//! `two_threads_spawned` does the same with threads spawned per stage (`std::thread::scope`),
+//! which on a virtual machine costs more than the split saves.
 //!
-//! Per step: `Model::project` and `Model::integrate` on the calling thread (O(N_s r) for the
-//! warped projection, then O(r)), then `Model::reconstruct` over the stored nodes and
-//! `Model::reconstruct_correct` over the output nodes, each split into one range per thread
-//! with a join between them (the correction's stencil reads its neighbours' ũ).
+//! Per step (`two_threads`): `Model::project_range` over two halves of the stored nodes (the
+//! warped projection, O(N_s r)), their partial forces summed and `Model::project_combine`,
+//! `Model::integrate` (O(r)) on the calling thread, then `Model::reconstruct` over the stored
+//! nodes and `Model::reconstruct_correct` over the output nodes, each split in two with a
+//! join between them (the correction's stencil reads its neighbours' ũ). The split
+//! projection sums in another order, so the trajectory matches one thread's to rounding, not
+//! bit for bit (checked below to 1e-4 of the largest displacement); stage 3 alone is
+//! bit-identical (`two_threads_spawned`, whose projection is not split).
 //!
 //! The asset: the dragon's nodes and lumped masses (k = 30, ν = 0.2, ρ = 1, its `.fixed.txt`
 //! anchors), a synthetic Φ with r = 20 (seeded rows: the cost does not depend on the values),
@@ -104,6 +110,48 @@ fn split(n: usize, count: usize) -> Vec<std::ops::Range<usize>> {
         .collect()
 }
 
+/// One step with the projection and stage 3 split in two, the halves on `rayon::join`'s two
+/// threads: stage 3 bit-identical to `Model::step`'s, the force up to the order of its sum.
+fn step_joined(
+    m: &deepwarp_runtime::Model<'_>,
+    s: &mut State<'_>,
+    force: &mut [Real],
+    load: &Load<'_>,
+    out: &mut [Real],
+) {
+    let (n, r) = (m.stored_node_count(), m.mode_count());
+    let mut other = [0.0 as Real; MODES];
+    {
+        let s = &*s;
+        let other = &mut other[..r];
+        rayon::join(
+            || m.project_range(s, load, 0..n / 2, force).expect("project"),
+            || m.project_range(s, load, n / 2..n, other).expect("project"),
+        );
+        force
+            .iter_mut()
+            .zip(other.iter())
+            .for_each(|(f, x)| *f += x);
+    }
+    m.project_combine(s, load, force).expect("project");
+    m.integrate(s, DT, force).expect("integrate");
+    let (row_q, u) = s.reconstruct_parts();
+    let half = m.stored_node_count() / 2;
+    let (a, b) = u.split_at_mut(3 * half);
+    let n = m.stored_node_count();
+    rayon::join(
+        || m.reconstruct(row_q, 0..half, a).expect("reconstruct"),
+        || m.reconstruct(row_q, half..n, b).expect("reconstruct"),
+    );
+    let s = &*s;
+    let (o, half) = (m.output_node_count(), m.output_node_count() / 2);
+    let (a, b) = out.split_at_mut(3 * half);
+    rayon::join(
+        || m.reconstruct_correct(s, 0..half, a).expect("correct"),
+        || m.reconstruct_correct(s, half..o, b).expect("correct"),
+    );
+}
+
 /// One step with stage 3 over `threads` scoped threads; bit-identical to `Model::step`.
 fn step_split(
     m: &deepwarp_runtime::Model<'_>,
@@ -148,11 +196,31 @@ fn bench(c: &mut Criterion) {
     let mut words2 = vec![0.0f32; model.state_len()];
     let mut state2 = State::new(&model, &prepared, &mut words2).expect("state");
     let mut out2 = vec![0.0f32; model.output_len()];
+    let mut words3 = vec![0.0f32; model.state_len()];
+    let mut state3 = State::new(&model, &prepared, &mut words3).expect("state");
+    let mut out3 = vec![0.0f32; model.output_len()];
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("a pool of two threads");
     for _ in 0..3 {
         model.step(&mut state, DT, load, &mut out).expect("step");
         step_split(&model, &mut state2, &mut force, &load, &mut out2, 2);
+        pool.install(|| step_joined(&model, &mut state3, &mut force, &load, &mut out3));
     }
-    assert_eq!(out, out2, "two threads give one thread's output");
+    assert_eq!(
+        out, out2,
+        "stage 3 on two threads gives one thread's output"
+    );
+    let scale = out.iter().fold(0.0f32, |a, x| a.max(x.abs()));
+    let worst = out
+        .iter()
+        .zip(&out3)
+        .fold(0.0f32, |a, (x, y)| a.max((x - y).abs()));
+    assert!(
+        worst <= 1e-4 * scale,
+        "split projection: {worst} vs {scale}"
+    );
 
     let mut g = c.benchmark_group(format!(
         "dragon_{}_nodes_corrected",
@@ -163,6 +231,9 @@ fn bench(c: &mut Criterion) {
         b.iter(|| model.step(&mut state, DT, black_box(load), &mut out))
     });
     g.bench_function("two_threads", |b| {
+        b.iter(|| pool.install(|| step_joined(&model, &mut state3, &mut force, &load, &mut out3)))
+    });
+    g.bench_function("two_threads_spawned", |b| {
         b.iter(|| step_split(&model, &mut state2, &mut force, &load, &mut out2, 2))
     });
     g.finish();

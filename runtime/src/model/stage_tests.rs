@@ -280,3 +280,61 @@ fn a_prepared_model_is_checked() {
     }
     assert_eq!(o1, o2);
 }
+
+/// Stage 1 split over stored-node ranges on threads, the partials summed and combined: the
+/// modal force of `Model::project` up to the sum's rounding order, and the same state after
+/// the step; a reversed range is refused.
+#[test]
+fn the_projection_split_over_ranges_is_the_projection() {
+    for file in configurations() {
+        let placed = Placed::new(&file, 0);
+        let m = Model::from_bytes(placed.bytes()).unwrap();
+        let p = prepared(&m);
+        let mut words = vec![0.0; m.state_len()];
+        let mut s = State::new(&m, &p, &mut words).unwrap();
+        let forces: Vec<Real> = (0..m.force_len())
+            .map(|i| 0.03 * (i as Real).cos())
+            .collect();
+        let mut out = vec![0.0; m.output_len()];
+        for k in 0..6 {
+            m.step(&mut s, 0.01, load_of(k, &forces), &mut out).unwrap();
+        }
+        let (n, r) = (m.stored_node_count(), m.mode_count());
+        for k in [0, 1] {
+            let load = load_of(k, &forces);
+            let mut whole = vec![0.0; r];
+            m.project(&mut s, &load, &mut whole).unwrap();
+            let cuts = [0, n / 3, n / 2, n];
+            let mut partials = vec![vec![Real::NAN; r]; 3];
+            std::thread::scope(|sc| {
+                for (w, part) in cuts.windows(2).zip(partials.iter_mut()) {
+                    let (m, s, load) = (&m, &s, &load);
+                    sc.spawn(move || m.project_range(s, load, w[0]..w[1], part).unwrap());
+                }
+            });
+            let mut force = vec![0.0; r];
+            for part in &partials {
+                force.iter_mut().zip(part).for_each(|(f, x)| *f += x);
+            }
+            m.project_combine(&mut s, &load, &mut force).unwrap();
+            let scale = whole.iter().fold(0.0 as Real, |a, x| a.max(x.abs()));
+            assert!(scale > 0.0);
+            for (a, b) in whole.iter().zip(&force) {
+                assert!((a - b).abs() <= 1e-5 * scale, "{a} vs {b} (max {scale})");
+            }
+        }
+        #[allow(clippy::reversed_empty_ranges)]
+        let reversed = 3..1;
+        let mut part = vec![7.0; r];
+        let load = load_of(0, &forces);
+        assert_eq!(
+            m.project_range(&s, &load, reversed, &mut part),
+            Err(StepError::NodeRange)
+        );
+        assert_eq!(
+            m.project_range(&s, &load, 0..n + 1, &mut part),
+            Err(StepError::NodeRange)
+        );
+        assert!(part.iter().all(|x| *x == 7.0));
+    }
+}

@@ -182,6 +182,90 @@ impl<'a> Model<'a> {
         Ok(())
     }
 
+    /// **Stage 1 split over stored-node ranges**, for an engine that spreads the projection
+    /// over threads: the per-node part of the modal force, Σ_{i ∈ nodes} Φ_iᵀ f_i (with the
+    /// warping rotations, the per-node forces and a circular field; scaled for `i16` rows),
+    /// into `partial` (r words, overwritten; all zero when the model and load need no per-node
+    /// pass). Reads the state only, so disjoint ranges may run on different threads. Sum the
+    /// partials of ranges covering every stored node into one r-vector and finish with
+    /// [`Model::project_combine`]; the result is [`Model::project`]'s up to the order of the
+    /// sum's rounding (a few f32 ulps of the force).
+    ///
+    /// # Errors
+    /// [`StepError::WrongModel`], [`StepError::NonFiniteLoad`] or [`StepError::ForceLength`]
+    /// for a bad load, [`StepError::NodeRange`] for a reversed or out-of-bounds range,
+    /// [`StepError::ForceModes`] unless `partial` is r long; nothing is written then.
+    pub fn project_range(
+        &self,
+        state: &State<'_>,
+        load: &Load<'_>,
+        nodes: Range<usize>,
+        partial: &mut [Real],
+    ) -> Result<(), StepError> {
+        if !state.belongs_to(self) {
+            return Err(StepError::WrongModel);
+        }
+        self.check_load(load)?;
+        if nodes.start > nodes.end || nodes.end > self.stored {
+            return Err(StepError::NodeRange);
+        }
+        if partial.len() != self.modes {
+            return Err(StepError::ForceModes);
+        }
+        partial.fill(0.0);
+        let (forces, circular) = (load.forces, load.circular_field());
+        if !(self.warps() || forces.is_some() || circular.is_some()) {
+            return Ok(());
+        }
+        let nodes_load = NodeLoad {
+            g: load.acceleration,
+            forces,
+            circular,
+            u: state.u,
+        };
+        match self.phi {
+            PhiRows::F32(rows) => self.project_nodes(rows, &nodes_load, partial, nodes),
+            PhiRows::F16(rows) => self.project_nodes(rows, &nodes_load, partial, nodes),
+            PhiRows::I16 { rows, scales } => {
+                self.project_nodes(rows, &nodes_load, partial, nodes);
+                for (f, &s) in partial.iter_mut().zip(scales) {
+                    *f *= s;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Finishes a split stage 1: `force` holds the sum of [`Model::project_range`]'s partials
+    /// over every stored node, and gets the uniform field's O(r) term added; with a network
+    /// the state's p, d cache follows the load's direction, as [`Model::project`] does.
+    ///
+    /// # Errors
+    /// As [`Model::project`]; nothing is written then.
+    pub fn project_combine(
+        &self,
+        state: &mut State<'_>,
+        load: &Load<'_>,
+        force: &mut [Real],
+    ) -> Result<(), StepError> {
+        if !state.belongs_to(self) {
+            return Err(StepError::WrongModel);
+        }
+        self.check_load(load)?;
+        if force.len() != self.modes {
+            return Err(StepError::ForceModes);
+        }
+        let (g, r) = (load.acceleration, self.modes);
+        let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
+        let (p1, p2) = rest.split_at(r.min(rest.len()));
+        for (f, ((&a, &b), &c)) in force.iter_mut().zip(p0.iter().zip(p1).zip(p2)) {
+            *f += a * g[0] + b * g[1] + c * g[2];
+        }
+        #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
+        self.update_field(state, load);
+        Ok(())
+    }
+
     /// **Stage 2, the modal solve**: one Newmark step of size `dt` per mode under the model's
     /// modal law (module doc) for the modal force `force` of [`Model::project`]. O(r). Each
     /// mode's update is computed into the state's scratch and checked first; q, q̇, q̈ change
@@ -428,7 +512,7 @@ impl<'a> Model<'a> {
             PhiRows::I16 { rows, scales } if per_node => {
                 debug_assert!(scales.len() == r);
                 force.fill(0.0);
-                self.project_nodes(rows, &nodes, force);
+                self.project_nodes(rows, &nodes, force, 0..self.stored);
                 let columns = p0.iter().zip(p1).zip(p2).zip(scales);
                 for (f, ((ab, c), &s)) in force.iter_mut().zip(columns) {
                     *f = uniform(ab, c) + s * *f;
@@ -440,8 +524,12 @@ impl<'a> Model<'a> {
                 }
                 if per_node {
                     match self.phi {
-                        PhiRows::F32(rows) => self.project_nodes(rows, &nodes, force),
-                        PhiRows::F16(rows) => self.project_nodes(rows, &nodes, force),
+                        PhiRows::F32(rows) => {
+                            self.project_nodes(rows, &nodes, force, 0..self.stored)
+                        }
+                        PhiRows::F16(rows) => {
+                            self.project_nodes(rows, &nodes, force, 0..self.stored)
+                        }
                         PhiRows::I16 { .. } => {}
                     }
                 }
@@ -456,10 +544,16 @@ impl<'a> Model<'a> {
 
     /// `force += Σ_i Φ_iᵀ f_i` over the stored nodes, rows of one precision (unscaled for
     /// `i16`); with warping, each node's force rotated as [`Self::project_warped`] says.
-    fn project_nodes<R: Row>(&self, rows: &[R], load: &NodeLoad<'_>, force: &mut [Real]) {
+    fn project_nodes<R: Row>(
+        &self,
+        rows: &[R],
+        load: &NodeLoad<'_>,
+        force: &mut [Real],
+        range: Range<usize>,
+    ) {
         #[cfg(feature = "warping")]
         if self.warping {
-            self.project_warped(rows, load, force);
+            self.project_warped(rows, load, force, range);
             return;
         }
         let r = self.modes;
@@ -467,7 +561,8 @@ impl<'a> Model<'a> {
             .chunks_exact(3 * r)
             .zip(self.masses)
             .zip(self.rest_positions.chunks_exact(3));
-        for (i, ((rows, &m), x)) in nodes.enumerate() {
+        let (skip, take) = (range.start, range.len());
+        for (i, ((rows, &m), x)) in nodes.enumerate().skip(skip).take(take) {
             let fi = node_force(load.forces, load.circular, i, x, m);
             let (x0, rest) = rows.split_at(r);
             let (x1, x2) = rest.split_at(r);
@@ -478,7 +573,13 @@ impl<'a> Model<'a> {
     /// The warped per-node sum: each stencil node's total force `f_i + m_i g` un-rotated by
     /// R_iᵀ (from the previous ũ), entering as `Φ_iᵀ (f_i + (R_iᵀ − I)(f_i + m_i g))`.
     #[cfg(feature = "warping")]
-    fn project_warped<R: Row>(&self, rows: &[R], load: &NodeLoad<'_>, force: &mut [Real]) {
+    fn project_warped<R: Row>(
+        &self,
+        rows: &[R],
+        load: &NodeLoad<'_>,
+        force: &mut [Real],
+        range: Range<usize>,
+    ) {
         use crate::warping::{axial_vector, rodrigues, unrotate_delta};
         let Some(st) = self.stencil else {
             return;
@@ -489,11 +590,14 @@ impl<'a> Model<'a> {
         let starts = st.offsets.iter().zip(st.offsets.iter().skip(1));
         let rests = self.rest_positions.chunks_exact(3);
         let per_node = load.forces.is_some() || load.circular.is_some();
+        let (skip, take) = (range.start, range.len());
         for (i, (((rows, &m), (&lo, &hi)), x)) in rows
             .zip(self.masses.iter())
             .zip(starts)
             .zip(rests)
             .enumerate()
+            .skip(skip)
+            .take(take)
         {
             let fi = node_force(load.forces, load.circular, i, x, m);
             let (lo, hi) = (lo as usize, hi as usize);
