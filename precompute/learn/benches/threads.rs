@@ -188,6 +188,13 @@ fn bench(c: &mut Criterion) {
     let model = owned.model();
     let prepared = owned.prepared();
     let load = Load::uniform([0.0, -9.81, 0.0]);
+    eprintln!(
+        "dragon asset: {} stored nodes, r = {}; state {} words per instance, prepared {} words once",
+        model.stored_node_count(),
+        model.mode_count(),
+        model.state_len(),
+        model.prepared_len()
+    );
     let mut words = vec![0.0f32; model.state_len()];
     let mut state = State::new(&model, &prepared, &mut words).expect("state");
     let mut out = vec![0.0f32; model.output_len()];
