@@ -1,44 +1,53 @@
 #!/usr/bin/env bash
-# Regenerates the shipped scenes' reports (docs/scenes/NAME/) and the error-against-run-time
-# summary (docs/scenes/README.md, also copied between the markers in README.md).
+# Regenerates the shipped scenes' reports (docs/scenes/NAME/) and the tables made from their
+# eval.json: the per-scene tables of docs/results.md (also written whole to
+# docs/scenes/README.md) and the one results table of README.md, each between its markers.
 # Usage: bash tools/scenes.sh [SCENE.toml ...]   (from the repository root; default: every
-# scene in fixtures/scenes).
+# scene in fixtures/scenes), or bash tools/scenes.sh --tables-only, which evaluates nothing and
+# rewrites the tables from the docs/scenes/*/eval.json there are.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q
-D=target/release/deepwarp
-SCENES=("$@")
-# golden-*.toml are the golden tests' scenes (fixtures/golden/), not reported here.
-[ ${#SCENES[@]} -eq 0 ] && SCENES=(fixtures/scenes/cylinder-dt50.toml $(ls fixtures/scenes/*.toml | grep -v -e cylinder-dt50 -e /golden-))
-mkdir -p docs/scenes
-# Damping: one factor on the Rayleigh coefficients is fitted on the trajectory scene
-# cylinder-dt50 (--calibrate-damping) and then checked, unchanged, on every other scene
-# (--damping-scale), so the other scenes measure it on data it was not fitted to.
-SCALE=""
-for S in "${SCENES[@]}"; do
-  N=$(basename "$S" .toml)
-  echo "== $N" >&2
-  mkdir -p "docs/scenes/$N"
-  EXTRA=()
-  if [ "$N" = cylinder-dt50 ]; then
-    EXTRA=(--calibrate-damping)
-  elif [ -n "$SCALE" ]; then
-    EXTRA=(--damping-scale "$SCALE")
-  fi
-  # The runtime's deformation damping (the scene's own Rayleigh coefficients; no fitting),
-  # period correction and whirl correction: measured on static equilibria along the 6, 2 and
-  # 2 lowest modes, which on the dragon (15k nodes) would take longer than its whole
-  # evaluation, so they are left out there.
-  case "$N" in
-    dragon-*) ;;
-    *) EXTRA+=(--deformation-damping 6 --period-correction 2 --whirl-correction 2) ;;
-  esac
-  "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" "${EXTRA[@]}" > /dev/null
-  if [ "$N" = cylinder-dt50 ]; then
-    SCALE=$(python3 -c "import json; m=[m for m in json.load(open('docs/scenes/$N/eval.json'))['methods'] if m['name']=='deepwarp_damping_matched']; print(m[0]['damping_scale'] if m else '')")
-    echo "damping factor fitted on $N: ${SCALE:-none}" >&2
-  fi
-done
+TABLES_ONLY=0
+if [ "${1:-}" = --tables-only ]; then
+  TABLES_ONLY=1
+  shift
+fi
+if [ "$TABLES_ONLY" = 0 ]; then
+  cargo build --release -q
+  D=target/release/deepwarp
+  SCENES=("$@")
+  # golden-*.toml are the golden tests' scenes (fixtures/golden/), not reported here.
+  [ ${#SCENES[@]} -eq 0 ] && SCENES=(fixtures/scenes/cylinder-dt50.toml $(ls fixtures/scenes/*.toml | grep -v -e cylinder-dt50 -e /golden-))
+  mkdir -p docs/scenes
+  # Damping: one factor on the Rayleigh coefficients is fitted on the trajectory scene
+  # cylinder-dt50 (--calibrate-damping) and then checked, unchanged, on every other scene
+  # (--damping-scale), so the other scenes measure it on data it was not fitted to.
+  SCALE=""
+  for S in "${SCENES[@]}"; do
+    N=$(basename "$S" .toml)
+    echo "== $N" >&2
+    mkdir -p "docs/scenes/$N"
+    EXTRA=()
+    if [ "$N" = cylinder-dt50 ]; then
+      EXTRA=(--calibrate-damping)
+    elif [ -n "$SCALE" ]; then
+      EXTRA=(--damping-scale "$SCALE")
+    fi
+    # The runtime's deformation damping (the scene's own Rayleigh coefficients; no fitting),
+    # period correction and whirl correction: measured on static equilibria along the 6, 2 and
+    # 2 lowest modes, which on the dragon (15k nodes) would take longer than its whole
+    # evaluation, so they are left out there.
+    case "$N" in
+      dragon-*) ;;
+      *) EXTRA+=(--deformation-damping 6 --period-correction 2 --whirl-correction 2) ;;
+    esac
+    "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" "${EXTRA[@]}" > /dev/null
+    if [ "$N" = cylinder-dt50 ]; then
+      SCALE=$(python3 -c "import json; m=[m for m in json.load(open('docs/scenes/$N/eval.json'))['methods'] if m['name']=='deepwarp_damping_matched']; print(m[0]['damping_scale'] if m else '')")
+      echo "damping factor fitted on $N: ${SCALE:-none}" >&2
+    fi
+  done
+fi
 python3 - <<'PY'
 import glob, json, os
 rows, checks, scaled_rows, deformed_rows, deformed_checks = [], [], [], [], []
@@ -147,11 +156,46 @@ if whirl_rows:
     checks += ["", "Targets with all three dynamics corrections (trajectory: DeepWarp ≤ 0.7 × the best geometric warp and ≤ 0.35 × linear modal at the same r):", ""] + whirl_checks
 text = "\n".join(table) + "\n\nRelative trajectory error against the full nonlinear Newmark truth (all steps, all output nodes); times are medians per step in the same run. Per-scene reports, plots and every method: `docs/scenes/NAME/report.md`. Regenerate with `bash tools/scenes.sh`.\n\nTargets:\n\n" + "\n".join(checks) + "\n"
 open("docs/scenes/README.md", "w").write("# Shipped scenes: error against run time\n\n" + text)
-readme = open("README.md").read()
-a, b = "<!-- scenes:begin -->", "<!-- scenes:end -->"
-if a in readme and b in readme:
-    head, rest = readme.split(a, 1)
-    _, tail = rest.split(b, 1)
-    open("README.md", "w").write(head + a + "\n" + text + b + tail)
+
+
+def splice(path, body, begin="<!-- scenes:begin -->", end="<!-- scenes:end -->"):
+    """Writes `body` between the markers `begin` and `end` of `path`, which it must have."""
+    doc = open(path).read()
+    if begin not in doc or end not in doc:
+        raise SystemExit(f"{path} lacks the markers {begin} and {end}")
+    head, rest = doc.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    open(path, "w").write(head + begin + "\n" + body + end + tail)
+
+
+splice("docs/results.md", text)
+
+# README.md's one table: per shipped scene (fixtures/scenes/NAME.toml, the golden tests' aside)
+# at its largest r, DeepWarp f32 with the most dynamics corrections its report has (the
+# shipped asset's configuration) against the scene-damped linear modal and the better of the
+# two geometric warps at the same r.
+FULL = "deepwarp_deformation_damping_period_corrected_whirl_corrected"
+summary = [
+    "| scene | r | linear modal | best geometric warp | DeepWarp | DeepWarp method (f32) | truth ms/step | DeepWarp ms/step | speed-up vs truth |",
+    "|---|---|---|---|---|---|---|---|---|",
+]
+configs = {}
+for path in sorted(glob.glob("docs/scenes/*/eval.json")):
+    name = os.path.basename(os.path.dirname(path))
+    if name.startswith("golden-") or not os.path.exists(f"fixtures/scenes/{name}.toml"):
+        continue
+    e = json.load(open(path))
+    ms = {(m["name"], m["modes"], m["quant"]): m for m in e["methods"]}
+    truth = ms[("truth", None, None)]
+    r = max(m["modes"] for m in e["methods"] if m["modes"] is not None)
+    lm = ms[("linear_modal", r, None)]
+    warps = [(ms[(n, r, None)], label) for n, label in (("modal_warping", "modal warping"), ("rotation_strain", "rotation-strain"))]
+    best, label = min(warps, key=lambda w: w[0]["relative_error"])
+    dw = ms.get((FULL, r, "f32")) or ms[("deepwarp", r, "f32")]
+    configs.setdefault(dw["name"], []).append(name)
+    summary.append(f"| {name} | {r} | {lm['relative_error']:.3f} | {best['relative_error']:.3f} ({label}) | {dw['relative_error']:.3f} | `{dw['name']}` | {truth['ms_per_step']:.1f} | {dw['ms_per_step']:.3f} | {dw['speedup_vs_truth']:.0f}× |")
+which = "; ".join(f"`{method}` on {', '.join(scenes)}" for method, scenes in configs.items())
+summary += ["", f"DeepWarp is, with f32 weights, the reports' {which}."]
+splice("README.md", "\n".join(summary) + "\n", "<!-- results:begin -->", "<!-- results:end -->")
 print(text)
 PY

@@ -23,10 +23,17 @@ mod train_data;
 
 use clap::{Parser, Subcommand};
 
-/// DeepWarp-rs host tool: meshes, nonlinear FEM ground truth, and (later) modes, training and
-/// assets for the no_std runtime.
+/// Build a DeepWarp scene asset from a tetrahedral mesh and measure it: the nonlinear FEM
+/// ground truth, the linear modes, the per-node correction network, the validated `.dwa` asset
+/// the real-time runtime steps, and every method side by side against the truth.
+///
+/// A session: `mesh` makes a tetrahedral mesh (or bring your own); `build` writes the asset
+/// (`--budget-us` picks the most accurate configuration whose step fits a time budget); `play`
+/// and `bench` step and time it on the runtime; `train-data` and `train` make a network for a
+/// new material; `eval --scene FILE.toml` runs a scene's trajectory with every method and
+/// writes a report. Each subcommand has --help.
 #[derive(Debug, Parser)]
-#[command(name = "deepwarp", version, about, long_about = None)]
+#[command(name = "deepwarp", version)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
