@@ -2,8 +2,8 @@
 //!
 //! - Every ```rust block of the two pages is one of the snippets below, word for word, between
 //!   a `// snippet NAME` and an `// end snippet` line; each test runs its snippet on the
-//!   shipped asset (`include_bytes!("scene.dwa")` in the docs is
-//!   `include_bytes!(asset_path!())` here). A snippet may use what its test sets up before it (`path`, `bytes`, `model`,
+//!   shipped asset (`include_bytes!("scene.dwa")` in the docs is `include_bytes!(asset_path!())`
+//!   here). A snippet may use what its test sets up before it (`path`, `bytes`, `model`,
 //!   `prepared`, `state`, `words`, `u`), as the page's prose says.
 //! - Every line of a ```c, ```cpp or ```cmake block is a line of the example or test it
 //!   quotes (`runtime/ffi/examples/step.c`, `runtime/ffi/tests/cpp/`), which `ffi_c.rs` builds
@@ -11,7 +11,8 @@
 //! - Every return code `#define`d by `runtime/ffi/include/deepwarp.h` and every `LoadError` and
 //!   `StepError` variant the C ABI maps (`runtime/ffi/src/codes.rs`) has a row in the error
 //!   table of docs/integration.md.
-//! - The memory figures docs/integration.md quotes for the shipped asset are its sizes.
+//! - The memory figures docs/integration.md quotes for the shipped asset are its sizes, and
+//!   `deepwarp --help` opens with what the tool does.
 
 mod common;
 
@@ -506,4 +507,25 @@ fn model_prepared_and_state_cross_threads_as_the_guide_says() {
     shared::<Model<'static>>();
     shared::<Prepared<'static>>();
     sent::<State<'static>>();
+}
+
+/// `deepwarp --help` (and `-h`) opens with what the tool does for its user, not with how the
+/// crate is built, and names the subcommands the docs use.
+#[test]
+fn help_opens_with_what_the_tool_does() {
+    for flag in ["--help", "-h"] {
+        let out = deepwarp(&[flag]);
+        assert_ok(&out);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            text.starts_with("Build a DeepWarp scene asset from a tetrahedral mesh and measure it"),
+            "{text}"
+        );
+        for command in ["mesh", "build", "play", "bench", "train", "eval"] {
+            assert!(
+                text.contains(&format!("\n  {command} ")),
+                "{flag}: {command}: {text}"
+            );
+        }
+    }
 }
