@@ -1,4 +1,4 @@
-//! `deepwarp demo`: the README's first command. A slender cantilever, clamped at x = 0, under a
+//! `deepwarp demo`: a first look in a few seconds. A slender cantilever, clamped at x = 0, under a
 //! dead tip load with P L² / (E I) = 4 — far outside small-deflection theory — solved with the
 //! linear and the Neo-Hookean law; a table on stdout and `.vtu` files for ParaView.
 
