@@ -557,12 +557,19 @@ impl<'a> Model<'a> {
             return;
         }
         let r = self.modes;
+        let (lo, hi) = (range.start, range.end);
         let nodes = rows
+            .get(3 * r * lo..3 * r * hi)
+            .unwrap_or(&[])
             .chunks_exact(3 * r)
-            .zip(self.masses)
-            .zip(self.rest_positions.chunks_exact(3));
-        let (skip, take) = (range.start, range.len());
-        for (i, ((rows, &m), x)) in nodes.enumerate().skip(skip).take(take) {
+            .zip(self.masses.get(lo..hi).unwrap_or(&[]))
+            .zip(
+                self.rest_positions
+                    .get(3 * lo..3 * hi)
+                    .unwrap_or(&[])
+                    .chunks_exact(3),
+            );
+        for (i, ((rows, &m), x)) in (lo..).zip(nodes) {
             let fi = node_force(load.forces, load.circular, i, x, m);
             let (x0, rest) = rows.split_at(r);
             let (x1, x2) = rest.split_at(r);
@@ -586,18 +593,22 @@ impl<'a> Model<'a> {
         };
         let (g, u) = (load.g, load.u);
         let r = self.modes;
-        let rows = rows.chunks_exact(3 * r);
-        let starts = st.offsets.iter().zip(st.offsets.iter().skip(1));
-        let rests = self.rest_positions.chunks_exact(3);
+        let (first, end) = (range.start, range.end);
+        let rows = rows
+            .get(3 * r * first..3 * r * end)
+            .unwrap_or(&[])
+            .chunks_exact(3 * r);
+        let offsets = st.offsets.get(first..=end).unwrap_or(&[]);
+        let starts = offsets.iter().zip(offsets.iter().skip(1));
+        let rests = self
+            .rest_positions
+            .get(3 * first..3 * end)
+            .unwrap_or(&[])
+            .chunks_exact(3);
+        let masses = self.masses.get(first..end).unwrap_or(&[]);
         let per_node = load.forces.is_some() || load.circular.is_some();
-        let (skip, take) = (range.start, range.len());
-        for (i, (((rows, &m), (&lo, &hi)), x)) in rows
-            .zip(self.masses.iter())
-            .zip(starts)
-            .zip(rests)
-            .enumerate()
-            .skip(skip)
-            .take(take)
+        for (i, (((rows, &m), (&lo, &hi)), x)) in
+            (first..).zip(rows.zip(masses.iter()).zip(starts).zip(rests))
         {
             let fi = node_force(load.forces, load.circular, i, x, m);
             let (lo, hi) = (lo as usize, hi as usize);
