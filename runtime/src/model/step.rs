@@ -255,11 +255,8 @@ impl<'a> Model<'a> {
         if force.len() != self.modes {
             return Err(StepError::ForceModes);
         }
-        let (g, r) = (load.acceleration, self.modes);
-        let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
-        let (p1, p2) = rest.split_at(r.min(rest.len()));
-        for (f, ((&a, &b), &c)) in force.iter_mut().zip(p0.iter().zip(p1).zip(p2)) {
-            *f += a * g[0] + b * g[1] + c * g[2];
+        for (f, uniform) in force.iter_mut().zip(self.uniform_force(load.acceleration)) {
+            *f += uniform;
         }
         #[cfg(any(feature = "net-f32", feature = "net-i16", feature = "net-i8"))]
         self.update_field(state, load);
@@ -492,15 +489,22 @@ impl<'a> Model<'a> {
         law::period::mass(period, rho2)
     }
 
+    /// The uniform field's modal force, `(Φᵀ M e_a) · g` per mode, in mode order: O(r).
+    fn uniform_force(&self, g: [Real; 3]) -> impl Iterator<Item = Real> + '_ {
+        let r = self.modes;
+        let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
+        let (p1, p2) = rest.split_at(r.min(rest.len()));
+        p0.iter()
+            .zip(p1)
+            .zip(p2)
+            .map(move |((&a, &b), &c)| a * g[0] + b * g[1] + c * g[2])
+    }
+
     /// `force = Φᵀ f` (r words) for the checked load; with warping, the rotations from the
     /// previous ũ `u`. For `i16` rows the per-node sum Φ̂ᵀ f is taken in `force` first and
     /// scaled once, `force_j = p_j · g + s_j (Φ̂ᵀ f)_j`.
     fn project_sum(&self, load: &Load<'_>, u: &[Real], force: &mut [Real]) {
         let (g, forces, circular) = (load.acceleration, load.forces, load.circular_field());
-        let r = self.modes;
-        let (p0, rest) = self.projection.split_at(r.min(self.projection.len()));
-        let (p1, p2) = rest.split_at(r.min(rest.len()));
-        let uniform = |(&a, &b), &c| a * g[0] + b * g[1] + c * g[2];
         let per_node = self.warps() || forces.is_some() || circular.is_some();
         let nodes = NodeLoad {
             g,
@@ -510,17 +514,17 @@ impl<'a> Model<'a> {
         };
         match self.phi {
             PhiRows::I16 { rows, scales } if per_node => {
-                debug_assert!(scales.len() == r);
+                debug_assert!(scales.len() == self.modes);
                 force.fill(0.0);
                 self.project_nodes(rows, &nodes, force, 0..self.stored);
-                let columns = p0.iter().zip(p1).zip(p2).zip(scales);
-                for (f, ((ab, c), &s)) in force.iter_mut().zip(columns) {
-                    *f = uniform(ab, c) + s * *f;
+                let columns = self.uniform_force(g).zip(scales);
+                for (f, (uniform, &s)) in force.iter_mut().zip(columns) {
+                    *f = uniform + s * *f;
                 }
             }
             _ => {
-                for (f, (ab, c)) in force.iter_mut().zip(p0.iter().zip(p1).zip(p2)) {
-                    *f = uniform(ab, c);
+                for (f, uniform) in force.iter_mut().zip(self.uniform_force(g)) {
+                    *f = uniform;
                 }
                 if per_node {
                     match self.phi {
