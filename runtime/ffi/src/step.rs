@@ -8,7 +8,7 @@ use crate::{
     result, span, step_code,
 };
 use core::ops::Range;
-use deepwarp_runtime::{Load, Model, StepError};
+use deepwarp_runtime::{Load, Model, State, StepError};
 
 /// The uniform `acceleration` plus, if `len` is not 0, the per-node `forces`.
 ///
@@ -27,6 +27,73 @@ unsafe fn load<'f>(acceleration: *const f32, forces: *const f32, len: usize) -> 
 /// The bytes of the model and its asset, which every call reads.
 fn model_spans(model: *const DwModel, m: &Model<'_>) -> [Range<usize>; 2] {
     [span(m.bytes().as_ptr(), m.bytes().len()), span(model, 1)]
+}
+
+/// The checks and the call that [`dw_step`] and [`dw_project`] share: a model, a state, the
+/// load (`inputs` = the acceleration, 3 floats, and the per-node forces, `forces_len` of
+/// them or none) and one output buffer `(out, out_len)` whose length must be `want(m).0`
+/// (else `want(m).1`). Every pointer is checked for NULL and alignment, every length, and no
+/// buffer may overlap another or the state, the model or its asset; then `call` runs on the
+/// re-attached state.
+///
+/// # Safety
+/// As [`dw_step`]: `model` and `state` valid or NULL, `inputs[0]` NULL or 3 readable floats,
+/// `inputs[1]` NULL or `forces_len` readable floats, `out` NULL or `out_len` writable floats.
+unsafe fn with_load(
+    model: *const DwModel,
+    state: *mut DwState,
+    inputs: [*const f32; 2],
+    forces_len: usize,
+    (out, out_len): (*mut f32, usize),
+    want: impl FnOnce(&Model<'_>) -> (usize, StepError),
+    call: impl FnOnce(&Model<'_>, &mut State<'_>, Load<'_>, &mut [f32]) -> Result<(), StepError>,
+) -> i32 {
+    let [acceleration, node_forces] = inputs;
+    result((|| {
+        // SAFETY: forwarded contract.
+        let m = unsafe { model_at(model) }?;
+        if state.is_null() || acceleration.is_null() || out.is_null() {
+            return Err(DW_E_NULL);
+        }
+        if !(state as usize).is_multiple_of(crate::ALIGN) {
+            return Err(DW_E_STORAGE_MISALIGNED);
+        }
+        check_floats(acceleration, 3)?;
+        check_floats(node_forces, forces_len)?;
+        check_floats(out, out_len)?;
+        let (len, wrong) = want(m);
+        if out_len != len {
+            return Err(step_code(wrong));
+        }
+        if forces_len != 0 && forces_len != m.force_len() {
+            return Err(step_code(StepError::ForceLength));
+        }
+        // SAFETY: forwarded contract.
+        let inst = unsafe { instance(m, state) }?;
+        let written = span(out.cast_const(), out_len);
+        let [asset, model_bytes] = model_spans(model, m);
+        let read = [
+            span(acceleration, 3),
+            span(node_forces, forces_len),
+            asset,
+            model_bytes,
+            inst.prepared.clone(),
+        ];
+        let st = &inst.bytes;
+        if overlap(st, &written) || read.iter().any(|i| overlap(i, st) || overlap(i, &written)) {
+            return Err(DW_E_OVERLAP);
+        }
+        // SAFETY: every buffer is aligned, of the checked length and apart from the others;
+        // the state's words are used by this call alone.
+        let (mut state, load, out) = unsafe {
+            (
+                inst.state(m)?,
+                load(acceleration, node_forces, forces_len),
+                core::slice::from_raw_parts_mut(out, out_len),
+            )
+        };
+        call(m, &mut state, load, out).map_err(step_code)
+    })())
 }
 
 /// Advances `state` one step of `dt` seconds under the uniform `acceleration` plus, if
@@ -51,50 +118,18 @@ pub unsafe extern "C" fn dw_step(
     displacements: *mut f32,
     displacements_len: usize,
 ) -> i32 {
-    result((|| {
-        // SAFETY: forwarded contract.
-        let m = unsafe { model_at(model) }?;
-        if state.is_null() || acceleration.is_null() || displacements.is_null() {
-            return Err(DW_E_NULL);
-        }
-        if !(state as usize).is_multiple_of(crate::ALIGN) {
-            return Err(DW_E_STORAGE_MISALIGNED);
-        }
-        check_floats(acceleration, 3)?;
-        check_floats(node_forces, node_forces_len)?;
-        check_floats(displacements, displacements_len)?;
-        if displacements_len != m.output_len() {
-            return Err(step_code(StepError::OutputLength));
-        }
-        if node_forces_len != 0 && node_forces_len != m.force_len() {
-            return Err(step_code(StepError::ForceLength));
-        }
-        // SAFETY: forwarded contract.
-        let inst = unsafe { instance(m, state) }?;
-        let out = span(displacements.cast_const(), displacements_len);
-        let [asset, model_bytes] = model_spans(model, m);
-        let inputs = [
-            span(acceleration, 3),
-            span(node_forces, node_forces_len),
-            asset,
-            model_bytes,
-            inst.prepared.clone(),
-        ];
-        let st = &inst.bytes;
-        if overlap(st, &out) || inputs.iter().any(|i| overlap(i, st) || overlap(i, &out)) {
-            return Err(DW_E_OVERLAP);
-        }
-        // SAFETY: every buffer is aligned, of the checked length and apart from the others;
-        // the state's words are used by this call alone.
-        let (mut state, load, out) = unsafe {
-            (
-                inst.state(m)?,
-                load(acceleration, node_forces, node_forces_len),
-                core::slice::from_raw_parts_mut(displacements, displacements_len),
-            )
-        };
-        m.step(&mut state, dt, load, out).map_err(step_code)
-    })())
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_load(
+            model,
+            state,
+            [acceleration, node_forces],
+            node_forces_len,
+            (displacements, displacements_len),
+            |m| (m.output_len(), StepError::OutputLength),
+            |m, state, load, out| m.step(state, dt, load, out),
+        )
+    }
 }
 
 /// Stage 1 of a step: the load — the uniform `acceleration` plus, if `node_forces_len` is not
@@ -116,49 +151,18 @@ pub unsafe extern "C" fn dw_project(
     force: *mut f32,
     force_len: usize,
 ) -> i32 {
-    result((|| {
-        // SAFETY: forwarded contract.
-        let m = unsafe { model_at(model) }?;
-        if state.is_null() || acceleration.is_null() || force.is_null() {
-            return Err(DW_E_NULL);
-        }
-        if !(state as usize).is_multiple_of(crate::ALIGN) {
-            return Err(DW_E_STORAGE_MISALIGNED);
-        }
-        check_floats(acceleration, 3)?;
-        check_floats(node_forces, node_forces_len)?;
-        check_floats(force, force_len)?;
-        if force_len != m.mode_count() {
-            return Err(step_code(StepError::ForceModes));
-        }
-        if node_forces_len != 0 && node_forces_len != m.force_len() {
-            return Err(step_code(StepError::ForceLength));
-        }
-        // SAFETY: forwarded contract.
-        let inst = unsafe { instance(m, state) }?;
-        let out = span(force.cast_const(), force_len);
-        let [asset, model_bytes] = model_spans(model, m);
-        let inputs = [
-            span(acceleration, 3),
-            span(node_forces, node_forces_len),
-            asset,
-            model_bytes,
-            inst.prepared.clone(),
-        ];
-        let st = &inst.bytes;
-        if overlap(st, &out) || inputs.iter().any(|i| overlap(i, st) || overlap(i, &out)) {
-            return Err(DW_E_OVERLAP);
-        }
-        // SAFETY: as in dw_step.
-        let (mut state, load, force) = unsafe {
-            (
-                inst.state(m)?,
-                load(acceleration, node_forces, node_forces_len),
-                core::slice::from_raw_parts_mut(force, force_len),
-            )
-        };
-        m.project(&mut state, &load, force).map_err(step_code)
-    })())
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_load(
+            model,
+            state,
+            [acceleration, node_forces],
+            node_forces_len,
+            (force, force_len),
+            |m| (m.mode_count(), StepError::ForceModes),
+            |m, state, load, force| m.project(state, &load, force),
+        )
+    }
 }
 
 /// Stage 2 of a step: one Newmark step of `dt` seconds of every mode under the modal force
