@@ -1,10 +1,10 @@
 //! What `deepwarp build` adds to a body's modal asset beyond its modes: the correction network
 //! with its static per-node data, and the dynamics corrections measured on the nonlinear body
-//! ([`crate::damping::Corrections`]); and what it reports about the asset it wrote
+//! ([`crate::corrections`]); and what it reports about the asset it wrote
 //! ([`BuildReport`]).
 
 use crate::budget;
-use crate::damping::{Corrections, Measured, ModeRatios};
+use crate::corrections::{Bench, BodyFacts, Chosen, Request};
 use crate::error::EvalError;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::modal::Modes;
@@ -22,12 +22,8 @@ pub struct Additions<'a> {
     pub net: Option<&'a NetFile>,
     /// The body's Poisson ratio (a network input).
     pub poisson: f64,
-    /// The corrections to measure.
-    pub corrections: Corrections,
-    /// The stiffness-proportional Rayleigh coefficient (what the deformation damping scales).
-    pub beta: f64,
-    /// The nonlinear body the corrections are measured on (needed when any is asked for).
-    pub truth: Option<&'a Model>,
+    /// The dynamics corrections ([`choose`]); those that are on go into the asset.
+    pub corrections: &'a Chosen,
 }
 
 impl std::fmt::Debug for Additions<'_> {
@@ -35,52 +31,67 @@ impl std::fmt::Debug for Additions<'_> {
         f.debug_struct("Additions")
             .field("net", &self.net.map(NetFile::kind))
             .field("poisson", &self.poisson)
-            .field("corrections", &self.corrections)
-            .field("beta", &self.beta)
-            .field("truth", &self.truth.is_some())
+            .field("corrections", &self.corrections.names())
             .finish()
     }
 }
 
-/// `asset` (of the linear body `lin` with modes `modes`) with `add`'s network and measured
-/// corrections, and what the measurement found. A network trained on bodies held less than
-/// this one is reported through `progress` as a warning.
+/// Decides the dynamics corrections of the linear body `lin` with modes `modes`
+/// ([`Request::choose`]), measuring on `truth`, the same body with its nonlinear law, when
+/// any has to be measured.
 ///
 /// # Errors
-/// [`EvalError`] for the static node data, the network's embedding, a correction asked for
-/// without a `truth`, or the measurement.
+/// [`EvalError`] for a forced correction the body cannot have or its measurement, the static
+/// node data, or a measurement without a `truth`.
+pub fn choose(
+    request: &Request,
+    body: &BodyFacts,
+    truth: Option<&Model>,
+    lin: &Model,
+    modes: &ModelModes,
+    progress: &dyn Progress,
+) -> Result<Chosen, EvalError> {
+    request.check(body)?;
+    if !request.needs_measuring(body) {
+        return Ok(request.choose(body, None, progress)?);
+    }
+    let Some(truth) = truth else {
+        return Err(EvalError::Invalid(
+            "the dynamics corrections need the nonlinear body".into(),
+        ));
+    };
+    let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs())?;
+    let bench = Bench {
+        truth,
+        lin,
+        modes,
+        data: &data,
+        beta: body.beta,
+    };
+    Ok(request.choose(body, Some(&bench), progress)?)
+}
+
+/// `asset` (of the linear body `lin`) with `add`'s network and the corrections that are on. A
+/// network trained on bodies held less than this one is reported through `progress` as a
+/// warning.
+///
+/// # Errors
+/// [`EvalError`] for the static node data or the network's embedding.
 pub fn add(
     mut asset: ModalAsset,
     lin: &Model,
-    modes: &ModelModes,
     add: &Additions<'_>,
     progress: &dyn Progress,
-) -> Result<(ModalAsset, Measured), EvalError> {
-    let mut measured = Measured::default();
-    if add.net.is_none() && !add.corrections.any() {
-        return Ok((asset, measured));
-    }
-    let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs())?;
+) -> Result<ModalAsset, EvalError> {
+    add.corrections.apply(&mut asset);
     if let Some(file) = add.net {
+        let data = StaticNodeData::from_fixed_dofs(lin.mesh(), lin.fixed_dofs())?;
         if let Some(w) = file.hold_warning(&data) {
             progress.warn(&w);
         }
         asset = asset.with_net(&data, add.poisson, file.to_bytes()?)?;
     }
-    if add.corrections.any() {
-        let Some(truth) = add.truth else {
-            return Err(EvalError::Invalid(
-                "the dynamics corrections need the nonlinear body".into(),
-            ));
-        };
-        measured = add
-            .corrections
-            .measure(truth, lin, modes, &data, add.beta, progress)?;
-        asset.deformation_damping = measured.deformation_damping.clone();
-        asset.period_correction = measured.period_correction.clone();
-        asset.whirl_correction = measured.whirl_correction.clone();
-    }
-    Ok((asset, measured))
+    Ok(asset)
 }
 
 /// What `deepwarp build --json` reports about an asset it wrote.
@@ -110,33 +121,15 @@ pub struct BuildReport {
     /// The embedded render mesh, with `--render-mesh`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub render: Option<RenderReport>,
-    /// With `--deformation-damping`: per mode (ι_j, g_j, s_j), as the runtime applies them.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    deformation_damping: Option<Vec<[f64; 3]>>,
-    /// With `--deformation-damping`: per measured mode, `[ρ, λ_eff / λ_j]` at each amplitude
-    /// whose static solves converged ([`crate::damping::mode_ratios`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    deformation_damping_ratios: Option<Vec<Vec<[f64; 2]>>>,
-    /// With `--period-correction`: per mode (ι_j, h_j, s_j), as the runtime applies them.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    period_correction: Option<Vec<[f64; 3]>>,
-    /// With `--period-correction`: per measured mode, `[ρ, t_truth, t_warped]` (the truth's
-    /// and warping's stiffness along the mode about their equilibria, over λ_j) at each
-    /// amplitude whose static solves converged ([`crate::damping::tangent_stiffness`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    period_correction_stiffness: Option<Vec<Vec<[f64; 3]>>>,
-    /// With `--whirl-correction`: per mode (ι_j, h_j, s_j), as the runtime applies them.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    whirl_correction: Option<Vec<[f64; 3]>>,
-    /// With `--whirl-correction`: the axis the whirl turns about (anchors' centroid to mass
-    /// centroid, unit).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    whirl_axis: Option<[f64; 3]>,
-    /// With `--whirl-correction`: per measured mode, `[ρ, κ]` (the share of the centrifugal
-    /// load left after rotating it back, over its small-amplitude value) at each amplitude
-    /// whose static solves converged ([`crate::damping::whirl()`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    whirl_share: Option<Vec<Vec<[f64; 2]>>>,
+    /// Every dynamics correction: on or off, and why ([`crate::corrections::Decision`]).
+    pub corrections: Vec<crate::corrections::Decision>,
+    /// Per correction that is on, its coefficients under its key (`deformation_damping`: per
+    /// mode (ι_j, g_j, s_j), as the runtime applies them) and what its measurement showed
+    /// (`deformation_damping_ratios`: per measured mode `[ρ, λ_eff / λ_j]`;
+    /// `period_correction_stiffness`: `[ρ, t_truth, t_warped]`; `whirl_axis`, and
+    /// `whirl_share`: `[ρ, κ]`), each at the amplitudes whose static solves converged.
+    #[serde(flatten)]
+    measured: serde_json::Map<String, serde_json::Value>,
     /// With `--budget-us`: the budget, µs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub budget_us: Option<f64>,
@@ -208,13 +201,8 @@ impl BuildReport {
                 .fold(0.0, |m: f64, &x| m.max(x)),
             wall_seconds: started.elapsed().as_secs_f64(),
             render: None,
-            deformation_damping: None,
-            deformation_damping_ratios: None,
-            period_correction: None,
-            period_correction_stiffness: None,
-            whirl_correction: None,
-            whirl_axis: None,
-            whirl_share: None,
+            corrections: Vec::new(),
+            measured: serde_json::Map::new(),
             budget_us: None,
             budget_load: None,
             candidates: None,
@@ -222,26 +210,16 @@ impl BuildReport {
         })
     }
 
-    /// The measured dynamics corrections' coefficients and measurements (each only when
-    /// asked for).
-    pub fn add_corrections(&mut self, m: &Measured) {
-        if !m.deformation_damping.is_empty() {
-            self.deformation_damping = Some(m.deformation_damping.clone());
-            let pairs = m.deformation_ratios.iter().map(ModeRatios::pairs);
-            self.deformation_damping_ratios = Some(pairs.collect());
+    /// The corrections' decisions, and the coefficients and measurements of each one that
+    /// is on.
+    pub fn add_corrections(&mut self, chosen: &Chosen) {
+        for d in chosen.decisions.iter().filter(|d| d.on) {
+            let coefficients = serde_json::to_value(&d.coefficients).unwrap_or_default();
+            self.measured.insert(d.name.to_string(), coefficients);
+            for (key, value) in &d.detail {
+                self.measured.insert((*key).to_string(), value.clone());
+            }
         }
-        if !m.period_correction.is_empty() {
-            self.period_correction = Some(m.period_correction.clone());
-            let triples = m
-                .period_stiffness
-                .iter()
-                .map(|t| t.iter().map(|&(rho, t, w)| [rho, t, w]).collect());
-            self.period_correction_stiffness = Some(triples.collect());
-        }
-        if !m.whirl_correction.is_empty() {
-            self.whirl_correction = Some(m.whirl_correction.clone());
-            self.whirl_axis = m.whirl_axis;
-            self.whirl_share = Some(m.whirl_shares.clone());
-        }
+        self.corrections = chosen.decisions.clone();
     }
 }

@@ -24,6 +24,7 @@
 
 use crate::bench::time_model;
 use crate::compare::runtime_equilibrium;
+use crate::corrections::Chosen;
 use crate::error::{EvalError, invalid};
 use crate::metrics::RelativeL2;
 use crate::storage::model_of;
@@ -195,6 +196,8 @@ pub struct BudgetCase<'a> {
     pub poisson: f64,
     /// The damping every asset is built with.
     pub damping: Damping,
+    /// The dynamics corrections every asset steps with (each cut to the candidate's modes).
+    pub corrections: &'a Chosen,
     /// The build provenance; each candidate records its own modes, output set and weights.
     pub provenance: &'a Provenance,
     /// The reference load (loads add up).
@@ -244,6 +247,7 @@ impl BudgetCase<'_> {
         let full = modes.view(self.lin_model, self.warping || self.net.is_some());
         let outputs = c.output.nodes(self.lin_model);
         let mut asset = full.asset_for(&outputs, self.damping.clone(), self.warping)?;
+        self.corrections.apply(&mut asset);
         match (self.net, c.weights) {
             (Some((file, data)), Some(kind)) => {
                 let file = net::requantize(file.clone(), kind)?;

@@ -75,6 +75,7 @@ pub mod bench;
 pub mod body;
 pub mod budget;
 pub mod compare;
+pub mod corrections;
 pub mod damping;
 pub mod error;
 pub mod metrics;

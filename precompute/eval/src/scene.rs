@@ -30,12 +30,16 @@
 //! vector turns about this axis at `period` seconds per turn (`time` still scales it) — a
 //! rotating load direction; and `kind = "circular"` (at most one per scene): a torque-like body
 //! field about the axis `vector` (its length the acceleration) through `point` (default: the
-//! anchors' centroid), as the training set's circular fields.
+//! anchors' centroid), as the training set's circular fields; and a `[corrections]` table, per
+//! dynamics correction (`deformation_damping`, `period_correction`, `whirl_correction`)
+//! `"auto"` (the default: on where its static measurement shows it helps), `"off"`, or the
+//! number of lowest modes to measure it on (on whether or not it helps).
 //!
 //! Time functions s(t), multiplying the load vector at the end of each step:
 //! `constant` 1; `ramp` min(t / until, 1); `step-off` 1 while t < until, then 0 (release);
 //! `sine` sin(2π t / period).
 
+use crate::corrections::{LIST, Request, Setting};
 use deepwarp_fem::load::Load;
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::region::Region;
@@ -146,6 +150,8 @@ struct RawScene {
     phi: Option<Vec<String>>,
     #[serde(default)]
     load: Vec<SceneLoad>,
+    #[serde(default)]
+    corrections: std::collections::BTreeMap<String, toml::Value>,
 }
 
 fn default_density() -> f64 {
@@ -200,6 +206,46 @@ pub struct Scene {
     pub phi: Vec<String>,
     /// The loads.
     pub loads: Vec<SceneLoad>,
+    /// How each dynamics correction is asked for (every one automatic unless the scene's
+    /// `[corrections]` table says otherwise).
+    pub corrections: Request,
+}
+
+/// A `[corrections]` table: per key of [`crate::corrections::LIST`], `"auto"`, `"off"` or
+/// the number of lowest modes to measure it on (on whether or not it helps).
+fn corrections_of(
+    table: &std::collections::BTreeMap<String, toml::Value>,
+) -> Result<Request, String> {
+    let mut request = Request::default();
+    for (key, value) in table {
+        let Some(e) = LIST.iter().find(|e| e.key == key.as_str()) else {
+            let keys: Vec<&str> = LIST.iter().map(|e| e.key).collect();
+            return Err(format!(
+                "corrections: unknown key '{key}' (one of {})",
+                keys.join(", ")
+            ));
+        };
+        let setting = match value {
+            toml::Value::String(s) if s == "auto" => Setting::Auto,
+            toml::Value::String(s) if s == "off" => Setting::Off,
+            toml::Value::Integer(n) if *n >= e.correction.least_modes().0 as i64 => {
+                Setting::On(*n as usize)
+            }
+            _ => {
+                let value = match value {
+                    toml::Value::String(s) => format!("\"{s}\""),
+                    toml::Value::Integer(n) => n.to_string(),
+                    v => format!("a {}", v.type_str()),
+                };
+                return Err(format!(
+                    "corrections: {key} = {value}: \"auto\", \"off\" or the modes to measure it on (at least {})",
+                    e.correction.least_modes().1
+                ));
+            }
+        };
+        request = request.with(e.correction, setting);
+    }
+    Ok(request)
 }
 
 fn resolve(base: &Path, p: &Path) -> PathBuf {
@@ -370,6 +416,7 @@ impl Scene {
                 "at most one [[load]] of kind = \"circular\" (the runtime takes one field)".into(),
             );
         }
+        let corrections = corrections_of(&raw.corrections)?;
         let name = raw.name.clone().unwrap_or_else(|| {
             path.file_stem()
                 .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
@@ -397,6 +444,7 @@ impl Scene {
             quant,
             phi,
             loads: raw.load,
+            corrections,
         })
     }
 }

@@ -9,6 +9,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use deepwarp_eval::assembly::BuildReport;
 use deepwarp_eval::budget::{self, BudgetCase, OutputSet, phi_name};
+use deepwarp_eval::corrections::Chosen;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::load::Load;
 use deepwarp_fem::material::MaterialKind;
@@ -121,6 +122,8 @@ pub struct Built<'a> {
     pub provenance: &'a Provenance,
     /// The assets' damping.
     pub damping: Damping,
+    /// The dynamics corrections every candidate steps with.
+    pub corrections: &'a Chosen,
     /// When the build started.
     pub started: Instant,
 }
@@ -170,6 +173,7 @@ pub fn run(a: &Request<'_>, plan: Plan, b: Built<'_>) -> Result<()> {
         net: b.net.zip(data.as_ref()),
         poisson: a.model.body.poisson,
         damping: b.damping,
+        corrections: b.corrections,
         provenance: b.provenance,
         loads: &loads,
         load_steps: LOAD_STEPS,
@@ -203,6 +207,7 @@ pub fn run(a: &Request<'_>, plan: Plan, b: Built<'_>) -> Result<()> {
         a.warping,
         b.started,
     )?;
+    report.add_corrections(b.corrections);
     report.budget_us = Some(plan.budget_us);
     report.budget_load = Some(loads.iter().map(ToString::to_string).collect());
     report.chosen = Some(chosen);

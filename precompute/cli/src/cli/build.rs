@@ -6,15 +6,16 @@
 //! runtime is compared against; the runtime never reads it.
 
 use super::budget::{self, BudgetArgs};
-use super::common::{ModelArgs, check_output, emit_json, parse_list, write_atomic};
-use super::corrections::{in_flags, refusal_in_flags};
+use super::common::{BodyArgs, ModelArgs, check_output, emit_json, parse_list, write_atomic};
+use super::corrections::{CorrectionArgs, in_flags, refusal_in_flags};
 use super::progress::Bars;
 use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_eval::assembly::{self, BuildReport};
 use deepwarp_eval::budget::OutputSet;
-use deepwarp_eval::damping;
+use deepwarp_eval::corrections::{BodyFacts, Request};
+use deepwarp_eval::scene::{Scene, SceneOutput};
 use deepwarp_fem::material::MaterialKind;
 use deepwarp_fem::mesh::topology;
 use deepwarp_fem::modal::{self, ModalOptions};
@@ -129,17 +130,75 @@ pub(super) fn requantize(file: NetFile, kind: WeightKind) -> Result<NetFile> {
     })
 }
 
+/// The body flags of `build`: those of every body command, each left out with `--scene`
+/// (the scene gives them).
+#[derive(Debug, Args)]
+pub struct BuildBody {
+    /// Tetrahedral mesh (.msh, .node/.ele, .mesh, .vtu) [required without --scene].
+    #[arg(long)]
+    pub mesh: Option<PathBuf>,
+    /// Young's modulus k (Pa in mesh units), > 0 [required without --scene].
+    #[arg(long, allow_negative_numbers = true)]
+    pub young: Option<f64>,
+    /// Poisson's ratio ν, in (-1, 0.5) [required without --scene].
+    #[arg(long, allow_negative_numbers = true)]
+    pub poisson: Option<f64>,
+    /// Mass density ρ [default: 1000].
+    #[arg(long, allow_negative_numbers = true)]
+    pub density: Option<f64>,
+    /// Anchored region, e.g. "x<=0.001"; all three DOFs of its nodes are fixed. Repeatable.
+    #[arg(long)]
+    pub fix: Vec<String>,
+    /// Anchored DOFs file (first line the count, then 0-based DOF indices), as in the paper's
+    /// meshes (`NAME.fixed.txt`).
+    #[arg(long)]
+    pub fix_file: Option<PathBuf>,
+    /// Constitutive law: linear, corotational, stvk or neo-hookean [required without --scene].
+    #[arg(long)]
+    pub material: Option<String>,
+}
+
+impl BuildBody {
+    /// The body flags as every body command takes them.
+    fn model_args(&self) -> Result<ModelArgs> {
+        let need = |name: &str| anyhow::anyhow!("--{name} is required (or give --scene)");
+        Ok(ModelArgs {
+            body: BodyArgs {
+                mesh: self.mesh.clone().ok_or_else(|| need("mesh"))?,
+                young: self.young.ok_or_else(|| need("young"))?,
+                poisson: self.poisson.ok_or_else(|| need("poisson"))?,
+                density: self.density.unwrap_or(1000.0),
+                fix: self.fix.clone(),
+                fix_file: self.fix_file.clone(),
+            },
+            material: self.material.clone().ok_or_else(|| need("material"))?,
+        })
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct BuildArgs {
     #[command(flatten)]
-    pub model: ModelArgs,
+    pub body: BuildBody,
+    /// A scene file (TOML, as `eval` reads): build exactly the asset `eval --scene` scores
+    /// as `deepwarp` on it (its body, material, Rayleigh damping, output nodes and network,
+    /// with warping, the largest of its `modes` computed, f32 weights and Φ, and the
+    /// corrections `eval` decides on), so that what was measured is what ships. --modes
+    /// picks another of the scene's r, --quantize and --phi another of its rows, and the
+    /// correction flags act over its `[corrections]` table as in `eval`.
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = [
+        "mesh", "young", "poisson", "density", "fix", "fix_file", "material", "rayleigh",
+        "output_nodes", "render_mesh", "warping", "net", "budget_us",
+    ])]
+    pub scene: Option<PathBuf>,
     /// Number of linear modes r kept in the asset [default: 20, the shipped asset's; with
-    /// --budget-us, the largest r the search tries, 40 when not given].
+    /// --budget-us, the largest r the search tries, 40 when not given; with --scene, the
+    /// scene's largest].
     #[arg(long)]
     pub modes: Option<usize>,
-    /// Rayleigh damping C = A·M + B·K, as "A,B" (per mode c_j = A + B λ_j).
-    #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
-    pub rayleigh: String,
+    /// Rayleigh damping C = A·M + B·K, as "A,B" (per mode c_j = A + B λ_j) [default: 0,0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub rayleigh: Option<String>,
     /// Nodes the runtime outputs [default: all; with --budget-us, both are tried unless
     /// given]. Not with --render-mesh, which outputs exactly the nodes its vertices need.
     #[arg(long, value_enum)]
@@ -179,31 +238,10 @@ pub struct BuildArgs {
     /// f32; with --budget-us, all three are tried unless given].
     #[arg(long, value_enum)]
     pub phi: Option<Phi>,
-    /// Deformation damping: the extra stiffness-proportional damping the nonlinear
-    /// `--material` shows in deformed poses (its own K0 acting on the arcs a bending body's
-    /// material swings along), measured on its static equilibria along the MODES lowest modes
-    /// (default 6) and applied by the runtime in O(r) per step as c_j + g_j ρ²/(1 + s_j ρ²).
-    /// Needs a nonlinear --material and --rayleigh with B > 0. Not with --budget-us.
-    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "6")]
-    pub deformation_damping: Option<usize>,
-    /// Period correction: a modal mass per mode that gives stiffness warping the period the
-    /// nonlinear `--material` has about a loaded equilibrium (warping's load turns with the
-    /// body and stiffens it more), measured on both's static equilibria along the MODES
-    /// lowest modes (default 2) and applied by the runtime in O(r) per step as
-    /// μ_j = 1 + h_j ρ_f²/(1 + s_j ρ_f²), ρ_f the amplitude of the load's linear answer.
-    /// Needs a nonlinear --material and --warping. Not with --budget-us.
-    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
-    pub period_correction: Option<usize>,
-    /// Whirl correction: when a deflection turns about the body's axis (a load turning about
-    /// a cantilever), keep only the share of the modal centrifugal load that is left once it is
-    /// rotated back to the rest frame, as warping rotates every other load; the share is
-    /// measured at warping's static equilibria along the MODES lowest modes (default 2, the
-    /// plane the whirl turns in) and applied by the runtime in O(r) per step as a stiffness
-    /// (1 − κ_j) ω² from the turning rate ω. A swing in one plane is unchanged. Needs a
-    /// nonlinear --material, --warping and anchors off the body's mass centroid. Not with
-    /// --budget-us.
-    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
-    pub whirl_correction: Option<usize>,
+    /// The dynamics corrections (each on by default where the body's static measurement
+    /// shows it helps).
+    #[command(flatten)]
+    pub corrections: CorrectionArgs,
     #[command(flatten)]
     pub budget: BudgetArgs,
     /// The asset to write.
@@ -214,30 +252,113 @@ pub struct BuildArgs {
     pub json: Option<PathBuf>,
 }
 
+/// What a build is made of: from the flags, or from a scene file as `eval` scores it.
+struct Spec {
+    model: ModelArgs,
+    rayleigh: [f64; 2],
+    warping: bool,
+    net: Option<PathBuf>,
+    /// The scene's i8 file of its network (what `eval`'s i8 rows embed).
+    net_i8: Option<PathBuf>,
+    output_nodes: Option<OutputNodes>,
+    /// The modes computed (the corrections are measured on them, and a budget search cuts
+    /// its candidates from them).
+    computed: usize,
+    /// The modes the asset keeps.
+    kept: usize,
+    corrections: Request,
+}
+
+impl Spec {
+    fn of_flags(a: &BuildArgs) -> Result<Self> {
+        let r = a.modes.unwrap_or(if a.budget.budget_us.is_some() {
+            BUDGET_MAX_MODES
+        } else {
+            DEFAULT_MODES
+        });
+        let rayleigh = a.rayleigh.as_deref().unwrap_or("0,0");
+        let [alpha, beta] = parse_list::<2>("--rayleigh", rayleigh)?;
+        if alpha < 0.0 || beta < 0.0 {
+            bail!("--rayleigh '{rayleigh}': coefficients must be non-negative");
+        }
+        Ok(Self {
+            model: a.body.model_args()?,
+            rayleigh: [alpha, beta],
+            warping: a.warping,
+            net: a.net.clone(),
+            net_i8: None,
+            output_nodes: a.output_nodes,
+            computed: r,
+            kept: r,
+            corrections: a.corrections.request,
+        })
+    }
+
+    /// The configuration `eval --scene` scores as `deepwarp`: warping, the scene's network,
+    /// its largest r's modes (cut to --modes), its corrections under the flags'.
+    fn of_scene(path: &std::path::Path, a: &BuildArgs) -> Result<Self> {
+        let scene = Scene::read(path)?;
+        let at = path.display();
+        let Some(&largest) = scene.modes.last() else {
+            bail!("--scene {at}: the scene evaluates no modal size (modes = [])");
+        };
+        let kept = match a.modes {
+            None => largest,
+            Some(r) if scene.modes.contains(&r) => r,
+            Some(r) => bail!(
+                "--modes {r}: the scene evaluates r = {:?}; build one of those",
+                scene.modes
+            ),
+        };
+        if scene.net.is_none() {
+            bail!(
+                "--scene {at}: the scene has no net, so eval scores no deepwarp on it (build with flags instead)"
+            );
+        }
+        let material = scene.material.name().to_string();
+        Ok(Self {
+            model: ModelArgs {
+                body: BodyArgs {
+                    mesh: scene.mesh.clone(),
+                    young: scene.young,
+                    poisson: scene.poisson,
+                    density: scene.density,
+                    fix: scene.fix.clone(),
+                    fix_file: scene.fix_file.clone(),
+                },
+                material,
+            },
+            rayleigh: scene.rayleigh,
+            warping: true,
+            net: scene.net.clone(),
+            net_i8: scene.net_i8.clone(),
+            output_nodes: Some(match scene.output {
+                SceneOutput::All => OutputNodes::All,
+                SceneOutput::Surface => OutputNodes::Surface,
+            }),
+            computed: largest,
+            kept,
+            corrections: a.corrections.request.over(scene.corrections),
+        })
+    }
+}
+
 pub fn run(a: BuildArgs) -> Result<()> {
     let started = Instant::now();
-    let kind = a.model.kind()?;
     if a.modes == Some(0) {
         bail!("--modes must be at least 1");
     }
-    let budgeted = a.budget.budget_us.is_some();
-    let r = a.modes.unwrap_or(if budgeted {
-        BUDGET_MAX_MODES
-    } else {
-        DEFAULT_MODES
-    });
-    let [alpha, beta] = parse_list::<2>("--rayleigh", &a.rayleigh)?;
-    if alpha < 0.0 || beta < 0.0 {
-        bail!(
-            "--rayleigh '{}': coefficients must be non-negative",
-            a.rayleigh
-        );
-    }
+    let spec = match &a.scene {
+        Some(path) => Spec::of_scene(path, &a)?,
+        None => Spec::of_flags(&a)?,
+    };
+    let kind = spec.model.kind()?;
+    let [alpha, beta] = spec.rayleigh;
     check_output(&a.output)?;
     if let Some(p) = &a.json {
         check_output(p)?;
     }
-    if a.quantize.is_some() && a.net.is_none() {
+    if a.quantize.is_some() && spec.net.is_none() {
         bail!("--quantize needs --net");
     }
     if a.render_mesh.is_some() && a.output_nodes.is_some() {
@@ -246,47 +367,62 @@ pub fn run(a: BuildArgs) -> Result<()> {
         );
     }
     let plan = budget::plan(&a.budget)?;
-    let corrections = damping::Corrections {
-        deformation_damping: a.deformation_damping,
-        period_correction: a.period_correction,
-        whirl_correction: a.whirl_correction,
+    let facts = BodyFacts {
+        material: kind,
+        beta,
+        warping: spec.warping,
     };
-    corrections
-        .check(kind, beta, a.warping)
-        .map_err(refusal_in_flags)?;
-    if corrections.any() && plan.is_some() {
-        bail!(
-            "--deformation-damping, --period-correction and --whirl-correction are not measured by --budget-us: build without them"
-        );
-    }
+    spec.corrections.check(&facts).map_err(refusal_in_flags)?;
     if a.render_mesh.is_some() && plan.is_some() {
         bail!(
             "--render-mesh fixes the output nodes, which --budget-us varies: build the render asset without --budget-us"
         );
     }
-    let net_file = match &a.net {
-        Some(path) => {
+    let net_file = match (&spec.net, a.quantize, &spec.net_i8) {
+        (Some(_), Some(Quantize::I8), Some(fitted)) => {
+            Some(NetFile::read(fitted).with_context(|| format!("net_i8 {}", fitted.display()))?)
+        }
+        (Some(path), q, _) => {
             let file = NetFile::read(path).with_context(|| format!("--net {}", path.display()))?;
-            Some(match a.quantize {
+            Some(match q {
                 Some(q) => requantize(file, q.kind())?,
                 None => file,
             })
         }
-        None => None,
+        (None, ..) => None,
     };
     // The modes come from the linear law with the body's constants; the scene's nonlinear
-    // material is recorded for the network correction (a later stage).
-    let model = a.model.body.build_with(MaterialKind::Linear, true)?;
+    // material is what the network and the corrections correct toward.
+    let model = spec.model.body.build_with(MaterialKind::Linear, true)?;
     let render = a
         .render_mesh
         .as_deref()
         .map(|path| render::embed_obj(path, model.mesh(), a.render_order.into()))
         .transpose()?;
-    let modes = modal::compute_with_progress(&model, r, &ModalOptions::default(), &Bars::new())?;
-    let buffers = ModelModes::new(&model, &modes);
-    let output_nodes = a.output_nodes.unwrap_or(OutputNodes::All);
+    let modes = modal::compute_with_progress(
+        &model,
+        spec.computed,
+        &ModalOptions::default(),
+        &Bars::new(),
+    )?;
+    let all = ModelModes::new(&model, &modes);
+    let truth = spec
+        .corrections
+        .needs_measuring(&facts)
+        .then(|| spec.model.body.build_with(kind, true))
+        .transpose()?;
+    let chosen = assembly::choose(
+        &spec.corrections,
+        &facts,
+        truth.as_ref(),
+        &model,
+        &all,
+        &Bars::new(),
+    )
+    .map_err(in_flags)?;
+    let output_nodes = spec.output_nodes.unwrap_or(OutputNodes::All);
     let phi = a.phi.unwrap_or(Phi::F32);
-    let body = &a.model.body;
+    let body = &spec.model.body;
     let provenance = Provenance {
         density: body.density,
         fix: body.fix.clone(),
@@ -294,10 +430,14 @@ pub fn run(a: BuildArgs) -> Result<()> {
         // built inside a repository names its inputs the same way in every clone.
         fix_file: body.fix_file.as_deref().map(|p| p.display().to_string()),
         material: kind.name().to_string(),
-        max_residual: modes.max_residual(),
+        max_residual: modes
+            .residuals()
+            .iter()
+            .take(spec.kept)
+            .fold(0.0, |m: f64, &x| m.max(x)),
         mesh: body.mesh.display().to_string(),
-        modes: r,
-        net: a.net.as_ref().map(|path| path.display().to_string()),
+        modes: spec.kept,
+        net: spec.net.as_ref().map(|path| path.display().to_string()),
         net_kind: net_file.as_ref().map(|f| f.kind().to_string()),
         output_nodes: match &render {
             Some(_) => "render".to_string(),
@@ -305,23 +445,24 @@ pub fn run(a: BuildArgs) -> Result<()> {
         },
         poisson: body.poisson,
         rayleigh: [alpha, beta],
-        warping: a.warping,
+        warping: spec.warping,
         young: body.young,
     };
     if let Some(plan) = plan {
         let built = budget::Built {
             model: &model,
             modes: &modes,
-            buffers: &buffers,
+            buffers: &all,
             net: net_file.as_ref(),
             provenance: &provenance,
             damping: Damping::Rayleigh { alpha, beta },
+            corrections: &chosen,
             started,
         };
         let request = budget::Request {
-            model: &a.model,
-            modes: r,
-            warping: a.warping,
+            model: &spec.model,
+            modes: spec.computed,
+            warping: spec.warping,
             phi: a.phi.map(Phi::precision),
             quantize: a.quantize.map(Quantize::kind),
             output: a.output_nodes.map(OutputNodes::set),
@@ -330,34 +471,35 @@ pub fn run(a: BuildArgs) -> Result<()> {
         };
         return budget::run(&request, plan, built);
     }
-    let full = buffers.view(&model, a.warping || net_file.is_some());
+    let buffers = all.truncated(spec.kept);
+    let full = buffers.view(&model, spec.warping || net_file.is_some());
     let outputs: Vec<usize> = match (&render, output_nodes) {
         (Some(r), _) => r.output_nodes(model.mesh()),
         (None, OutputNodes::All) => (0..model.mesh().node_count()).collect(),
         (None, OutputNodes::Surface) => topology::boundary_nodes(model.mesh()),
     };
-    let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, a.warping)?;
+    let mut asset = full.asset_for(&outputs, Damping::Rayleigh { alpha, beta }, spec.warping)?;
     if let Some(r) = &render {
         asset = r.attach(model.mesh(), asset)?;
     }
-    let truth = corrections
-        .any()
-        .then(|| a.model.body.build_with(kind, true))
-        .transpose()?;
     let additions = assembly::Additions {
         net: net_file.as_ref(),
-        poisson: a.model.body.poisson,
-        corrections,
-        beta,
-        truth: truth.as_ref(),
+        poisson: body.poisson,
+        corrections: &chosen,
     };
-    let (mut asset, measured) =
-        assembly::add(asset, &model, &buffers, &additions, &Bars::new()).map_err(in_flags)?;
+    let mut asset = assembly::add(asset, &model, &additions, &Bars::new()).map_err(in_flags)?;
     asset.metadata = provenance.to_json()?;
     let bytes = asset.to_bytes_with(phi.precision())?;
-    let mut out = BuildReport::new(&asset, &bytes, phi.precision(), &modes, a.warping, started)?;
+    let mut out = BuildReport::new(
+        &asset,
+        &bytes,
+        phi.precision(),
+        &modes,
+        spec.warping,
+        started,
+    )?;
     out.render = render.as_ref().map(render::Embedded::report);
-    out.add_corrections(&measured);
+    out.add_corrections(&chosen);
     write_atomic(&a.output, &bytes).with_context(|| "writing the asset")?;
     emit_json(a.json.as_deref(), &out)
 }

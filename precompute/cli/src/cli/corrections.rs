@@ -1,17 +1,98 @@
-//! The dynamics corrections' flags (`--deformation-damping`, `--period-correction`,
-//! `--whirl-correction`, of `build` and `eval`): the library says what a body lacks by its
-//! setting ([`CorrectionError`]); here it is said by the flags that change it.
+//! The dynamics corrections' flags of `build` and `eval`, made from the one list
+//! ([`deepwarp_eval::corrections::LIST`]): `--no-corrections`, and per correction `--FLAG
+//! [MODES]` (on, measured on MODES modes, whether or not it helps) and `--no-FLAG` (off).
+//! Without any, each correction is on where the body's static measurement shows it helps.
+//! The library says what a body lacks by its setting ([`CorrectionError`]); here it is said by
+//! the flags that change it.
 
+use clap::parser::ValueSource;
+use clap::{Arg, ArgAction, ArgMatches, Args, Command, FromArgMatches};
 use deepwarp_eval::EvalError;
+use deepwarp_eval::corrections::{LIST, Request, Setting, entry};
 use deepwarp_eval::damping::{Correction, CorrectionError};
 
-/// The flag that asks for `c`.
-fn flag(c: Correction) -> &'static str {
-    match c {
-        Correction::DeformationDamping => "--deformation-damping",
-        Correction::PeriodCorrection => "--period-correction",
-        Correction::WhirlCorrection => "--whirl-correction",
+/// The flag that turns every correction off.
+const NO_CORRECTIONS: &str = "no-corrections";
+
+/// How the flags ask for each correction.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CorrectionArgs {
+    /// The settings, in the list's order.
+    pub request: Request,
+}
+
+impl FromArgMatches for CorrectionArgs {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut out = Self::default();
+        out.update_from_arg_matches(m)?;
+        Ok(out)
     }
+
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        let all_off = m.get_flag(NO_CORRECTIONS);
+        for e in &LIST {
+            let given = m.value_source(e.flag) == Some(ValueSource::CommandLine);
+            let setting = if given {
+                let modes = m.get_one::<usize>(e.flag).copied();
+                Setting::On(modes.unwrap_or(e.default_modes))
+            } else if all_off || m.get_flag(e.no_flag) {
+                Setting::Off
+            } else {
+                Setting::Auto
+            };
+            self.request = self.request.with(e.correction, setting);
+        }
+        Ok(())
+    }
+}
+
+impl Args for CorrectionArgs {
+    fn augment_args(cmd: Command) -> Command {
+        let forced: Vec<&'static str> = LIST.iter().map(|e| e.flag).collect();
+        let mut cmd = cmd.arg(
+            Arg::new(NO_CORRECTIONS)
+                .long(NO_CORRECTIONS)
+                .action(ArgAction::SetTrue)
+                .conflicts_with_all(&forced)
+                .help("Step with none of the dynamics corrections (each is on by default where the body's static measurement shows it helps)"),
+        );
+        for e in &LIST {
+            cmd = cmd
+                .arg(
+                    Arg::new(e.flag)
+                        .long(e.flag)
+                        .value_name("MODES")
+                        .num_args(0..=1)
+                        .value_parser(clap::value_parser!(usize))
+                        .help(format!(
+                            "Turn {} on, measured on the MODES lowest modes [default: {}], even where it does not help: {}",
+                            e.correction.name(),
+                            e.default_modes,
+                            e.about
+                        )),
+                )
+                .arg(
+                    Arg::new(e.no_flag)
+                        .long(e.no_flag)
+                        .action(ArgAction::SetTrue)
+                        .conflicts_with(e.flag)
+                        .help(format!(
+                            "Leave {} out (on by default where it helps)",
+                            e.correction.name()
+                        )),
+                );
+        }
+        cmd
+    }
+
+    fn augment_args_for_update(cmd: Command) -> Command {
+        Self::augment_args(cmd)
+    }
+}
+
+/// The flag that turns `c` on.
+fn flag(c: Correction) -> String {
+    format!("--{}", entry(c).flag)
 }
 
 /// `e` as a one-line message naming the flags.
@@ -52,6 +133,41 @@ pub(super) fn in_flags(e: EvalError) -> anyhow::Error {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser;
+
+    #[derive(Parser, Debug)]
+    struct Cli {
+        #[command(flatten)]
+        corrections: CorrectionArgs,
+    }
+
+    fn parse(args: &[&str]) -> Result<Request, clap::Error> {
+        let mut all = vec!["cli"];
+        all.extend_from_slice(args);
+        Cli::try_parse_from(all).map(|c| c.corrections.request)
+    }
+
+    /// No flag: every correction automatic; `--FLAG [MODES]` forces one on (the entry's
+    /// default modes without MODES), `--no-FLAG` one off, `--no-corrections` every one.
+    #[test]
+    fn the_flags_come_from_the_list() {
+        use Correction::*;
+        assert_eq!(parse(&[]).unwrap(), Request::default());
+        let r = parse(&["--period-correction", "--whirl-correction", "3"]).unwrap();
+        assert_eq!(r.get(PeriodCorrection), Setting::On(2));
+        assert_eq!(r.get(WhirlCorrection), Setting::On(3));
+        assert_eq!(r.get(DeformationDamping), Setting::Auto);
+        let r = parse(&["--no-deformation-damping"]).unwrap();
+        assert_eq!(r, Request::default().with(DeformationDamping, Setting::Off));
+        assert_eq!(parse(&["--no-corrections"]).unwrap(), Request::none());
+        for bad in [
+            &["--no-corrections", "--whirl-correction"][..],
+            &["--period-correction", "--no-period-correction"],
+            &["--deformation-damping", "x"],
+        ] {
+            assert!(parse(bad).is_err(), "{bad:?}");
+        }
+    }
 
     /// Each refusal names the flag that asks for the correction and, where a setting is
     /// missing, the flag that gives it.

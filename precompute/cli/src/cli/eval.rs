@@ -3,7 +3,7 @@
 //! and, with `--report`, the report's path; the full result goes to `--json FILE`.
 
 use super::common::{check_output, write_json};
-use super::corrections::in_flags;
+use super::corrections::{CorrectionArgs, in_flags};
 use super::progress::Bars;
 use anyhow::{Result, bail};
 use clap::Args;
@@ -40,30 +40,18 @@ pub struct EvalArgs {
     /// checked on this one.
     #[arg(long)]
     pub damping_scale: Option<f64>,
-    /// Also run the modal methods at every r — linear modal, both baselines and DeepWarp
-    /// f32 — with the runtime's deformation damping (the scene's own Rayleigh coefficients; the
-    /// extra stiffness-proportional damping of deformed poses, measured on the truth's static
-    /// equilibria along the MODES lowest modes, default 6), reported as
-    /// `NAME_deformation_damping`.
-    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "6")]
-    pub deformation_damping: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
-    /// period correction (a modal mass per mode giving warping the nonlinear body's period
-    /// about a loaded equilibrium, measured on both's static equilibria along the MODES lowest
-    /// modes, default 2), reported as `NAME_period_corrected`; with --deformation-damping the
-    /// runs have both, reported as `NAME_deformation_damping_period_corrected`.
-    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
-    pub period_correction: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
-    /// whirl correction (a deflection turning about the body's axis keeps only the share of
-    /// its centrifugal load that rotating it back leaves, measured at warping's static
-    /// equilibria along the MODES lowest modes, default 2), together with whichever of
-    /// --deformation-damping and --period-correction are given: reported as
-    /// `NAME_whirl_corrected`, `NAME_deformation_damping_whirl_corrected`,
-    /// `NAME_period_corrected_whirl_corrected` or
-    /// `NAME_deformation_damping_period_corrected_whirl_corrected`.
-    #[arg(long, value_name = "MODES", num_args = 0..=1, default_missing_value = "2")]
-    pub whirl_correction: Option<usize>,
+    /// The dynamics corrections of `warped_linear` and `deepwarp` (each on by default where
+    /// the body's static measurement shows it helps; over the scene's `[corrections]` table).
+    #[command(flatten)]
+    pub corrections: CorrectionArgs,
+    /// Also run `warped_linear` and DeepWarp f32 at every r with no correction, reported as
+    /// `NAME_uncorrected` (when any correction is on).
+    #[arg(long)]
+    pub uncorrected: bool,
+    /// Also run DeepWarp f32 at every r without each correction that is on, one at a time,
+    /// reported as `deepwarp_no_KEY` (what each correction adds).
+    #[arg(long)]
+    pub ablations: bool,
 }
 
 /// The methods as a plain-text table: method, r, weights, relative error, ms per step and
@@ -124,9 +112,9 @@ pub fn run(a: EvalArgs) -> Result<()> {
         frames: a.frames,
         calibrate_damping: a.calibrate_damping,
         damping_scale: a.damping_scale,
-        deformation_damping: a.deformation_damping,
-        period_correction: a.period_correction,
-        whirl_correction: a.whirl_correction,
+        corrections: a.corrections.request,
+        uncorrected: a.uncorrected,
+        ablations: a.ablations,
     };
     opts.validate()?;
     if a.frames.is_some() && a.report.is_none() {

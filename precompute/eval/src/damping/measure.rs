@@ -126,7 +126,7 @@ pub(super) fn per_mode<T>(
 
 /// The bodies the corrections' unit tests measure.
 #[cfg(test)]
-pub(super) mod fixtures {
+pub(crate) mod fixtures {
     use super::RANGE_IN_RADII;
     use crate::test_bodies::cantilever;
     use deepwarp_fem::fem::Model;
@@ -137,14 +137,12 @@ pub(super) mod fixtures {
 
     /// The linear and Neo-Hookean test cantilevers, the linear one's first mode, its static
     /// node data and the training range.
-    pub(in crate::damping) fn first_mode() -> (Model, Model, ModelModes, StaticNodeData, f64) {
+    pub(crate) fn first_mode() -> (Model, Model, ModelModes, StaticNodeData, f64) {
         lowest_modes(1)
     }
 
     /// [`first_mode`] with the `count` lowest modes.
-    pub(in crate::damping) fn lowest_modes(
-        count: usize,
-    ) -> (Model, Model, ModelModes, StaticNodeData, f64) {
+    pub(crate) fn lowest_modes(count: usize) -> (Model, Model, ModelModes, StaticNodeData, f64) {
         let (lin, nh) = (
             cantilever(MaterialKind::Linear),
             cantilever(MaterialKind::NeoHookean),

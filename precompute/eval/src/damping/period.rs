@@ -47,6 +47,15 @@ pub fn check_period(
 /// One mode's `(ρ, t_truth, t_warped)` at each amplitude measured ([`tangent_stiffness`]).
 pub type Stiffnesses = Vec<(f64, f64, f64)>;
 
+/// What μ_j − 1 is fitted to: `(ρ, t_warped / t_truth)` at each amplitude of `t` whose
+/// truth stiffness is positive.
+pub fn period_ratios(t: &Stiffnesses) -> Vec<(f64, f64)> {
+    t.iter()
+        .filter(|&&(_, truth, _)| truth > 0.0)
+        .map(|&(rho, truth, warped)| (rho, warped / truth))
+        .collect()
+}
+
 /// The runtime's period correction (ι_j, h_j, s_j) for all r of `modes`
 /// (`deepwarp_runtime::Model::period_correction`): the first `measured` modes measured by
 /// [`tangent_stiffness`] on `truth` (the nonlinear body; `lin` its linear model, `data` its
@@ -72,12 +81,7 @@ pub fn period_coefficients(
         progress,
         |phi, lambda, range| {
             let t = tangent_stiffness(truth, lin, data, phi, lambda, range);
-            let ratios: Vec<(f64, f64)> = t
-                .iter()
-                .filter(|&&(_, truth, _)| truth > 0.0)
-                .map(|&(rho, truth, warped)| (rho, warped / truth))
-                .collect();
-            let (kappa, inv_s) = fit(&ratios);
+            let (kappa, inv_s) = fit(&period_ratios(&t));
             ([kappa, kappa * inv_s], t)
         },
     )

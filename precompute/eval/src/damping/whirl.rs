@@ -47,6 +47,16 @@ pub fn check_whirl(
     Ok(())
 }
 
+/// What 1/κ − 1 is fitted to: `(ρ, 1 / κ)` at each amplitude of `shares` with a positive
+/// relative share κ.
+pub fn whirl_ratios(shares: &WhirlShares) -> Vec<(f64, f64)> {
+    shares
+        .iter()
+        .filter(|p| p[1] > 0.0)
+        .map(|p| (p[0], 1.0 / p[1]))
+        .collect()
+}
+
 /// The axis a whirl of `lin`'s body turns about: from its anchors' centroid to its mass
 /// centroid (a cantilever's length), or `None` when the two coincide (a body held at its
 /// middle, or by both ends) or nothing is anchored.
@@ -138,12 +148,7 @@ pub fn whirl_coefficients(
             } else {
                 Vec::new()
             };
-            let ratios: Vec<(f64, f64)> = rel
-                .iter()
-                .filter(|p| p[1] > 0.0)
-                .map(|p| (p[0], 1.0 / p[1]))
-                .collect();
-            let (kappa, inv_s) = fit(&ratios);
+            let (kappa, inv_s) = fit(&whirl_ratios(&rel));
             ([kappa, kappa * inv_s], rel)
         },
     );

@@ -6,6 +6,7 @@
 use super::score::{MethodResult, Score};
 use super::setup::Setup;
 use crate::baselines::{RotationStrain, modal_warping};
+use crate::corrections::Chosen;
 use crate::error::{EvalError, invalid};
 use crate::storage::{instance, model_of};
 use deepwarp_fem::progress::Progress;
@@ -241,12 +242,8 @@ pub(crate) struct ModalRun<'a> {
     pub net_i8: Option<&'a NetFile>,
     /// Storage of Φ in the asset.
     pub phi: PhiPrecision,
-    /// The deformation damping's (ι_j, g_j, s_j) for the first r modes or more (empty: none).
-    pub deformation: &'a [[f64; 3]],
-    /// The period correction's (ι_j, h_j, s_j) for the first r modes or more (empty: none).
-    pub period: &'a [[f64; 3]],
-    /// The whirl correction's (ι_j, h_j, s_j) for the first r modes or more (empty: none).
-    pub whirl: &'a [[f64; 3]],
+    /// The dynamics corrections a warped run steps with (a `Linear` run has none).
+    pub corrections: &'a Chosen,
 }
 
 /// One runtime run of `variant` with the scene's Rayleigh coefficients times `damping_scale`.
@@ -267,9 +264,12 @@ pub(crate) fn run_modal(
     };
     let warping = !matches!(variant, Variant::Linear);
     let mut asset = full.asset_for(&s.outputs, damping, warping)?;
-    asset.deformation_damping = m.deformation.iter().take(r).copied().collect();
-    asset.period_correction = m.period.iter().take(r).copied().collect();
-    asset.whirl_correction = m.whirl.iter().take(r).copied().collect();
+    let corrections = if warping {
+        m.corrections.clone()
+    } else {
+        Chosen::none()
+    };
+    corrections.apply(&mut asset);
     if let (Variant::DeepWarp(kind), Some(file)) = (variant, net_file) {
         let file = match (kind, m.net_i8) {
             (WeightKind::I8, Some(fitted)) => fitted.clone(),
@@ -353,6 +353,7 @@ pub(crate) fn run_modal(
         }
     };
     for x in &mut results {
+        x.corrections = corrections.names();
         x.phi = Some(phi);
         if phi != "f32" {
             x.name = format!("{}_phi_{phi}", x.name);

@@ -8,7 +8,9 @@
 //!   warping), `modal_warping` and `rotation_strain` (the paper's eq. 4 and eq. 5 baselines
 //!   applied on the host to that same modal ũ), `warped_linear` (the runtime with stiffness
 //!   warping, no network) and `deepwarp` with f32, i16 and i8 weights (warping + the
-//!   network correction);
+//!   network correction), these two with the dynamics corrections [`EvalOptions::corrections`]
+//!   turns on (by default, each one whose static measurement shows it helps: what `deepwarp
+//!   build` ships);
 //! - `modal_warping` and `rotation_strain` also on the full linear ũ (modes = null).
 //!
 //! Errors over the whole trajectory and the output nodes: `relative_error` =
@@ -27,6 +29,7 @@ mod setup;
 pub use decay::{Decay, dominant_axis, log_decrement, period_steps};
 pub use score::MethodResult;
 
+use crate::corrections::{Bench, BodyFacts, Chosen, Decision, Request};
 use crate::error::{EvalError, invalid};
 use crate::scene::Scene;
 use deepwarp_fem::modal::{self, ModalOptions};
@@ -41,7 +44,7 @@ use setup::Setup;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// What to run beyond the scene's own methods.
+/// What to run beyond the scene's own methods, and with which corrections.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct EvalOptions {
     /// Evaluate only the first N steps of the scene (`None`: all).
@@ -54,22 +57,17 @@ pub struct EvalOptions {
     /// Also run the modal methods at the largest r — linear modal, both baselines and
     /// DeepWarp f32 — with the Rayleigh coefficients times this factor: `NAME_damping_scaled`.
     pub damping_scale: Option<f64>,
-    /// Also run the modal methods at every r — linear modal, both baselines and
-    /// DeepWarp f32 — with the runtime's deformation damping ([`crate::damping`]) measured on
-    /// this many of the scene's lowest modes: `NAME_deformation_damping`.
-    pub deformation_damping: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
-    /// period correction ([`crate::damping::period_coefficients`]) measured on this many of
-    /// the scene's lowest modes: `NAME_period_corrected`, or with
-    /// [`Self::deformation_damping`] as well (both applied) `NAME_deformation_damping_period_corrected`.
-    pub period_correction: Option<usize>,
-    /// Also run stiffness-warped linear and DeepWarp f32 at every r with the runtime's
-    /// whirl correction ([`crate::damping::whirl_coefficients`]) measured on this many of the
-    /// scene's lowest modes, together with whichever of the two corrections above are asked
-    /// for: `NAME_whirl_corrected`, `NAME_deformation_damping_whirl_corrected`,
-    /// `NAME_period_corrected_whirl_corrected` or
-    /// `NAME_deformation_damping_period_corrected_whirl_corrected`.
-    pub whirl_correction: Option<usize>,
+    /// How each dynamics correction is asked for ([`crate::corrections`]), over the scene's
+    /// `[corrections]` table: by default each is on in `warped_linear` and `deepwarp` when
+    /// the body can have it and its measurement on the truth's static equilibria (at the
+    /// largest r) shows it helps.
+    pub corrections: Request,
+    /// Also run `warped_linear` and DeepWarp f32 at every r with no correction:
+    /// `NAME_uncorrected`.
+    pub uncorrected: bool,
+    /// Also run DeepWarp f32 at every r without each correction that is on, one at a time:
+    /// `deepwarp_no_KEY`.
+    pub ablations: bool,
 }
 
 impl EvalOptions {
@@ -109,6 +107,8 @@ pub struct Evaluation {
     /// Wall time of the whole evaluation.
     pub wall_seconds: f64,
     frames: Option<usize>,
+    /// What was decided about each correction (every one off without modes).
+    pub corrections: Chosen,
 }
 
 impl std::fmt::Debug for Evaluation {
@@ -128,6 +128,9 @@ impl std::fmt::Debug for Evaluation {
 /// order the keys are written in.
 #[derive(Debug, Clone, Serialize)]
 pub struct EvalJson {
+    /// Each dynamics correction: on or off in `warped_linear` and `deepwarp`, why, and its
+    /// coefficients ([`Decision`]).
+    pub corrections: Vec<Decision>,
     /// Time step.
     pub dt: f64,
     /// The truth's material law.
@@ -161,6 +164,8 @@ pub struct EvalJson {
 /// One method in [`EvalJson`] (see [`MethodResult`] for the meaning of each figure).
 #[derive(Debug, Clone, Serialize)]
 pub struct MethodJson {
+    /// The dynamics corrections it stepped with (keys of [`crate::corrections::LIST`]).
+    pub corrections: Vec<&'static str>,
     /// The factor on the scene's Rayleigh coefficients.
     pub damping_scale: f64,
     /// The worst node's error over the bounding-box diagonal.
@@ -208,13 +213,14 @@ pub fn evaluate(
 ) -> Result<Evaluation, EvalError> {
     let started = Instant::now();
     opts.validate()?;
-    let corrections = crate::damping::Corrections {
-        deformation_damping: opts.deformation_damping,
-        period_correction: opts.period_correction,
-        whirl_correction: opts.whirl_correction,
+    // The corrected runs all warp.
+    let body = BodyFacts {
+        material: scene.material,
+        beta: scene.rayleigh[1],
+        warping: true,
     };
-    // Every period-corrected run warps.
-    corrections.check(scene.material, scene.rayleigh[1], true)?;
+    let request = opts.corrections.over(scene.corrections);
+    request.check(&body)?;
     let s = Setup::new(scene, opts.steps)?;
     let net_file = match &s.scene.net {
         Some(p) => Some(
@@ -267,6 +273,7 @@ pub fn evaluate(
         s.result("truth", None, None, sc)
     };
     let mut modal_seconds = None;
+    let mut chosen = Chosen::none();
     // The probe's free decay is measured along the truth's dominant axis after the last load
     // change, the same way for every method.
     let decay = Decay::of_truth(&truth_score.probe_path, &s);
@@ -282,13 +289,15 @@ pub fn evaluate(
             let all = ModelModes::new(&s.lin, &modes);
             // The corrections' coefficients are per mode and measured on the lowest modes, so
             // one measurement at the largest r serves every r, cut to its modes.
-            let measured = corrections
-                .any()
-                .then(|| {
-                    let beta = s.scene.rayleigh[1];
-                    corrections.measure(&s.truth_model, &s.lin, &all, &s.data, beta, progress)
-                })
-                .transpose()?;
+            let bench = request.needs_measuring(&body).then(|| Bench {
+                truth: &s.truth_model,
+                lin: &s.lin,
+                modes: &all,
+                data: &s.data,
+                beta: s.scene.rayleigh[1],
+            });
+            chosen = request.choose(&body, bench.as_ref(), progress)?;
+            let none = Chosen::none();
             for &r in &s.scene.modes {
                 let buffers = all.truncated(r);
                 let full = buffers.view(&s.lin, true);
@@ -300,9 +309,7 @@ pub fn evaluate(
                     net,
                     net_i8: net_i8.as_ref(),
                     phi: PhiPrecision::F32,
-                    deformation: &[],
-                    period: &[],
-                    whirl: &[],
+                    corrections: &chosen,
                 };
                 let mut variants = vec![Variant::Linear, Variant::Warped];
                 variants.extend(kinds.iter().map(|&k| Variant::DeepWarp(k)));
@@ -339,60 +346,26 @@ pub fn evaluate(
                         }
                     }
                 }
-                if let Some(c) = &measured {
-                    let cut = |x: &[[f64; 3]]| x.len().min(r);
-                    let (deformation, period, whirl) = (
-                        &c.deformation_damping[..cut(&c.deformation_damping)],
-                        &c.period_correction[..cut(&c.period_correction)],
-                        &c.whirl_correction[..cut(&c.whirl_correction)],
-                    );
-                    // Each corrected run: the method without a network, DeepWarp f32, suffix.
-                    let mut runs = Vec::new();
-                    if !deformation.is_empty() {
-                        let run = ModalRun { deformation, ..m };
-                        runs.push((Variant::Linear, run, "_deformation_damping".to_string()));
+                // Beside the default: no correction, and each one left out in turn.
+                let mut extra: Vec<(Variant, Chosen, String)> = Vec::new();
+                if opts.uncorrected && chosen.any() {
+                    extra.push((Variant::Warped, none.clone(), "_uncorrected".into()));
+                    if net.is_some() {
+                        let v = Variant::DeepWarp(WeightKind::F32);
+                        extra.push((v, none.clone(), "_uncorrected".into()));
                     }
-                    if !period.is_empty() {
-                        let suffix = if deformation.is_empty() {
-                            "_period_corrected"
-                        } else {
-                            "_deformation_damping_period_corrected"
-                        };
-                        let run = ModalRun {
-                            deformation,
-                            period,
-                            ..m
-                        };
-                        runs.push((Variant::Warped, run, suffix.to_string()));
+                }
+                if opts.ablations && net.is_some() {
+                    for key in chosen.names() {
+                        let v = Variant::DeepWarp(WeightKind::F32);
+                        extra.push((v, chosen.without(key), format!("_no_{key}")));
                     }
-                    if !whirl.is_empty() {
-                        let mut suffix = String::new();
-                        if !deformation.is_empty() {
-                            suffix.push_str("_deformation_damping");
-                        }
-                        if !period.is_empty() {
-                            suffix.push_str("_period_corrected");
-                        }
-                        suffix.push_str("_whirl_corrected");
-                        let run = ModalRun {
-                            deformation,
-                            period,
-                            whirl,
-                            ..m
-                        };
-                        runs.push((Variant::Warped, run, suffix));
-                    }
-                    for (plain, run, suffix) in runs {
-                        let mut variants = vec![plain];
-                        if net.is_some() {
-                            variants.push(Variant::DeepWarp(WeightKind::F32));
-                        }
-                        for v in variants {
-                            for mut m in run_modal(&s, traj, &run, v, None, 1.0, progress)? {
-                                m.name = format!("{}{suffix}", m.name);
-                                methods.push(m);
-                            }
-                        }
+                }
+                for (v, corrections, suffix) in &extra {
+                    let run = ModalRun { corrections, ..m };
+                    for mut m in run_modal(&s, traj, &run, *v, None, 1.0, progress)? {
+                        m.name = format!("{}{suffix}", m.name);
+                        methods.push(m);
                     }
                 }
                 if opts.calibrate_damping
@@ -423,6 +396,7 @@ pub fn evaluate(
         modal_seconds,
         wall_seconds: started.elapsed().as_secs_f64(),
         frames,
+        corrections: chosen,
     })
 }
 
@@ -442,12 +416,14 @@ impl Evaluation {
         let s = &self.setup;
         let truth_ms = self.methods[0].ms_per_step;
         EvalJson {
+            corrections: self.corrections.decisions.clone(),
             dt: s.scene.dt,
             material: s.scene.material.name(),
             methods: self
                 .methods
                 .iter()
                 .map(|m| MethodJson {
+                    corrections: m.corrections.clone(),
                     damping_scale: m.damping_scale,
                     max_node_error: m.max_node_error,
                     modes: m.modes,

@@ -48,7 +48,8 @@ impl<'t> Score<'t> {
 #[derive(Debug, Clone)]
 pub struct MethodResult {
     /// The method (`truth`, `linear`, `linear_modal`, `modal_warping`, `rotation_strain`,
-    /// `warped_linear`, `deepwarp`, and the `_damping_scaled` / `_damping_matched` runs).
+    /// `warped_linear`, `deepwarp`, and the `_uncorrected`, `_no_KEY`, `_damping_scaled` and
+    /// `_damping_matched` runs).
     pub name: String,
     /// Modes r (`None`: the full space).
     pub modes: Option<usize>,
@@ -78,6 +79,8 @@ pub struct MethodResult {
     pub period: Option<f64>,
     /// The probe's free swings: (half amplitude in mesh units, duration in seconds).
     pub swings: Vec<(f64, f64)>,
+    /// The dynamics corrections the run stepped with ([`crate::corrections::LIST`]'s keys).
+    pub corrections: Vec<&'static str>,
 }
 
 impl MethodResult {
@@ -134,6 +137,7 @@ impl Setup {
             log_decrement: None,
             period: None,
             swings: Vec::new(),
+            corrections: Vec::new(),
         }
     }
 }
