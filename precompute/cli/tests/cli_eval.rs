@@ -318,11 +318,177 @@ fn circular_load_reaches_the_runtime_as_the_host_applies_it() {
     }
 }
 
-/// The deformation damping (`--deformation-damping`): the four methods it adds at every r of
-/// the scene, and the claim behind it. A soft beam released from twice its static deflection,
-/// with damping that is mostly stiffness-proportional: the nonlinear truth loses its large
-/// swings far faster than linear modal damping can (K0 acting on the arcs the bent beam swings
-/// along), and the deformation damping recovers most of that.
+/// The corrections a method stepped with, as the JSON lists them.
+fn corrections_of(m: &serde_json::Value) -> Vec<String> {
+    m["corrections"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no corrections field in {m}"))
+        .iter()
+        .map(|c| c.as_str().unwrap().to_string())
+        .collect()
+}
+
+/// With no flags, `deepwarp` and `warped_linear` step with every correction the body's static
+/// measurement shows helps, and the JSON says which and why; `--uncorrected` adds the runs
+/// without any, `--no-corrections` makes the default those runs (the same numbers), and
+/// `--ablations` leaves each one out in turn.
+#[test]
+fn the_default_turns_on_what_helps_and_says_so() {
+    let t = Tmp::new();
+    let (s, v) = tiny_net_eval(&t, &[], &["--uncorrected", "--ablations"]);
+    let decisions = v["corrections"].as_array().unwrap();
+    let keys: Vec<&str> = decisions
+        .iter()
+        .map(|d| d["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "deformation_damping",
+            "period_correction",
+            "whirl_correction"
+        ]
+    );
+    let on: Vec<String> = decisions
+        .iter()
+        .filter(|d| d["on"] == true)
+        .map(|d| d["name"].as_str().unwrap().to_string())
+        .collect();
+    assert!(!on.is_empty(), "{decisions:?}");
+    for d in decisions {
+        let (fitted, none) = (
+            d["residual_fitted"].as_f64().unwrap(),
+            d["residual_none"].as_f64().unwrap(),
+        );
+        // On exactly where the fitted law follows the static measurement better than none.
+        assert_eq!(d["on"] == true, d["helps"] == true, "{d}");
+        assert_eq!(d["helps"] == true, fitted < none, "{d}");
+        if d["on"] == true {
+            assert_eq!(d["reason"], "helps");
+            assert_eq!(d["coefficients"].as_array().unwrap().len(), 8, "{d}");
+        }
+    }
+    for r in [4, 8] {
+        assert_eq!(corrections_of(method(&v, "deepwarp", Some(r))), on);
+        assert_eq!(corrections_of(method(&v, "warped_linear", Some(r))), on);
+        assert!(corrections_of(method(&v, "linear_modal", Some(r))).is_empty());
+        for name in ["deepwarp_uncorrected", "warped_linear_uncorrected"] {
+            let m = method(&v, name, Some(r));
+            assert!(corrections_of(m).is_empty(), "{name}");
+            assert_eq!(m["non_finite"], 0, "{name}");
+        }
+        for key in &on {
+            let m = method(&v, &format!("deepwarp_no_{key}"), Some(r));
+            let left: Vec<String> = on.iter().filter(|k| *k != key).cloned().collect();
+            assert_eq!(corrections_of(m), left);
+        }
+    }
+    let (_, off) = tiny_net_eval(&t, &[], &["--no-corrections"]);
+    assert!(
+        off["corrections"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|d| d["on"] == false && d["reason"] == "turned off")
+    );
+    let names: Vec<&str> = off["methods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        !names.iter().any(|n| n.ends_with("_uncorrected")),
+        "{names:?}"
+    );
+    for r in [4, 8] {
+        let plain = method(&off, "deepwarp", Some(r))["relative_error"].as_f64();
+        let before = method(&v, "deepwarp_uncorrected", Some(r))["relative_error"].as_f64();
+        assert_eq!(plain, before, "r = {r}");
+    }
+    // A correction forced on a body that cannot have it is refused before any work.
+    let linear = std::fs::read_to_string(&s)
+        .unwrap()
+        .replace("rayleigh = [0.1, 0.001]", "rayleigh = [0.1, 0.0]");
+    let p = t.path("no-beta.toml");
+    std::fs::write(&p, linear).unwrap();
+    let out = deepwarp(&[
+        "eval",
+        "--scene",
+        p.to_str().unwrap(),
+        "--deformation-damping",
+    ]);
+    assert_fails(
+        &out,
+        "--deformation-damping scales the stiffness-proportional damping",
+        &[],
+    );
+    // Without B the deformation damping is simply off by default, with the reason.
+    let (_, v) = tiny_net_eval(
+        &t,
+        &[("rayleigh = [0.1, 0.001]", "rayleigh = [0.1, 0.0]")],
+        &[],
+    );
+    let d = &v["corrections"][0];
+    assert_eq!(d["on"], false);
+    assert!(
+        d["reason"]
+            .as_str()
+            .unwrap()
+            .starts_with("not applicable: "),
+        "{d}"
+    );
+}
+
+/// A scene's `[corrections]` table sets the default a run starts from, and the flags act
+/// over it; a bad table is refused with the key.
+#[test]
+fn a_scene_table_sets_the_corrections() {
+    let t = Tmp::new();
+    let table = "[corrections]\nperiod_correction = \"off\"\nwhirl_correction = \"off\"\ndeformation_damping = 2\n";
+    let (s, v) = tiny_net_eval(&t, &[("[[load]]", &format!("{table}[[load]]"))], &[]);
+    assert_eq!(
+        corrections_of(method(&v, "deepwarp", Some(8))),
+        ["deformation_damping"]
+    );
+    assert_eq!(v["corrections"][0]["modes"], 2);
+    let json = t.path("flags.json");
+    let out = deepwarp(&[
+        "eval",
+        "--scene",
+        &s,
+        "--no-deformation-damping",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_ok(&out);
+    let v = common::json(&json);
+    assert!(corrections_of(method(&v, "deepwarp", Some(8))).is_empty());
+    for (from, to, needle) in [
+        (
+            "deformation_damping = 2",
+            "bogus = 2",
+            "corrections: unknown key 'bogus'",
+        ),
+        (
+            "whirl_correction = \"off\"",
+            "whirl_correction = 1",
+            "corrections: whirl_correction = 1: \"auto\", \"off\" or the modes",
+        ),
+    ] {
+        let text = std::fs::read_to_string(&s).unwrap().replace(from, to);
+        let p = t.path("bad-table.toml");
+        std::fs::write(&p, text).unwrap();
+        let out = deepwarp(&["eval", "--scene", p.to_str().unwrap()]);
+        assert_fails(&out, needle, &[]);
+    }
+}
+
+/// The deformation damping alone (`--no-corrections --deformation-damping 2`), and the claim
+/// behind it. A soft beam released from twice its static deflection, with damping that is
+/// mostly stiffness-proportional: the nonlinear truth loses its large swings far faster than
+/// linear modal damping can (K0 acting on the arcs the bent beam swings along), and the
+/// deformation damping recovers most of that.
 #[test]
 fn deformation_damping_follows_the_truth_s_decay() {
     let t = Tmp::new();
@@ -333,32 +499,28 @@ fn deformation_damping_follows_the_truth_s_decay() {
             ("dt = 0.5\nsteps = 6", "dt = 0.5\nsteps = 160"),
             ("until = 1.5", "until = 8"),
         ],
-        &["--deformation-damping", "2"],
+        &[
+            "--no-corrections",
+            "--deformation-damping",
+            "2",
+            "--uncorrected",
+        ],
     );
-    for name in [
-        "linear_modal_deformation_damping",
-        "modal_warping_deformation_damping",
-        "rotation_strain_deformation_damping",
-        "deepwarp_deformation_damping",
-    ] {
-        // At every r of the scene (4 and 8).
+    for name in ["deepwarp", "warped_linear"] {
         for r in [4, 8] {
             let m = method(&v, name, Some(r));
             assert_eq!(m["non_finite"], 0, "{name}, r = {r}");
-            assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
+            assert_eq!(corrections_of(m), ["deformation_damping"]);
         }
     }
-    // Measured: DeepWarp 1.47 → 0.37, linear modal 1.86 → 0.50.
     let err = |name: &str| error_at_8(&v, name);
-    for (plain, deformed) in [
-        ("deepwarp", "deepwarp_deformation_damping"),
-        ("linear_modal", "linear_modal_deformation_damping"),
-    ] {
+    for plain in ["deepwarp", "warped_linear"] {
+        let without = format!("{plain}_uncorrected");
         assert!(
-            err(deformed) < 0.5 * err(plain),
+            err(plain) < 0.5 * err(&without),
             "{plain}: {} with the scene's damping, {} with deformation damping",
-            err(plain),
-            err(deformed)
+            err(&without),
+            err(plain)
         );
     }
     // Zero modes to measure is refused before any work.
@@ -366,61 +528,63 @@ fn deformation_damping_follows_the_truth_s_decay() {
     assert_fails(&out, "at least 1 mode", &[]);
 }
 
-/// The period correction (`--period-correction`): the runs it adds (alone, and with the
-/// deformation damping), each finite; under a load held on (the beam swinging about its
-/// loaded equilibrium, where warping stiffens more than the truth), it brings warped linear
-/// and DeepWarp closer to the truth; it is refused for zero modes.
+/// The period correction alone, and with the deformation damping: each run finite; under a
+/// load held on (the beam swinging about its loaded equilibrium, where warping stiffens more
+/// than the truth), it brings warped linear and DeepWarp closer to the truth; it is refused
+/// for zero modes.
 #[test]
-fn period_correction_adds_its_runs() {
+fn period_correction_brings_the_period_closer() {
     let t = Tmp::new();
     let edits = [
         ("rayleigh = [0.1, 0.001]", "rayleigh = [0.01, 0.01]"),
         ("dt = 0.5\nsteps = 6", "dt = 0.5\nsteps = 60"),
         ("until = 1.5", "until = 30"),
     ];
-    let (s, v) = tiny_net_eval(&t, &edits, &["--period-correction", "2"]);
-    for name in [
-        "warped_linear_period_corrected",
-        "deepwarp_period_corrected",
-    ] {
-        let m = method(&v, name, Some(8));
-        assert_eq!(m["non_finite"], 0, "{name}");
-        assert!(m["relative_error"].as_f64().unwrap().is_finite(), "{name}");
-    }
+    let only = [
+        "--no-corrections",
+        "--period-correction",
+        "2",
+        "--uncorrected",
+    ];
+    let (s, v) = tiny_net_eval(&t, &edits, &only);
     let err = |name: &str| error_at_8(&v, name);
-    // Measured: DeepWarp 0.442 → 0.407, warped linear 0.525 → 0.504.
     for plain in ["deepwarp", "warped_linear"] {
-        let corrected = format!("{plain}_period_corrected");
+        let m = method(&v, plain, Some(8));
+        assert_eq!(m["non_finite"], 0, "{plain}");
+        assert_eq!(corrections_of(m), ["period_correction"]);
+        let without = format!("{plain}_uncorrected");
         assert!(
-            err(&corrected) < 0.98 * err(plain),
+            err(plain) < 0.98 * err(&without),
             "{plain}: {} plain, {} period-corrected",
-            err(plain),
-            err(&corrected)
+            err(&without),
+            err(plain)
         );
     }
-    let (_, v) = tiny_net_eval(
-        &t,
-        &edits,
-        &["--period-correction", "2", "--deformation-damping", "2"],
+    let both = [
+        "--no-whirl-correction",
+        "--period-correction",
+        "2",
+        "--deformation-damping",
+        "2",
+    ];
+    let (_, v) = tiny_net_eval(&t, &edits, &both);
+    let m = method(&v, "deepwarp", Some(8));
+    assert_eq!(m["non_finite"], 0);
+    assert_eq!(
+        corrections_of(m),
+        ["deformation_damping", "period_correction"]
     );
-    for name in [
-        "warped_linear_deformation_damping_period_corrected",
-        "deepwarp_deformation_damping_period_corrected",
-    ] {
-        let m = method(&v, name, Some(8));
-        assert_eq!(m["non_finite"], 0, "{name}");
-    }
     let out = deepwarp(&["eval", "--scene", &s, "--period-correction", "0"]);
     assert_fails(&out, "at least 1 mode", &[]);
 }
 
-/// The whirl correction (`--whirl-correction`): under a field turning about the beam's axis
-/// near the bending period, the runs it adds (alone, and with both other corrections) are
-/// finite, and it brings warped linear and DeepWarp much closer to the truth, whose whirl
-/// turns faster than the linear modes, also with the deformation damping; fewer than two
-/// modes are refused.
+/// The whirl correction: under a field turning about the beam's axis near the bending
+/// period, alone it brings warped linear and DeepWarp much closer to the truth, whose whirl
+/// turns faster than the linear modes; with both other corrections DeepWarp does better still
+/// (the deformation damping takes the radial share of the whirl plane's motion, so it does not
+/// over-damp the whirl); fewer than two modes are refused.
 #[test]
-fn whirl_correction_adds_its_runs() {
+fn whirl_correction_follows_the_whirl() {
     let t = Tmp::new();
     let edits = [
         ("rayleigh = [0.1, 0.001]", "rayleigh = [0.01, 0.01]"),
@@ -431,22 +595,28 @@ fn whirl_correction_adds_its_runs() {
             "time = \"ramp\"\nuntil = 4.0\naxis = [1.0, 0.0, 0.0]\nperiod = 14.0\n",
         ),
     ];
-    let (s, v) = tiny_net_eval(&t, &edits, &["--whirl-correction", "2"]);
-    for name in ["warped_linear_whirl_corrected", "deepwarp_whirl_corrected"] {
-        let m = method(&v, name, Some(8));
-        assert_eq!(m["non_finite"], 0, "{name}");
-    }
+    let only = [
+        "--no-corrections",
+        "--whirl-correction",
+        "2",
+        "--uncorrected",
+    ];
+    let (s, v) = tiny_net_eval(&t, &edits, &only);
     let err = |name: &str| error_at_8(&v, name);
     // Measured: DeepWarp 0.639 → 0.220, warped linear 0.722 → 0.391.
     for (plain, most) in [("deepwarp", 0.5), ("warped_linear", 0.7)] {
-        let corrected = format!("{plain}_whirl_corrected");
+        let m = method(&v, plain, Some(8));
+        assert_eq!(m["non_finite"], 0, "{plain}");
+        assert_eq!(corrections_of(m), ["whirl_correction"]);
+        let without = format!("{plain}_uncorrected");
         assert!(
-            err(&corrected) < most * err(plain),
+            err(plain) < most * err(&without),
             "{plain}: {} plain, {} whirl-corrected",
-            err(plain),
-            err(&corrected)
+            err(&without),
+            err(plain)
         );
     }
+    let whirl_only = err("deepwarp");
     let all = [
         "--whirl-correction",
         "2",
@@ -456,21 +626,11 @@ fn whirl_correction_adds_its_runs() {
         "2",
     ];
     let (_, v) = tiny_net_eval(&t, &edits, &all);
-    for name in [
-        "warped_linear_deformation_damping_period_corrected_whirl_corrected",
-        "deepwarp_deformation_damping_period_corrected_whirl_corrected",
-    ] {
-        let m = method(&v, name, Some(8));
-        assert_eq!(m["non_finite"], 0, "{name}");
-    }
-    // The deformation damping takes the radial share of the whirl plane's motion, so it does
-    // not over-damp the whirl. Measured: DeepWarp with all three 0.174 against the whirl
-    // correction alone 0.220 (0.381 with the full extra damping on the whirl).
-    let whirl_only = err("deepwarp_whirl_corrected");
-    let all_three = error_at_8(
-        &v,
-        "deepwarp_deformation_damping_period_corrected_whirl_corrected",
-    );
+    let m = method(&v, "deepwarp", Some(8));
+    assert_eq!(m["non_finite"], 0);
+    assert_eq!(corrections_of(m).len(), 3);
+    // Measured: DeepWarp with all three 0.174 against the whirl correction alone 0.220.
+    let all_three = error_at_8(&v, "deepwarp");
     assert!(all_three < whirl_only, "{all_three} vs {whirl_only}");
     let out = deepwarp(&["eval", "--scene", &s, "--whirl-correction", "1"]);
     assert_fails(&out, "at least 2 modes", &[]);

@@ -1,6 +1,7 @@
 //! The dynamics corrections' flags of `build` and `eval`, made from the one list
-//! ([`deepwarp_eval::corrections::LIST`]): `--no-corrections`, and per correction `--FLAG
-//! [MODES]` (on, measured on MODES modes, whether or not it helps) and `--no-FLAG` (off).
+//! ([`deepwarp_eval::corrections::LIST`]): `--no-corrections` (every one off but those its
+//! own flag turns on), and per correction `--FLAG [MODES]` (on, measured on MODES modes,
+//! whether or not it helps) and `--no-FLAG` (off).
 //! Without any, each correction is on where the body's static measurement shows it helps.
 //! The library says what a body lacks by its setting ([`CorrectionError`]); here it is said by
 //! the flags that change it.
@@ -48,13 +49,11 @@ impl FromArgMatches for CorrectionArgs {
 
 impl Args for CorrectionArgs {
     fn augment_args(cmd: Command) -> Command {
-        let forced: Vec<&'static str> = LIST.iter().map(|e| e.flag).collect();
         let mut cmd = cmd.arg(
             Arg::new(NO_CORRECTIONS)
                 .long(NO_CORRECTIONS)
                 .action(ArgAction::SetTrue)
-                .conflicts_with_all(&forced)
-                .help("Step with none of the dynamics corrections (each is on by default where the body's static measurement shows it helps)"),
+                .help("Step with none of the dynamics corrections but those turned on by their own flag (each is on by default where the body's static measurement shows it helps)"),
         );
         for e in &LIST {
             cmd = cmd
@@ -160,9 +159,10 @@ mod tests {
         let r = parse(&["--no-deformation-damping"]).unwrap();
         assert_eq!(r, Request::default().with(DeformationDamping, Setting::Off));
         assert_eq!(parse(&["--no-corrections"]).unwrap(), Request::none());
+        let only = parse(&["--no-corrections", "--whirl-correction"]).unwrap();
+        assert_eq!(only, Request::none().with(WhirlCorrection, Setting::On(2)));
         for bad in [
-            &["--no-corrections", "--whirl-correction"][..],
-            &["--period-correction", "--no-period-correction"],
+            &["--period-correction", "--no-period-correction"][..],
             &["--deformation-damping", "x"],
         ] {
             assert!(parse(bad).is_err(), "{bad:?}");
