@@ -295,12 +295,12 @@ fn build_fails(t: &Tmp, mesh: &str, extra: &[&str], needle: &str) {
 fn build_with_deformation_damping_then_play_works() {
     let t = Tmp::new();
     let mesh = small_beam(&t);
-    let (plain, _) = build(&t, &mesh, "plain", &["--warping"]);
+    let (plain, _) = build(&t, &mesh, "plain", &["--warping", "--no-corrections"]);
     let (asset, b) = build(
         &t,
         &mesh,
         "deformed",
-        &["--warping", "--deformation-damping", "2"],
+        &["--warping", "--no-corrections", "--deformation-damping", "2"],
     );
     let c = b["deformation_damping"].as_array().unwrap();
     assert_eq!(c.len(), 12);
@@ -348,12 +348,12 @@ fn build_with_deformation_damping_then_play_works() {
 fn build_with_period_correction_then_play_works() {
     let t = Tmp::new();
     let mesh = small_beam(&t);
-    let (plain, _) = build(&t, &mesh, "plain", &["--warping"]);
+    let (plain, _) = build(&t, &mesh, "plain", &["--warping", "--no-corrections"]);
     let (asset, b) = build(
         &t,
         &mesh,
         "corrected",
-        &["--warping", "--period-correction", "2"],
+        &["--warping", "--no-corrections", "--period-correction", "2"],
     );
     let c = b["period_correction"].as_array().unwrap();
     assert_eq!(c.len(), 12);
@@ -414,12 +414,12 @@ fn build_with_period_correction_then_play_works() {
 fn build_with_whirl_correction_then_play_works() {
     let t = Tmp::new();
     let mesh = small_beam(&t);
-    let (plain, _) = build(&t, &mesh, "plain", &["--warping"]);
+    let (plain, _) = build(&t, &mesh, "plain", &["--warping", "--no-corrections"]);
     let (asset, b) = build(
         &t,
         &mesh,
         "whirl",
-        &["--warping", "--whirl-correction", "2"],
+        &["--warping", "--no-corrections", "--whirl-correction", "2"],
     );
     let c = b["whirl_correction"].as_array().unwrap();
     assert_eq!(c.len(), 12);

@@ -180,10 +180,13 @@ fn quick_stress_of_a_network_asset_keeps_the_guard_and_round_trips() {
     assert!(decoded.net.is_some() && decoded.warping);
     assert_eq!(decoded.to_bytes().unwrap(), bytes);
 
+    // Built with the defaults, it has the corrections the beam's measurement shows help,
+    // the whirl correction among them: so every case runs.
+    assert!(!decoded.whirl_correction.is_empty());
     let j = t.s("s.json");
     assert_ok(&stress(&asset, &j, &[]));
     let v = json(Path::new(&j));
-    check_cases(&v, &[WHIRL]);
+    check_cases(&v, &[]);
     let bound = v["correction_bound"].as_f64().unwrap();
     assert!(bound > 0.0);
     for c in v["cases"].as_array().unwrap() {
