@@ -713,3 +713,91 @@ fn the_i8_rows_take_the_scene_s_i8_file() {
         assert_fails(&out, needle, &[&json]);
     }
 }
+
+/// `build --scene` writes the asset `eval` scored as `deepwarp` on that scene: the same
+/// corrections with the same coefficients (decided the same way, from the same modes), the
+/// scene's largest r, its network with f32 weights, warping, and its output nodes; --modes
+/// picks another of the scene's r and nothing else; body flags beside --scene are refused.
+#[test]
+fn build_from_a_scene_ships_what_eval_scored() {
+    use deepwarp_learn::asset::ModalAsset;
+    let t = Tmp::new();
+    let (s, v) = tiny_net_eval(&t, &[], &[]);
+    let (asset, json) = (t.path("scene.dwa"), t.path("build.json"));
+    let args = [
+        "build",
+        "--scene",
+        &s,
+        "-o",
+        asset.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ];
+    assert_ok(&deepwarp(&args));
+    let b = common::json(&json);
+    assert_eq!(b["corrections"], v["corrections"]);
+    assert_eq!(
+        (&b["modes"], &b["warping"], &b["net"], &b["phi"]),
+        (&8.into(), &true.into(), &"f32".into(), &"f32".into())
+    );
+    assert_eq!(b["output_nodes"], v["output_nodes"]);
+    let decoded = ModalAsset::from_bytes(&std::fs::read(&asset).unwrap()).unwrap();
+    let want = |k: usize| -> Vec<[f64; 3]> {
+        let d = &v["corrections"][k];
+        if d["on"] != true {
+            return Vec::new();
+        }
+        // The asset stores them as f32.
+        let c: Vec<[f64; 3]> = serde_json::from_value(d["coefficients"].clone()).unwrap();
+        c.iter().map(|x| x.map(|v| f64::from(v as f32))).collect()
+    };
+    assert_eq!(decoded.deformation_damping, want(0));
+    assert_eq!(decoded.period_correction, want(1));
+    assert_eq!(decoded.whirl_correction, want(2));
+    assert!(decoded.net.is_some() && decoded.warping);
+
+    // Another of the scene's r: the same coefficients, cut to its modes.
+    let small = t.path("r4.dwa");
+    let out = deepwarp(&[
+        "build",
+        "--scene",
+        &s,
+        "--modes",
+        "4",
+        "-o",
+        small.to_str().unwrap(),
+    ]);
+    assert_ok(&out);
+    let decoded = ModalAsset::from_bytes(&std::fs::read(&small).unwrap()).unwrap();
+    assert_eq!(decoded.mode_count(), 4);
+    let cut: Vec<[f64; 3]> = want(0).into_iter().take(4).collect();
+    assert_eq!(decoded.deformation_damping, cut);
+
+    let bad = t.path("bad.dwa");
+    let o = bad.to_str().unwrap();
+    for (extra, needle) in [
+        (
+            &["--modes", "5"][..],
+            "--modes 5: the scene evaluates r = [4, 8]",
+        ),
+        (&["--young", "1e6"], "cannot be used with"),
+        (&["--warping"], "cannot be used with"),
+    ] {
+        let mut a = vec!["build", "--scene", &s, "-o", o];
+        a.extend_from_slice(extra);
+        assert_fails(&deepwarp(&a), needle, &[&bad]);
+    }
+    let no_net = std::fs::read_to_string(&s)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("net = "))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let p = t.path("no-net.toml");
+    std::fs::write(&p, no_net).unwrap();
+    let out = deepwarp(&["build", "--scene", p.to_str().unwrap(), "-o", o]);
+    assert_fails(&out, "the scene has no net", &[&bad]);
+    // Without --scene the body flags are required, named one at a time.
+    let out = deepwarp(&["build", "--material", "neo-hookean", "-o", o]);
+    assert_fails(&out, "--mesh is required (or give --scene)", &[&bad]);
+}

@@ -300,7 +300,12 @@ fn build_with_deformation_damping_then_play_works() {
         &t,
         &mesh,
         "deformed",
-        &["--warping", "--no-corrections", "--deformation-damping", "2"],
+        &[
+            "--warping",
+            "--no-corrections",
+            "--deformation-damping",
+            "2",
+        ],
     );
     let c = b["deformation_damping"].as_array().unwrap();
     assert_eq!(c.len(), 12);
