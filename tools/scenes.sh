@@ -33,14 +33,9 @@ if [ "$TABLES_ONLY" = 0 ]; then
     elif [ -n "$SCALE" ]; then
       EXTRA=(--damping-scale "$SCALE")
     fi
-    # The runtime's deformation damping (the scene's own Rayleigh coefficients; no fitting),
-    # period correction and whirl correction: measured on static equilibria along the 6, 2 and
-    # 2 lowest modes, which on the dragon (15k nodes) would take longer than its whole
-    # evaluation, so they are left out there.
-    case "$N" in
-      dragon-*) ;;
-      *) EXTRA+=(--deformation-damping 6 --period-correction 2 --whirl-correction 2) ;;
-    esac
+    # Every scene runs DeepWarp's default (the corrections its static measurement shows help)
+    # beside the same runs with none (--uncorrected) and with each one left out (--ablations).
+    EXTRA+=(--uncorrected --ablations)
     "$D" eval --scene "$S" --report "docs/scenes/$N" --json "docs/scenes/$N/eval.json" "${EXTRA[@]}" > /dev/null
     if [ "$N" = cylinder-dt50 ]; then
       SCALE=$(python3 -c "import json; m=[m for m in json.load(open('docs/scenes/$N/eval.json'))['methods'] if m['name']=='deepwarp_damping_matched']; print(m[0]['damping_scale'] if m else '')")
@@ -50,26 +45,41 @@ if [ "$TABLES_ONLY" = 0 ]; then
 fi
 python3 - <<'PY'
 import glob, json, os
-rows, checks, scaled_rows, deformed_rows, deformed_checks = [], [], [], [], []
-period_rows, period_checks = [], []
-whirl_rows, whirl_checks = [], []
+rows, checks, scaled_rows, before_rows, before_checks, decisions = [], [], [], [], [], []
+dt = lambda x: "–" if x is None else f"{x:.3f}"
 for path in sorted(glob.glob("docs/scenes/*/eval.json")):
     e = json.load(open(path))
     name = e["name"]
     ms = {(m["name"], m["modes"], m["quant"]): m for m in e["methods"]}
     truth = ms[("truth", None, None)]
     rs = sorted({m["modes"] for m in e["methods"] if m["modes"] is not None})
+    on = [d["name"] for d in e.get("corrections", []) if d["on"]]
+    for d in e.get("corrections", []):
+        res = "" if d["residual_fitted"] is None else f" (static residual {d['residual_fitted']:.3g} fitted against {d['residual_none']:.3g} with none)"
+        decisions.append(f"- {name}: `{d['name']}` {'on' if d['on'] else 'off'}: {d['reason']}{res}.")
     for r in rs:
         get = lambda n, q=None: ms.get((n, r, q))
         dw, lm, mw, rsw = get("deepwarp", "f32"), get("linear_modal"), get("modal_warping"), get("rotation_strain")
         if not (dw and lm and mw and rsw):
             continue
-        rows.append(f"| {name} | {r} | {truth['ms_per_step']:.1f} | {lm['relative_error']:.3f} | {mw['relative_error']:.3f} | {rsw['relative_error']:.3f} | {dw['relative_error']:.3f} | {get('deepwarp','i8')['relative_error'] if get('deepwarp','i8') else float('nan'):.3f} | {dw['ms_per_step']:.3f} | {dw['speedup_vs_truth']:.0f}× |")
+        i8 = get("deepwarp", "i8")
+        rows.append(f"| {name} | {r} | {truth['ms_per_step']:.1f} | {lm['relative_error']:.3f} | {mw['relative_error']:.3f} | {rsw['relative_error']:.3f} | {dw['relative_error']:.3f} | {i8['relative_error'] if i8 else float('nan'):.3f} | {dw['ms_per_step']:.3f} | {dw['speedup_vs_truth']:.0f}× |")
         best = min(mw["relative_error"], rsw["relative_error"])
         ok1 = dw["relative_error"] <= 0.5 * best
         ok2 = dw["relative_error"] <= 0.2 * lm["relative_error"]
         checks.append(f"- {name}, r = {r}: DeepWarp / best geometric warp = {dw['relative_error']/best:.2f} (target ≤ 0.5: {'met' if ok1 else 'missed'}); DeepWarp / linear modal = {dw['relative_error']/lm['relative_error']:.2f} (target ≤ 0.2: {'met' if ok2 else 'missed'}).")
-    dt = lambda x: "–" if x is None else f"{x:.3f}"
+        # Before (no correction) and after (the default), with each correction left out, in one run.
+        un = get("deepwarp_uncorrected", "f32")
+        if un:
+            ablated = [(k, get(f"deepwarp_no_{k}", "f32")) for k in on]
+            ablated = [(k, m) for k, m in ablated if m]
+            runs = [("none", un)] + [(f"all but {k}", m) for k, m in ablated] + [("default", dw)]
+            best_run = min(runs, key=lambda x: x[1]["relative_error"])
+            cells = " | ".join(f"{m['relative_error']:.4f}" for _, m in runs)
+            labels = ", ".join(l for l, _ in runs)
+            before_rows.append(f"| {name} | {r} | {', '.join(on) or '–'} | {labels} | {cells} | {best_run[0]} | {dw['relative_error'] / best_run[1]['relative_error']:.3f} | {dt(truth['probe_period_s'])} | {dt(un['probe_period_s'])} → {dt(dw['probe_period_s'])} | {un['ms_per_step']:.3f} → {dw['ms_per_step']:.3f} |")
+            ok = dw["relative_error"] <= best_run[1]["relative_error"]
+            before_checks.append(f"- {name}, r = {r}: the default's error {dw['relative_error']:.4f} against the best of these runs ({best_run[0]}, {best_run[1]['relative_error']:.4f}): {'as accurate or more' if ok else 'less accurate (missed)'}; against no correction {un['relative_error']:.4f}.")
     for m in e["methods"]:
         if m["name"] == "deepwarp_damping_matched":
             base = ms.get(("deepwarp", m["modes"], "f32"))
@@ -85,75 +95,24 @@ for path in sorted(glob.glob("docs/scenes/*/eval.json")):
             ok2 = m["relative_error"] <= 0.2 * lm["relative_error"]
             scaled_rows.append(f"| {name} | {r} | {m['damping_scale']:.3f} | {lm['relative_error']:.3f} | {mw['relative_error']:.3f} | {rsw['relative_error']:.3f} | {base['relative_error']:.3f} → {m['relative_error']:.3f} | {dt(truth['probe_log_decrement'])} | {dt(base['probe_log_decrement'])} → {dt(m['probe_log_decrement'])} |")
             checks.append(f"- {name}, r = {r}, with the damping factor fitted on cylinder-dt50 applied to every modal method: DeepWarp / best geometric warp = {m['relative_error']/best:.2f} ({'met' if ok1 else 'missed'}); DeepWarp / linear modal = {m['relative_error']/lm['relative_error']:.2f} ({'met' if ok2 else 'missed'}).")
-    for m in e["methods"]:
-        if m["name"] != "deepwarp_deformation_damping":
-            continue
-        r = m["modes"]
-        base = ms.get(("deepwarp", r, "f32"))
-        plain = [ms.get((n, r, None)) for n in ("linear_modal", "modal_warping", "rotation_strain")]
-        same = [ms.get((n + "_deformation_damping", r, None)) for n in ("linear_modal", "modal_warping", "rotation_strain")]
-        if not all(plain + same):
-            continue
-        e0 = m["relative_error"]
-        best_plain = min(plain[1]["relative_error"], plain[2]["relative_error"])
-        best_same = min(same[1]["relative_error"], same[2]["relative_error"])
-        deformed_rows.append(f"| {name} | {r} | {base['relative_error']:.3f} → {e0:.3f} | {plain[0]['relative_error']:.3f} / {same[0]['relative_error']:.3f} | {plain[1]['relative_error']:.3f} / {same[1]['relative_error']:.3f} | {plain[2]['relative_error']:.3f} / {same[2]['relative_error']:.3f} | {dt(truth['probe_log_decrement'])} | {dt(base['probe_log_decrement'])} → {dt(m['probe_log_decrement'])} | {base['ms_per_step']:.3f} → {m['ms_per_step']:.3f} |")
-        v = lambda x, t: f"{x:.2f} ({'met' if x <= t else 'missed'})"
-        deformed_checks.append(f"- {name}, r = {r}: against the scene-damped methods, DeepWarp / best geometric warp = {v(e0 / best_plain, 0.7)}, DeepWarp / linear modal = {v(e0 / plain[0]['relative_error'], 0.35)}; against the same methods with the deformation damping too, {v(e0 / best_same, 0.7)} and {v(e0 / same[0]['relative_error'], 0.35)}.")
-    for m in e["methods"]:
-        if m["name"] != "deepwarp_deformation_damping_period_corrected":
-            continue
-        r = m["modes"]
-        dd = ms.get(("deepwarp_deformation_damping", r, "f32"))
-        plain = [ms.get((n, r, None)) for n in ("linear_modal", "modal_warping", "rotation_strain")]
-        if not (dd and all(plain)):
-            continue
-        e0 = m["relative_error"]
-        best_plain = min(plain[1]["relative_error"], plain[2]["relative_error"])
-        period_rows.append(f"| {name} | {r} | {dd['relative_error']:.3f} → {e0:.3f} | {plain[0]['relative_error']:.3f} | {best_plain:.3f} | {dt(truth['probe_period_s'])} | {dt(dd['probe_period_s'])} → {dt(m['probe_period_s'])} | {dt(truth['probe_log_decrement'])} | {dt(dd['probe_log_decrement'])} → {dt(m['probe_log_decrement'])} | {dd['ms_per_step']:.3f} → {m['ms_per_step']:.3f} |")
-        v = lambda x, t: f"{x:.2f} ({'met' if x <= t else 'missed'})"
-        period_checks.append(f"- {name}, r = {r}: against the scene-damped methods, DeepWarp / best geometric warp = {v(e0 / best_plain, 0.7)}, DeepWarp / linear modal = {v(e0 / plain[0]['relative_error'], 0.35)}.")
-    for m in e["methods"]:
-        if m["name"] != "deepwarp_deformation_damping_period_corrected_whirl_corrected":
-            continue
-        r = m["modes"]
-        pc = ms.get(("deepwarp_deformation_damping_period_corrected", r, "f32"))
-        plain = [ms.get((n, r, None)) for n in ("linear_modal", "modal_warping", "rotation_strain")]
-        if not (pc and all(plain)):
-            continue
-        e0 = m["relative_error"]
-        best_plain = min(plain[1]["relative_error"], plain[2]["relative_error"])
-        whirl_rows.append(f"| {name} | {r} | {pc['relative_error']:.3f} → {e0:.3f} | {plain[0]['relative_error']:.3f} | {best_plain:.3f} | {dt(truth['probe_period_s'])} | {dt(pc['probe_period_s'])} → {dt(m['probe_period_s'])} | {pc['ms_per_step']:.3f} → {m['ms_per_step']:.3f} |")
-        v = lambda x, t: f"{x:.2f} ({'met' if x <= t else 'missed'})"
-        whirl_checks.append(f"- {name}, r = {r}: against the scene-damped methods, DeepWarp / best geometric warp = {v(e0 / best_plain, 0.7)}, DeepWarp / linear modal = {v(e0 / plain[0]['relative_error'], 0.35)}.")
     if "dragon" in name:
-        dw = [m for m in e["methods"] if m["name"] == "deepwarp" and m["quant"] == "f32"]
-        for m in dw:
+        for m in [m for m in e["methods"] if m["name"] == "deepwarp" and m["quant"] == "f32"]:
             checks.append(f"- {name}, r = {m['modes']}: DeepWarp is {m['speedup_vs_truth']:.0f}× faster per step than the truth (target ≥ 1000×: {'met' if m['speedup_vs_truth'] >= 1000 else 'missed'}).")
 table = [
+    "DeepWarp is the default configuration (`deepwarp`: stiffness warping, the network, and the dynamics corrections each scene's static measurement shows help; the decisions are listed below); linear modal and the geometric warps are the scene-damped baselines.", "",
     "| scene | r | truth ms/step | linear modal | modal warping | rotation-strain | DeepWarp f32 | DeepWarp i8 | DeepWarp ms/step | speed-up vs truth |",
     "|---|---|---|---|---|---|---|---|---|---|",
 ] + rows
+table += ["", "The dynamics corrections before and after, in one run (`eval --uncorrected --ablations`): DeepWarp f32 with no correction, with every correction the default has but one, and the default. The corrections are decided on the truth's static equilibria (`docs/dynamics.md`), never on the trajectory scored here.", "",
+          "| scene | r | corrections on | runs | errors (same order) | best run | default / best | truth probe period (s) | DeepWarp probe period (s), none → default | DeepWarp ms/step, none → default |",
+          "|---|---|---|---|---|---|---|---|---|---|"] + before_rows
+table += ["", "What each scene's measurement decided:", ""] + decisions
 scaled = [
     "| scene | r | damping factor | linear modal | modal warping | rotation-strain | DeepWarp f32 (scene damping → scaled) | truth log decrement | DeepWarp log decrement |",
     "|---|---|---|---|---|---|---|---|---|",
 ] + scaled_rows
-table += ["", "The same scenes with one factor on the Rayleigh coefficients of every modal method, fitted on `cylinder-dt50` so that DeepWarp's probe decay matches the truth's (`--calibrate-damping`) and applied unchanged here (`--damping-scale`): linear damping on the modes dissipates less than the nonlinear reference does.", ""] + scaled
-if deformed_rows:
-    table += ["", "The runtime's deformation damping (`build`/`eval --deformation-damping`, `docs/dynamics.md`): the scene's own Rayleigh coefficients, plus the stiffness-proportional damping the nonlinear body's deformed poses show, measured on the truth's static equilibria (no trajectory fitting). Each baseline column gives the scene-damped run / the same method with the deformation damping.", "",
-              "| scene | r | DeepWarp f32 (scene damping → deformation damping) | linear modal | modal warping | rotation-strain | truth log decrement | DeepWarp log decrement | DeepWarp ms/step |",
-              "|---|---|---|---|---|---|---|---|---|"] + deformed_rows
-    checks += ["", "Targets with the deformation damping (trajectory: DeepWarp ≤ 0.7 × the best geometric warp and ≤ 0.35 × linear modal at the same r):", ""] + deformed_checks
-if period_rows:
-    table += ["", "The runtime's period correction on top (`build`/`eval --period-correction`, `docs/dynamics.md`): a modal mass per mode that gives stiffness warping the period the nonlinear body has about a loaded equilibrium, measured on both's static equilibria along the 2 lowest modes (no trajectory fitting). DeepWarp runs with the deformation damping → with the deformation damping and the period correction; the baselines are scene-damped.", "",
-              "| scene | r | DeepWarp f32 (deformation damping → + period correction) | linear modal | best geometric warp | truth probe period (s) | DeepWarp probe period (s) | truth log decrement | DeepWarp log decrement | DeepWarp ms/step |",
-              "|---|---|---|---|---|---|---|---|---|---|"] + period_rows
-    checks += ["", "Targets with the deformation damping and the period correction (trajectory: DeepWarp ≤ 0.7 × the best geometric warp and ≤ 0.35 × linear modal at the same r):", ""] + period_checks
-if whirl_rows:
-    table += ["", "The runtime's whirl correction on top (`build`/`eval --whirl-correction`, `docs/dynamics.md`): where a deflection turns about the body's axis, the modal centrifugal load keeps only the share that is left once it is rotated back to the rest frame, as warping rotates every other load, measured at warping's static equilibria along the 2 lowest modes (no trajectory fitting). A swing in one plane is unchanged. DeepWarp runs with the deformation damping and the period correction → with the whirl correction too; the baselines are scene-damped.", "",
-              "| scene | r | DeepWarp f32 (deformation damping + period correction → + whirl correction) | linear modal | best geometric warp | truth probe period (s) | DeepWarp probe period (s) | DeepWarp ms/step |",
-              "|---|---|---|---|---|---|---|---|"] + whirl_rows
-    checks += ["", "Targets with all three dynamics corrections (trajectory: DeepWarp ≤ 0.7 × the best geometric warp and ≤ 0.35 × linear modal at the same r):", ""] + whirl_checks
+table += ["", "The same scenes with one factor on the Rayleigh coefficients of every modal method, fitted on `cylinder-dt50` so that DeepWarp's probe decay matches the truth's (`--calibrate-damping`) and applied unchanged here (`--damping-scale`).", ""] + scaled
+checks += ["", "The default against the runs without one or all of its corrections:", ""] + before_checks
 text = "\n".join(table) + "\n\nRelative trajectory error against the full nonlinear Newmark truth (all steps, all output nodes); times are medians per step in the same run. Per-scene reports, plots and every method: `docs/scenes/NAME/report.md`. Regenerate with `bash tools/scenes.sh`.\n\nTargets:\n\n" + "\n".join(checks) + "\n"
 open("docs/scenes/README.md", "w").write("# Shipped scenes: error against run time\n\n" + text)
 
@@ -171,15 +130,12 @@ def splice(path, body, begin="<!-- scenes:begin -->", end="<!-- scenes:end -->")
 splice("docs/results.md", text)
 
 # README.md's one table: per shipped scene (fixtures/scenes/NAME.toml, the golden tests' aside)
-# at its largest r, DeepWarp f32 with the most dynamics corrections its report has (the
-# shipped asset's configuration) against the scene-damped linear modal and the better of the
-# two geometric warps at the same r.
-FULL = "deepwarp_deformation_damping_period_corrected_whirl_corrected"
+# at its largest r, the default DeepWarp (f32 weights) against the scene-damped linear modal
+# and the better of the two geometric warps at the same r.
 summary = [
-    "| scene | r | linear modal | best geometric warp | DeepWarp | DeepWarp method (f32) | truth ms/step | DeepWarp ms/step | speed-up vs truth |",
-    "|---|---|---|---|---|---|---|---|---|",
+    "| scene | r | linear modal | best geometric warp | DeepWarp | truth ms/step | DeepWarp ms/step | speed-up vs truth |",
+    "|---|---|---|---|---|---|---|---|",
 ]
-configs = {}
 for path in sorted(glob.glob("docs/scenes/*/eval.json")):
     name = os.path.basename(os.path.dirname(path))
     if name.startswith("golden-") or not os.path.exists(f"fixtures/scenes/{name}.toml"):
@@ -191,11 +147,9 @@ for path in sorted(glob.glob("docs/scenes/*/eval.json")):
     lm = ms[("linear_modal", r, None)]
     warps = [(ms[(n, r, None)], label) for n, label in (("modal_warping", "modal warping"), ("rotation_strain", "rotation-strain"))]
     best, label = min(warps, key=lambda w: w[0]["relative_error"])
-    dw = ms.get((FULL, r, "f32")) or ms[("deepwarp", r, "f32")]
-    configs.setdefault(dw["name"], []).append(name)
-    summary.append(f"| {name} | {r} | {lm['relative_error']:.3f} | {best['relative_error']:.3f} ({label}) | {dw['relative_error']:.3f} | `{dw['name']}` | {truth['ms_per_step']:.1f} | {dw['ms_per_step']:.3f} | {dw['speedup_vs_truth']:.0f}× |")
-which = "; ".join(f"`{method}` on {', '.join(scenes)}" for method, scenes in configs.items())
-summary += ["", f"DeepWarp is, with f32 weights, the reports' {which}."]
+    dw = ms[("deepwarp", r, "f32")]
+    summary.append(f"| {name} | {r} | {lm['relative_error']:.3f} | {best['relative_error']:.3f} ({label}) | {dw['relative_error']:.3f} | {truth['ms_per_step']:.1f} | {dw['ms_per_step']:.3f} | {dw['speedup_vs_truth']:.0f}× |")
+summary += ["", "DeepWarp is the default configuration with f32 weights: what `deepwarp build --scene fixtures/scenes/NAME.toml` ships (stiffness warping, the network, and the dynamics corrections the scene's static measurement shows help)."]
 splice("README.md", "\n".join(summary) + "\n", "<!-- results:begin -->", "<!-- results:end -->")
 print(text)
 PY

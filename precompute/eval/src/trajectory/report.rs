@@ -10,12 +10,28 @@ use deepwarp_fem::mesh::vtu;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Each method family's colour in both charts (Okabe–Ito, then greys); the damping-scaled
-/// and -matched runs share their family's colour (hollow dots, dotted lines).
+/// A method's family and, for a variant run (damping-scaled or -matched, uncorrected, or
+/// without one correction), what sets it apart: `("deepwarp", Some("without whirl_correction"))`.
+fn variant_of(name: &str) -> (&str, Option<String>) {
+    if let Some(f) = name.strip_suffix("_damping_scaled") {
+        return (f, Some("damping scaled".into()));
+    }
+    if let Some(f) = name.strip_suffix("_damping_matched") {
+        return (f, Some("damping matched".into()));
+    }
+    if let Some(f) = name.strip_suffix("_uncorrected") {
+        return (f, Some("uncorrected".into()));
+    }
+    match name.split_once("_no_") {
+        Some((f, key)) => (f, Some(format!("without {key}"))),
+        None => (name, None),
+    }
+}
+
+/// Each method family's colour in both charts (Okabe–Ito, then greys); its variant runs share
+/// their family's colour (hollow dots, dotted lines).
 fn family_colour(name: &str) -> &'static str {
-    let family = name
-        .trim_end_matches("_damping_scaled")
-        .trim_end_matches("_damping_matched");
+    let family = variant_of(name).0;
     match family {
         "truth" => "#000000",
         "linear" => "#666666",
@@ -75,6 +91,27 @@ impl Evaluation {
                 i8.display()
             );
         }
+        let (on, off): (Vec<_>, Vec<_>) = self.corrections.decisions.iter().partition(|d| d.on);
+        let names = |ds: &[&crate::corrections::Decision]| {
+            ds.iter()
+                .map(|d| format!("`{}` ({})", d.name, d.reason))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = writeln!(
+            md,
+            "Dynamics corrections of `warped_linear` and `deepwarp`, decided on the truth's static equilibria: on {}; off {}.\n",
+            if on.is_empty() {
+                "none".into()
+            } else {
+                names(&on)
+            },
+            if off.is_empty() {
+                "none".into()
+            } else {
+                names(&off)
+            },
+        );
         if !self.truth_converged {
             let _ = writeln!(
                 md,
@@ -115,6 +152,7 @@ impl Evaluation {
                             m.name.as_str(),
                             "linear_modal"
                                 | "deepwarp"
+                                | "deepwarp_uncorrected"
                                 | "deepwarp_damping_matched"
                                 | "deepwarp_damping_scaled"
                         )
@@ -146,7 +184,10 @@ impl Evaluation {
             for m in methods.iter().filter(|m| {
                 (m.name == "linear" && m.modes.is_none())
                     || (m.modes == r_max
-                        && matches!(m.name.as_str(), "linear_modal" | "deepwarp")
+                        && matches!(
+                            m.name.as_str(),
+                            "linear_modal" | "deepwarp" | "deepwarp_uncorrected"
+                        )
                         && matches!(m.quant, None | Some("f32")))
             }) {
                 if let Some(p) = m.period {
@@ -204,8 +245,7 @@ impl Evaluation {
                 .map(|m| Series {
                     colour: Some(family_colour(&m.name).into()),
                     marker: marker(m),
-                    hollow: m.name.ends_with("_damping_scaled")
-                        || m.name.ends_with("_damping_matched"),
+                    hollow: variant_of(&m.name).1.is_some(),
                     note: m.name.starts_with("deepwarp").then(|| {
                         let mut n = format!("DeepWarp r={}", m.modes_text());
                         if let Some(q) = m.quant {
@@ -215,6 +255,8 @@ impl Evaluation {
                             n.push_str(&format!(", damping ×{}", m.damping_scale));
                         } else if m.name.ends_with("_damping_matched") {
                             n.push_str(&format!(", damping matched ×{:.2}", m.damping_scale));
+                        } else if let Some(v) = variant_of(&m.name).1 {
+                            n.push_str(&format!(", {v}"));
                         }
                         n
                     }),
@@ -241,7 +283,8 @@ impl Evaluation {
                 || (m.modes == r_max
                     && m.modes.is_some()
                     && matches!(m.quant, None | Some("f32"))
-                    && m.name != "warped_linear")
+                    && !m.name.starts_with("warped_linear")
+                    && !m.name.contains("_no_"))
         };
         Chart {
             title: format!(
@@ -267,7 +310,7 @@ impl Evaluation {
                         Mark::ThickLine
                     } else if m.name == "deepwarp" {
                         Mark::Line
-                    } else if m.name.contains("_damping_") {
+                    } else if variant_of(&m.name).1.is_some() {
                         Mark::Dotted
                     } else {
                         Mark::Dashed
