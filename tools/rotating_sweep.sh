@@ -3,7 +3,8 @@
 # fixtures/scenes/beam-rotating-load.toml with the field's turning period P from 4.5 to 8 s,
 # run for 60 s (r = 40, f32 weights), and per P the probe's mean half-swing over the second
 # half of its swings for the truth, linear modal, warped linear and DeepWarp, each of the last
-# two also with the whirl correction (`--whirl-correction 2`), and the trajectory errors. Usage: bash tools/rotating_sweep.sh [P ...]   (from the repository root;
+# two with no correction and with the whirl correction alone (`--no-corrections
+# --whirl-correction 2 --uncorrected`), and the trajectory errors. Usage: bash tools/rotating_sweep.sh [P ...]   (from the repository root;
 # about 20 s per period on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +19,7 @@ for P in "${PERIODS[@]}"; do
       -e "s|^modes = .*|modes = [40]\nquant = [\"f32\"]|; s|^period = .*|period = $P|; s|^steps = .*|steps = 1500|" \
       -e "/^net_i8/d" fixtures/scenes/beam-rotating-load.toml > "$W/p$P.toml"
   echo "== P = $P s" >&2
-  "$D" eval --scene "$W/p$P.toml" --whirl-correction 2 --json "$W/p$P.json" > /dev/null
+  "$D" eval --scene "$W/p$P.toml" --no-corrections --whirl-correction 2 --uncorrected --json "$W/p$P.json" > /dev/null
 done
 python3 - "$W" "${PERIODS[@]}" <<'PY'
 import json, sys
@@ -32,8 +33,8 @@ for p in periods:
     e = json.load(open(f"{w}/p{p}.json"))
     ms = {(m["name"], m["modes"], m["quant"]): m for m in e["methods"]}
     t, lm, mw = ms[("truth", None, None)], ms[("linear_modal", 40, None)], ms[("modal_warping", 40, None)]
-    wl, dw = ms[("warped_linear", 40, None)], ms[("deepwarp", 40, "f32")]
-    wlc, dwc = ms[("warped_linear_whirl_corrected", 40, None)], ms[("deepwarp_whirl_corrected", 40, "f32")]
+    wl, dw = ms[("warped_linear_uncorrected", 40, None)], ms[("deepwarp_uncorrected", 40, "f32")]
+    wlc, dwc = ms[("warped_linear", 40, None)], ms[("deepwarp", 40, "f32")]
     errs = " / ".join(f"{m['relative_error']:.2f}" for m in (lm, mw, dw, dwc))
     print(f"| {p} | {swing(t):.2f} | {swing(lm):.2f} | {swing(wl):.2f} | {swing(dw):.2f} | {swing(wlc):.2f} | {swing(dwc):.2f} | {errs} |")
 PY

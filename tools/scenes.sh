@@ -4,7 +4,8 @@
 # docs/scenes/README.md) and the one results table of README.md, each between its markers.
 # Usage: bash tools/scenes.sh [SCENE.toml ...]   (from the repository root; default: every
 # scene in fixtures/scenes), or bash tools/scenes.sh --tables-only, which evaluates nothing and
-# rewrites the tables from the docs/scenes/*/eval.json there are.
+# rewrites the tables from the docs/scenes/*/eval.json there are. DEEPWARP=PATH runs that
+# binary instead of building this checkout's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TABLES_ONLY=0
@@ -13,8 +14,12 @@ if [ "${1:-}" = --tables-only ]; then
   shift
 fi
 if [ "$TABLES_ONLY" = 0 ]; then
-  cargo build --release -q
-  D=target/release/deepwarp
+  if [ -n "${DEEPWARP:-}" ]; then
+    D=$DEEPWARP
+  else
+    cargo build --release -q
+    D=target/release/deepwarp
+  fi
   SCENES=("$@")
   # golden-*.toml are the golden tests' scenes (fixtures/golden/), not reported here.
   [ ${#SCENES[@]} -eq 0 ] && SCENES=(fixtures/scenes/cylinder-dt50.toml $(ls fixtures/scenes/*.toml | grep -v -e cylinder-dt50 -e /golden-))

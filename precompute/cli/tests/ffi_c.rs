@@ -395,16 +395,8 @@ fn shipped_asset_is_current() {
     let t = Tmp::new();
     let fresh = t.s("fresh.dwa");
     let ws = workspace();
-    build_beam(
-        &[
-            "--output-nodes",
-            "surface",
-            "--deformation-damping",
-            "--period-correction",
-            "--whirl-correction",
-        ],
-        &fresh,
-    );
+    // The defaults turn on every correction the beam's measurement shows helps: all three.
+    build_beam(&["--output-nodes", "surface"], &fresh);
     let shipped = ws.join("fixtures/assets/beam-neo-hookean.dwa");
     let a = play(&t, &shipped, "gravity:0,-9.81,0", "x>=5.99", 40);
     let b = play(&t, Path::new(&fresh), "gravity:0,-9.81,0", "x>=5.99", 40);
