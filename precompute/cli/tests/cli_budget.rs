@@ -172,6 +172,21 @@ fn a_generous_budget_picks_the_most_accurate_of_every_candidate() {
         v["bytes"].as_u64().unwrap(),
         std::fs::metadata(&asset).unwrap().len()
     );
+    // The corrections are decided once, before the search; the asset has those that are on,
+    // cut to its modes (every candidate was scored and timed with them).
+    let decided = v["corrections"].as_array().unwrap();
+    assert_eq!(decided.len(), 3);
+    assert!(decided.iter().any(|d| d["on"] == true), "{decided:?}");
+    let decoded =
+        deepwarp_learn::asset::ModalAsset::from_bytes(&std::fs::read(&asset).unwrap()).unwrap();
+    let r = chosen["modes"].as_u64().unwrap() as usize;
+    for (d, terms) in decided.iter().zip([
+        &decoded.deformation_damping,
+        &decoded.period_correction,
+        &decoded.whirl_correction,
+    ]) {
+        assert_eq!(terms.len(), if d["on"] == true { r } else { 0 }, "{d}");
+    }
     let play = t.s("play.json");
     assert_ok(&deepwarp(&[
         "play",
