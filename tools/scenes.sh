@@ -76,13 +76,12 @@ for path in sorted(glob.glob("docs/scenes/*/eval.json")):
         # Before (no correction) and after (the default), with each correction left out, in one run.
         un = get("deepwarp_uncorrected", "f32")
         if un:
-            ablated = [(k, get(f"deepwarp_no_{k}", "f32")) for k in on]
-            ablated = [(k, m) for k, m in ablated if m]
-            runs = [("none", un)] + [(f"all but {k}", m) for k, m in ablated] + [("default", dw)]
+            keys = ("deformation_damping", "period_correction", "whirl_correction")
+            ablated = {k: get(f"deepwarp_no_{k}", "f32") for k in keys}
+            runs = [("none", un)] + [(f"all but {k}", m) for k, m in ablated.items() if m] + [("default", dw)]
             best_run = min(runs, key=lambda x: x[1]["relative_error"])
-            cells = " | ".join(f"{m['relative_error']:.4f}" for _, m in runs)
-            labels = ", ".join(l for l, _ in runs)
-            before_rows.append(f"| {name} | {r} | {', '.join(on) or '–'} | {labels} | {cells} | {best_run[0]} | {dw['relative_error'] / best_run[1]['relative_error']:.3f} | {dt(truth['probe_period_s'])} | {dt(un['probe_period_s'])} → {dt(dw['probe_period_s'])} | {un['ms_per_step']:.3f} → {dw['ms_per_step']:.3f} |")
+            cells = " | ".join(f"{m['relative_error']:.4f}" if m else "–" for m in ablated.values())
+            before_rows.append(f"| {name} | {r} | {', '.join(on) or '–'} | {un['relative_error']:.4f} | {cells} | {dw['relative_error']:.4f} | {best_run[0]} | {dw['relative_error'] / best_run[1]['relative_error']:.3f} | {dt(truth['probe_period_s'])} | {dt(un['probe_period_s'])} → {dt(dw['probe_period_s'])} | {un['ms_per_step']:.3f} → {dw['ms_per_step']:.3f} |")
             ok = dw["relative_error"] <= best_run[1]["relative_error"]
             before_checks.append(f"- {name}, r = {r}: the default's error {dw['relative_error']:.4f} against the best of these runs ({best_run[0]}, {best_run[1]['relative_error']:.4f}): {'as accurate or more' if ok else 'less accurate (missed)'}; against no correction {un['relative_error']:.4f}.")
     for m in e["methods"]:
@@ -109,8 +108,8 @@ table = [
     "|---|---|---|---|---|---|---|---|---|---|",
 ] + rows
 table += ["", "The dynamics corrections before and after, in one run (`eval --uncorrected --ablations`): DeepWarp f32 with no correction, with every correction the default has but one, and the default. The corrections are decided on the truth's static equilibria (`docs/dynamics.md`), never on the trajectory scored here.", "",
-          "| scene | r | corrections on | runs | errors (same order) | best run | default / best | truth probe period (s) | DeepWarp probe period (s), none → default | DeepWarp ms/step, none → default |",
-          "|---|---|---|---|---|---|---|---|---|---|"] + before_rows
+          "| scene | r | corrections on | no correction | without the deformation damping | without the period correction | without the whirl correction | default | best run | default / best | truth probe period (s) | DeepWarp probe period (s), none → default | DeepWarp ms/step, none → default |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"] + before_rows
 table += ["", "What each scene's measurement decided:", ""] + decisions
 scaled = [
     "| scene | r | damping factor | linear modal | modal warping | rotation-strain | DeepWarp f32 (scene damping → scaled) | truth log decrement | DeepWarp log decrement |",
