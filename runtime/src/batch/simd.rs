@@ -29,10 +29,15 @@ fn splat(v: f32) -> W {
     W::splat(v)
 }
 
+/// `f` on each lane of `v`. A plain loop, not `array::map`: the compiler inlines and
+/// vectorises it, where `map` stayed an out-of-line call per vector.
 #[inline(always)]
 fn lanes(v: W, f: impl Fn(f32) -> f32) -> W {
-    let a: [f32; LANES] = v.into();
-    W::from(a.map(f))
+    let mut a: [f32; LANES] = v.into();
+    for x in &mut a {
+        *x = f(*x);
+    }
+    W::from(a)
 }
 
 #[inline(always)]
@@ -141,9 +146,12 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
             }
             for (((o, a), &s), &b) in out.iter_mut().zip(acc).zip(s).zip(b) {
                 *o = splat(s) * a + splat(b);
-                if l < last {
-                    *o = lanes(*o, tanh);
-                }
+            }
+        }
+        if l < last {
+            // The whole layer at once: its units are independent, so their tanh overlap.
+            for o in next.iter_mut().take(n_out) {
+                *o = lanes(*o, tanh);
             }
         }
         core::mem::swap(&mut cur, &mut next);
