@@ -1,7 +1,8 @@
 //! Branch-free scalar functions for the batched correction, applied lane by lane so that a
 //! loop over the eight lanes vectorises (the same style as [`crate::net::tanh`]):
 //!
-//! - [`tanh`]: [`crate::net::tanh`] bit for bit, without its saturating float→int cast.
+//! - [`tanh`]: [`crate::net::tanh`] bit for bit on `wide::f32x8`, without its saturating
+//!   float→int cast.
 //! - [`atan2`]: octant reduction `t = min(|x|, |y|) / max(|x|, |y|) ∈ [0, 1]`, then
 //!   `t > tan(π/8)` folds to `π/4 + atan((t − 1)/(t + 1))`, and atan on [−tan(π/8), tan(π/8)]
 //!   is Cephes' `atanf` polynomial `r + r z p(z)`, z = r² (degree 4 in z, relative error
@@ -18,6 +19,9 @@
 /// Lanes per batch.
 pub const LANES: usize = 8;
 
+use bytemuck::cast;
+use wide::{f32x8, u32x8};
+
 /// All bits set for `true`, clear for `false`.
 #[inline(always)]
 pub(crate) fn mask(c: bool) -> u32 {
@@ -27,23 +31,30 @@ pub(crate) fn mask(c: bool) -> u32 {
 /// 2^23: adding and subtracting it rounds a float in [0, 2^23) to an integer.
 const SHIFT: f32 = 8_388_608.0;
 
-/// [`crate::net::tanh`] bit for bit, for a lane loop: the float→int cast `z as i32` (a
-/// saturating conversion, which the compiler scalarises on SSE2) is replaced by
-/// `⌊z⌋ = r − [r > z]`, `r = (z + 2^23) − 2^23`, exact for z ∈ [0, 26], and the integer k read
-/// off the mantissa of `⌊z⌋ + 2^23`.
+/// [`crate::net::tanh`] bit for bit on eight lanes at once, written on `wide::f32x8` so that
+/// every step is one packed instruction (a lane-by-lane loop left the compiler transposing
+/// whole layers). The float→int cast `z as i32` becomes `⌊z⌋ = r − [r > z]`,
+/// `r = (z + 2^23) − 2^23`, exact for z ∈ [0, 26], and 2^k goes into p's exponent field from
+/// the bits of `z + 2^23` (2^23's own bits shifted by 23 vanish modulo 2^32, and the all-ones
+/// mask of `r > z` is −1).
 #[inline(always)]
-pub(crate) fn tanh(x: f32) -> f32 {
+pub(crate) fn tanh(x: f32x8) -> f32x8 {
     use crate::net::{C1, C2, C3, C4, C5, SATURATE, TWO_LOG2_E};
-    let a = x.abs().clamp(0.0, SATURATE);
-    let z = a * TWO_LOG2_E;
-    let r = (z + SHIFT) - SHIFT;
-    let k = r - f32::from_bits(mask(r > z) & 1.0f32.to_bits());
+    let c = f32x8::splat;
+    // `clamp(0, 9)` of |x| ≥ 0: the minimum returns its second operand, so NaN stays NaN.
+    let a = c(SATURATE).fast_min(x.abs());
+    let z = a * c(TWO_LOG2_E);
+    let y = z + c(SHIFT);
+    let r = y - c(SHIFT);
+    let above = r.simd_gt(z);
+    let k = r - (above & c(1.0));
     let f = z - k;
-    let p = 1.0 + f * (C1 + f * (C2 + f * (C3 + f * (C4 + f * C5))));
-    let ki = (k + SHIFT).to_bits().wrapping_sub(SHIFT.to_bits());
-    let e = f32::from_bits(p.to_bits().wrapping_add(ki.wrapping_shl(23)));
-    let t = 1.0 - 2.0 / (e + 1.0);
-    t.copysign(x)
+    let p = c(1.0) + f * (c(C1) + f * (c(C2) + f * (c(C3) + f * (c(C4) + f * c(C5)))));
+    let ki = cast::<f32x8, u32x8>(y) + cast::<f32x8, u32x8>(above);
+    let e = cast::<u32x8, f32x8>(cast::<f32x8, u32x8>(p) + (ki << 23));
+    let t = c(1.0) - c(2.0) / (e + c(1.0));
+    // copysign: t ≥ +0.
+    t | (x & c(-0.0))
 }
 
 /// tan(π/8).
@@ -175,16 +186,33 @@ mod tests {
         assert!(atan2(f32::NAN, f32::NAN).is_nan());
     }
 
+    /// The first input, eight at a time, whose lane tanh is not `net::tanh`'s, bit for bit.
     fn tanh_mismatch(bits: impl Iterator<Item = u32>) -> Option<f32> {
-        bits.map(f32::from_bits)
-            .find(|&x| tanh(x).to_bits() != crate::net::tanh(x).to_bits() && !x.is_nan())
+        let mut lanes = [0.0f32; LANES];
+        let mut n = 0;
+        for b in bits {
+            lanes[n] = f32::from_bits(b);
+            n += 1;
+            if n == LANES {
+                n = 0;
+                let t: [f32; LANES] = tanh(f32x8::from(lanes)).into();
+                let bad = lanes.iter().zip(t).find(|(x, t)| {
+                    !x.is_nan() && t.to_bits() != crate::net::tanh(**x).to_bits()
+                });
+                if let Some((x, _)) = bad {
+                    return Some(*x);
+                }
+            }
+        }
+        None
     }
 
     /// The lane tanh equals `net::tanh` bit for bit: every 97th f32 (both signs), and NaN.
     #[test]
     fn tanh_equals_the_scalar_one_over_a_sweep() {
         assert_eq!(tanh_mismatch((0..=u32::MAX).step_by(97)), None);
-        assert!(tanh(f32::NAN).is_nan() && tanh(-f32::NAN).is_nan());
+        let nan: [f32; LANES] = tanh(f32x8::from([f32::NAN, -f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])).into();
+        assert!(nan[0].is_nan() && nan[1].is_nan());
     }
 
     /// Every f32 (run with `--release -- --ignored`).

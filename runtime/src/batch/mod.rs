@@ -90,7 +90,8 @@ pub struct WideNet<'a> {
     layers: usize,
     sizes: [usize; MAX_LAYERS + 1],
     input_mean: [f32; INPUTS],
-    input_std: [f32; INPUTS],
+    /// 1 / σ_in, so that normalising an input is a multiply.
+    input_inv_std: [f32; INPUTS],
     feature_min: [f32; INPUTS],
     feature_max: [f32; INPUTS],
     output_mean: [f32; OUTPUTS],
@@ -118,7 +119,7 @@ impl<'a> WideNet<'a> {
             layers: sizes_in.len().saturating_sub(1),
             sizes,
             input_mean,
-            input_std,
+            input_inv_std: input_std.map(|s| 1.0 / s),
             feature_min: *feature_min,
             feature_max: *feature_max,
             output_mean,
@@ -216,31 +217,15 @@ pub fn correct(
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
-    correct_with(simd::batch, net, radius, poisson, u, w, gh, pd, du)
-}
-
-/// [`correct`] with the batch implementation `lanes`.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn correct_with(
-    lanes: impl Fn(&WideNet<'_>, Real, Real, &[Real], &[Real], &[Real], &[Real], &mut [Real]),
-    net: &WideNet<'_>,
-    radius: Real,
-    poisson: Real,
-    u: &[Real],
-    w: &[Real],
-    gh: &[Real],
-    pd: &[Real],
-    du: &mut [Real],
-) -> Result<(), BatchError> {
     check_lengths(u, w, gh, pd, du)?;
+    let mut scratch = simd::Scratch::new();
     let nodes = u
         .chunks(3 * LANES)
         .zip(w.chunks(3 * LANES))
         .zip(gh.chunks(2 * LANES))
         .zip(pd.chunks(2 * LANES));
     for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
-        lanes(net, radius, poisson, u, w, g, pd, du);
+        simd::batch(net, &mut scratch, radius, poisson, u, w, g, pd, du);
     }
     Ok(())
 }

@@ -29,17 +29,6 @@ fn splat(v: f32) -> W {
     W::splat(v)
 }
 
-/// `f` on each lane of `v`. A plain loop, not `array::map`: the compiler inlines and
-/// vectorises it, where `map` stayed an out-of-line call per vector.
-#[inline(always)]
-fn lanes(v: W, f: impl Fn(f32) -> f32) -> W {
-    let mut a: [f32; LANES] = v.into();
-    for x in &mut a {
-        *x = f(*x);
-    }
-    W::from(a)
-}
-
 #[inline(always)]
 fn finite(v: W) -> B {
     v.simd_abs().simd_lt(splat(f32::INFINITY))
@@ -78,12 +67,15 @@ fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
     let angle = splat(FRAC_PI_2).select(short, W::from(a));
     let identity = un.simd_lt(tiny) | !finite(un);
 
+    // Divides, as the scalar path: w's part across û below cancels, so for w nearly
+    // parallel to u a last-bit change in ê_y would turn ê_x by far more.
     let ey = u.unscale(un);
     let along = ey.dot(w);
     let wp = w - ey * along;
     let wpn = wp.norm();
     let general = wpn.simd_ge((splat(PARALLEL) * wn).simd_max(tiny));
-    let ex_general = wp.unscale(wpn);
+    // After the cancellation a reciprocal rounds only as a last bit of ê_x.
+    let ex_general = wp * wpn.simd_recip();
 
     let (a0, a1, a2) = (ey.x.simd_abs(), ey.y.simd_abs(), ey.z.simd_abs());
     let pick1 = a1.simd_lt(a0);
@@ -98,7 +90,7 @@ fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
     );
     let t = ey.z.select(pick2, ey.y.select(on1, ey.x));
     let v = e - ey * t;
-    let ex_parallel = v.unscale(v.norm());
+    let ex_parallel = v * v.norm().simd_recip();
 
     let ex = select3(general, ex_general, ex_parallel);
     let ez = ex.cross(&ey);
@@ -110,20 +102,91 @@ fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
     (q, [un, wn, angle])
 }
 
-/// The guarded forward of [`crate::net::Net::forward`] for eight lanes of finite features, per
-/// lane the same operations in the same order (module doc of `super`): δ in the aligned
-/// frame, already multiplied by the relative scale.
+/// The two activation vectors of [`forward`], kept across the batches of one call so that
+/// they are zeroed once, not per batch (4 KiB).
+pub(super) struct Scratch {
+    a: [W; MAX_WIDTH],
+    b: [W; MAX_WIDTH],
+}
+
+impl Scratch {
+    pub(super) fn new() -> Self {
+        Scratch {
+            a: [splat(0.0); MAX_WIDTH],
+            b: [splat(0.0); MAX_WIDTH],
+        }
+    }
+}
+
+/// Output blocks summed in one pass over the inputs: enough independent sums to keep the
+/// multiply-add units busy (eight registers: one block of four two-register vectors with
+/// SSE, two blocks of one-register vectors with AVX).
+#[cfg(target_feature = "avx")]
+const BLOCKS_TOGETHER: usize = 2;
+#[cfg(not(target_feature = "avx"))]
+const BLOCKS_TOGETHER: usize = 1;
+
+/// `Σ_j W[4b + i][j] x_j` (i < 4) for each block b whose weights are one of `rows` (input
+/// major, four outputs per input: the widened layout of `super`), in source order per
+/// output. The multiply-adds are fused where the target has FMA.
 #[inline(always)]
-fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
+fn dense_blocks<const G: usize>(rows: [&[f32]; G], x: &[W]) -> [[W; BLOCK]; G] {
+    let mut acc = [[splat(0.0); BLOCK]; G];
+    for (j, xj) in x.iter().enumerate() {
+        for (acc, row) in acc.iter_mut().zip(rows) {
+            let Some(wj) = row.get(BLOCK * j..BLOCK * j + BLOCK) else {
+                continue;
+            };
+            for (a, &wo) in acc.iter_mut().zip(wj) {
+                *a = splat(wo).simd_mul_add(*xj, *a);
+            }
+        }
+    }
+    acc
+}
+
+/// One dense layer `s ⊙ (W x) + b` into `out` (`pad(n_out)` long) from the layer's widened
+/// weights, scales and biases.
+#[inline(always)]
+fn dense(weights: &[f32], scales: &[f32], biases: &[f32], x: &[W], out: &mut [W]) {
+    let n_in = x.len().max(1);
+    let group = BLOCKS_TOGETHER * BLOCK;
+    let outs = out.chunks_mut(group);
+    let rows = weights.chunks(group * n_in);
+    let sbs = scales.chunks(group).zip(biases.chunks(group));
+    for ((out, w), (s, b)) in outs.zip(rows).zip(sbs) {
+        let sums = if w.len() == group * n_in {
+            let mut blocks = w.chunks_exact(BLOCK * n_in);
+            let rows = core::array::from_fn(|_| blocks.next().unwrap_or(&[]));
+            dense_blocks::<BLOCKS_TOGETHER>(rows, x)
+        } else {
+            // A layer's last, partial group: its blocks one at a time.
+            let mut sums = [[splat(0.0); BLOCK]; BLOCKS_TOGETHER];
+            for (sum, row) in sums.iter_mut().zip(w.chunks_exact(BLOCK * n_in)) {
+                [*sum] = dense_blocks::<1>([row], x);
+            }
+            sums
+        };
+        let sums = sums.iter().flatten();
+        for (((o, a), &s), &b) in out.iter_mut().zip(sums).zip(s).zip(b) {
+            *o = splat(s).simd_mul_add(*a, splat(b));
+        }
+    }
+}
+
+/// The guarded forward of [`crate::net::Net::forward`] for eight lanes of finite features,
+/// per lane the same operations in the same order (module doc of `super`) up to rounding: δ
+/// in the aligned frame, already multiplied by the relative scale.
+#[inline(always)]
+fn forward(net: &WideNet<'_>, f: &[W; INPUTS], scratch: &mut Scratch) -> [W; OUTPUTS] {
     let zero = splat(0.0);
-    let mut a = [zero; MAX_WIDTH];
-    let mut b = [zero; MAX_WIDTH];
+    let Scratch { a, b } = scratch;
     for (k, (x, fk)) in a.iter_mut().zip(f).enumerate() {
         let (lo, hi) = (splat(net.feature_min[k]), splat(net.feature_max[k]));
-        let (mu, sd) = (splat(net.input_mean[k]), splat(net.input_std[k]));
-        *x = (fk.simd_max(lo).simd_min(hi) - mu) / sd;
+        let (mu, inv_sd) = (splat(net.input_mean[k]), splat(net.input_inv_std[k]));
+        *x = (fk.simd_max(lo).simd_min(hi) - mu) * inv_sd;
     }
-    let (mut cur, mut next) = (&mut a, &mut b);
+    let (mut cur, mut next) = (a, b);
     let last = net.layers.saturating_sub(1);
     let mut rest = net.weights;
     for l in 0..net.layers {
@@ -134,24 +197,13 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
         rest = tail;
         let (weights, sb) = block.split_at(block.len().min(n_pad * n_in));
         let (scales, biases) = sb.split_at(sb.len().min(n_pad));
-        let outs = next.chunks_exact_mut(BLOCK);
-        let rows = weights.chunks_exact(BLOCK * n_in.max(1));
-        let sbs = scales.chunks_exact(BLOCK).zip(biases.chunks_exact(BLOCK));
-        for ((out, w), (s, b)) in outs.zip(rows).zip(sbs) {
-            let mut acc = [zero; BLOCK];
-            for (wj, xj) in w.chunks_exact(BLOCK).zip(cur.iter()) {
-                for (a, &wo) in acc.iter_mut().zip(wj) {
-                    *a += splat(wo) * *xj;
-                }
-            }
-            for (((o, a), &s), &b) in out.iter_mut().zip(acc).zip(s).zip(b) {
-                *o = splat(s) * a + splat(b);
-            }
-        }
+        let x = cur.get(..n_in).unwrap_or(&[]);
+        let out = next.get_mut(..n_pad).unwrap_or(&mut []);
+        dense(weights, scales, biases, x, out);
         if l < last {
             // The whole layer at once: its units are independent, so their tanh overlap.
-            for o in next.iter_mut().take(n_out) {
-                *o = lanes(*o, tanh);
+            for o in out.iter_mut().take(n_out) {
+                *o = WideF32x8(tanh(o.0));
             }
         }
         core::mem::swap(&mut cur, &mut next);
@@ -162,17 +214,19 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS]) -> [W; OUTPUTS] {
     }
     let m = y.iter().fold(zero, |m, v| m.simd_max(v.simd_abs()));
     let positive = m.simd_gt(zero);
-    let safe_m = m.select(positive, splat(1.0));
+    let inv_m = m.select(positive, splat(1.0)).simd_recip();
     let sum = y.iter().fold(zero, |acc, v| {
-        let r = *v / safe_m;
+        let r = *v * inv_m;
         acc + r * r
     });
-    let norm = safe_m * sum.simd_sqrt();
+    let norm = m * sum.simd_sqrt();
     let bound = splat(net.output_bound);
     let cap = positive & norm.simd_gt(bound);
     let k = (bound / norm).select(cap, splat(1.0));
     let scale = f[0].simd_min(splat(net.feature_max[0])).simd_max(zero);
-    y.map(|v| v * k * scale)
+    let ks = k * scale;
+    let [y0, y1, y2] = y;
+    [y0 * ks, y1 * ks, y2 * ks]
 }
 
 /// `crate::correction::modal_warp_delta` for eight lanes: the series of a and b where every
@@ -211,6 +265,7 @@ pub(super) fn modal_warp_delta(u: &V, w: &V) -> V {
 #[allow(clippy::too_many_arguments)]
 pub(super) fn batch(
     net: &WideNet<'_>,
+    scratch: &mut Scratch,
     radius: Real,
     poisson: Real,
     u: &[Real],
@@ -254,7 +309,7 @@ pub(super) fn batch(
     for x in f.iter_mut() {
         *x = x.select(ok, zero);
     }
-    let y = forward(net, &f);
+    let y = forward(net, &f, scratch);
     let r = splat(radius);
     let world = (q[0] * y[0] + q[1] * y[1] + q[2] * y[2]) * r;
     let mut world = V::new(
