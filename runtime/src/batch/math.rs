@@ -1,8 +1,8 @@
 //! Branch-free scalar functions for the batched correction, applied lane by lane so that a
 //! loop over the eight lanes vectorises (the same style as [`crate::net::tanh`]):
 //!
-//! - [`tanh`]: [`crate::net::tanh`] bit for bit on `wide::f32x8`, without its saturating
-//!   float→int cast.
+//! - [`tanh`]: [`crate::net::tanh`] on `wide::f32x8`, with a packed truncation for its
+//!   saturating float→int cast; bit for bit without FMA, its polynomial fused with FMA.
 //! - [`atan2`]: octant reduction `t = min(|x|, |y|) / max(|x|, |y|) ∈ [0, 1]`, then
 //!   `t > tan(π/8)` folds to `π/4 + atan((t − 1)/(t + 1))`, and atan on [−tan(π/8), tan(π/8)]
 //!   is Cephes' `atanf` polynomial `r + r z p(z)`, z = r² (degree 4 in z, relative error
@@ -20,7 +20,7 @@
 pub const LANES: usize = 8;
 
 use bytemuck::cast;
-use wide::{f32x8, u32x8};
+use wide::{f32x8, i32x8, u32x8};
 
 /// All bits set for `true`, clear for `false`.
 #[inline(always)]
@@ -28,31 +28,32 @@ pub(crate) fn mask(c: bool) -> u32 {
     u32::from(c).wrapping_neg()
 }
 
-/// 2^23: adding and subtracting it rounds a float in [0, 2^23) to an integer.
+/// 2^23, whose float bits plus an integer k < 2^23 are the bits of 2^23 + k.
 const SHIFT: f32 = 8_388_608.0;
 
-/// [`crate::net::tanh`] bit for bit on eight lanes at once, written on `wide::f32x8` so that
-/// every step is one packed instruction (a lane-by-lane loop left the compiler transposing
-/// whole layers). The float→int cast `z as i32` becomes `⌊z⌋ = r − [r > z]`,
-/// `r = (z + 2^23) − 2^23`, exact for z ∈ [0, 26], and 2^k goes into p's exponent field from
-/// the bits of `z + 2^23` (2^23's own bits shifted by 23 vanish modulo 2^32, and the all-ones
-/// mask of `r > z` is −1).
+/// [`crate::net::tanh`] on eight lanes at once, written on `wide::f32x8` so that every step is
+/// one packed instruction (a lane-by-lane loop left the compiler transposing whole layers).
+/// The same operations as the scalar one; `z as i32` (a saturating conversion, which the
+/// compiler scalarises) is the packed truncation, exact for z ∈ [0, 26], and k back to f32 is
+/// `(2^23 + k) − 2^23` from the bits. Bit for bit the scalar tanh where the target has no FMA;
+/// with FMA the polynomial's multiply-adds are fused (each rounds once instead of twice).
 #[inline(always)]
 pub(crate) fn tanh(x: f32x8) -> f32x8 {
     use crate::net::{C1, C2, C3, C4, C5, SATURATE, TWO_LOG2_E};
     let c = f32x8::splat;
     // `clamp(0, 9)` of |x| ≥ 0: the minimum returns its second operand, so NaN stays NaN.
     let a = c(SATURATE).fast_min(x.abs());
-    let z = a * c(TWO_LOG2_E);
-    let y = z + c(SHIFT);
-    let r = y - c(SHIFT);
-    let above = r.simd_gt(z);
-    let k = r - (above & c(1.0));
+    let z = a * TWO_LOG2_E;
+    let ki = cast::<i32x8, u32x8>(z.fast_trunc_int());
+    let k = cast::<u32x8, f32x8>(ki + cast::<f32x8, u32x8>(c(SHIFT))) - SHIFT;
     let f = z - k;
-    let p = c(1.0) + f * (c(C1) + f * (c(C2) + f * (c(C3) + f * (c(C4) + f * c(C5)))));
-    let ki = cast::<f32x8, u32x8>(y) + cast::<f32x8, u32x8>(above);
+    let p = f.mul_add(c(C5), c(C4));
+    let p = f.mul_add(p, c(C3));
+    let p = f.mul_add(p, c(C2));
+    let p = f.mul_add(p, c(C1));
+    let p = f.mul_add(p, c(1.0));
     let e = cast::<u32x8, f32x8>(cast::<f32x8, u32x8>(p) + (ki << 23));
-    let t = c(1.0) - c(2.0) / (e + c(1.0));
+    let t = c(1.0) - c(2.0) / (e + 1.0);
     // copysign: t ≥ +0.
     t | (x & c(-0.0))
 }
@@ -186,8 +187,19 @@ mod tests {
         assert!(atan2(f32::NAN, f32::NAN).is_nan());
     }
 
-    /// The first input, eight at a time, whose lane tanh is not `net::tanh`'s, bit for bit.
-    fn tanh_mismatch(bits: impl Iterator<Item = u32>) -> Option<f32> {
+    /// How far the lane tanh may be from `net::tanh`: not at all without FMA; with FMA its five
+    /// fused multiply-adds move p(f) ≈ 2^f by a few ulps, which moves tanh by at most half
+    /// that relative change of e (|∂t/∂e| e ≤ 1/2), plus t's own last bit: < 2^-22.
+    const TANH_FMA_TOLERANCE: f32 = if cfg!(target_feature = "fma") {
+        2.384_185_8e-7
+    } else {
+        0.0
+    };
+
+    /// The largest |lane tanh − `net::tanh`| over `bits` (eight at a time), NaN inputs
+    /// skipped, and where it is.
+    fn tanh_difference(bits: impl Iterator<Item = u32>) -> (f32, f32) {
+        let (mut worst, mut at) = (0.0f32, 0.0f32);
         let mut lanes = [0.0f32; LANES];
         let mut n = 0;
         for b in bits {
@@ -196,29 +208,35 @@ mod tests {
             if n == LANES {
                 n = 0;
                 let t: [f32; LANES] = tanh(f32x8::from(lanes)).into();
-                let bad = lanes.iter().zip(t).find(|(x, t)| {
-                    !x.is_nan() && t.to_bits() != crate::net::tanh(**x).to_bits()
-                });
-                if let Some((x, _)) = bad {
-                    return Some(*x);
+                for (x, t) in lanes.iter().zip(t) {
+                    let want = crate::net::tanh(*x);
+                    let d = if t.to_bits() == want.to_bits() { 0.0 } else { (t - want).abs() };
+                    if !x.is_nan() && !(d <= worst) {
+                        (worst, at) = (d, *x);
+                    }
                 }
             }
         }
-        None
+        (worst, at)
     }
 
-    /// The lane tanh equals `net::tanh` bit for bit: every 97th f32 (both signs), and NaN.
+    /// The lane tanh equals `net::tanh` bit for bit (within [`TANH_FMA_TOLERANCE`] with FMA):
+    /// every 97th f32 (both signs), and NaN.
     #[test]
     fn tanh_equals_the_scalar_one_over_a_sweep() {
-        assert_eq!(tanh_mismatch((0..=u32::MAX).step_by(97)), None);
-        let nan: [f32; LANES] = tanh(f32x8::from([f32::NAN, -f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])).into();
+        let (worst, at) = tanh_difference((0..=u32::MAX).step_by(97));
+        assert!(worst <= TANH_FMA_TOLERANCE, "{worst:e} at {at:e}");
+        let nan = [f32::NAN, -f32::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let nan: [f32; LANES] = tanh(f32x8::from(nan)).into();
         assert!(nan[0].is_nan() && nan[1].is_nan());
     }
 
-    /// Every f32 (run with `--release -- --ignored`).
+    /// Every f32 (run with `--release -- --ignored --nocapture`).
     #[test]
     #[ignore = "exhaustive: 2^32 inputs"]
     fn tanh_equals_the_scalar_one_for_every_f32() {
-        assert_eq!(tanh_mismatch(0..=u32::MAX), None);
+        let (worst, at) = tanh_difference(0..=u32::MAX);
+        println!("lane tanh against net::tanh: max abs difference {worst:e} at {at:e}");
+        assert!(worst <= TANH_FMA_TOLERANCE, "{worst:e} at {at:e}");
     }
 }

@@ -121,25 +121,33 @@ impl Scratch {
 /// Output blocks summed in one pass over the inputs: enough independent sums to keep the
 /// multiply-add units busy (eight registers: one block of four two-register vectors with
 /// SSE, two blocks of one-register vectors with AVX).
-#[cfg(target_feature = "avx")]
-const BLOCKS_TOGETHER: usize = 2;
-#[cfg(not(target_feature = "avx"))]
-const BLOCKS_TOGETHER: usize = 1;
+const BLOCKS_TOGETHER: usize = if cfg!(target_feature = "avx") { 2 } else { 1 };
 
-/// `Σ_j W[4b + i][j] x_j` (i < 4) for each block b whose weights are one of `rows` (input
-/// major, four outputs per input: the widened layout of `super`), in source order per
-/// output. The multiply-adds are fused where the target has FMA.
+/// `acc[i] += W[4b + i][j] x_j` over the inputs j for the block whose weights are `w` (input
+/// major, four outputs per input: the widened layout of `super`), in source order. The
+/// multiply-adds are fused where the target has FMA.
 #[inline(always)]
-fn dense_blocks<const G: usize>(rows: [&[f32]; G], x: &[W]) -> [[W; BLOCK]; G] {
-    let mut acc = [[splat(0.0); BLOCK]; G];
-    for (j, xj) in x.iter().enumerate() {
-        for (acc, row) in acc.iter_mut().zip(rows) {
-            let Some(wj) = row.get(BLOCK * j..BLOCK * j + BLOCK) else {
-                continue;
-            };
-            for (a, &wo) in acc.iter_mut().zip(wj) {
-                *a = splat(wo).simd_mul_add(*xj, *a);
-            }
+fn dense_block(w: &[[f32; BLOCK]], x: &[W]) -> [W; BLOCK] {
+    let mut acc = [splat(0.0); BLOCK];
+    for (wj, xj) in w.iter().zip(x) {
+        for (a, &wo) in acc.iter_mut().zip(wj) {
+            *a = splat(wo).simd_mul_add(*xj, *a);
+        }
+    }
+    acc
+}
+
+/// [`dense_block`] for two blocks in one pass: eight independent sums.
+#[inline(always)]
+fn dense_block_pair(w0: &[[f32; BLOCK]], w1: &[[f32; BLOCK]], x: &[W]) -> [W; 2 * BLOCK] {
+    let mut acc = [splat(0.0); 2 * BLOCK];
+    let (a0, a1) = acc.split_at_mut(BLOCK);
+    for ((wj0, wj1), xj) in w0.iter().zip(w1).zip(x) {
+        for (a, &wo) in a0.iter_mut().zip(wj0) {
+            *a = splat(wo).simd_mul_add(*xj, *a);
+        }
+        for (a, &wo) in a1.iter_mut().zip(wj1) {
+            *a = splat(wo).simd_mul_add(*xj, *a);
         }
     }
     acc
@@ -155,21 +163,23 @@ fn dense(weights: &[f32], scales: &[f32], biases: &[f32], x: &[W], out: &mut [W]
     let rows = weights.chunks(group * n_in);
     let sbs = scales.chunks(group).zip(biases.chunks(group));
     for ((out, w), (s, b)) in outs.zip(rows).zip(sbs) {
-        let sums = if w.len() == group * n_in {
-            let mut blocks = w.chunks_exact(BLOCK * n_in);
-            let rows = core::array::from_fn(|_| blocks.next().unwrap_or(&[]));
-            dense_blocks::<BLOCKS_TOGETHER>(rows, x)
-        } else {
-            // A layer's last, partial group: its blocks one at a time.
-            let mut sums = [[splat(0.0); BLOCK]; BLOCKS_TOGETHER];
-            for (sum, row) in sums.iter_mut().zip(w.chunks_exact(BLOCK * n_in)) {
-                [*sum] = dense_blocks::<1>([row], x);
+        let (w, _) = w.as_chunks::<BLOCK>();
+        let mut sums = [splat(0.0); BLOCKS_TOGETHER * BLOCK];
+        if BLOCKS_TOGETHER == 2 && w.len() == 2 * n_in {
+            let (w0, w1) = w.split_at(n_in);
+            for (sum, v) in sums.iter_mut().zip(dense_block_pair(w0, w1, x)) {
+                *sum = v;
             }
-            sums
-        };
-        let sums = sums.iter().flatten();
+        } else {
+            // One block at a time (SSE, or a layer's last, lone block).
+            for (sum, w) in sums.chunks_exact_mut(BLOCK).zip(w.chunks(n_in)) {
+                for (sum, v) in sum.iter_mut().zip(dense_block(w, x)) {
+                    *sum = v;
+                }
+            }
+        }
         for (((o, a), &s), &b) in out.iter_mut().zip(sums).zip(s).zip(b) {
-            *o = splat(s).simd_mul_add(*a, splat(b));
+            *o = splat(s).simd_mul_add(a, splat(b));
         }
     }
 }
