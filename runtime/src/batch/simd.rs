@@ -29,6 +29,18 @@ fn splat(v: f32) -> W {
     W::splat(v)
 }
 
+/// `max(a, b)` and `min(a, b)` of finite lanes: one instruction each, without the NaN
+/// fix-up simba's `simd_max` / `simd_min` carry on AVX.
+#[inline(always)]
+fn max(a: W, b: W) -> W {
+    WideF32x8(a.0.fast_max(b.0))
+}
+
+#[inline(always)]
+fn min(a: W, b: W) -> W {
+    WideF32x8(a.0.fast_min(b.0))
+}
+
 #[inline(always)]
 fn finite(v: W) -> B {
     v.simd_abs().simd_lt(splat(f32::INFINITY))
@@ -137,17 +149,25 @@ fn dense_block(w: &[[f32; BLOCK]], x: &[W]) -> [W; BLOCK] {
     acc
 }
 
-/// [`dense_block`] for two blocks in one pass: eight independent sums.
+/// [`dense_block`] of weights `w0` over inputs `x0` and of `w1` over `x1` in one pass: eight
+/// independent sums (two blocks over the same inputs, or one block over two halves of them;
+/// `x1` may be one longer than `x0`).
 #[inline(always)]
-fn dense_block_pair(w0: &[[f32; BLOCK]], w1: &[[f32; BLOCK]], x: &[W]) -> [W; 2 * BLOCK] {
+fn dense_block_pair(w0: &[[f32; BLOCK]], x0: &[W], w1: &[[f32; BLOCK]], x1: &[W]) -> [W; 2 * BLOCK] {
     let mut acc = [splat(0.0); 2 * BLOCK];
     let (a0, a1) = acc.split_at_mut(BLOCK);
-    for ((wj0, wj1), xj) in w0.iter().zip(w1).zip(x) {
+    let n = w0.len().min(x0.len());
+    for ((wj0, xj0), (wj1, xj1)) in w0.iter().zip(x0).zip(w1.iter().zip(x1)) {
         for (a, &wo) in a0.iter_mut().zip(wj0) {
-            *a = splat(wo).simd_mul_add(*xj, *a);
+            *a = splat(wo).simd_mul_add(*xj0, *a);
         }
         for (a, &wo) in a1.iter_mut().zip(wj1) {
-            *a = splat(wo).simd_mul_add(*xj, *a);
+            *a = splat(wo).simd_mul_add(*xj1, *a);
+        }
+    }
+    for (wj1, xj1) in w1.iter().zip(x1).skip(n) {
+        for (a, &wo) in a1.iter_mut().zip(wj1) {
+            *a = splat(wo).simd_mul_add(*xj1, *a);
         }
     }
     acc
@@ -167,11 +187,22 @@ fn dense(weights: &[f32], scales: &[f32], biases: &[f32], x: &[W], out: &mut [W]
         let mut sums = [splat(0.0); BLOCKS_TOGETHER * BLOCK];
         if BLOCKS_TOGETHER == 2 && w.len() == 2 * n_in {
             let (w0, w1) = w.split_at(n_in);
-            for (sum, v) in sums.iter_mut().zip(dense_block_pair(w0, w1, x)) {
+            for (sum, v) in sums.iter_mut().zip(dense_block_pair(w0, x, w1, x)) {
                 *sum = v;
             }
+        } else if BLOCKS_TOGETHER == 2 {
+            // A layer's lone last block (the output layer's): the sums over the two halves of
+            // the inputs side by side, again eight independent chains, then added.
+            let h = n_in / 2;
+            let (w0, w1) = w.split_at(h.min(w.len()));
+            let (x0, x1) = x.split_at(h.min(x.len()));
+            let halves = dense_block_pair(w0, x0, w1, x1);
+            let (lo, hi) = halves.split_at(BLOCK);
+            for ((sum, a), b) in sums.iter_mut().zip(lo).zip(hi) {
+                *sum = *a + *b;
+            }
         } else {
-            // One block at a time (SSE, or a layer's last, lone block).
+            // SSE: one block at a time already fills the registers.
             for (sum, w) in sums.chunks_exact_mut(BLOCK).zip(w.chunks(n_in)) {
                 for (sum, v) in sum.iter_mut().zip(dense_block(w, x)) {
                     *sum = v;
@@ -194,7 +225,8 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS], scratch: &mut Scratch) -> [W; OUT
     for (k, (x, fk)) in a.iter_mut().zip(f).enumerate() {
         let (lo, hi) = (splat(net.feature_min[k]), splat(net.feature_max[k]));
         let (mu, inv_sd) = (splat(net.input_mean[k]), splat(net.input_inv_std[k]));
-        *x = (fk.simd_max(lo).simd_min(hi) - mu) * inv_sd;
+        // The features are finite here (a lane with any other is zeroed before).
+        *x = (min(max(*fk, lo), hi) - mu) * inv_sd;
     }
     let (mut cur, mut next) = (a, b);
     let last = net.layers.saturating_sub(1);
@@ -222,7 +254,7 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS], scratch: &mut Scratch) -> [W; OUT
     for (c, (v, z)) in y.iter_mut().zip(cur.iter()).enumerate() {
         *v = splat(net.output_mean[c]) + splat(net.output_std[c]) * *z;
     }
-    let m = y.iter().fold(zero, |m, v| m.simd_max(v.simd_abs()));
+    let m = y.iter().fold(zero, |m, v| max(m, v.simd_abs()));
     let positive = m.simd_gt(zero);
     let inv_m = m.select(positive, splat(1.0)).simd_recip();
     let sum = y.iter().fold(zero, |acc, v| {
@@ -233,7 +265,7 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS], scratch: &mut Scratch) -> [W; OUT
     let bound = splat(net.output_bound);
     let cap = positive & norm.simd_gt(bound);
     let k = (bound / norm).select(cap, splat(1.0));
-    let scale = f[0].simd_min(splat(net.feature_max[0])).simd_max(zero);
+    let scale = max(min(f[0], splat(net.feature_max[0])), zero);
     let ks = k * scale;
     let [y0, y1, y2] = y;
     [y0 * ks, y1 * ks, y2 * ks]
