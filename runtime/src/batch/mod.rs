@@ -48,6 +48,7 @@ use crate::Real;
 use crate::net::{INPUTS, MAX_LAYERS, Net, OUTPUTS};
 
 pub use math::LANES;
+pub(crate) use simd::Scratch;
 
 /// Outputs per matvec block.
 const BLOCK: usize = 4;
@@ -217,15 +218,34 @@ pub fn correct(
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
+    correct_with(net, &mut Scratch::new(), radius, poisson, u, w, gh, pd, du)
+}
+
+/// [`correct`] with the activation buffers `scratch` (zeroed once by `Scratch::new`), for a
+/// caller that corrects many short node ranges in a row.
+///
+/// # Errors
+/// As [`correct`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn correct_with(
+    net: &WideNet<'_>,
+    scratch: &mut Scratch,
+    radius: Real,
+    poisson: Real,
+    u: &[Real],
+    w: &[Real],
+    gh: &[Real],
+    pd: &[Real],
+    du: &mut [Real],
+) -> Result<(), BatchError> {
     check_lengths(u, w, gh, pd, du)?;
-    let mut scratch = simd::Scratch::new();
     let nodes = u
         .chunks(3 * LANES)
         .zip(w.chunks(3 * LANES))
         .zip(gh.chunks(2 * LANES))
         .zip(pd.chunks(2 * LANES));
     for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
-        simd::batch(net, &mut scratch, radius, poisson, u, w, g, pd, du);
+        simd::batch(net, scratch, radius, poisson, u, w, g, pd, du);
     }
     Ok(())
 }

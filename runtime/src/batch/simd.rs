@@ -114,15 +114,17 @@ fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
     (q, [un, wn, angle])
 }
 
-/// The two activation vectors of [`forward`], kept across the batches of one call so that
-/// they are zeroed once, not per batch (4 KiB).
-pub(super) struct Scratch {
+/// The two activation vectors of [`forward`] (4 KiB), kept across batches (and, through
+/// `super::correct_with`, across calls) so that they are zeroed once, not per batch: every
+/// entry a layer reads was written by the layer before it.
+pub(crate) struct Scratch {
     a: [W; MAX_WIDTH],
     b: [W; MAX_WIDTH],
 }
 
 impl Scratch {
-    pub(super) fn new() -> Self {
+    /// Zeroed buffers.
+    pub(crate) fn new() -> Self {
         Scratch {
             a: [splat(0.0); MAX_WIDTH],
             b: [splat(0.0); MAX_WIDTH],

@@ -759,6 +759,7 @@ impl<'a> Model<'a> {
     ) {
         use crate::batch::LANES;
         let mut lanes = [0.0 as Real; BATCH_LANE_WORDS];
+        let mut activations = crate::batch::Scratch::new();
         let scratch = &mut lanes[..];
         let (u, rest) = scratch.split_at_mut((3 * LANES).min(scratch.len()));
         let (w, rest) = rest.split_at_mut((3 * LANES).min(rest.len()));
@@ -809,7 +810,9 @@ impl<'a> Model<'a> {
             ) else {
                 continue;
             };
-            if crate::batch::correct(wide, n.st.radius, n.st.poisson, ub, wb, gb, pb, db).is_ok() {
+            let (r, nu) = (n.st.radius, n.st.poisson);
+            if crate::batch::correct_with(wide, &mut activations, r, nu, ub, wb, gb, pb, db).is_ok()
+            {
                 for (o, d) in out.iter_mut().zip(db.iter()) {
                     *o += *d;
                 }
