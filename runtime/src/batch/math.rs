@@ -1,8 +1,11 @@
-//! Branch-free scalar functions for the batched correction, applied lane by lane so that a
-//! loop over the eight lanes vectorises (the same style as [`crate::net::tanh`]):
+//! Branch-free functions for the batched correction: tanh on a whole `wide::f32x8`, atan2 a
+//! scalar function applied lane by lane so that a loop over the eight lanes vectorises (the
+//! same style as [`crate::net::tanh`]):
 //!
 //! - [`tanh`]: [`crate::net::tanh`] on `wide::f32x8`, with a packed truncation for its
-//!   saturating float→int cast; bit for bit without FMA, its polynomial fused with FMA.
+//!   saturating float→int cast; bit for bit without FMA; with FMA its polynomial's
+//!   multiply-adds are fused, which moves it by at most 1.19e-7 from `net::tanh` (every f32,
+//!   the ignored `tanh_equals_the_scalar_one_for_every_f32` test on an x86-64-v3 build).
 //! - [`atan2`]: octant reduction `t = min(|x|, |y|) / max(|x|, |y|) ∈ [0, 1]`, then
 //!   `t > tan(π/8)` folds to `π/4 + atan((t − 1)/(t + 1))`, and atan on [−tan(π/8), tan(π/8)]
 //!   is Cephes' `atanf` polynomial `r + r z p(z)`, z = r² (degree 4 in z, relative error
@@ -210,8 +213,8 @@ mod tests {
                 let t: [f32; LANES] = tanh(f32x8::from(lanes)).into();
                 for (x, t) in lanes.iter().zip(t) {
                     let want = crate::net::tanh(*x);
-                    let d = if t.to_bits() == want.to_bits() { 0.0 } else { (t - want).abs() };
-                    if !x.is_nan() && !(d <= worst) {
+                    let d = (t - want).abs();
+                    if !x.is_nan() && (d > worst || d.is_nan()) {
                         (worst, at) = (d, *x);
                     }
                 }

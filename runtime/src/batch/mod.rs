@@ -28,12 +28,23 @@
 //! The lanes are nalgebra `Vector3<simba::simd::WideF32x8>` (`simd.rs`); the same batch on
 //! plain `[f32; 8]` arrays measured slower (`docs/batched-correction.md`). The lanes are
 //! tested against the scalar path (`scalar.rs`, test-only: node by node through
-//! `crate::correction`). Per lane the operations and their
-//! order are the scalar path's — frame, features, clamps, `s Σ W x + b`, tanh, saturation,
-//! rotation back — and the square roots are correctly rounded on both sides, so the two agree
-//! to the last bit except through the angle feature: the batched `math::atan2` is
-//! branch-free (max error 2.68e-7 rad against the exact value; libm's `atan2f` ≈ 1e-7). See
-//! `docs/batched-correction.md` for the cost.
+//! `crate::correction`). Per lane the operations are the scalar path's — frame, features,
+//! clamps, `s Σ W x + b`, tanh, saturation, rotation back — with correctly rounded square
+//! roots on both sides, and they differ only in rounding, where speed asks for it:
+//!
+//! - the angle feature: the batched `math::atan2` is branch-free (max error 2.68e-7 rad
+//!   against the exact value; libm's `atan2f` ≈ 1e-7);
+//! - a reciprocal and multiplies for the input scale 1/σ_in, for ê_x = w_⊥ / |w_⊥| and for
+//!   the saturation's prescale 1/max|y|, each one more rounding (ê_y = u / |u| and u = ũ / ρ
+//!   stay divides: w's part across û cancels, so a last bit of ê_y would turn ê_x by far
+//!   more when w is nearly parallel to u);
+//! - where the target has FMA (`-C target-cpu=x86-64-v3`, aarch64): the matvec's and tanh's
+//!   multiply-adds fused (one rounding instead of two), and with AVX the output layer's sums
+//!   taken over the two halves of its inputs and then added.
+//!
+//! Without FMA (the default x86-64 target) the matvec and tanh round as the scalar path does;
+//! the oracle test's tolerance covers every build. See `docs/batched-correction.md` for the
+//! cost.
 //!
 //! [`tanh`]: crate::net::tanh
 
@@ -199,9 +210,9 @@ fn check_lengths(
 /// node with a non-finite feature), to be added to ũ. `radius` is ρ (> 0), `poisson` ν. A last batch of fewer than
 /// eight nodes is padded.
 ///
-/// Costs per node one eighth of a batch: about 30 lane operations for the frame, three fast
+/// Costs per node one eighth of a batch: about 30 lane operations for the frame, three
 /// square roots and an atan2, then Σ ⌈n_out/4⌉ 4 n_in multiply-adds and one [`tanh`] per hidden
-/// unit; uses 4 KiB of stack; allocates nothing.
+/// unit; uses 4 KiB of stack for the activations, zeroed once per call; allocates nothing.
 ///
 /// # Errors
 /// [`BatchError::Length`] if the slices disagree in node count; `du` is then untouched.

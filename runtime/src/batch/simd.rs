@@ -2,8 +2,9 @@
 //! (`wide::f32x8` lanes: two SSE registers, or one AVX register with `target-cpu` flags), with
 //! simba's lane-wise compare and select. It measured faster than the same batch on plain
 //! `[f32; 8]` arrays with default and native flags alike (`docs/batched-correction.md`). The square roots are wide's `sqrt` (the hardware's,
-//! correctly rounded, so equal to the scalar path's `libm::sqrtf`); atan2 and tanh are the
-//! lane functions of [`super::math`], applied to the eight lanes of a vector.
+//! correctly rounded, so equal to the scalar path's `libm::sqrtf`); atan2 is the lane
+//! function of [`super::math`] applied to the eight lanes of a vector, tanh its `wide::f32x8`
+//! one.
 
 use nalgebra::Vector3;
 use simba::simd::{
@@ -155,7 +156,12 @@ fn dense_block(w: &[[f32; BLOCK]], x: &[W]) -> [W; BLOCK] {
 /// independent sums (two blocks over the same inputs, or one block over two halves of them;
 /// `x1` may be one longer than `x0`).
 #[inline(always)]
-fn dense_block_pair(w0: &[[f32; BLOCK]], x0: &[W], w1: &[[f32; BLOCK]], x1: &[W]) -> [W; 2 * BLOCK] {
+fn dense_block_pair(
+    w0: &[[f32; BLOCK]],
+    x0: &[W],
+    w1: &[[f32; BLOCK]],
+    x1: &[W],
+) -> [W; 2 * BLOCK] {
     let mut acc = [splat(0.0); 2 * BLOCK];
     let (a0, a1) = acc.split_at_mut(BLOCK);
     let n = w0.len().min(x0.len());
