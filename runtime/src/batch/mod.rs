@@ -28,23 +28,16 @@
 //! The lanes are nalgebra `Vector3<simba::simd::WideF32x8>` (`simd.rs`); the same batch on
 //! plain `[f32; 8]` arrays measured slower (`docs/batched-correction.md`). The lanes are
 //! tested against the scalar path (`scalar.rs`, test-only: node by node through
-//! `crate::correction`). Per lane the operations are the scalar path's — frame, features,
-//! clamps, `s Σ W x + b`, tanh, saturation, rotation back — with correctly rounded square
-//! roots on both sides, and they differ only in rounding, where speed asks for it:
-//!
-//! - the angle feature: the batched `math::atan2` is branch-free (max error 2.68e-7 rad
-//!   against the exact value; libm's `atan2f` ≈ 1e-7);
-//! - a reciprocal and multiplies for the input scale 1/σ_in, for ê_x = w_⊥ / |w_⊥| and for
-//!   the saturation's prescale 1/max|y|, each one more rounding (ê_y = u / |u| and u = ũ / ρ
-//!   stay divides: w's part across û cancels, so a last bit of ê_y would turn ê_x by far
-//!   more when w is nearly parallel to u);
-//! - where the target has FMA (`-C target-cpu=x86-64-v3`, aarch64): the matvec's and tanh's
-//!   multiply-adds fused (one rounding instead of two), and with AVX the output layer's sums
-//!   taken over the two halves of its inputs and then added.
-//!
-//! Without FMA (the default x86-64 target) the matvec and tanh round as the scalar path does;
-//! the oracle test's tolerance covers every build. See `docs/batched-correction.md` for the
-//! cost.
+//! `crate::correction`). Per lane the operations and their order are the scalar path's —
+//! frame, features, clamps, `s Σ W x + b`, tanh, saturation, rotation back — and the square
+//! roots are correctly rounded on both sides, so on a target without FMA (the default x86-64
+//! one) the two agree to the last bit except through the angle feature: the batched
+//! `math::atan2` is branch-free (max error 2.68e-7 rad against the exact value; libm's
+//! `atan2f` ≈ 1e-7). Where the target has FMA (`-C target-cpu=x86-64-v3`, aarch64) the
+//! matvec's and tanh's multiply-adds are fused (one rounding instead of two), and with AVX the
+//! output layer's sums run over the two halves of its inputs and are then added, so those
+//! builds differ from the scalar path, and from the default build, in the last bits; the
+//! oracle test's tolerance covers every build. See `docs/batched-correction.md` for the cost.
 //!
 //! [`tanh`]: crate::net::tanh
 
@@ -102,8 +95,7 @@ pub struct WideNet<'a> {
     layers: usize,
     sizes: [usize; MAX_LAYERS + 1],
     input_mean: [f32; INPUTS],
-    /// 1 / σ_in, so that normalising an input is a multiply.
-    input_inv_std: [f32; INPUTS],
+    input_std: [f32; INPUTS],
     feature_min: [f32; INPUTS],
     feature_max: [f32; INPUTS],
     output_mean: [f32; OUTPUTS],
@@ -131,7 +123,7 @@ impl<'a> WideNet<'a> {
             layers: sizes_in.len().saturating_sub(1),
             sizes,
             input_mean,
-            input_inv_std: input_std.map(|s| 1.0 / s),
+            input_std,
             feature_min: *feature_min,
             feature_max: *feature_max,
             output_mean,

@@ -87,8 +87,7 @@ fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
     let wp = w - ey * along;
     let wpn = wp.norm();
     let general = wpn.simd_ge((splat(PARALLEL) * wn).simd_max(tiny));
-    // After the cancellation a reciprocal rounds only as a last bit of ê_x.
-    let ex_general = wp * wpn.simd_recip();
+    let ex_general = wp.unscale(wpn);
 
     let (a0, a1, a2) = (ey.x.simd_abs(), ey.y.simd_abs(), ey.z.simd_abs());
     let pick1 = a1.simd_lt(a0);
@@ -103,7 +102,7 @@ fn align(u: &V, w: &V) -> ([V; 3], [W; 3]) {
     );
     let t = ey.z.select(pick2, ey.y.select(on1, ey.x));
     let v = e - ey * t;
-    let ex_parallel = v * v.norm().simd_recip();
+    let ex_parallel = v.unscale(v.norm());
 
     let ex = select3(general, ex_general, ex_parallel);
     let ez = ex.cross(&ey);
@@ -232,9 +231,9 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS], scratch: &mut Scratch) -> [W; OUT
     let Scratch { a, b } = scratch;
     for (k, (x, fk)) in a.iter_mut().zip(f).enumerate() {
         let (lo, hi) = (splat(net.feature_min[k]), splat(net.feature_max[k]));
-        let (mu, inv_sd) = (splat(net.input_mean[k]), splat(net.input_inv_std[k]));
+        let (mu, sd) = (splat(net.input_mean[k]), splat(net.input_std[k]));
         // The features are finite here (a lane with any other is zeroed before).
-        *x = (min(max(*fk, lo), hi) - mu) * inv_sd;
+        *x = (min(max(*fk, lo), hi) - mu) / sd;
     }
     let (mut cur, mut next) = (a, b);
     let last = net.layers.saturating_sub(1);
@@ -264,19 +263,18 @@ fn forward(net: &WideNet<'_>, f: &[W; INPUTS], scratch: &mut Scratch) -> [W; OUT
     }
     let m = y.iter().fold(zero, |m, v| max(m, v.simd_abs()));
     let positive = m.simd_gt(zero);
-    let inv_m = m.select(positive, splat(1.0)).simd_recip();
+    let safe_m = m.select(positive, splat(1.0));
     let sum = y.iter().fold(zero, |acc, v| {
-        let r = *v * inv_m;
+        let r = *v / safe_m;
         acc + r * r
     });
-    let norm = m * sum.simd_sqrt();
+    let norm = safe_m * sum.simd_sqrt();
     let bound = splat(net.output_bound);
     let cap = positive & norm.simd_gt(bound);
     let k = (bound / norm).select(cap, splat(1.0));
     let scale = max(min(f[0], splat(net.feature_max[0])), zero);
-    let ks = k * scale;
     let [y0, y1, y2] = y;
-    [y0 * ks, y1 * ks, y2 * ks]
+    [y0 * k * scale, y1 * k * scale, y2 * k * scale]
 }
 
 /// `crate::correction::modal_warp_delta` for eight lanes: the series of a and b where every
