@@ -198,8 +198,9 @@ fn dense(weights: &[f32], scales: &[f32], biases: &[f32], x: &[W], out: &mut [W]
                 *sum = v;
             }
         } else if BLOCKS_TOGETHER == 2 {
-            // A layer's lone last block (the output layer's): the sums over the two halves of
-            // the inputs side by side, again eight independent chains, then added.
+            // A lone last block (the output layer's, or an odd block count's last): the sums
+            // over the two halves of the inputs side by side, again eight independent
+            // chains, then added.
             let h = n_in / 2;
             let (w0, w1) = w.split_at(h.min(w.len()));
             let (x0, x1) = x.split_at(h.min(x.len()));
