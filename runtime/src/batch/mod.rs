@@ -28,12 +28,16 @@
 //! The lanes are nalgebra `Vector3<simba::simd::WideF32x8>` (`simd.rs`); the same batch on
 //! plain `[f32; 8]` arrays measured slower (`docs/batched-correction.md`). The lanes are
 //! tested against the scalar path (`scalar.rs`, test-only: node by node through
-//! `crate::correction`). Per lane the operations and their
-//! order are the scalar path's — frame, features, clamps, `s Σ W x + b`, tanh, saturation,
-//! rotation back — and the square roots are correctly rounded on both sides, so the two agree
-//! to the last bit except through the angle feature: the batched `math::atan2` is
-//! branch-free (max error 2.68e-7 rad against the exact value; libm's `atan2f` ≈ 1e-7). See
-//! `docs/batched-correction.md` for the cost.
+//! `crate::correction`). Per lane the operations and their order are the scalar path's —
+//! frame, features, clamps, `s Σ W x + b`, tanh, saturation, rotation back — and the square
+//! roots are correctly rounded on both sides, so on a target without FMA (the default x86-64
+//! one) the two agree to the last bit except through the angle feature: the batched
+//! `math::atan2` is branch-free (max error 2.68e-7 rad against the exact value; libm's
+//! `atan2f` ≈ 1e-7). Where the target has FMA (`-C target-cpu=x86-64-v3`, aarch64) the
+//! matvec's and tanh's multiply-adds are fused (one rounding instead of two), and with AVX the
+//! output layer's sums run over the two halves of its inputs and are then added, so those
+//! builds differ from the scalar path, and from the default build, in the last bits; the
+//! oracle test's tolerance covers every build. See `docs/batched-correction.md` for the cost.
 //!
 //! [`tanh`]: crate::net::tanh
 
@@ -48,6 +52,7 @@ use crate::Real;
 use crate::net::{INPUTS, MAX_LAYERS, Net, OUTPUTS};
 
 pub use math::LANES;
+pub(crate) use simd::Scratch;
 
 /// Outputs per matvec block.
 const BLOCK: usize = 4;
@@ -197,9 +202,9 @@ fn check_lengths(
 /// node with a non-finite feature), to be added to ũ. `radius` is ρ (> 0), `poisson` ν. A last batch of fewer than
 /// eight nodes is padded.
 ///
-/// Costs per node one eighth of a batch: about 30 lane operations for the frame, three fast
+/// Costs per node one eighth of a batch: about 30 lane operations for the frame, three
 /// square roots and an atan2, then Σ ⌈n_out/4⌉ 4 n_in multiply-adds and one [`tanh`] per hidden
-/// unit; uses 4 KiB of stack; allocates nothing.
+/// unit; uses 4 KiB of stack for the activations, zeroed once per call; allocates nothing.
 ///
 /// # Errors
 /// [`BatchError::Length`] if the slices disagree in node count; `du` is then untouched.
@@ -216,15 +221,18 @@ pub fn correct(
     pd: &[Real],
     du: &mut [Real],
 ) -> Result<(), BatchError> {
-    correct_with(simd::batch, net, radius, poisson, u, w, gh, pd, du)
+    correct_with(net, &mut Scratch::new(), radius, poisson, u, w, gh, pd, du)
 }
 
-/// [`correct`] with the batch implementation `lanes`.
-#[inline(always)]
+/// [`correct`] with the activation buffers `scratch` (zeroed once by `Scratch::new`), for a
+/// caller that corrects many short node ranges in a row.
+///
+/// # Errors
+/// As [`correct`].
 #[allow(clippy::too_many_arguments)]
-fn correct_with(
-    lanes: impl Fn(&WideNet<'_>, Real, Real, &[Real], &[Real], &[Real], &[Real], &mut [Real]),
+pub(crate) fn correct_with(
     net: &WideNet<'_>,
+    scratch: &mut Scratch,
     radius: Real,
     poisson: Real,
     u: &[Real],
@@ -240,7 +248,7 @@ fn correct_with(
         .zip(gh.chunks(2 * LANES))
         .zip(pd.chunks(2 * LANES));
     for ((((u, w), g), pd), du) in nodes.zip(du.chunks_mut(3 * LANES)) {
-        lanes(net, radius, poisson, u, w, g, pd, du);
+        simd::batch(net, scratch, radius, poisson, u, w, g, pd, du);
     }
     Ok(())
 }
