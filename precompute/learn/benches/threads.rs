@@ -1,23 +1,29 @@
 //! The paper's dragon (13,749 nodes) with every node corrected, stepped on one thread and on
-//! two: the runtime's stages with stage 3 split into node ranges over a thread pool (rayon's,
-//! in this bench only: the runtime owns no threads; an engine's job system takes this part).
-//! `two_threads_spawned` does the same with threads spawned per stage (`std::thread::scope`),
-//! which on a virtual machine costs more than the split saves.
+//! two. The runtime owns no threads: the two threads here are this bench's, standing in for
+//! an engine's job system.
 //!
-//! Per step (`two_threads`): `Model::project_range` over two halves of the stored nodes (the
-//! warped projection, O(N_s r)), their partial forces summed and `Model::project_combine`,
-//! `Model::integrate` (O(r)) on the calling thread, then `Model::reconstruct` over the stored
-//! nodes and `Model::reconstruct_correct` over the output nodes, each split in two with a
-//! join between them (the correction's stencil reads its neighbours' ũ). The split
-//! projection sums in another order, so the trajectory matches one thread's to rounding, not
-//! bit for bit (checked below to 1e-4 of the largest displacement); stage 3 alone is
-//! bit-identical (`two_threads_spawned`, whose projection is not split).
+//! Per step (`two_threads`), on the caller's thread and one helper that stays awake between
+//! the step's sections (`Team`): each thread's `Model::project_range` (the warped projection,
+//! O(N_s r)); after a meeting, on the caller, the two partial forces summed,
+//! `Model::project_combine` and `Model::integrate` (O(r)); after a meeting, each thread's
+//! `Model::reconstruct` range; after a meeting (the correction's stencil reads ũ across the
+//! split), each thread's `Model::reconstruct_correct` range. The ranges are balanced by cost
+//! (`balanced`): the dragon's node numbering puts about a fifth more stencil entries in the
+//! second half of the nodes than in the first. The split projection sums in another order,
+//! so the trajectory matches one thread's to rounding, not bit for bit (checked below to 1e-4
+//! of the largest displacement); with the projection whole on one thread the rest of the
+//! step is bit-identical to `Model::step` (checked below).
+//!
+//! `two_threads_rayon` is the same split into even halves with a `rayon::join` per section
+//! and `ThreadPool::install` per step: the pool puts a waiting thread to sleep, and on this
+//! virtual machine a wake-up (a futex, an interrupt to the other vCPU) per section costs more
+//! than the split saves; the team's meetings cost a cache line each way.
 //!
 //! The asset: the dragon's nodes and lumped masses (k = 30, ν = 0.2, ρ = 1, its `.fixed.txt`
 //! anchors), a synthetic Φ with r = 20 (seeded rows: the cost does not depend on the values),
 //! stiffness warping, the mesh's 1-ring stencil, and a 7-16-16-3 f32 network briefly trained
-//! on synthetic data, every node output. `one_thread` is `Model::step`; `two_threads` the
-//! split. Their ratio is the speed-up (medians in `docs/benchmarks.md`).
+//! on synthetic data, every node output. `one_thread` is `Model::step`. The ratio of the
+//! times is the speed-up (medians in `docs/benchmarks.md`).
 //!
 //! Run: `cargo bench -p deepwarp-learn --bench threads`; `cargo test --benches` runs each
 //! case once.
@@ -35,10 +41,11 @@ use deepwarp_runtime::{Load, OwnedModel, Real, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
+use std::ops::Range;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, RwLock};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 const MODES: usize = 20;
 const DT: f32 = 0.01;
@@ -105,88 +112,50 @@ fn asset(model: &Model) -> Vec<u8> {
         .expect("asset bytes")
 }
 
-/// Two contiguous ranges of `0..n` of equal cost, node i costing `base + stencil_len(i)`:
-/// the warped projection and the correction each walk a node's stencil row.
-fn balanced(n: usize, base: u64, offsets: &[u32]) -> [std::ops::Range<usize>; 2] {
+/// A node's own work in the warped projection, in stencil entries (its row of Φ, its
+/// rotation): with it the two ranges time within 2 % of each other alone on this machine.
+const PROJECT_NODE_COST: u64 = 8;
+/// A node's own work in the correction, in stencil entries (its network evaluation).
+const CORRECT_NODE_COST: u64 = 40;
+
+/// Two contiguous ranges of `0..n` of about equal cost, node i costing `base` plus the length
+/// of its stencil row: the warped projection and the correction each walk a node's row.
+fn balanced(n: usize, base: u64, offsets: &[u32]) -> [Range<usize>; 2] {
     let cost = |i: usize| base + u64::from(offsets[i + 1] - offsets[i]);
     let total: u64 = (0..n).map(cost).sum();
-    let mut acc = 0;
+    let mut sum = 0;
     let cut = (0..n)
-        .find(|&i| {
-            acc += cost(i);
-            2 * acc >= total
+        .position(|i| {
+            sum += cost(i);
+            2 * sum >= total
         })
         .map_or(n, |i| i + 1);
     [0..cut, cut..n]
 }
 
-/// Where each thread's part of a step lies: stored-node ranges for the projection and ũ,
+/// Two even ranges of `0..n`.
+fn halves(n: usize) -> [Range<usize>; 2] {
+    [0..n / 2, n / 2..n]
+}
+
+/// Each thread's part of a step: stored-node ranges for the projection and for ũ,
 /// output-node ranges for the correction.
 struct Split {
-    project: [std::ops::Range<usize>; 2],
-    stored: [std::ops::Range<usize>; 2],
-    output: [std::ops::Range<usize>; 2],
+    project: [Range<usize>; 2],
+    stored: [Range<usize>; 2],
+    output: [Range<usize>; 2],
 }
 
-/// One step with the projection and stage 3 each split in two at `split`, the parts on
-/// `rayon::join`'s two threads: the partial forces summed and `project_combine`d, then
-/// `integrate` (O(r)) on the calling thread, then ũ of each stored range, then (after the
-/// join: the correction's stencil reads ũ across the split) each output range corrected.
-/// Stage 3 is bit-identical to `Model::step`'s; with `split_projection` the force sums in
-/// another order, else the projection runs whole on the calling thread.
-#[allow(clippy::too_many_arguments)]
-fn step_joined(
-    split: &Split,
-    split_projection: bool,
-    m: &deepwarp_runtime::Model<'_>,
-    s: &mut State<'_>,
-    force: &mut [Real],
-    load: &Load<'_>,
-    out: &mut [Real],
-) {
-    let r = m.mode_count();
-    if split_projection {
-        let mut other = [0.0 as Real; MODES];
-        {
-            let s = &*s;
-            let other = &mut other[..r];
-            let [a, b] = &split.project;
-            rayon::join(
-                || m.project_range(s, load, a.clone(), force).expect("project"),
-                || m.project_range(s, load, b.clone(), other).expect("project"),
-            );
-        }
-        force.iter_mut().zip(&other).for_each(|(f, x)| *f += x);
-        m.project_combine(s, load, force).expect("project");
-    } else {
-        m.project(s, load, force).expect("project");
-    }
-    m.integrate(s, DT, force).expect("integrate");
-    let (row_q, u) = s.reconstruct_parts();
-    let [a, b] = &split.stored;
-    let (ua, ub) = u.split_at_mut(3 * a.end);
-    rayon::join(
-        || m.reconstruct(row_q, a.clone(), ua).expect("reconstruct"),
-        || m.reconstruct(row_q, b.clone(), ub).expect("reconstruct"),
-    );
-    let s = &*s;
-    let [a, b] = &split.output;
-    let (oa, ob) = out.split_at_mut(3 * a.end);
-    rayon::join(
-        || m.reconstruct_correct(s, a.clone(), oa).expect("correct"),
-        || m.reconstruct_correct(s, b.clone(), ob).expect("correct"),
-    );
-}
-
-/// A step's work on two threads that meet at barriers instead of forking and joining: the
-/// caller's thread and one helper, which stays awake between a step's sections (an engine's
-/// job system in miniature, where a pool like rayon's puts an idle thread to sleep and pays a
-/// wake-up, on a virtual machine an interrupt to the other vCPU, to get it back). Each meeting
-/// costs a cache line each way. Safe Rust: the body sits behind a lock only the caller writes
-/// through, between meetings, so the helper reconstructs its ũ range into its own buffer and
-/// the caller copies it into the state (3 words a node, a few microseconds).
+/// A step on two threads that meet at barriers instead of forking and joining per section:
+/// the caller's thread (`step`) and one helper (`helper`), which spins between the sections
+/// rather than sleeping. Safe Rust: the body sits behind a lock that only the caller writes
+/// through, between meetings, so the helper reconstructs its ũ range into a buffer of its own
+/// and the caller copies it into the state (3 words a node; an engine's job system would hand
+/// the helper its slice of the state instead).
 struct Team<'s, 'o> {
     state: RwLock<State<'s>>,
+    /// Whether the projection is split (else the caller projects alone).
+    split_projection: bool,
     /// The helper's partial modal force.
     partial: Mutex<[Real; MODES]>,
     /// The q the rows multiply, copied out for the helper after the modal solve.
@@ -197,67 +166,128 @@ struct Team<'s, 'o> {
     out: [Mutex<&'o mut [Real]>; 2],
     /// Meetings each thread has reached.
     met: [AtomicUsize; 2],
+    /// Whether each thread is parked (or about to park) waiting at a meeting.
+    asleep: [AtomicBool; 2],
+    /// Each thread's handle, to unpark it.
+    threads: [Mutex<Option<std::thread::Thread>>; 2],
+    /// Set when the caller has no more steps: the helper returns.
     stop: AtomicBool,
 }
 
 impl<'s, 'o> Team<'s, 'o> {
-    fn new(state: State<'s>, split: &Split, out: &'o mut [Real]) -> Self {
+    fn new(state: State<'s>, split: &Split, split_projection: bool, out: &'o mut [Real]) -> Self {
         let (a, b) = out.split_at_mut(3 * split.output[0].end);
         Self {
             state: RwLock::new(state),
+            split_projection,
             partial: Mutex::new([0.0; MODES]),
             row_q: Mutex::new([0.0; MODES]),
             theirs: Mutex::new(vec![0.0; 3 * split.stored[1].len()]),
             out: [Mutex::new(a), Mutex::new(b)],
             met: [AtomicUsize::new(0), AtomicUsize::new(0)],
+            asleep: [AtomicBool::new(false), AtomicBool::new(false)],
+            threads: [Mutex::new(None), Mutex::new(None)],
             stop: AtomicBool::new(false),
         }
     }
 
-    /// Thread `t`'s next meeting: returns once the other thread has reached it too, or
-    /// `false` if the team is stopping.
-    fn meet(&self, t: usize) -> bool {
-        let k = self.met[t].fetch_add(1, Ordering::AcqRel) + 1;
-        wait_for(|| {
-            self.met[1 - t].load(Ordering::Acquire) >= k || self.stop.load(Ordering::Acquire)
-        });
-        !self.stop.load(Ordering::Acquire)
+    /// Runs `steps` (on the caller's thread) with the helper on a scoped thread beside it.
+    fn run<T>(
+        &self,
+        split: &Split,
+        m: &deepwarp_runtime::Model<'_>,
+        load: &Load<'_>,
+        steps: impl FnOnce(&dyn Fn()) -> T,
+    ) -> T {
+        self.met.iter().for_each(|c| c.store(0, Ordering::SeqCst));
+        self.stop.store(false, Ordering::SeqCst);
+        *self.threads[0].lock().expect("unpoisoned") = Some(std::thread::current());
+        std::thread::scope(|sc| {
+            sc.spawn(|| {
+                *self.threads[1].lock().expect("unpoisoned") = Some(std::thread::current());
+                self.helper(split, m, load);
+            });
+            let got = steps(&|| self.step(split, m, load));
+            self.stop.store(true, Ordering::SeqCst);
+            self.wake(1);
+            got
+        })
     }
 
-    /// One step, called on the caller's thread while `helper` runs on the other.
+    /// Thread `t`'s next meeting: returns once the other thread has reached it too, `false`
+    /// if the team is stopping instead. A thread that arrives first spins for a while (the
+    /// other is usually microseconds behind), then sleeps until the other arrives: spinning
+    /// on, it would hold its core while the thread it waits for may need one.
+    fn meet(&self, t: usize) -> bool {
+        let k = self.met[t].fetch_add(1, Ordering::SeqCst) + 1;
+        if self.asleep[1 - t].load(Ordering::SeqCst) {
+            self.wake(1 - t);
+        }
+        let ready =
+            || self.met[1 - t].load(Ordering::SeqCst) >= k || self.stop.load(Ordering::SeqCst);
+        for _ in 0..SPINS {
+            if ready() {
+                return !self.stop.load(Ordering::SeqCst);
+            }
+            std::hint::spin_loop();
+        }
+        // Either the other thread's next arrival sees `asleep` and wakes this one, or this
+        // one sees that arrival before parking (both sides order their store before their
+        // load); an early unpark makes the next park return at once.
+        loop {
+            self.asleep[t].store(true, Ordering::SeqCst);
+            if ready() {
+                self.asleep[t].store(false, Ordering::SeqCst);
+                return !self.stop.load(Ordering::SeqCst);
+            }
+            std::thread::park();
+            self.asleep[t].store(false, Ordering::SeqCst);
+        }
+    }
+
+    /// Unparks thread `t`, once it has said which thread it is.
+    fn wake(&self, t: usize) {
+        if let Some(thread) = self.threads[t].lock().expect("unpoisoned").as_ref() {
+            thread.unpark();
+        }
+    }
+
+    /// The caller's side of one step.
     fn step(&self, split: &Split, m: &deepwarp_runtime::Model<'_>, load: &Load<'_>) {
         let r = m.mode_count();
         let mut force = [0.0 as Real; MODES];
+        let force = &mut force[..r];
         self.meet(0);
-        {
+        if self.split_projection {
             let s = self.state.read().expect("unpoisoned");
-            m.project_range(&s, load, split.project[0].clone(), &mut force[..r])
+            m.project_range(&s, load, split.project[0].clone(), force)
                 .expect("project");
         }
         self.meet(0);
         {
             let mut s = self.state.write().expect("unpoisoned");
-            let partial = self.partial.lock().expect("unpoisoned");
-            force.iter_mut().zip(partial.iter()).for_each(|(f, x)| *f += x);
-            m.project_combine(&mut s, load, &mut force[..r])
-                .expect("project");
-            m.integrate(&mut s, DT, &force[..r]).expect("integrate");
+            if self.split_projection {
+                let partial = self.partial.lock().expect("unpoisoned");
+                force
+                    .iter_mut()
+                    .zip(partial.iter())
+                    .for_each(|(f, x)| *f += x);
+                m.project_combine(&mut s, load, force).expect("project");
+            } else {
+                m.project(&mut s, load, force).expect("project");
+            }
+            m.integrate(&mut s, DT, force).expect("integrate");
             let (row_q, _) = s.reconstruct_parts();
             self.row_q.lock().expect("unpoisoned")[..r].copy_from_slice(row_q);
         }
         self.meet(0);
         let mut s = self.state.write().expect("unpoisoned");
-        {
-            let (row_q, u) = s.reconstruct_parts();
-            let (mine, _) = u.split_at_mut(3 * split.stored[0].end);
-            m.reconstruct(row_q, split.stored[0].clone(), mine)
-                .expect("reconstruct");
-        }
+        let (row_q, u) = s.reconstruct_parts();
+        let (mine, rest) = u.split_at_mut(3 * split.stored[0].end);
+        m.reconstruct(row_q, split.stored[0].clone(), mine)
+            .expect("reconstruct");
         self.meet(0);
-        {
-            let (_, u) = s.reconstruct_parts();
-            u[3 * split.stored[1].start..].copy_from_slice(&self.theirs.lock().expect("unpoisoned"));
-        }
+        rest.copy_from_slice(&self.theirs.lock().expect("unpoisoned"));
         drop(s);
         self.meet(0);
         {
@@ -273,7 +303,7 @@ impl<'s, 'o> Team<'s, 'o> {
     fn helper(&self, split: &Split, m: &deepwarp_runtime::Model<'_>, load: &Load<'_>) {
         let r = m.mode_count();
         while self.meet(1) {
-            {
+            if self.split_projection {
                 let s = self.state.read().expect("unpoisoned");
                 let mut partial = self.partial.lock().expect("unpoisoned");
                 m.project_range(&s, load, split.project[1].clone(), &mut partial[..r])
@@ -300,17 +330,116 @@ impl<'s, 'o> Team<'s, 'o> {
     }
 }
 
-/// Spins on `ready`, then yields the core between tries (the machine may have other work).
-fn wait_for(ready: impl Fn() -> bool) {
-    let mut spins = 0u32;
-    while !ready() {
-        if spins < 20_000 {
-            std::hint::spin_loop();
-            spins += 1;
-        } else {
-            std::thread::yield_now();
-        }
+/// How many times a thread that reaches a meeting first checks for the other before it
+/// sleeps: some tens of microseconds.
+const SPINS: u32 = 2_000;
+
+/// One step split into even halves, a `rayon::join` per section: the projection's partial
+/// forces summed and `project_combine`d, `integrate` on the calling thread, then ũ of each
+/// stored half, then each output half corrected.
+fn step_joined(
+    m: &deepwarp_runtime::Model<'_>,
+    s: &mut State<'_>,
+    force: &mut [Real],
+    load: &Load<'_>,
+    out: &mut [Real],
+) {
+    let (n, r) = (m.stored_node_count(), m.mode_count());
+    let mut other = [0.0 as Real; MODES];
+    {
+        let s = &*s;
+        let other = &mut other[..r];
+        let [a, b] = halves(n);
+        rayon::join(
+            || m.project_range(s, load, a, force).expect("project"),
+            || m.project_range(s, load, b, other).expect("project"),
+        );
     }
+    force.iter_mut().zip(&other).for_each(|(f, x)| *f += x);
+    m.project_combine(s, load, force).expect("project");
+    m.integrate(s, DT, force).expect("integrate");
+    let (row_q, u) = s.reconstruct_parts();
+    let [a, b] = halves(n);
+    let (ua, ub) = u.split_at_mut(3 * a.end);
+    rayon::join(
+        || m.reconstruct(row_q, a, ua).expect("reconstruct"),
+        || m.reconstruct(row_q, b, ub).expect("reconstruct"),
+    );
+    let s = &*s;
+    let [a, b] = halves(m.output_node_count());
+    let (oa, ob) = out.split_at_mut(3 * a.end);
+    rayon::join(
+        || m.reconstruct_correct(s, a, oa).expect("correct"),
+        || m.reconstruct_correct(s, b, ob).expect("correct"),
+    );
+}
+
+/// The three ways in turn, in blocks of 10 steps, 100 rounds: on a shared machine whose load
+/// changes by the second, criterion's runs one after another compare different loads, and
+/// blocks in turn compare like with like. Prints per way the fastest, the quartiles and the
+/// median of the blocks' step times, and the median (quartiles) of each round's speed-up.
+fn interleaved(
+    m: &deepwarp_runtime::Model<'_>,
+    split: &Split,
+    team: &Team<'_, '_>,
+    pool: &rayon::ThreadPool,
+    load: &Load<'_>,
+    [(one, out1), (joined, out4)]: [(&mut State<'_>, &mut Vec<Real>); 2],
+    force: &mut [Real],
+) {
+    const ROUNDS: usize = 100;
+    const STEPS: u32 = 10;
+    let rounds: Vec<[f64; 3]> = (0..ROUNDS)
+        .map(|_| {
+            let mut round = [0.0; 3];
+            let start = Instant::now();
+            for _ in 0..STEPS {
+                m.step(one, DT, *load, out1).expect("step");
+            }
+            round[0] = (start.elapsed() / STEPS).as_secs_f64();
+            let start = Instant::now();
+            for _ in 0..STEPS {
+                pool.install(|| step_joined(m, joined, force, load, out4));
+            }
+            round[1] = (start.elapsed() / STEPS).as_secs_f64();
+            team.run(split, m, load, |step| {
+                step();
+                let start = Instant::now();
+                (0..STEPS).for_each(|_| step());
+                round[2] = (start.elapsed() / STEPS).as_secs_f64();
+            });
+            round
+        })
+        .collect();
+    let quartiles = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        [v[0], v[n / 4], v[n / 2], v[3 * n / 4]]
+    };
+    for (name, way) in ["one_thread", "two_threads_rayon", "two_threads"]
+        .iter()
+        .zip(0..3)
+    {
+        let [fastest, lo, mid, hi] = quartiles(rounds.iter().map(|t| t[way]).collect());
+        let [_, rlo, rmid, rhi] = quartiles(rounds.iter().map(|t| t[0] / t[way]).collect());
+        eprintln!(
+            "{name:18} fastest {:6.0} us, median {:6.0} us ({:.0}..{:.0}); speed-up {rmid:.2} ({rlo:.2}..{rhi:.2})",
+            1e6 * fastest,
+            1e6 * mid,
+            1e6 * lo,
+            1e6 * hi,
+        );
+    }
+}
+
+/// The largest difference between two outputs, relative to the largest displacement.
+fn relative_gap(a: &[Real], b: &[Real]) -> Real {
+    let scale = a.iter().fold(0.0 as Real, |x, y| x.max(y.abs()));
+    let worst = a
+        .iter()
+        .zip(b)
+        .fold(0.0 as Real, |x, (y, z)| x.max((y - z).abs()));
+    worst / scale
 }
 
 fn bench(c: &mut Criterion) {
@@ -327,222 +456,61 @@ fn bench(c: &mut Criterion) {
     );
     let (n, o) = (model.stored_node_count(), model.output_node_count());
     let offsets = model.stencil().expect("a stencil").offsets;
-    let halves = |n: usize| [0..n / 2, n / 2..n];
     let split = Split {
-        project: balanced(n, cost_base("DW_PB", 8), offsets),
+        project: balanced(n, PROJECT_NODE_COST, offsets),
         stored: halves(n),
-        output: balanced(o, cost_base("DW_OB", 40), offsets),
+        output: balanced(o, CORRECT_NODE_COST, offsets),
     };
-    eprintln!("split: {:?} {:?}", split.project, split.output);
-    let mut words = vec![0.0f32; model.state_len()];
-    let mut state = State::new(&model, &prepared, &mut words).expect("state");
-    let mut out = vec![0.0f32; model.output_len()];
-    let mut force = vec![0.0f32; model.mode_count()];
-    let mut words2 = vec![0.0f32; model.state_len()];
-    let mut state2 = State::new(&model, &prepared, &mut words2).expect("state");
-    let mut out2 = vec![0.0f32; model.output_len()];
-    let mut words3 = vec![0.0f32; model.state_len()];
-    let mut state3 = State::new(&model, &prepared, &mut words3).expect("state");
-    let mut out3 = vec![0.0f32; model.output_len()];
-    let mut words4 = vec![0.0f32; model.state_len()];
-    let mut state4 = State::new(&model, &prepared, &mut words4).expect("state");
-    let mut out4 = vec![0.0f32; model.output_len()];
+    let words = || vec![0.0 as Real; model.state_len()];
+    let (mut w1, mut w2, mut w3, mut w4) = (words(), words(), words(), words());
+    let mut one = State::new(&model, &prepared, &mut w1).expect("state");
+    let whole = State::new(&model, &prepared, &mut w2).expect("state");
+    let team_state = State::new(&model, &prepared, &mut w3).expect("state");
+    let mut joined = State::new(&model, &prepared, &mut w4).expect("state");
+    let outs = || vec![0.0 as Real; model.output_len()];
+    let (mut out1, mut out2, mut out3, mut out4) = (outs(), outs(), outs(), outs());
+    let mut force = vec![0.0 as Real; model.mode_count()];
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
         .expect("a pool of two threads");
-    let even = Split {
-        project: halves(n),
-        stored: halves(n),
-        output: halves(o),
-    };
-    pool.install(|| {
-        for _ in 0..3 {
-            model.step(&mut state, DT, load, &mut out).expect("step");
-            step_joined(&split, false, &model, &mut state2, &mut force, &load, &mut out2);
-            step_joined(&split, true, &model, &mut state3, &mut force, &load, &mut out3);
-            step_joined(&even, true, &model, &mut state4, &mut force, &load, &mut out4);
-        }
-        if std::env::var_os("DW_PROBE").is_some() {
-            let mut w = vec![0.0f32; model.state_len()];
-            let mut s = State::new(&model, &prepared, &mut w).expect("state");
-            let mut o = vec![0.0f32; model.output_len()];
-            for _ in 0..3 {
-                model.step(&mut s, DT, load, &mut o).expect("step");
-            }
-            probe(&split, &model, &mut s, &load, &mut o);
-            probe(&even, &model, &mut s, &load, &mut o);
-        }
-    });
-    // Stage 3 on two threads gives Model::step's output bit for bit (checked once here,
-    // before timing); the split projection matches it to the rounding of the force's sum.
-    assert_eq!(out, out2, "stage 3 on two threads gives one thread's output");
-    let scale = out.iter().fold(0.0f32, |a, x| a.max(x.abs()));
-    for split_force in [&out3, &out4] {
-        let worst = out
-            .iter()
-            .zip(split_force)
-            .fold(0.0f32, |a, (x, y)| a.max((x - y).abs()));
-        assert!(
-            worst <= 1e-4 * scale,
-            "split projection: {worst} vs {scale}"
-        );
+    // Checked once before timing: the team with the projection whole gives `Model::step`'s
+    // output bit for bit; with it split, and the rayon split, to the force's rounding.
+    let whole = Team::new(whole, &split, false, &mut out2);
+    let team = Team::new(team_state, &split, true, &mut out3);
+    for _ in 0..3 {
+        model.step(&mut one, DT, load, &mut out1).expect("step");
+        pool.install(|| step_joined(&model, &mut joined, &mut force, &load, &mut out4));
     }
+    whole.run(&split, &model, &load, |step| (0..3).for_each(|_| step()));
+    team.run(&split, &model, &load, |step| (0..3).for_each(|_| step()));
+    let output = |t: &Team<'_, '_>| {
+        let [a, b] = &t.out;
+        let (a, b) = (a.lock().expect("unpoisoned"), b.lock().expect("unpoisoned"));
+        [&a[..], &b[..]].concat()
+    };
+    assert_eq!(out1, output(&whole), "two threads give one thread's output");
+    let team_gap = relative_gap(&out1, &output(&team));
+    assert!(team_gap <= 1e-4, "split projection: {team_gap}");
+    let joined_gap = relative_gap(&out1, &out4);
+    assert!(joined_gap <= 1e-4, "split projection: {joined_gap}");
 
+    if std::env::var_os("DEEPWARP_INTERLEAVED").is_some() {
+        let pairs = [(&mut one, &mut out1), (&mut joined, &mut out4)];
+        interleaved(&model, &split, &team, &pool, &load, pairs, &mut force);
+    }
     let mut g = c.benchmark_group(format!("dragon_{o}_nodes_corrected"));
     g.sample_size(20).measurement_time(Duration::from_secs(5));
     g.bench_function("one_thread", |b| {
-        b.iter(|| model.step(&mut state, DT, black_box(load), &mut out))
+        b.iter(|| model.step(&mut one, DT, black_box(load), &mut out1))
     });
     g.bench_function("two_threads", |b| {
-        pool.install(|| {
-            b.iter(|| step_joined(&split, true, &model, &mut state3, &mut force, &load, &mut out3))
-        })
+        team.run(&split, &model, &load, |step| b.iter(step))
     });
-    let mut words5 = vec![0.0f32; model.state_len()];
-    let mut state5 = State::new(&model, &prepared, &mut words5).expect("state");
-    let mut out5 = vec![0.0f32; model.output_len()];
-    for _ in 0..3 {
-        step_joined(&split, true, &model, &mut state5, &mut force, &load, &mut out5);
-    }
-    let team = Team::new(state5, &split, &mut out5);
-    g.bench_function("two_threads_team", |b| {
-        team.stop.store(false, Ordering::Release);
-        team.met[0].store(0, Ordering::Release);
-        team.met[1].store(0, Ordering::Release);
-        std::thread::scope(|sc| {
-            sc.spawn(|| team.helper(&split, &model, &load));
-            b.iter(|| team.step(&split, &model, &load));
-            team.stop.store(true, Ordering::Release);
-        });
-    });
-    g.bench_function("two_threads_install_per_step", |b| {
-        b.iter(|| {
-            pool.install(|| {
-                step_joined(&even, true, &model, &mut state4, &mut force, &load, &mut out4)
-            })
-        })
+    g.bench_function("two_threads_rayon", |b| {
+        b.iter(|| pool.install(|| step_joined(&model, &mut joined, &mut force, &load, &mut out4)))
     });
     g.finish();
-}
-
-fn cost_base(var: &str, default: u64) -> u64 {
-    std::env::var(var).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
-}
-
-/// Temporary: per-section, per-thread busy times of the paired step, and the serial stages.
-fn probe(
-    split: &Split,
-    m: &deepwarp_runtime::Model<'_>,
-    s: &mut State<'_>,
-    load: &Load<'_>,
-    out: &mut [Real],
-) {
-    use std::time::Instant;
-    let (n, o, r) = (m.stored_node_count(), m.output_node_count(), m.mode_count());
-    let reps = 300;
-    let med = |v: &mut Vec<f64>| {
-        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        v[v.len() / 2]
-    };
-    // Serial stages, and each half of each stage, on one thread.
-    let mut t: Vec<Vec<f64>> = vec![Vec::new(); 12];
-    let mut force = vec![0.0; r];
-    for _ in 0..reps {
-        let c0 = Instant::now();
-        m.project(s, load, &mut force).unwrap();
-        let c1 = Instant::now();
-        m.integrate(s, DT, &force).unwrap();
-        let c2 = Instant::now();
-        {
-            let (row_q, u) = s.reconstruct_parts();
-            m.reconstruct(row_q, 0..n, u).unwrap();
-        }
-        let c3 = Instant::now();
-        m.reconstruct_correct(s, 0..o, out).unwrap();
-        let c4 = Instant::now();
-        let mut p = vec![0.0; r];
-        let mut h = Vec::new();
-        for k in 0..2 {
-            let a = Instant::now();
-            m.project_range(s, load, split.project[k].clone(), &mut p).unwrap();
-            h.push(a.elapsed().as_secs_f64());
-        }
-        for k in 0..2 {
-            let rg = split.output[k].clone();
-            let a = Instant::now();
-            m.reconstruct_correct(s, rg.clone(), &mut out[3 * rg.start..3 * rg.end]).unwrap();
-            h.push(a.elapsed().as_secs_f64());
-        }
-        for k in 0..2 {
-            let rg = [0..n / 2, n / 2..n][k].clone();
-            let (row_q, u) = s.reconstruct_parts();
-            let a = Instant::now();
-            m.reconstruct(row_q, rg.clone(), &mut u[3 * rg.start..3 * rg.end]).unwrap();
-            h.push(a.elapsed().as_secs_f64());
-        }
-        for (i, d) in [c1 - c0, c2 - c1, c3 - c2, c4 - c3].iter().enumerate() {
-            t[i].push(d.as_secs_f64());
-        }
-        for (i, d) in h.into_iter().enumerate() {
-            t[4 + i].push(d);
-        }
-    }
-    let names = [
-        "project", "integrate", "reconstruct", "correct", "projA", "projB", "corrA", "corrB",
-        "recA", "recB",
-    ];
-    for (nm, v) in names.iter().zip(t.iter_mut()) {
-        eprintln!("serial {nm:12} {:8.1} us", 1e6 * med(v));
-    }
-    // The paired step, sections timed per thread.
-    let times: [Mutex<Vec<[f64; 3]>>; 2] = [Mutex::new(Vec::new()), Mutex::new(Vec::new())];
-    let mut whole = Vec::new();
-    for _ in 0..reps {
-        let w0 = Instant::now();
-        step_joined(split, true, m, s, &mut force, load, out);
-        whole.push(w0.elapsed().as_secs_f64());
-    }
-    let _ = &times;
-    // Each stage's two halves joined, alone.
-    let mut jt: Vec<Vec<f64>> = vec![Vec::new(); 3];
-    for _ in 0..reps {
-        let mut p2 = vec![0.0; r];
-        let a = Instant::now();
-        {
-            let s = &*s;
-            let [x, y] = &split.project;
-            let pp = &mut p2;
-            let ff = &mut force;
-            rayon::join(
-                || m.project_range(s, load, x.clone(), ff).unwrap(),
-                || m.project_range(s, load, y.clone(), pp).unwrap(),
-            );
-        }
-        jt[0].push(a.elapsed().as_secs_f64());
-        let (row_q, u) = s.reconstruct_parts();
-        let [x, y] = &split.stored;
-        let (ua, ub) = u.split_at_mut(3 * x.end);
-        let a = Instant::now();
-        rayon::join(
-            || m.reconstruct(row_q, x.clone(), ua).unwrap(),
-            || m.reconstruct(row_q, y.clone(), ub).unwrap(),
-        );
-        jt[1].push(a.elapsed().as_secs_f64());
-        let s = &*s;
-        let [x, y] = &split.output;
-        let (oa, ob) = out.split_at_mut(3 * x.end);
-        let a = Instant::now();
-        rayon::join(
-            || m.reconstruct_correct(s, x.clone(), oa).unwrap(),
-            || m.reconstruct_correct(s, y.clone(), ob).unwrap(),
-        );
-        jt[2].push(a.elapsed().as_secs_f64());
-    }
-    for (nm, v) in ["proj", "rec", "corr"].iter().zip(jt.iter_mut()) {
-        eprintln!("joined {nm:12} {:8.1} us", 1e6 * med(v));
-    }
-    eprintln!("paired step {:8.1} us", 1e6 * med(&mut whole));
 }
 
 criterion_group!(benches, bench);
