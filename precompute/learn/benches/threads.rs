@@ -374,14 +374,13 @@ fn step_joined(
     );
 }
 
-/// The three ways in turn, in blocks of 10 steps, 100 rounds: on a shared machine whose load
-/// changes by the second, criterion's runs one after another compare different loads, and
-/// blocks in turn compare like with like. Prints per way the fastest, the quartiles and the
+/// With `DEEPWARP_INTERLEAVED` set, the three ways in turn, in blocks of 10 steps, 100
+/// rounds: on a shared machine whose load changes by the second, criterion's runs one after
+/// another compare different loads, and blocks in turn compare like with like. Prints per way the fastest, the quartiles and the
 /// median of the blocks' step times, and the median (quartiles) of each round's speed-up.
 fn interleaved(
     m: &deepwarp_runtime::Model<'_>,
-    split: &Split,
-    team: &Team<'_, '_>,
+    team_step: &dyn Fn(),
     pool: &rayon::ThreadPool,
     load: &Load<'_>,
     [(one, out1), (joined, out4)]: [(&mut State<'_>, &mut Vec<Real>); 2],
@@ -402,12 +401,9 @@ fn interleaved(
                 pool.install(|| step_joined(m, joined, force, load, out4));
             }
             round[1] = (start.elapsed() / STEPS).as_secs_f64();
-            team.run(split, m, load, |step| {
-                step();
-                let start = Instant::now();
-                (0..STEPS).for_each(|_| step());
-                round[2] = (start.elapsed() / STEPS).as_secs_f64();
-            });
+            let start = Instant::now();
+            (0..STEPS).for_each(|_| team_step());
+            round[2] = (start.elapsed() / STEPS).as_secs_f64();
             round
         })
         .collect();
@@ -495,22 +491,27 @@ fn bench(c: &mut Criterion) {
     let joined_gap = relative_gap(&out1, &out4);
     assert!(joined_gap <= 1e-4, "split projection: {joined_gap}");
 
-    if std::env::var_os("DEEPWARP_INTERLEAVED").is_some() {
-        let pairs = [(&mut one, &mut out1), (&mut joined, &mut out4)];
-        interleaved(&model, &split, &team, &pool, &load, pairs, &mut force);
-    }
-    let mut g = c.benchmark_group(format!("dragon_{o}_nodes_corrected"));
-    g.sample_size(20).measurement_time(Duration::from_secs(5));
-    g.bench_function("one_thread", |b| {
-        b.iter(|| model.step(&mut one, DT, black_box(load), &mut out1))
+    // The team's helper lives through every case below (parked while the others run): a
+    // thread spawned per case or per sample may start on the caller's core and run there
+    // until the scheduler moves it.
+    team.run(&split, &model, &load, |team_step| {
+        if std::env::var_os("DEEPWARP_INTERLEAVED").is_some() {
+            let pairs = [(&mut one, &mut out1), (&mut joined, &mut out4)];
+            interleaved(&model, team_step, &pool, &load, pairs, &mut force);
+        }
+        let mut g = c.benchmark_group(format!("dragon_{o}_nodes_corrected"));
+        g.sample_size(20).measurement_time(Duration::from_secs(5));
+        g.bench_function("one_thread", |b| {
+            b.iter(|| model.step(&mut one, DT, black_box(load), &mut out1))
+        });
+        g.bench_function("two_threads", |b| b.iter(team_step));
+        g.bench_function("two_threads_rayon", |b| {
+            b.iter(|| {
+                pool.install(|| step_joined(&model, &mut joined, &mut force, &load, &mut out4))
+            })
+        });
+        g.finish();
     });
-    g.bench_function("two_threads", |b| {
-        team.run(&split, &model, &load, |step| b.iter(step))
-    });
-    g.bench_function("two_threads_rayon", |b| {
-        b.iter(|| pool.install(|| step_joined(&model, &mut joined, &mut force, &load, &mut out4)))
-    });
-    g.finish();
 }
 
 criterion_group!(benches, bench);
