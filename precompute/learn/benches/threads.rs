@@ -203,10 +203,13 @@ impl<'s, 'o> Team<'s, 'o> {
         self.stop.store(false, Ordering::SeqCst);
         *self.threads[0].lock().expect("unpoisoned") = Some(std::thread::current());
         std::thread::scope(|sc| {
-            sc.spawn(|| {
-                *self.threads[1].lock().expect("unpoisoned") = Some(std::thread::current());
-                self.helper(split, m, load);
-            });
+            std::thread::Builder::new()
+                .name("team helper".into())
+                .spawn_scoped(sc, || {
+                    *self.threads[1].lock().expect("unpoisoned") = Some(std::thread::current());
+                    self.helper(split, m, load);
+                })
+                .expect("a helper thread");
             let got = steps(&|| self.step(split, m, load));
             self.stop.store(true, Ordering::SeqCst);
             self.wake(1);
@@ -217,7 +220,8 @@ impl<'s, 'o> Team<'s, 'o> {
     /// Thread `t`'s next meeting: returns once the other thread has reached it too, `false`
     /// if the team is stopping instead. A thread that arrives first spins for a while (the
     /// other is usually microseconds behind), then sleeps until the other arrives: spinning
-    /// on, it would hold its core while the thread it waits for may need one.
+    /// on, it would hold its core while the thread it waits for may need one, and between
+    /// the benchmark's cases the helper sleeps.
     fn meet(&self, t: usize) -> bool {
         let k = self.met[t].fetch_add(1, Ordering::SeqCst) + 1;
         if self.asleep[1 - t].load(Ordering::SeqCst) {
@@ -331,8 +335,10 @@ impl<'s, 'o> Team<'s, 'o> {
 }
 
 /// How many times a thread that reaches a meeting first checks for the other before it
-/// sleeps: some tens of microseconds.
-const SPINS: u32 = 2_000;
+/// sleeps: about 0.2 ms on this machine, longer than the threads' usual imbalance at a
+/// meeting. A wait that sleeps costs a wake-up: with 2,000 (about 20 µs) the step's six
+/// meetings took 42 µs at the median, with 20,000 under 2 µs (timed meeting by meeting).
+const SPINS: u32 = 20_000;
 
 /// One step split into even halves, a `rayon::join` per section: the projection's partial
 /// forces summed and `project_combine`d, `integrate` on the calling thread, then ũ of each
@@ -468,6 +474,7 @@ fn bench(c: &mut Criterion) {
     let mut force = vec![0.0 as Real; model.mode_count()];
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
+        .thread_name(|i| format!("rayon {i}"))
         .build()
         .expect("a pool of two threads");
     // Checked once before timing: the team with the projection whole gives `Model::step`'s
