@@ -118,10 +118,16 @@ const PROJECT_NODE_COST: u64 = 8;
 /// A node's own work in the correction, in stencil entries (its network evaluation).
 const CORRECT_NODE_COST: u64 = 40;
 
-/// Two contiguous ranges of `0..n` of about equal cost, node i costing `base` plus the length
-/// of its stencil row: the warped projection and the correction each walk a node's row.
-fn balanced(n: usize, base: u64, offsets: &[u32]) -> [Range<usize>; 2] {
-    let cost = |i: usize| base + u64::from(offsets[i + 1] - offsets[i]);
+/// Two contiguous ranges of `0..n` of about equal cost, item i costing `base` plus the length
+/// of its node's stencil row (`node(i)`): the warped projection and the correction each walk
+/// a node's row.
+fn balanced(
+    n: usize,
+    base: u64,
+    offsets: &[u32],
+    node: impl Fn(usize) -> usize,
+) -> [Range<usize>; 2] {
+    let cost = |i: usize| base + u64::from(offsets[node(i) + 1] - offsets[node(i)]);
     let total: u64 = (0..n).map(cost).sum();
     let mut sum = 0;
     let cut = (0..n)
@@ -459,9 +465,11 @@ fn bench(c: &mut Criterion) {
     let (n, o) = (model.stored_node_count(), model.output_node_count());
     let offsets = model.stencil().expect("a stencil").offsets;
     let split = Split {
-        project: balanced(n, PROJECT_NODE_COST, offsets),
+        project: balanced(n, PROJECT_NODE_COST, offsets, |i| i),
         stored: halves(n),
-        output: balanced(o, CORRECT_NODE_COST, offsets),
+        output: balanced(o, CORRECT_NODE_COST, offsets, |k| {
+            model.output_nodes()[k] as usize
+        }),
     };
     let words = || vec![0.0 as Real; model.state_len()];
     let (mut w1, mut w2, mut w3, mut w4) = (words(), words(), words(), words());
