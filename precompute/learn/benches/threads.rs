@@ -224,10 +224,9 @@ impl<'s, 'o> Team<'s, 'o> {
     }
 
     /// Thread `t`'s next meeting: returns once the other thread has reached it too, `false`
-    /// if the team is stopping instead. A thread that arrives first spins for a while (the
-    /// other is usually microseconds behind), then sleeps until the other arrives: spinning
-    /// on, it would hold its core while the thread it waits for may need one, and between
-    /// the benchmark's cases the helper sleeps.
+    /// if the team is stopping instead. A thread that arrives first spins, then yields its
+    /// core for a while (the other is usually microseconds behind), then sleeps until the
+    /// other arrives: between the benchmark's cases the helper sleeps.
     fn meet(&self, t: usize) -> bool {
         let k = self.met[t].fetch_add(1, Ordering::SeqCst) + 1;
         if self.asleep[1 - t].load(Ordering::SeqCst) {
@@ -235,11 +234,16 @@ impl<'s, 'o> Team<'s, 'o> {
         }
         let ready =
             || self.met[1 - t].load(Ordering::SeqCst) >= k || self.stop.load(Ordering::SeqCst);
-        for _ in 0..SPINS {
+        for spin in 0..SPINS {
             if ready() {
                 return !self.stop.load(Ordering::SeqCst);
             }
-            std::hint::spin_loop();
+            if spin < SPINS / 10 {
+                std::hint::spin_loop();
+            } else {
+                // The other thread may be waiting for this core.
+                std::thread::yield_now();
+            }
         }
         // Either the other thread's next arrival sees `asleep` and wakes this one, or this
         // one sees that arrival before parking (both sides order their store before their
@@ -341,10 +345,14 @@ impl<'s, 'o> Team<'s, 'o> {
 }
 
 /// How many times a thread that reaches a meeting first checks for the other before it
-/// sleeps: about 0.2 ms on this machine, longer than the threads' usual imbalance at a
-/// meeting. A wait that sleeps costs a wake-up: with 2,000 (about 20 µs) the step's six
-/// meetings took 42 µs at the median, with 20,000 under 2 µs (timed meeting by meeting).
-const SPINS: u32 = 20_000;
+/// sleeps: the first tenth spinning (a few microseconds), the rest yielding its core, in case
+/// the other thread waits for that core (unpinned, with other work running, the two may
+/// share one; spinning there made a step 2× slower than one thread); about 1 ms on this
+/// machine in all when nothing else runs. Longer than the threads' usual imbalance at a
+/// meeting: a wait that sleeps costs a wake-up, and with about 20 µs of spinning before the
+/// sleep the step's six meetings took 42 µs at the median, with 0.2 ms under 2 µs (timed
+/// meeting by meeting).
+const SPINS: u32 = 2_200;
 
 /// One step split into even halves, a `rayon::join` per section: the projection's partial
 /// forces summed and `project_combine`d, `integrate` on the calling thread, then ũ of each
