@@ -286,11 +286,6 @@ impl Request {
         self
     }
 
-    /// Whether nothing can be on.
-    pub fn all_off(&self) -> bool {
-        self.0.iter().all(|s| *s == Setting::Off)
-    }
-
     /// `self` where it says more than [`Setting::Auto`], `base` elsewhere: a command line's
     /// flags over a scene file's table.
     pub fn over(self, base: Request) -> Request {
@@ -301,11 +296,6 @@ impl Request {
             }
         }
         out
-    }
-
-    /// Whether any correction is asked for by [`Setting::On`].
-    pub fn any_forced(&self) -> bool {
-        self.0.iter().any(|s| matches!(s, Setting::On(_)))
     }
 
     /// Checks every [`Setting::On`] against the body before any work.
@@ -510,6 +500,14 @@ mod tests {
     use crate::damping::measure_fixtures::lowest_modes;
     use deepwarp_fem::progress::Silent;
 
+    /// The test cantilever's Neo-Hookean body, stepped with warping and Rayleigh B = 1e-3:
+    /// every correction applies.
+    const BODY: BodyFacts = BodyFacts {
+        material: MaterialKind::NeoHookean,
+        beta: 1e-3,
+        warping: true,
+    };
+
     #[test]
     fn the_list_names_each_correction_once() {
         let keys: Vec<&str> = LIST.iter().map(|e| e.key).collect();
@@ -558,13 +556,9 @@ mod tests {
             lin: &lin,
             modes: &modes,
             data: &data,
-            beta: 1e-3,
+            beta: BODY.beta,
         };
-        let body = BodyFacts {
-            material: MaterialKind::NeoHookean,
-            beta: 1e-3,
-            warping: true,
-        };
+        let body = BODY;
         let auto = Request::default();
         assert!(auto.needs_measuring(&body));
         let chosen = auto.choose(&body, Some(&bench), &Silent).unwrap();
@@ -624,13 +618,9 @@ mod tests {
             lin: &lin,
             modes: &modes,
             data: &data,
-            beta: 1e-3,
+            beta: BODY.beta,
         };
-        let body = BodyFacts {
-            material: MaterialKind::NeoHookean,
-            beta: 1e-3,
-            warping: true,
-        };
+        let body = BODY;
         let chosen = Request::default()
             .choose(&body, Some(&bench), &Silent)
             .unwrap()

@@ -39,6 +39,7 @@
 //! `constant` 1; `ramp` min(t / until, 1); `step-off` 1 while t < until, then 0 (release);
 //! `sine` sin(2π t / period).
 
+use crate::body::Body;
 use crate::corrections::{LIST, Request, Setting};
 use deepwarp_fem::load::Load;
 use deepwarp_fem::material::MaterialKind;
@@ -265,6 +266,42 @@ fn line_of(text: &str, at: usize) -> usize {
 }
 
 impl Scene {
+    /// The scene's body: mesh, elastic constants, density and anchors.
+    pub fn body(&self) -> Body {
+        Body {
+            mesh: self.mesh.clone(),
+            young: self.young,
+            poisson: self.poisson,
+            density: self.density,
+            fix: self.fix.clone(),
+            fix_file: self.fix_file.clone(),
+        }
+    }
+
+    /// The modes of the configuration `eval` scores as `deepwarp` at r = `kept` (the largest
+    /// of [`Self::modes`] when `None`): `(computed, kept)`, the largest r being what `eval`
+    /// computes and measures the corrections on, cut to `kept`.
+    ///
+    /// # Errors
+    /// A one-line reason when the scene evaluates no DeepWarp (no `net`, or no modes) or
+    /// `kept` is not one of its r.
+    pub fn deepwarp_modes(&self, kept: Option<usize>) -> Result<(usize, usize), String> {
+        let Some(&largest) = self.modes.last() else {
+            return Err("the scene evaluates no modal size (modes = [])".into());
+        };
+        if self.net.is_none() {
+            return Err("the scene has no net, so eval scores no deepwarp on it".into());
+        }
+        match kept {
+            None => Ok((largest, largest)),
+            Some(r) if self.modes.contains(&r) => Ok((largest, r)),
+            Some(r) => Err(format!(
+                "--modes {r}: the scene evaluates r = {:?}; build one of those",
+                self.modes
+            )),
+        }
+    }
+
     /// Reads and validates a scene file.
     ///
     /// # Errors

@@ -298,35 +298,21 @@ impl Spec {
     /// its largest r's modes (cut to --modes), its corrections under the flags'.
     fn of_scene(path: &std::path::Path, a: &BuildArgs) -> Result<Self> {
         let scene = Scene::read(path)?;
-        let at = path.display();
-        let Some(&largest) = scene.modes.last() else {
-            bail!("--scene {at}: the scene evaluates no modal size (modes = [])");
-        };
-        let kept = match a.modes {
-            None => largest,
-            Some(r) if scene.modes.contains(&r) => r,
-            Some(r) => bail!(
-                "--modes {r}: the scene evaluates r = {:?}; build one of those",
-                scene.modes
-            ),
-        };
-        if scene.net.is_none() {
-            bail!(
-                "--scene {at}: the scene has no net, so eval scores no deepwarp on it (build with flags instead)"
-            );
-        }
-        let material = scene.material.name().to_string();
+        let (computed, kept) = scene
+            .deepwarp_modes(a.modes)
+            .map_err(|e| anyhow::anyhow!("--scene {}: {e}", path.display()))?;
+        let body = scene.body();
         Ok(Self {
             model: ModelArgs {
                 body: BodyArgs {
-                    mesh: scene.mesh.clone(),
-                    young: scene.young,
-                    poisson: scene.poisson,
-                    density: scene.density,
-                    fix: scene.fix.clone(),
-                    fix_file: scene.fix_file.clone(),
+                    mesh: body.mesh,
+                    young: body.young,
+                    poisson: body.poisson,
+                    density: body.density,
+                    fix: body.fix,
+                    fix_file: body.fix_file,
                 },
-                material,
+                material: scene.material.name().to_string(),
             },
             rayleigh: scene.rayleigh,
             warping: true,
@@ -336,7 +322,7 @@ impl Spec {
                 SceneOutput::All => OutputNodes::All,
                 SceneOutput::Surface => OutputNodes::Surface,
             }),
-            computed: largest,
+            computed,
             kept,
             corrections: a.corrections.request.over(scene.corrections),
         })

@@ -1,7 +1,6 @@
 //! What every method of an evaluation shares: the scene's linear and nonlinear models, the
 //! per-node static data, the output and probe nodes, and the load of every step.
 
-use crate::body::Body;
 use crate::error::{EvalError, invalid};
 use crate::metrics::diagonal;
 use crate::scene::{LoadKind, Scene, SceneOutput};
@@ -58,14 +57,7 @@ impl Setup {
                 scene.path.display()
             );
         }
-        let body = Body {
-            mesh: scene.mesh.clone(),
-            young: scene.young,
-            poisson: scene.poisson,
-            density: scene.density,
-            fix: scene.fix.clone(),
-            fix_file: scene.fix_file.clone(),
-        };
+        let body = scene.body();
         let lin = body
             .build(MaterialKind::Linear, true)
             .map_err(|e| EvalError::Invalid(format!("{}: {e}", scene.path.display())))?;
