@@ -3,6 +3,7 @@
 //! into an FEM [`Model`] with any material law.
 
 use crate::error::{EvalError, invalid};
+use crate::scene::Scene;
 use deepwarp_fem::fem::Model;
 use deepwarp_fem::material::{self, MaterialKind};
 use deepwarp_fem::mesh::{self, TetMesh};
@@ -28,6 +29,18 @@ pub struct Body {
 }
 
 impl Body {
+    /// The body of `scene`: its mesh, elastic constants, density and anchors.
+    pub fn of_scene(scene: &Scene) -> Body {
+        Body {
+            mesh: scene.mesh.clone(),
+            young: scene.young,
+            poisson: scene.poisson,
+            density: scene.density,
+            fix: scene.fix.clone(),
+            fix_file: scene.fix_file.clone(),
+        }
+    }
+
     /// The body an asset was built from, as its build provenance records it.
     pub fn from_provenance(p: &deepwarp_learn::asset::Provenance) -> Self {
         Self {

@@ -39,7 +39,6 @@
 //! `constant` 1; `ramp` min(t / until, 1); `step-off` 1 while t < until, then 0 (release);
 //! `sine` sin(2π t / period).
 
-use crate::body::Body;
 use crate::corrections::{LIST, Request, Setting};
 use deepwarp_fem::load::Load;
 use deepwarp_fem::material::MaterialKind;
@@ -266,18 +265,6 @@ fn line_of(text: &str, at: usize) -> usize {
 }
 
 impl Scene {
-    /// The scene's body: mesh, elastic constants, density and anchors.
-    pub fn body(&self) -> Body {
-        Body {
-            mesh: self.mesh.clone(),
-            young: self.young,
-            poisson: self.poisson,
-            density: self.density,
-            fix: self.fix.clone(),
-            fix_file: self.fix_file.clone(),
-        }
-    }
-
     /// The modes of the configuration `eval` scores as `deepwarp` at r = `kept` (the largest
     /// of [`Self::modes`] when `None`): `(computed, kept)`, the largest r being what `eval`
     /// computes and measures the corrections on, cut to `kept`.

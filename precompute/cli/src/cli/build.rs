@@ -13,6 +13,7 @@ use super::render;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use deepwarp_eval::assembly::{self, BuildReport};
+use deepwarp_eval::body::Body;
 use deepwarp_eval::budget::OutputSet;
 use deepwarp_eval::corrections::{BodyFacts, Request};
 use deepwarp_eval::scene::{Scene, SceneOutput};
@@ -301,7 +302,7 @@ impl Spec {
         let (computed, kept) = scene
             .deepwarp_modes(a.modes)
             .map_err(|e| anyhow::anyhow!("--scene {}: {e}", path.display()))?;
-        let body = scene.body();
+        let body = Body::of_scene(&scene);
         Ok(Self {
             model: ModelArgs {
                 body: BodyArgs {

@@ -1,6 +1,7 @@
 //! What every method of an evaluation shares: the scene's linear and nonlinear models, the
 //! per-node static data, the output and probe nodes, and the load of every step.
 
+use crate::body::Body;
 use crate::error::{EvalError, invalid};
 use crate::metrics::diagonal;
 use crate::scene::{LoadKind, Scene, SceneOutput};
@@ -57,7 +58,7 @@ impl Setup {
                 scene.path.display()
             );
         }
-        let body = scene.body();
+        let body = Body::of_scene(&scene);
         let lin = body
             .build(MaterialKind::Linear, true)
             .map_err(|e| EvalError::Invalid(format!("{}: {e}", scene.path.display())))?;
